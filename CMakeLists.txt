@@ -1,0 +1,102 @@
+cmake_minimum_required(VERSION 3.25)
+project(s3gaze VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Speech, script and scene driven head and eye animation (header-only)")
+
+# Top-level or add_subdirectory()?
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(S3GAZE_IS_TOP ON)
+else()
+  set(S3GAZE_IS_TOP OFF)
+endif()
+
+option(S3GAZE_BUILD_TESTS "Build the unit tests" ${S3GAZE_IS_TOP})
+option(S3GAZE_BUILD_EXAMPLES "Build the s3gaze tool and the API examples" ${S3GAZE_IS_TOP})
+option(S3GAZE_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(S3GAZE_BUILD_HEADER_CHECK "Compile every public header on its own" ${S3GAZE_IS_TOP})
+option(S3GAZE_INSTALL "Generate the install target" ${S3GAZE_IS_TOP})
+option(S3GAZE_NATIVE "Compile tests/tools for the build machine's CPU (-march=native)" OFF)
+set(S3GAZE_SIMD_FLAGS "" CACHE STRING "Extra SIMD flags for tests, tools and benchmarks (e.g. -mavx2 -mfma)")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(xsimd REQUIRED)
+# Debian 12's xsimd 8 exports a link to "xtl" (only needed by its xtensor bridge); give it an
+# empty target when xtl is not installed so no bogus -lxtl reaches the linker.
+if(NOT TARGET xtl)
+  add_library(xtl INTERFACE IMPORTED)
+endif()
+find_package(nlohmann_json 3.10 QUIET)
+
+include(GNUInstallDirs)
+
+# ---- core: header-only, no JSON, no files ----------------------------------------------
+add_library(s3gaze INTERFACE)
+add_library(s3gaze::s3gaze ALIAS s3gaze)
+target_compile_features(s3gaze INTERFACE cxx_std_17)
+target_include_directories(s3gaze INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/models>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(s3gaze INTERFACE Eigen3::Eigen xsimd)
+# Reproducibility: no implicit fused multiply-add, so the same seed gives the same bits on
+# x86-64 and ARM (docs/conventions.md, "Determinism").
+target_compile_options(s3gaze INTERFACE
+  $<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>,$<CXX_COMPILER_ID:AppleClang>>:-ffp-contract=off>)
+
+# ---- io: files and JSON ----------------------------------------------------------------
+if(nlohmann_json_FOUND)
+  add_library(s3gaze_io INTERFACE)
+  add_library(s3gaze::io ALIAS s3gaze_io)
+  set_target_properties(s3gaze_io PROPERTIES EXPORT_NAME io)
+  target_link_libraries(s3gaze_io INTERFACE s3gaze nlohmann_json::nlohmann_json)
+  set(S3GAZE_HAS_IO ON)
+else()
+  set(S3GAZE_HAS_IO OFF)
+  message(STATUS "s3gaze: nlohmann_json not found; s3gaze::io, tools and tests disabled")
+endif()
+
+# ---- install / package -----------------------------------------------------------------
+if(S3GAZE_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY models/s3gaze/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/s3gaze
+          OPTIONAL FILES_MATCHING PATTERN "*.hpp")
+  set(_targets s3gaze)
+  if(S3GAZE_HAS_IO)
+    list(APPEND _targets s3gaze_io)
+  endif()
+  install(TARGETS ${_targets} EXPORT s3gazeTargets)
+  install(EXPORT s3gazeTargets NAMESPACE s3gaze:: DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
+  configure_package_config_file(cmake/s3gazeConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
+endif()
+
+# ---- project-internal flags for our own programs ---------------------------------------
+add_library(s3gaze_dev_flags INTERFACE)
+target_compile_options(s3gaze_dev_flags INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+if(S3GAZE_NATIVE)
+  target_compile_options(s3gaze_dev_flags INTERFACE -march=native)
+elseif(S3GAZE_SIMD_FLAGS)
+  separate_arguments(_simd UNIX_COMMAND "${S3GAZE_SIMD_FLAGS}")
+  target_compile_options(s3gaze_dev_flags INTERFACE ${_simd})
+endif()
+
+if(S3GAZE_BUILD_HEADER_CHECK)
+  include(cmake/header_check.cmake)
+endif()
+if(S3GAZE_BUILD_EXAMPLES AND S3GAZE_HAS_IO)
+  add_subdirectory(examples)
+endif()
+if(S3GAZE_BUILD_TESTS AND S3GAZE_HAS_IO)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(S3GAZE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

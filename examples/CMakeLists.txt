@@ -1,0 +1,20 @@
+# The s3gaze command-line tool: examples/s3gaze/main.cpp + one cmd_<name>.cpp per subcommand.
+file(GLOB _tool_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s3gaze/*.cpp)
+add_executable(s3gaze_tool ${_tool_srcs})
+set_target_properties(s3gaze_tool PROPERTIES OUTPUT_NAME s3gaze RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_include_directories(s3gaze_tool PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/s3gaze)
+target_link_libraries(s3gaze_tool PRIVATE s3gaze::io s3gaze_dev_flags)
+find_package(Threads REQUIRED)
+target_link_libraries(s3gaze_tool PRIVATE Threads::Threads)
+if(S3GAZE_INSTALL)
+  install(TARGETS s3gaze_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# Short API examples: one executable per examples/*.cpp (example_<name>).
+file(GLOB _examples CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src IN LISTS _examples)
+  get_filename_component(_name ${src} NAME_WE)
+  add_executable(example_${_name} ${src})
+  target_link_libraries(example_${_name} PRIVATE s3gaze::io s3gaze_dev_flags)
+  set_target_properties(example_${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()
