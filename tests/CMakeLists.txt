@@ -1,5 +1,7 @@
 # One Catch2 test binary per folder under tests/ (test_<folder>), discovered into CTest.
-find_package(Catch2 2.13 REQUIRED)
+if(NOT TARGET Catch2::Catch2)
+  find_package(Catch2 2.13 REQUIRED)
+endif()
 include(Catch)
 
 add_library(s3gaze_test_main STATIC support/catch_main.cpp)

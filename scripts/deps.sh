@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs what s3gaze needs on Debian 12 (idempotent, quiet). Run as root (or with sudo).
+#   scripts/deps.sh          build + test dependencies (what CI needs)
+#   scripts/deps.sh --train  also python3-torch, for retraining the default models
+set -euo pipefail
+pkgs=(build-essential cmake ninja-build git pkg-config
+      libeigen3-dev libxsimd-dev nlohmann-json3-dev catch2 libbenchmark-dev
+      python3 python3-numpy espeak-ng sox
+      g++-aarch64-linux-gnu qemu-user gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
+      clang libclang-rt-14-dev chromium)
+if [ "${1:-}" = "--train" ]; then pkgs+=(python3-torch); fi
+command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  echo "installing: ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+echo "dependencies ok"

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Second README command: build and run every test.
+#   1. release build: unit tests, per-header checks (incl. -fno-exceptions -fno-rtti -Werror),
+#      tool, benchmarks (built, not run), then ctest
+#   2. bare-metal Cortex-M7 compile of the core
+#   3. aarch64 cross build of the unit tests, run under qemu-aarch64 (NEON path)
+#   4. AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests, run leak-checked
+#   5. short libFuzzer runs of every parser (clang)
+# Stages can be picked: scripts/test.sh release embedded aarch64 asan fuzz
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+jobs=$(nproc)
+stages=("$@")
+[ ${#stages[@]} -gt 0 ] || stages=(release embedded aarch64 asan fuzz)
+t0=$(date +%s)
+stamp() { echo "== [$(( $(date +%s) - t0 ))s] $*"; }
+for s in "${stages[@]}"; do
+  case "$s" in
+    release)
+      stamp "release build"
+      cmake --preset release >/dev/null
+      cmake --build --preset release -j"$jobs"
+      stamp "release tests"
+      ctest --preset release -j"$jobs"
+      ;;
+    embedded)
+      stamp "Cortex-M7 build"
+      bash scripts/build-embedded.sh build/cm7
+      ;;
+    aarch64)
+      stamp "aarch64 build"
+      cmake --preset aarch64 -DS3GAZE_TEST_AREAS="${S3GAZE_AARCH64_AREAS:-core;net;audio;gaze;ik;motion}" >/dev/null
+      cmake --build --preset aarch64 -j"$jobs"
+      stamp "aarch64 tests (qemu-aarch64)"
+      ctest --preset aarch64 -j"$jobs"
+      ;;
+    asan)
+      stamp "ASan+UBSan build"
+      cmake --preset asan >/dev/null
+      cmake --build --preset asan -j"$jobs"
+      stamp "ASan+UBSan tests"
+      ctest --preset asan -j"$jobs"
+      ;;
+    fuzz)
+      stamp "fuzz (short runs)"
+      bash scripts/fuzz.sh "${S3GAZE_FUZZ_SECONDS:-60}"
+      ;;
+    *) echo "unknown stage $s" >&2; exit 2 ;;
+  esac
+done
+stamp "all stages passed: ${stages[*]}"
