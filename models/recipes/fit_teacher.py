@@ -1,0 +1,120 @@
+#!/usr/bin/python3
+"""Fit the statistical gaze teacher's free parameters to CALIBRATION.md §1.
+
+Builds models/recipes/teacher_eval.cpp (the library's teacher + synthetic timing model),
+then runs a Nelder-Mead search (common random numbers: a fixed seed) that minimises the
+weighted squared error between the teacher's statistics over `--hours` of synthetic
+dialogue and the §1 targets. Writes models/data/teacher_fit.json (targets, fitted values,
+achieved statistics) and prints the teacher_params lines to paste into
+include/s3gaze/gaze/teacher.hpp.
+
+Usage: /usr/bin/python3 models/recipes/fit_teacher.py [--hours 8] [--iters 250]
+"""
+import argparse, json, os, subprocess, sys, time
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+# CALIBRATION.md §1 targets.
+TARGET = {
+    "focus_share": 0.723, "focus_share_speaking": 0.69, "focus_share_listening": 0.76,
+    "focus_median_s": 2.04, "aversion_median_s": 0.96,
+    "onset": [0.729, 0.742, 0.728, 0.636, 0.613, 0.669, 0.695],
+    "end": [0.671, 0.710, 0.755, 0.752, 0.726],
+}
+# name, start, lower, upper
+PARAMS = [
+    ("focus_scale_speaking", 0.9, 0.3, 3.0),
+    ("focus_scale_listening", 1.4, 0.3, 4.0),
+    ("avert_scale_speaking", 1.0, 0.3, 3.0),
+    ("avert_scale_listening", 0.95, 0.3, 3.0),
+    ("p_cognitive", 0.45, 0.0, 1.0),
+    ("cognitive_duration_mean_s", 1.6, 0.5, 3.0),
+    ("cognitive_offset_mean_s", 0.0, -1.5, 1.0),
+    ("p_lookback", 0.7, 0.0, 1.0),
+    ("lookback_mean_s", 2.3, 0.5, 4.0),
+]
+
+
+def build(out):
+    cmd = ["g++", "-std=c++17", "-O2", "-ffp-contract=off", "-I" + os.path.join(ROOT, "include"),
+           "-I/usr/include/eigen3", os.path.join(HERE, "teacher_eval.cpp"), "-o", out]
+    subprocess.check_call(cmd)
+
+
+def evaluate(exe, values, hours, seed):
+    args = [exe, f"hours={hours}", f"seed={seed}"] + [f"{n}={v:.6f}" for (n, *_), v in zip(PARAMS, values)]
+    return json.loads(subprocess.check_output(args))
+
+
+def loss(stats):
+    e = 0.0
+    for k in ("focus_share", "focus_share_speaking", "focus_share_listening"):
+        e += 4.0 * ((stats[k] - TARGET[k]) / 0.02) ** 2
+    for k in ("focus_median_s", "aversion_median_s"):
+        e += ((np.log(stats[k]) - np.log(TARGET[k])) / 0.05) ** 2
+    e += np.sum(((np.array(stats["onset"]) - TARGET["onset"]) / 0.03) ** 2)
+    e += np.sum(((np.array(stats["end"]) - TARGET["end"]) / 0.03) ** 2)
+    return float(e)
+
+
+def nelder_mead(f, x0, step, iters):
+    n = len(x0)
+    pts = [np.array(x0, float)]
+    for i in range(n):
+        x = np.array(x0, float); x[i] += step[i]; pts.append(x)
+    vals = [f(p) for p in pts]
+    for it in range(iters):
+        order = np.argsort(vals); pts = [pts[i] for i in order]; vals = [vals[i] for i in order]
+        c = np.mean(pts[:-1], axis=0)
+        xr = c + (c - pts[-1]); fr = f(xr)
+        if fr < vals[0]:
+            xe = c + 2 * (c - pts[-1]); fe = f(xe)
+            pts[-1], vals[-1] = (xe, fe) if fe < fr else (xr, fr)
+        elif fr < vals[-2]:
+            pts[-1], vals[-1] = xr, fr
+        else:
+            xc = c + 0.5 * (pts[-1] - c); fc = f(xc)
+            if fc < vals[-1]:
+                pts[-1], vals[-1] = xc, fc
+            else:
+                for i in range(1, n + 1):
+                    pts[i] = pts[0] + 0.5 * (pts[i] - pts[0]); vals[i] = f(pts[i])
+        if it % 20 == 0:
+            print(f"iter {it}: loss {vals[0]:.2f}", file=sys.stderr)
+    i = int(np.argmin(vals))
+    return pts[i], vals[i]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--hours", type=float, default=8.0)
+    ap.add_argument("--iters", type=int, default=250)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--out", default=os.path.join(ROOT, "models", "data", "teacher_fit.json"))
+    a = ap.parse_args()
+    exe = "/tmp/s3gaze_teacher_eval_%d" % os.getpid()
+    build(exe)
+    lo = np.array([p[2] for p in PARAMS]); hi = np.array([p[3] for p in PARAMS])
+    def f(x):
+        x = np.clip(x, lo, hi)
+        return loss(evaluate(exe, x, a.hours, a.seed))
+    t0 = time.time()
+    x, fx = nelder_mead(f, [p[1] for p in PARAMS], 0.15 * (hi - lo), a.iters)
+    x = np.clip(x, lo, hi)
+    fitted = evaluate(exe, x, a.hours, a.seed)
+    check = evaluate(exe, x, a.hours, a.seed + 100)  # fresh dialogues: not the fitting seed
+    os.remove(exe)
+    res = {"targets": TARGET, "params": {p[0]: round(float(v), 3) for p, v in zip(PARAMS, x)},
+           "loss": fx, "stats_fit_seed": fitted, "stats_fresh_seed": check,
+           "hours": a.hours, "seed": a.seed, "seconds": round(time.time() - t0, 1)}
+    with open(a.out, "w") as fh:
+        json.dump(res, fh, indent=1)
+    for k, v in res["params"].items():
+        print(f"  {k} = {v:.3f}")
+    print(json.dumps(check))
+
+
+if __name__ == "__main__":
+    main()
