@@ -1,0 +1,206 @@
+// eval/rhythm.hpp: the rhythmic (speech-driven) part of a tracked head motion.
+//
+// The S3 paper (Section 4.3) models head rotation as a gaze-driven part (the head turning
+// toward where the eyes go) plus a rhythmic part (beats with speech), and extracts the
+// latter for training:
+//  1. Split the stream into sliding windows (window_s long, every hop_s).
+//  2. In each window, DTW (eval/dtw.hpp) between the eye (gaze) rotation and the head
+//     rotation, both (pitch, yaw) with the window mean removed: cost matrix, accumulated
+//     cost, backtracking. The window's alignment cost is the path cost per path step.
+//  3. Windows whose cost is below the mean over all windows: the head follows the gaze
+//     there, so subtract the aligned gaze rotation from the head (for head frame i, the
+//     mean of the gaze frames the path pairs with i), scaled by `gain` (1, the paper) or, with
+//     fit_gain, by the least-squares gain of head on aligned gaze clamped to [0, 1]; then
+//     remove the window mean. Other windows: re-centre, i.e. subtract the window's mean head
+//     pose so the window sits at the rest pose. Roll has no gaze counterpart: re-centred.
+//  4. Concatenate: the windows overlap and are cross-faded with Hann weights, which
+//     interpolates across the jumps between neighbouring windows' results.
+// Frames with tracker failure or low confidence are first filled by linear interpolation of
+// head and gaze across the gap.
+//
+// Output: per input frame, rhythmic (pitch, yaw, roll) in radians around the rest pose.
+// Not guaranteed: a rhythm slower than the window (about 1/window_s Hz) is removed with the
+// window means, and a gaze shift inside a window where the head does not follow is kept.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "../core/math.hpp"
+#include "../core/status.hpp"
+#include "dtw.hpp"
+#include "track.hpp"
+
+namespace s3gaze::eval {
+
+struct rhythm_config {
+  double window_s = 2.0;
+  double hop_s = 0.5;
+  double band_s = 0.5;          ///< DTW band: the head may lag or lead the gaze this much
+  double min_confidence = 0.75;
+  bool fit_gain = false;        ///< false: subtract the aligned gaze as is (the paper)
+};
+
+struct rhythm_result {
+  std::vector<double> time_s;
+  std::vector<double> pitch, yaw, roll;  ///< radians
+  std::size_t windows = 0;
+  std::size_t subtracted_windows = 0;    ///< windows below the mean cost
+  double mean_cost = 0.0;                ///< radians per path step
+};
+
+/// Extracts the rhythmic head motion. invalid_argument when there are fewer than 2 frames,
+/// times do not increase, or no frame is valid.
+inline status extract_rhythm(const track& in, const rhythm_config& cfg, rhythm_result& out) {
+  out = rhythm_result{};
+  const std::size_t n = in.frames.size();
+  if (n < 2) return status::invalid_argument;
+  std::vector<double> t(n), gp(n), gy(n), hp(n), hy(n), hr(n);
+  std::vector<bool> ok(n);
+  std::size_t n_ok = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const track_frame& f = in.frames[i];
+    if (i > 0 && !(f.time_s > in.frames[i - 1].time_s)) return status::invalid_argument;
+    t[i] = f.time_s;
+    gp[i] = f.gaze_pitch;
+    gy[i] = f.gaze_yaw;
+    hp[i] = f.head_pitch;
+    hy[i] = f.head_yaw;
+    hr[i] = f.head_roll;
+    ok[i] = f.tracked && f.confidence >= cfg.min_confidence && std::isfinite(f.gaze_yaw) &&
+            std::isfinite(f.gaze_pitch) && std::isfinite(f.head_pitch) &&
+            std::isfinite(f.head_yaw) && std::isfinite(f.head_roll);
+    n_ok += ok[i] ? 1 : 0;
+  }
+  if (n_ok == 0) return status::invalid_argument;
+  // Fill gaps by linear interpolation (held flat at the ends).
+  {
+    std::vector<double>* ch[5] = {&gp, &gy, &hp, &hy, &hr};
+    std::size_t prev = n;
+    for (std::size_t i = 0; i <= n; ++i) {
+      if (i < n && !ok[i]) continue;
+      const std::size_t a = prev, b = i;  // gap (a, b)
+      for (std::size_t k = (a == n ? 0 : a + 1); k < b; ++k)
+        for (auto* c : ch) {
+          if (a == n && b == n) break;
+          if (a == n) (*c)[k] = (*c)[b];
+          else if (b == n) (*c)[k] = (*c)[a];
+          else (*c)[k] = (*c)[a] + (t[k] - t[a]) / (t[b] - t[a]) * ((*c)[b] - (*c)[a]);
+        }
+      prev = i;
+    }
+  }
+  const double dt = (t[n - 1] - t[0]) / static_cast<double>(n - 1);
+  std::size_t wlen = static_cast<std::size_t>(std::lround(cfg.window_s / dt));
+  std::size_t hop = static_cast<std::size_t>(std::lround(cfg.hop_s / dt));
+  const std::size_t band = static_cast<std::size_t>(std::lround(cfg.band_s / dt));
+  wlen = std::max<std::size_t>(4, std::min(wlen, n));
+  hop = std::max<std::size_t>(1, std::min(hop, wlen));
+  std::vector<std::size_t> starts;
+  for (std::size_t s = 0; s + wlen <= n; s += hop) starts.push_back(s);
+  if (starts.empty() || starts.back() + wlen < n) starts.push_back(n - wlen);
+  struct win {
+    std::size_t start;
+    double cost;
+    std::vector<std::pair<std::size_t, std::size_t>> path;
+  };
+  std::vector<win> wins;
+  std::vector<double> a(2 * wlen), b(2 * wlen);
+  auto centred = [&](std::size_t s, const std::vector<double>& p, const std::vector<double>& y,
+                     std::vector<double>& dst) {
+    double mp = 0.0, my = 0.0;
+    for (std::size_t k = 0; k < wlen; ++k) {
+      mp += p[s + k];
+      my += y[s + k];
+    }
+    mp /= static_cast<double>(wlen);
+    my /= static_cast<double>(wlen);
+    for (std::size_t k = 0; k < wlen; ++k) {
+      dst[2 * k] = p[s + k] - mp;
+      dst[2 * k + 1] = y[s + k] - my;
+    }
+  };
+  double cost_sum = 0.0;
+  for (std::size_t s : starts) {
+    centred(s, hp, hy, a);
+    centred(s, gp, gy, b);
+    dtw_result r = dtw(a.data(), wlen, b.data(), wlen, 2, band);
+    win w{s, r.cost / static_cast<double>(r.path.size()), std::move(r.path)};
+    cost_sum += w.cost;
+    wins.push_back(std::move(w));
+  }
+  out.windows = wins.size();
+  out.mean_cost = cost_sum / static_cast<double>(wins.size());
+  std::vector<double> acc_p(n, 0.0), acc_y(n, 0.0), acc_r(n, 0.0), acc_w(n, 0.0);
+  std::vector<double> rp(wlen), ry(wlen), rr(wlen), ag(2 * wlen), cnt(wlen);
+  for (const win& w : wins) {
+    const std::size_t s = w.start;
+    centred(s, hp, hy, a);
+    const bool subtract = w.cost < out.mean_cost;
+    if (subtract) {
+      ++out.subtracted_windows;
+      centred(s, gp, gy, b);
+      std::fill(ag.begin(), ag.end(), 0.0);
+      std::fill(cnt.begin(), cnt.end(), 0.0);
+      for (const auto& pr : w.path) {
+        ag[2 * pr.first] += b[2 * pr.second];
+        ag[2 * pr.first + 1] += b[2 * pr.second + 1];
+        cnt[pr.first] += 1.0;
+      }
+      double num = 0.0, den = 0.0;
+      for (std::size_t k = 0; k < wlen; ++k) {
+        ag[2 * k] /= cnt[k];
+        ag[2 * k + 1] /= cnt[k];
+        num += a[2 * k] * ag[2 * k] + a[2 * k + 1] * ag[2 * k + 1];
+        den += ag[2 * k] * ag[2 * k] + ag[2 * k + 1] * ag[2 * k + 1];
+      }
+      double g = 1.0;
+      if (cfg.fit_gain) g = den > 1e-12 ? clamp(num / den, 0.0, 1.0) : 0.0;
+      double mp = 0.0, my = 0.0;
+      for (std::size_t k = 0; k < wlen; ++k) {
+        rp[k] = a[2 * k] - g * ag[2 * k];
+        ry[k] = a[2 * k + 1] - g * ag[2 * k + 1];
+        mp += rp[k];
+        my += ry[k];
+      }
+      mp /= static_cast<double>(wlen);
+      my /= static_cast<double>(wlen);
+      for (std::size_t k = 0; k < wlen; ++k) {
+        rp[k] -= mp;
+        ry[k] -= my;
+      }
+    } else {
+      for (std::size_t k = 0; k < wlen; ++k) {
+        rp[k] = a[2 * k];
+        ry[k] = a[2 * k + 1];
+      }
+    }
+    double mr = 0.0;
+    for (std::size_t k = 0; k < wlen; ++k) mr += hr[s + k];
+    mr /= static_cast<double>(wlen);
+    for (std::size_t k = 0; k < wlen; ++k) {
+      // Hann weight, floored so the first and last frames of the stream still get a value.
+      const double h =
+          0.5 - 0.5 * std::cos(k_two_pi * (static_cast<double>(k) + 0.5) / static_cast<double>(wlen));
+      const double wt = h + 1e-6;
+      acc_p[s + k] += wt * rp[k];
+      acc_y[s + k] += wt * ry[k];
+      acc_r[s + k] += wt * (hr[s + k] - mr);
+      acc_w[s + k] += wt;
+    }
+  }
+  out.time_s = t;
+  out.pitch.resize(n);
+  out.yaw.resize(n);
+  out.roll.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.pitch[i] = acc_p[i] / acc_w[i];
+    out.yaw[i] = acc_y[i] / acc_w[i];
+    out.roll[i] = acc_r[i] / acc_w[i];
+  }
+  return status::ok;
+}
+
+}  // namespace s3gaze::eval
