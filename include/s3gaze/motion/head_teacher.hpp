@@ -1,0 +1,350 @@
+// motion/head_teacher.hpp: a statistical, prosody-driven head-motion teacher.
+//
+// What it is. Head rotation offsets (pitch, yaw, roll; radians; conventions.md signs) made
+// of three layers, each a superposition of minimum-jerk sub-movements or smooth noise:
+//   1. a slow drift per axis (a critically damped second-order filtered noise, time constant
+//      drift_tau_s) with a larger spread while speaking than while listening;
+//   2. speech-locked movements: at prominent energy peaks (syllable nuclei; prominence from
+//      the local energy contrast and the pitch above the speaker's running median) a nod
+//      (pitch down, then back) with small yaw/roll components, leading the energy peak by
+//      lead_s (CALIBRATION.md §5: the head leads the energy by about 0.18 s);
+//      phrase-final movements (a slower tilt/turn) at the end of a speech run;
+//   3. listener nods at the partner's phrase ends.
+// Parameters are set so that the output over long synthetic dialogues lands inside §5
+// (per-axis sd pitch 1.5 / yaw 2.8 / roll 2.5 deg within the clip ranges, pitch+yaw speed
+// p50 6.8, p90 18.3, p99 41.6 deg/s, autocorrelation 1/e after ~0.6 s, speed-energy
+// correlation positive with the head leading); models/recipes/head_eval.cpp measures it and
+// tests/models checks it.
+//
+// Offline (the teacher labels a corpus; it looks ahead in the prosody track by up to
+// lead_s + 0.3 s). Deterministic for a seed; noexcept; no allocation (the caller gives the
+// output span).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "../core/math.hpp"
+#include "../core/rng.hpp"
+#include "../core/span.hpp"
+#include "../core/status.hpp"
+
+namespace s3gaze::motion {
+
+/// Per-frame prosody of one agent (from audio::feature_frame: energy_db, f0_hz, voiced,
+/// speech) plus the partner's speech flag.
+struct prosody_frame {
+  float energy_db = -80.f;
+  float f0_hz = 0.f;
+  bool voiced = false;
+  bool speaking = false;
+  bool partner_speaking = false;
+};
+
+/// Head rotation offset (radians), conventions.md signs (pitch positive down).
+struct head_offset {
+  float pitch = 0.f, yaw = 0.f, roll = 0.f;
+};
+
+struct head_teacher_params {
+  // Drift: sd per axis (degrees) while speaking / listening, time constant.
+  double drift_tau_s = 0.36;
+  double drift_sd_speaking_deg[3] = {0.8, 3.1, 2.7};   // pitch, yaw, roll
+  double drift_sd_listening_deg[3] = {0.6, 1.9, 1.7};
+  double gain_smoothing_s = 0.5;
+  // Energy-peak nods.
+  double peak_min_prominence_db = 4.0;   ///< energy above the local minimum within +-0.15 s
+  double peak_min_separation_s = 0.22;
+  double p_nod = 0.55;                   ///< per prominent peak, scaled by its strength
+  double nod_amp_deg = 1.9;              ///< median pitch amplitude of a nod
+  double nod_amp_sigma = 0.45;           ///< log-normal spread of the amplitude
+  double nod_yaw_roll_fraction = 0.35;   ///< sd of yaw/roll components relative to pitch
+  double nod_down_s = 0.22, nod_up_s = 0.35, nod_hold_s = 0.05;
+  double lead_s = 0.18;                  ///< the nod's fastest point precedes the peak by this
+  double accent_semitones = 2.0;         ///< f0 this far above the running median doubles p
+  // Phrase-final movement at the end of a speech run of at least min_phrase_s.
+  double p_phrase_final = 0.6, min_phrase_s = 0.8;
+  double phrase_final_amp_deg = 2.0, phrase_final_s = 0.6;
+  // Listener nods at the partner's phrase ends.
+  double p_listener_nod = 0.35, listener_nod_amp_deg = 2.0;
+};
+
+namespace detail {
+/// Minimum-jerk position profile 10u^3 - 15u^4 + 6u^5 on [0, 1].
+inline double min_jerk(double u) noexcept {
+  if (u <= 0.0) return 0.0;
+  if (u >= 1.0) return 1.0;
+  const double u3 = u * u * u;
+  return u3 * (10.0 + u * (-15.0 + 6.0 * u));
+}
+/// A pulse: rise over `up` s from t0, hold, fall back over `down` s. Cost O(pulse length).
+inline void add_pulse(span<head_offset> out, double fps, double t0, double rise, double hold,
+                      double fall, double dp, double dy, double dr) noexcept {
+  const long n = static_cast<long>(out.size());
+  const double t_end = t0 + rise + hold + fall;
+  long k = static_cast<long>(std::ceil(t0 * fps));
+  if (k < 0) k = 0;
+  for (; k < n; ++k) {
+    const double t = k / fps;
+    if (t >= t_end) break;
+    const double s = min_jerk((t - t0) / rise) - min_jerk((t - t0 - rise - hold) / fall);
+    out[static_cast<std::size_t>(k)].pitch += static_cast<float>(dp * s);
+    out[static_cast<std::size_t>(k)].yaw += static_cast<float>(dy * s);
+    out[static_cast<std::size_t>(k)].roll += static_cast<float>(dr * s);
+  }
+}
+inline double semitones(double f0, double ref) noexcept {
+  return 12.0 * det_log(f0 / ref) / 0.69314718055994530942;
+}
+}  // namespace detail
+
+/// Runs the head teacher over a whole prosody track sampled at `fps`; writes one offset per
+/// frame into out (out.size() == in.size()).
+inline status run_head_teacher(span<const prosody_frame> in, double fps, std::uint64_t seed,
+                               span<head_offset> out, const head_teacher_params& p = {}) noexcept {
+  if (!(fps > 0.0) || out.size() != in.size()) return status::invalid_argument;
+  const std::size_t n = in.size();
+  rng r_drift(seed), r_event = rng(seed).fork(1);
+  // ---- 1. drift --------------------------------------------------------------------
+  const double phi = det_exp(-1.0 / (fps * p.drift_tau_s));
+  const double innov = std::sqrt((1.0 - phi * phi) * (1.0 - phi * phi) * (1.0 - phi * phi) /
+                                 (1.0 + phi * phi));
+  double y1[3] = {0, 0, 0}, y2[3] = {0, 0, 0};
+  double gain = 0.0;
+  const double ga = 1.0 - det_exp(-1.0 / (fps * p.gain_smoothing_s));
+  for (std::size_t k = 0; k < n; ++k) {
+    gain += ga * ((in[k].speaking ? 1.0 : 0.0) - gain);
+    double v[3];
+    for (int a = 0; a < 3; ++a) {
+      y1[a] = phi * y1[a] + innov * r_drift.normal();
+      y2[a] = phi * y2[a] + y1[a];
+      const double sd = gain * p.drift_sd_speaking_deg[a] + (1.0 - gain) * p.drift_sd_listening_deg[a];
+      v[a] = deg2rad(sd) * y2[a];
+    }
+    out[k].pitch = static_cast<float>(v[0]);
+    out[k].yaw = static_cast<float>(v[1]);
+    out[k].roll = static_cast<float>(v[2]);
+  }
+  // ---- 2. energy-peak nods and phrase-final movements ------------------------------
+  const long half = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
+  const long sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
+  double f0_ref = 0.0;  // running median proxy: slow EMA of voiced f0 in log domain
+  long last_peak = -1000000;
+  long run_start = -1;
+  bool partner_prev = false;
+  long partner_run_start = -1;
+  for (std::size_t kk = 0; kk < n; ++kk) {
+    const long k = static_cast<long>(kk);
+    const prosody_frame& f = in[kk];
+    if (f.voiced && f.f0_hz > 40.f) {
+      const double lf = det_log(static_cast<double>(f.f0_hz));
+      f0_ref = f0_ref == 0.0 ? lf : f0_ref + 0.01 * (lf - f0_ref);
+    }
+    // Speech runs (for phrase-final movements).
+    const bool prev_speaking = kk > 0 && in[kk - 1].speaking;
+    if (f.speaking && !prev_speaking) run_start = k;
+    if (!f.speaking && prev_speaking && run_start >= 0) {
+      const double len = (k - run_start) / fps;
+      const double u = r_event.uniform();
+      const double dy = r_event.normal(0.0, 1.0), dr = r_event.normal(0.0, 1.0);
+      if (len >= p.min_phrase_s && u < p.p_phrase_final) {
+        const double a = deg2rad(p.phrase_final_amp_deg);
+        detail::add_pulse(out, fps, k / fps - 0.25, p.phrase_final_s * 0.5, 0.1, p.phrase_final_s, 0.4 * a,
+                  a * dy * 0.8, a * dr * 0.8);
+      }
+      run_start = -1;
+    }
+    // Listener nods at the partner's phrase ends.
+    if (f.partner_speaking && !partner_prev) partner_run_start = k;
+    if (!f.partner_speaking && partner_prev && !f.speaking && partner_run_start >= 0) {
+      const double len = (k - partner_run_start) / fps;
+      const double u = r_event.uniform();
+      const double amp = deg2rad(p.listener_nod_amp_deg) * r_event.lognormal(0.0, 0.4);
+      if (len >= p.min_phrase_s && u < p.p_listener_nod)
+        detail::add_pulse(out, fps, k / fps + 0.1, p.nod_down_s, p.nod_hold_s, p.nod_up_s, amp,
+                  0.2 * amp * r_event.normal(), 0.2 * amp * r_event.normal());
+    }
+    partner_prev = f.partner_speaking;
+    // Energy peaks in own speech.
+    if (!f.speaking || k - last_peak < sep) continue;
+    bool is_max = true;
+    float lo = f.energy_db;
+    for (long j = k - half; j <= k + half; ++j) {
+      if (j < 0 || j >= static_cast<long>(n) || j == k) continue;
+      const float e = in[static_cast<std::size_t>(j)].energy_db;
+      if (e > f.energy_db || (e == f.energy_db && j < k)) {
+        is_max = false;
+        break;
+      }
+      lo = std::min(lo, e);
+    }
+    if (!is_max) continue;
+    const double prom = static_cast<double>(f.energy_db - lo);
+    if (prom < p.peak_min_prominence_db) continue;
+    last_peak = k;
+    double strength = std::min(2.0, prom / (2.0 * p.peak_min_prominence_db));
+    if (f.voiced && f.f0_hz > 40.f && f0_ref != 0.0) {
+      const double st = detail::semitones(f.f0_hz, det_exp(f0_ref));
+      strength *= 1.0 + clamp(st / p.accent_semitones, 0.0, 1.5);
+    }
+    const double u = r_event.uniform();
+    const double amp = deg2rad(p.nod_amp_deg) * r_event.lognormal(0.0, p.nod_amp_sigma) *
+                       std::sqrt(strength);
+    const double dy = r_event.normal(0.0, p.nod_yaw_roll_fraction);
+    const double dr = r_event.normal(0.0, p.nod_yaw_roll_fraction);
+    if (u < clamp(p.p_nod * strength, 0.0, 0.95)) {
+      // Fastest point of the down stroke (its middle) at peak - lead.
+      const double t0 = k / fps - p.lead_s - 0.5 * p.nod_down_s;
+      detail::add_pulse(out, fps, t0, p.nod_down_s, p.nod_hold_s, p.nod_up_s, amp, amp * dy, amp * dr);
+    }
+  }
+  return status::ok;
+}
+
+/// §5 statistics of a head track, computed like the calibration: resampled to 30 fps by
+/// nearest frame, 5-frame moving average, then statistics.
+struct head_stats {
+  double sd_deg[3] = {0, 0, 0};      ///< pitch, yaw, roll
+  double speed_p50 = 0, speed_p90 = 0, speed_p99 = 0;  ///< pitch+yaw angular speed, deg/s
+  double autocorr_1e_s = 0;          ///< mean over pitch and yaw of the first lag below 1/e
+  double best_r = 0, best_lag_s = 0; ///< speed vs energy (dB): max r over lags; lag > 0 = head leads
+};
+
+/// Computes head_stats. `energy_db` (same length as `track`, may be empty) is the speech
+/// energy used for the coupling. `scratch` needs 3 * (track.size() * 30 / fps + 2) floats.
+inline status compute_head_stats(span<const head_offset> track, span<const float> energy_db,
+                                 double fps, span<float> scratch, head_stats& out) noexcept {
+  out = head_stats{};
+  if (!(fps > 0.0) || track.size() < 4) return status::invalid_argument;
+  const std::size_t m = static_cast<std::size_t>(track.size() * 30.0 / fps);
+  if (m < 40 || scratch.size() < 3 * (m + 2)) return status::invalid_argument;
+  float* ang = scratch.data();         // m x 2 (pitch, yaw) smoothed, then m roll
+  float* spd = scratch.data() + 2 * m;  // m speeds
+  float* tmp = scratch.data() + 3 * m;  // unused tail
+  (void)tmp;
+  auto sample = [&](std::size_t i, int axis) -> double {
+    std::size_t k = static_cast<std::size_t>(i * fps / 30.0);
+    if (k >= track.size()) k = track.size() - 1;
+    const head_offset& h = track[k];
+    return rad2deg(static_cast<double>(axis == 0 ? h.pitch : axis == 1 ? h.yaw : h.roll));
+  };
+  auto smooth = [&](std::size_t i, int axis) -> double {
+    double s = 0;
+    int c = 0;
+    for (long j = static_cast<long>(i) - 2; j <= static_cast<long>(i) + 2; ++j) {
+      if (j < 0 || j >= static_cast<long>(m)) continue;
+      s += sample(static_cast<std::size_t>(j), axis);
+      ++c;
+    }
+    return s / c;
+  };
+  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    for (std::size_t i = 0; i < m; ++i) mean[a] += smooth(i, a);
+    mean[a] /= m;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double d = smooth(i, a) - mean[a];
+      var[a] += d * d;
+    }
+    var[a] /= m;
+    out.sd_deg[a] = std::sqrt(var[a]);
+  }
+  // Autocorrelation time of pitch and yaw.
+  for (int a = 0; a < 2; ++a) {
+    for (std::size_t i = 0; i < m; ++i) ang[i + a * m] = static_cast<float>(smooth(i, a) - mean[a]);
+  }
+  double t1e = 0;
+  for (int a = 0; a < 2; ++a) {
+    const float* x = ang + a * m;
+    std::size_t lag = 1;
+    for (; lag < m / 2 && lag < 300; ++lag) {
+      double c = 0;
+      for (std::size_t i = 0; i + lag < m; ++i) c += static_cast<double>(x[i]) * x[i + lag];
+      c /= (m - lag);
+      if (var[a] > 0 && c / var[a] < 0.36787944117144233) break;
+    }
+    t1e += lag / 30.0;
+  }
+  out.autocorr_1e_s = t1e / 2.0;
+  // Speed of pitch+yaw (central differences).
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::size_t i0 = i == 0 ? 0 : i - 1, i1 = i + 1 < m ? i + 1 : m - 1;
+    const double dt = (i1 - i0) / 30.0;
+    const double vp = (ang[i1] - ang[i0]) / dt, vy = (ang[m + i1] - ang[m + i0]) / dt;
+    spd[i] = static_cast<float>(std::sqrt(vp * vp + vy * vy));
+  }
+  // Coupling with energy (before the speeds are sorted).
+  if (energy_db.size() == track.size()) {
+    double best = -2.0, best_lag = 0.0;
+    for (int lag = -15; lag <= 15; ++lag) {  // +-0.5 s at 30 fps; lag > 0: speed at i, energy at i+lag
+      double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+      double cnt = 0;
+      for (std::size_t i = 0; i < m; ++i) {
+        const long j = static_cast<long>(i) + lag;
+        if (j < 0 || j >= static_cast<long>(m)) continue;
+        std::size_t k = static_cast<std::size_t>(j * fps / 30.0);
+        if (k >= energy_db.size()) k = energy_db.size() - 1;
+        const double x = spd[i], y = energy_db[k];
+        sx += x; sy += y; sxx += x * x; syy += y * y; sxy += x * y; cnt += 1;
+      }
+      const double cov = sxy / cnt - sx / cnt * sy / cnt;
+      const double vx = sxx / cnt - sx / cnt * sx / cnt, vy = syy / cnt - sy / cnt * sy / cnt;
+      const double rr = (vx > 0 && vy > 0) ? cov / std::sqrt(vx * vy) : 0.0;
+      if (rr > best) {
+        best = rr;
+        best_lag = lag / 30.0;
+      }
+    }
+    out.best_r = best;
+    out.best_lag_s = best_lag;
+  }
+  std::sort(spd, spd + m);
+  out.speed_p50 = spd[m / 2];
+  out.speed_p90 = spd[m * 9 / 10];
+  out.speed_p99 = spd[m * 99 / 100];
+  return status::ok;
+}
+
+/// A synthetic prosody track for tests and fitting: inside the given own speech intervals,
+/// syllables at ~4.5 Hz (jittered) with random stress; energy in dB, f0 with accents.
+/// `own`/`partner` are [start, end) pairs in seconds, sorted; `out` gets one frame per 1/fps.
+template <class Interval>
+inline void make_synthetic_prosody(span<const Interval> own, span<const Interval> partner, double fps,
+                                   std::uint64_t seed, span<prosody_frame> out) noexcept {
+  rng r(seed);
+  const double base_f0 = r.uniform(95.0, 230.0);
+  std::size_t io = 0, ip = 0;
+  double next_syll = 0.0, syll_t = -1.0, syll_amp = 0.0, syll_dur = 0.2, accent = 0.0;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double t = k / fps;
+    while (io < own.size() && own[io].end_s <= t) ++io;
+    while (ip < partner.size() && partner[ip].end_s <= t) ++ip;
+    prosody_frame f;
+    f.speaking = io < own.size() && own[io].start_s <= t;
+    f.partner_speaking = ip < partner.size() && partner[ip].start_s <= t;
+    f.energy_db = static_cast<float>(-60.0 + r.normal(0.0, 1.0));
+    if (f.speaking) {
+      if (t >= next_syll) {
+        syll_t = t;
+        syll_dur = r.uniform(0.12, 0.28);
+        const bool stressed = r.bernoulli(0.3);
+        syll_amp = stressed ? r.uniform(14.0, 22.0) : r.uniform(6.0, 13.0);
+        accent = stressed && r.bernoulli(0.6) ? r.uniform(1.0, 4.0) : 0.0;
+        next_syll = t + r.uniform(0.16, 0.30);
+      }
+      const double u = (t - syll_t) / syll_dur;
+      const double env = (u >= 0.0 && u <= 1.0) ? std::sin(k_pi * u) : 0.0;
+      f.energy_db = static_cast<float>(-35.0 + syll_amp * env + r.normal(0.0, 0.7));
+      f.voiced = env > 0.3;
+      if (f.voiced)
+        f.f0_hz = static_cast<float>(base_f0 * det_exp(0.05776 * accent * env + r.normal(0.0, 0.01)));
+    } else {
+      next_syll = t;
+    }
+    out[k] = f;
+  }
+}
+
+}  // namespace s3gaze::motion
