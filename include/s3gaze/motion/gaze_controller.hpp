@@ -1,0 +1,474 @@
+// motion/gaze_controller.hpp: gaze targets -> head and eye rotation curves, per agent.
+//
+// One controller per agent (S3 paper Sections 3, 5.4, 5.7, plus gestures and blinks):
+//  * Gaze state: the gaze direction relative to the body, seen from the head pivot, and the
+//    log of the look-at distance: (yaw, pitch, ln r). It moves as a sum of minimum-jerk
+//    sub-movements (motion/submovement.hpp): at each gaze command an eye sub-movement of gain α
+//    toward a noisy target (σ = (1 − α)‖Δθ‖/3 per axis), main-sequence duration (≥ 100 ms);
+//    then every 200 ms a new one toward the remaining error, exact once the error is under
+//    `eye_exact_below`. Sub-movements superpose, so a new command during a shift never makes
+//    a velocity step.
+//  * Head: ik::head_contribution<> gives the head target (closed form of the paper's
+//    objective, then refined with the real eye positions so the eyes end inside the eye reach,
+//    then the head range). One sub-movement (α = 0: no noise, no corrections) of
+//    max(600 ms, 1.875·|Δ|/head_peak_velocity), starting U(100, 200) ms after the eyes.
+//  * Eyes: each frame the look-at point is rebuilt from the gaze state and each eye's angles
+//    are computed from it in that eye's frame (ik::eye_angles), so the eyes hold a world point
+//    while the head moves (vestibulo-ocular reflex) and converge on near points. Eye angles
+//    are clamped to the motor range; while the head is still on its way to a far target the
+//    eyes may wait at their limit.
+//  * Microsaccades (motion/microsaccade.hpp) in fixations, blinks (motion/blink.hpp), gestures
+//    (motion/gesture.hpp) and an optional per-frame head delta (the rhythmic head controller,
+//    motion/rhythmic_head.hpp, or listener nods) are layered on top; the head sum is clamped to
+//    the head range.
+//  * Pursuit: when the commanded point or the rig moves by less than `pursuit_max` between
+//    steps the gaze follows it directly; a larger jump starts a new shift.
+//
+// Streaming: push_target()/push_gesture() queue inputs (time-ordered, fixed capacity), step(t)
+// processes every event up to t in time order and returns the pose at t. All random draws happen
+// at event times that do not depend on the frame rate, and every curve is a closed form of
+// time, so the same inputs and seed give the same curves at 30, 60 or 100 fps and bit-identical
+// frames whether run in one process() call or step by step. step() is noexcept and does not
+// allocate.
+//
+// Not guaranteed: targets outside head range + eye range (e.g. behind the body) are followed
+// as far as the limits allow, turning the way the gaze was already turning; moving targets are
+// followed by pursuit only as well as the caller updates their point.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include "../core/math.hpp"
+#include "../core/ring_buffer.hpp"
+#include "../core/rng.hpp"
+#include "../core/span.hpp"
+#include "../core/static_vector.hpp"
+#include "../core/status.hpp"
+#include "../ik/angles.hpp"
+#include "../ik/eye_angles.hpp"
+#include "../ik/head_contribution.hpp"
+#include "../ik/limits.hpp"
+#include "blink.hpp"
+#include "gesture.hpp"
+#include "microsaccade.hpp"
+#include "submovement.hpp"
+#include "types.hpp"
+
+namespace s3gaze {
+namespace motion {
+
+/// Runtime parameters of the controller (all radians / seconds).
+struct controller_params {
+  ik::eye_limits eye_limits{};       ///< motor range, ±45° / ±35°
+  ik::head_limits head_limits{};     ///< neck range
+  double eye_gain = 0.9;             ///< α of the eye sub-movements, in [0.5, 1]
+  double eye_min_duration_s = 0.1;   ///< paper: 100 ms (longer per the main sequence)
+  double eye_correction_interval_s = 0.2;  ///< paper: a new eye sub-movement every 200 ms
+  double eye_exact_below = deg2rad(2.5);   ///< remaining error under which a sub-movement is exact
+  double head_duration_s = 0.6;      ///< paper: 600 ms
+  double head_peak_velocity = deg2rad(150.0);  ///< longer head movements for large shifts
+  double head_latency_min_s = 0.1, head_latency_max_s = 0.2;  ///< head starts after the eyes
+  double pursuit_max = deg2rad(2.0); ///< per step; a larger target jump is a new shift
+  double min_distance_m = 0.1;       ///< look-at points closer than this are pushed out
+  bool microsaccades = true;
+  bool blinks = true;
+  microsaccade_params microsaccade{};
+  blink_params blink{};
+
+  status validate() const noexcept {
+    if (!eye_limits.valid() || !head_limits.valid()) return status::invalid_argument;
+    if (!(eye_gain >= 0.5 && eye_gain <= 1.0)) return status::invalid_argument;
+    if (!(eye_min_duration_s > 0.0) || !(eye_correction_interval_s > 0.0)) return status::invalid_argument;
+    if (!(eye_exact_below >= 0.0) || !(head_duration_s > 0.0) || !(head_peak_velocity > 0.0))
+      return status::invalid_argument;
+    if (!(head_latency_min_s >= 0.0) || head_latency_max_s < head_latency_min_s) return status::invalid_argument;
+    if (!(pursuit_max >= 0.0) || !(min_distance_m > 0.0)) return status::invalid_argument;
+    if (!microsaccade.valid() || !blink.valid()) return status::invalid_argument;
+    return status::ok;
+  }
+};
+
+/// Compile-time settings. Derive and override what you need.
+struct controller_defaults {
+  using head_policy = ik::default_head_policy;
+  static constexpr std::size_t max_queued_targets = 128;
+  static constexpr std::size_t max_gestures = 64;
+};
+
+template <class Settings = controller_defaults>
+class gaze_controller {
+ public:
+  using head_ik_type = ik::head_contribution<typename Settings::head_policy>;
+  static constexpr std::size_t k_max_targets = Settings::max_queued_targets;
+  static constexpr std::size_t k_max_gestures = Settings::max_gestures;
+
+  /// The head-contribution solver (weights, θ_p policy parameters, eye reach). Set before init()
+  /// or between steps; init() copies the head range from params into it.
+  head_ik_type head_ik{};
+
+  /// Validates params and resets to a neutral pose (head 0, looking 2 m straight ahead) at t = 0.
+  status init(const controller_params& params, const agent_rig& rig, std::uint64_t seed) noexcept {
+    const status st = params.validate();
+    if (st != status::ok) return st;
+    m_p = params;
+    head_ik.limits = params.head_limits;
+    m_rig = rig;
+    rng root(seed);
+    m_rng_eye = root.fork(1);
+    m_rng_head = root.fork(2);
+    m_rng_ms = root.fork(3);
+    m_targets.clear();
+    m_gestures.clear();
+    m_t = 0.0;
+    const double zero3[3] = {0.0, 0.0, det_log(2.0)};
+    m_eye.reset(zero3);
+    const double zero2[2] = {0.0, 0.0};
+    m_head.reset(zero2);
+    m_ms.reset(zero2);
+    m_have_target = false;
+    m_target_point = rig.head_pivot_world + rig.world_from_body * vec3d(0.0, 0.0, 2.0);
+    m_target[0] = 0.0;
+    m_target[1] = 0.0;
+    m_target[2] = zero3[2];
+    m_kind = gaze_kind::focus;
+    m_tick_t = k_never;
+    m_head_t = k_never;
+    m_ms_t = k_never;
+    m_blink.reset(params.blink, root.fork(4), 0.0);
+    m_prev_eyes = ik::eye_pair{};
+    m_initialised = true;
+    return status::ok;
+  }
+
+  /// Sets the starting pose (before the first step, or to teleport): head angles (only pitch and
+  /// yaw are used; roll comes from gestures and deltas) and the point looked at.
+  void set_pose(const ik::head_angles& head, const vec3d& look_at_world) noexcept {
+    const double h[2] = {head.yaw, head.pitch};
+    m_head.reset(h);
+    m_target_point = look_at_world;
+    body_angles(look_at_world, 0.0, m_target);
+    m_eye.reset(m_target);
+    const double zero2[2] = {0.0, 0.0};
+    m_ms.reset(zero2);
+    m_tick_t = k_never;
+    m_head_t = k_never;
+    m_ms_t = m_p.microsaccades ? m_t + microsaccade_sampler::first_delay(m_rng_ms, m_p.microsaccade) : k_never;
+    m_have_target = true;
+  }
+
+  /// Changes the rig (body rotation, pivot, eyes); the gaze follows by pursuit or a new shift.
+  void set_rig(const agent_rig& rig) noexcept { m_rig = rig; }
+  const agent_rig& rig() const noexcept { return m_rig; }
+  const controller_params& params() const noexcept { return m_p; }
+
+  /// Queues a gaze command. Commands must come in non-decreasing t_s (earlier ones are moved to
+  /// the last queued time). Returns false when the queue is full.
+  bool push_target(const gaze_command& c) noexcept {
+    if (m_targets.full()) return false;
+    gaze_command q = c;
+    if (!m_targets.empty() && q.t_s < m_targets.back().t_s) q.t_s = m_targets.back().t_s;
+    if (q.t_s < m_t) q.t_s = m_t;
+    return m_targets.push(q);
+  }
+  /// Queues a gesture; false when full. Gestures may overlap and come in any order.
+  bool push_gesture(const gesture_span& g) noexcept {
+    return m_gestures.push_back(gesture_curve::from(g));
+  }
+  /// Updates the point of the command in force (a moving partner) without a new command.
+  void update_target_point(const vec3d& p) noexcept { m_target_point = p; }
+
+  std::size_t queued_targets() const noexcept { return m_targets.size(); }
+
+  /// Advances to time t_s (non-decreasing; an earlier time is treated as the last one) and
+  /// returns the pose. `head_delta` (pitch, yaw, roll) is added to the head before clamping.
+  frame_pose step(double t_s, const ik::head_angles& head_delta = ik::head_angles{}) noexcept {
+    if (t_s < m_t) t_s = m_t;
+    run_events(t_s);
+    m_t = t_s;
+    track(t_s);
+    return evaluate(t_s, head_delta);
+  }
+
+  /// Offline: out.size() frames at t0_s + k / fps, with optional per-frame head deltas
+  /// (deltas.size() == 0 or == out.size()).
+  status process(span<frame_pose> out, double t0_s, double fps,
+                 span<const ik::head_angles> deltas = span<const ik::head_angles>()) noexcept {
+    if (!(fps > 0.0)) return status::invalid_argument;
+    if (!deltas.empty() && deltas.size() != out.size()) return status::invalid_argument;
+    for (std::size_t k = 0; k < out.size(); ++k)
+      out[k] = step(t0_s + static_cast<double>(k) / fps, deltas.empty() ? ik::head_angles{} : deltas[k]);
+    return status::ok;
+  }
+
+  // --- introspection (tests, tools) ---
+  /// The gaze-driven head (no gestures, no deltas) at the last step's time.
+  ik::yaw_pitch gaze_head(double t) const noexcept {
+    double h[2];
+    m_head.position(t, h);
+    return {h[0], h[1]};
+  }
+  long long blink_count() const noexcept { return m_blink.count(); }
+  long long microsaccade_count() const noexcept { return m_ms_count; }
+  double last_microsaccade_amplitude() const noexcept { return m_ms_last_amp; }
+  double time() const noexcept { return m_t; }
+
+ private:
+  static constexpr double k_never = 1e300;
+
+  // Angles of a world point relative to the body, from the pivot: (yaw, pitch, ln r).
+  void body_angles(const vec3d& p, double yaw_hint, double out[3]) const noexcept {
+    const vec3d v = m_rig.world_from_body.transpose() * (p - m_rig.head_pivot_world);
+    const ik::yaw_pitch a = ik::angles_near(v, yaw_hint);
+    double r = v.norm();
+    if (!(r > m_p.min_distance_m)) r = m_p.min_distance_m;
+    out[0] = a.yaw;
+    out[1] = clamp(a.pitch, -deg2rad(89.0), deg2rad(89.0));
+    out[2] = det_log(r);
+  }
+
+  void run_events(double t) noexcept {
+    for (;;) {
+      // candidate times, in a fixed tie order
+      double te = k_never;
+      int which = -1;
+      if (!m_targets.empty() && m_targets.front().t_s <= t && m_targets.front().t_s < te) {
+        te = m_targets.front().t_s;
+        which = 0;
+      }
+      if (m_tick_t <= t && m_tick_t < te) {
+        te = m_tick_t;
+        which = 1;
+      }
+      if (m_head_t <= t && m_head_t < te) {
+        te = m_head_t;
+        which = 2;
+      }
+      if (m_ms_t <= t && m_ms_t < te) {
+        te = m_ms_t;
+        which = 3;
+      }
+      if (m_p.blinks && m_blink.next_time() <= t && m_blink.next_time() < te) {
+        te = m_blink.next_time();
+        which = 4;
+      }
+      if (which < 0) return;
+      m_eye.retire(te);
+      m_head.retire(te);
+      m_ms.retire(te);
+      switch (which) {
+        case 0: shift(te, m_targets.pop()); break;
+        case 1: correct(te); break;
+        case 2: start_head(te); break;
+        case 3: microsaccade(te); break;
+        case 4: m_blink.fire_spontaneous(); break;
+        default: return;
+      }
+    }
+  }
+
+  static double norm2(double a, double b) noexcept { return std::sqrt(a * a + b * b); }
+
+  // One eye sub-movement from the planned end toward the target; exact when close.
+  void eye_submovement(double te) noexcept {
+    double e[3];
+    m_eye.planned_end(e);
+    double d[3] = {m_target[0] - e[0], m_target[1] - e[1], m_target[2] - e[2]};
+    const double a = norm2(d[0], d[1]);
+    if (a >= m_p.eye_exact_below) {
+      const double g = m_p.eye_gain, sd = (1.0 - g) * a / 3.0;
+      d[0] = g * d[0] + m_rng_eye.normal(0.0, sd);
+      d[1] = g * d[1] + m_rng_eye.normal(0.0, sd);
+    }
+    const double amp = norm2(d[0], d[1]);
+    m_eye.add(te, main_sequence_duration_s(amp, m_p.eye_min_duration_s), d);
+  }
+
+  void shift(double te, const gaze_command& c) noexcept {
+    m_cmd = c;
+    m_kind = c.kind;
+    m_target_point = c.point_world;
+    double cur[3];
+    m_eye.planned_end(cur);
+    body_angles(c.point_world, cur[0], m_target);
+    m_have_target = true;
+    // eyes: primary sub-movement now, corrections every 200 ms
+    eye_submovement(te);
+    m_tick_t = te + m_p.eye_correction_interval_s;
+    // fixational offset back to zero with the saccade
+    double ms_end[2];
+    m_ms.planned_end(ms_end);
+    if (ms_end[0] != 0.0 || ms_end[1] != 0.0) {
+      const double back[2] = {-ms_end[0], -ms_end[1]};
+      m_ms.add(te, m_p.eye_min_duration_s, back);
+    }
+    m_ms_t = k_never;
+    // head: target now, movement after the latency
+    plan_head(te, c.dwell_s);
+    m_head_t = te + m_rng_head.uniform(m_p.head_latency_min_s, m_p.head_latency_max_s);
+    if (m_p.blinks) {
+      double h[2];
+      m_head.planned_end(h);
+      m_blink.on_shift(te, norm2(m_head_target.yaw - h[0], m_head_target.pitch - h[1]));
+    }
+  }
+
+  void plan_head(double te, double dwell_s) noexcept {
+    double h[2];
+    m_head.position(te, h);
+    ik::head_query q;
+    q.gaze = {m_target[0], m_target[1]};
+    q.current_head = {h[0], h[1]};
+    q.dwell_s = dwell_s;
+    q.kind = m_kind;
+    ik::yaw_pitch head = head_ik.solve(q);
+    // Refine with the real eye positions: move the head just enough that both eyes end inside
+    // the eye reach (the pivot-based angles of the solver ignore the eyes' offset).
+    const ik::eye_limits& reach = head_ik.eye_reach;
+    for (int it = 0; it < 4; ++it) {
+      const ik::mat3d wfh = m_rig.world_from_body * ik::head_rotation({head.pitch, head.yaw, 0.0});
+      const ik::yaw_pitch l = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.left_offset(),
+                                                 m_target_point, 0.0);
+      const ik::yaw_pitch r = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.right_offset(),
+                                                 m_target_point, 0.0);
+      auto excess = [](double v, double lo, double hi) { return v > hi ? v - hi : (v < lo ? v - lo : 0.0); };
+      const double ly = excess(l.yaw, -reach.yaw_max, reach.yaw_max);
+      const double ry = excess(r.yaw, -reach.yaw_max, reach.yaw_max);
+      const double lp = excess(l.pitch, -reach.pitch_up, reach.pitch_down);
+      const double rp = excess(r.pitch, -reach.pitch_up, reach.pitch_down);
+      const double ey = std::fabs(ly) > std::fabs(ry) ? ly : ry;
+      const double ep = std::fabs(lp) > std::fabs(rp) ? lp : rp;
+      if (ey == 0.0 && ep == 0.0) break;
+      // behind the head the eye yaw wraps: push toward the side the gaze state turns to
+      head.yaw += (std::fabs(ey) > k_pi * 0.5) ? (m_target[0] >= head.yaw ? 1.0 : -1.0) * deg2rad(30.0) : ey;
+      head.pitch += ep;
+      head = m_p.head_limits.clamped(head);
+    }
+    m_head_target = head;
+  }
+
+  void start_head(double te) noexcept {
+    m_head_t = k_never;
+    double h[2];
+    m_head.planned_end(h);
+    const double d[2] = {m_head_target.yaw - h[0], m_head_target.pitch - h[1]};
+    const double a = norm2(d[0], d[1]);
+    if (a == 0.0) return;
+    double dur = 1.875 * a / m_p.head_peak_velocity;
+    if (dur < m_p.head_duration_s) dur = m_p.head_duration_s;
+    m_head.add(te, dur, d);
+  }
+
+  void correct(double te) noexcept {
+    double e[3];
+    m_eye.planned_end(e);
+    const double a = norm2(m_target[0] - e[0], m_target[1] - e[1]);
+    if (a <= 1e-7 && std::fabs(m_target[2] - e[2]) <= 1e-7) {
+      m_tick_t = k_never;
+      // fixation starts when the last eye sub-movement ends
+      if (m_p.microsaccades) {
+        double fix = m_eye.moving() ? m_eye.end_time() : te;
+        double t = fix + microsaccade_sampler::first_delay(m_rng_ms, m_p.microsaccade);
+        m_ms_t = t > te ? t : te;
+      }
+      return;
+    }
+    eye_submovement(te);
+    m_tick_t = te + m_p.eye_correction_interval_s;
+  }
+
+  void microsaccade(double te) noexcept {
+    double off[2], nxt[2];
+    m_ms.planned_end(off);
+    microsaccade_sampler::step(m_rng_ms, m_p.microsaccade, off, nxt);
+    const double d[2] = {nxt[0] - off[0], nxt[1] - off[1]};
+    const double a = norm2(d[0], d[1]);
+    m_ms.add(te, microsaccade_sampler::duration_s(a), d);
+    ++m_ms_count;
+    m_ms_last_amp = a;
+    m_ms_t = te + microsaccade_sampler::interval(m_rng_ms, m_p.microsaccade);
+  }
+
+  // Pursuit of a moving point / rig; large jumps start a new shift.
+  void track(double t) noexcept {
+    if (!m_have_target) return;
+    double now[3];
+    body_angles(m_target_point, m_target[0], now);
+    const double d[3] = {now[0] - m_target[0], now[1] - m_target[1], now[2] - m_target[2]};
+    if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0) return;
+    if (norm2(d[0], d[1]) <= m_p.pursuit_max) {
+      m_eye.offset(d);
+      m_target[0] = now[0];
+      m_target[1] = now[1];
+      m_target[2] = now[2];
+      return;
+    }
+    gaze_command c = m_cmd;
+    c.t_s = t;
+    c.point_world = m_target_point;
+    m_eye.retire(t);
+    m_head.retire(t);
+    m_ms.retire(t);
+    shift(t, c);
+  }
+
+  frame_pose evaluate(double t, const ik::head_angles& delta) noexcept {
+    frame_pose f;
+    f.t_s = t;
+    f.kind = m_kind;
+    double g[3], ms[2], h[2];
+    m_eye.position(t, g);
+    m_ms.position(t, ms);
+    m_head.position(t, h);
+    gesture_offset go;
+    for (std::size_t i = 0; i < m_gestures.size();) {
+      if (m_gestures[i].end_s() <= t) {  // finished: contributes exactly 0 from now on
+        m_gestures[i] = m_gestures[m_gestures.size() - 1];
+        m_gestures.pop_back();
+        continue;
+      }
+      go += m_gestures[i].at(t);
+      ++i;
+    }
+    const double gy = g[0] + ms[0] + go.gaze_yaw;
+    const double gp = clamp(g[1] + ms[1] + go.gaze_pitch, -deg2rad(89.0), deg2rad(89.0));
+    f.look_at_world = m_rig.head_pivot_world +
+                      m_rig.world_from_body * (ik::direction(gy, gp) * det_exp(g[2]));
+    ik::head_angles head{h[1] + go.head_pitch + delta.pitch, h[0] + go.head_yaw + delta.yaw,
+                         go.head_roll + delta.roll};
+    f.head = m_p.head_limits.clamped(head);
+    const ik::mat3d wfh = m_rig.world_from_body * ik::head_rotation(f.head);
+    const ik::eye_pair eyes =
+        ik::eye_angles(wfh, m_rig.head_pivot_world, m_rig.eyes, f.look_at_world, m_p.eye_limits, m_prev_eyes);
+    m_prev_eyes = eyes;
+    f.eye_left = eyes.left;
+    f.eye_right = eyes.right;
+    f.blink = m_p.blinks ? static_cast<float>(m_blink.closure(t)) : 0.0f;
+    return f;
+  }
+
+  controller_params m_p{};
+  agent_rig m_rig{};
+  rng m_rng_eye{}, m_rng_head{}, m_rng_ms{};
+  ring_buffer<gaze_command, k_max_targets> m_targets;
+  static_vector<gesture_curve, k_max_gestures> m_gestures;
+  submovement_sum<3, 16> m_eye;
+  submovement_sum<2, 8> m_head;
+  submovement_sum<2, 8> m_ms;
+  blink_generator m_blink;
+  gaze_command m_cmd{};
+  vec3d m_target_point{0.0, 0.0, 1.0};
+  double m_target[3] = {0.0, 0.0, 0.0};
+  ik::yaw_pitch m_head_target{};
+  ik::eye_pair m_prev_eyes{};
+  gaze_kind m_kind = gaze_kind::focus;
+  double m_t = 0.0;
+  double m_tick_t = k_never, m_head_t = k_never, m_ms_t = k_never;
+  long long m_ms_count = 0;
+  double m_ms_last_amp = 0.0;
+  bool m_have_target = false;
+  bool m_initialised = false;
+};
+
+}  // namespace motion
+}  // namespace s3gaze

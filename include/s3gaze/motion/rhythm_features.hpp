@@ -1,0 +1,82 @@
+// motion/rhythm_features.hpp: the input vector of the rhythmic head network (S3 paper, 5.5).
+//
+// One vector per audio feature frame (100 frames per second, docs/conventions.md), built from
+// the audio front end's feature frame (s3gaze::audio::feature_frame: mel[64], energy_db, f0_hz,
+// voiced, speech) and, when a transcript exists, three word-level cues standing in for the
+// paper's BERT features. Layout (k_rhythm_features = 71 floats):
+//
+//   [0, 64)  mel[i]                     the front end's log-mel energies, as given
+//   64       energy_db                  frame intensity (dB)
+//   65       log F0                     ln(f0_hz / 100) if voiced and f0 > 0, else 0
+//   66       voiced                     0 / 1
+//   67       speech                     0 / 1 (voice activity of this agent's channel)
+//   68       word onset                 1 in the frame where a word starts, else 0
+//   69       sentence position          0 at a sentence's first word .. 1 at its last, 0 if none
+//   70       speaking rate              words per second over the last 2 s, divided by 4
+//
+// Without a transcript, 68..70 are 0. Normalisation (per-dimension mean and inverse standard
+// deviation) belongs to the trained weights: rhythm_norm carries it, identity by default.
+// The network (motion/rhythmic_head.hpp) maps windows of these vectors to Δθ_head = (pitch,
+// yaw, roll) per frame, radians.
+#pragma once
+
+#include <cstddef>
+
+#include "../core/math.hpp"
+
+namespace s3gaze {
+namespace motion {
+
+inline constexpr std::size_t k_rhythm_mels = 64;
+inline constexpr std::size_t k_rhythm_features = 71;
+inline constexpr std::size_t k_rhythm_outputs = 3;  ///< Δ pitch, Δ yaw, Δ roll (radians)
+inline constexpr double k_rhythm_frame_rate = 100.0;
+
+namespace rhythm_index {
+inline constexpr std::size_t mel = 0;
+inline constexpr std::size_t energy_db = 64;
+inline constexpr std::size_t log_f0 = 65;
+inline constexpr std::size_t voiced = 66;
+inline constexpr std::size_t speech = 67;
+inline constexpr std::size_t word_onset = 68;
+inline constexpr std::size_t sentence_position = 69;
+inline constexpr std::size_t speaking_rate = 70;
+}  // namespace rhythm_index
+
+/// Word-level cues for one frame (all zero without a transcript).
+struct transcript_cues {
+  float word_onset = 0.0f;
+  float sentence_position = 0.0f;
+  float words_per_s = 0.0f;
+};
+
+/// Per-dimension normalisation x' = (x − mean)·inv_std, shipped with the weights.
+struct rhythm_norm {
+  float mean[k_rhythm_features] = {};
+  float inv_std[k_rhythm_features] = {};
+  rhythm_norm() noexcept {
+    for (std::size_t i = 0; i < k_rhythm_features; ++i) inv_std[i] = 1.0f;
+  }
+};
+
+/// Fills out[k_rhythm_features] from any frame type with members mel[64], energy_db, f0_hz,
+/// voiced, speech (s3gaze::audio::feature_frame has them). Non-finite inputs become 0.
+template <class Frame>
+inline void build_rhythm_features(const Frame& f, const transcript_cues& cues, const rhythm_norm& norm,
+                                  float* out) noexcept {
+  auto fin = [](double v) -> float { return (v == v && v < 1e30 && v > -1e30) ? static_cast<float>(v) : 0.0f; };
+  for (std::size_t i = 0; i < k_rhythm_mels; ++i) out[rhythm_index::mel + i] = fin(f.mel[i]);
+  out[rhythm_index::energy_db] = fin(f.energy_db);
+  const bool voiced = static_cast<bool>(f.voiced);
+  const double f0 = static_cast<double>(f.f0_hz);
+  out[rhythm_index::log_f0] = (voiced && f0 > 0.0 && f0 < 1e6) ? static_cast<float>(det_log(f0 / 100.0)) : 0.0f;
+  out[rhythm_index::voiced] = voiced ? 1.0f : 0.0f;
+  out[rhythm_index::speech] = static_cast<bool>(f.speech) ? 1.0f : 0.0f;
+  out[rhythm_index::word_onset] = fin(cues.word_onset);
+  out[rhythm_index::sentence_position] = fin(cues.sentence_position);
+  out[rhythm_index::speaking_rate] = fin(cues.words_per_s / 4.0f);
+  for (std::size_t i = 0; i < k_rhythm_features; ++i) out[i] = (out[i] - norm.mean[i]) * norm.inv_std[i];
+}
+
+}  // namespace motion
+}  // namespace s3gaze
