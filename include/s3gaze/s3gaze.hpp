@@ -2,3 +2,4 @@
 // Areas add their umbrella headers here as they land.
 #pragma once
 #include "core/core.hpp"
+#include "gaze/gaze.hpp"
