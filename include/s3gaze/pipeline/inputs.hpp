@@ -1,0 +1,77 @@
+// pipeline/inputs.hpp: what the assembled pipeline is told besides audio: timed words, script
+// tags and (for a mixed track) who speaks when. Core types: no allocation, no exceptions.
+//
+// Times are seconds from the start of the audio. The offline run gets everything at init();
+// the streaming pipeline also accepts words and tags later, as they become known (a TTS
+// engine knows its text before its audio): they must arrive before the pipeline reaches
+// their start time minus its latency, otherwise they only affect later frames (documented
+// on pipeline::push_word / push_tag).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "../core/span.hpp"
+
+namespace s3gaze::pipeline {
+
+/// One recognised or scripted word of one agent.
+struct timed_word {
+  double start_s = 0.0;
+  double end_s = 0.0;
+  bool ends_sentence = false;  ///< the word carries '.', '?' or '!' (or ends a segment)
+};
+
+/// Script tags (paper Section 5.6, Table 1). Spans have start < end; point tags (nod, shake)
+/// use start_s only.
+enum class tag_kind : std::uint8_t {
+  avert_up,
+  avert_down,
+  avert_left,
+  avert_right,
+  no_aversion,  ///< force focus on the partner
+  aversion,     ///< force aversion
+  look_at,      ///< look at hotspot `hotspot` (or agent `target_agent`) while active
+  nod,          ///< a head nod gesture at start_s
+  shake         ///< a head shake gesture at start_s
+};
+
+/// A tag with its time span, already aligned to the words it encloses.
+struct tag_span {
+  std::uint8_t agent = 0;      ///< index of the agent whose line carries the tag
+  tag_kind kind = tag_kind::no_aversion;
+  std::int16_t hotspot = -1;   ///< look_at: hotspot index, or -1
+  std::int16_t target_agent = -1;  ///< look_at: agent index when NAME is an agent, or -1
+  double start_s = 0.0;
+  double end_s = 0.0;
+  bool active_at(double t_s) const noexcept { return t_s >= start_s && t_s < end_s; }
+};
+
+/// A stretch of speech of one agent (from an RTTM diarization of a mixed track).
+struct speech_span {
+  std::uint8_t agent = 0;
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
+/// Where the audio comes from.
+enum class audio_mode : std::uint8_t {
+  per_agent,  ///< one track per agent (blocks[a] is agent a's audio)
+  mixed       ///< one mixed track (blocks[0]); speech_spans say who speaks when
+};
+
+/// Everything but the audio itself. Spans are read during init() and copied; the caller's
+/// storage need not outlive init().
+struct run_inputs {
+  double fps = 30.0;                 ///< output frames per second, (0, 1000]
+  std::uint64_t seed = 1;            ///< all randomness derives from it
+  audio_mode mode = audio_mode::per_agent;
+  span<const timed_word> words[8];   ///< per agent (index < agent count), sorted by start
+  span<const tag_span> tags;         ///< any order
+  span<const speech_span> speech;    ///< mixed mode: any order
+  /// Extra capacity for words/tags pushed while streaming (beyond those given here).
+  std::size_t stream_word_capacity = 0;
+  std::size_t stream_tag_capacity = 0;
+};
+
+}  // namespace s3gaze::pipeline

@@ -1,0 +1,554 @@
+// pipeline/pipeline.hpp: the assembled S3 pipeline, pipeline<Config>.
+//
+// A plain object whose stages are named slots of a compile-time config (STYLE.md, "A
+// pipeline"): audio features -> aversion probability -> gaze planner -> head/eye IK ->
+// rhythmic head, gestures and blinks -> agent_frame per agent at the output fps.
+//
+//   struct my_config : s3gaze::pipeline::default_config {
+//     static constexpr std::size_t max_agents = 2;
+//     using aversion = my_aversion;            // any type with reset(rng) and step(input)
+//   };
+//   s3gaze::pipeline::pipeline<my_config> p;   // fine on the stack or static
+//   p.init(scene, inputs);                     // validates; the only place that allocates
+//   p.run(tracks, frames);                     // offline, whole tracks
+//   // or streaming:
+//   p.process(blocks, out);  ...  p.finish(out);
+//
+// Offline and streaming give bit-identical frames: run() is process() over the whole tracks
+// followed by finish(), and every stage advances per 10 ms tick, never per call.
+//
+// Timing. The control rate is 100 Hz (tick j at t = j * 10 ms, one feature frame each; frame
+// j of the feature stream covers samples [160 j, 160 j + window)). Output frame k is at
+// t = k / fps, linearly interpolated between ticks floor(100 t) and floor(100 t) + 1
+// (discrete fields - state, target - from the nearer tick). Frame k is returned by the
+// process() call whose audio completes tick floor(100 t) + 1 + planner lookahead, so the
+// latency from a frame's time to its emission is at most k_latency_samples samples
+// (= 10 ms interpolation + the feature window + the planner lookahead; 35 ms with the
+// default slots). At the end of the stream, finish() pads with silence internally and
+// returns the remaining frames; the stream has frame_count(n) = ceil(n * fps / 16000) frames.
+//
+// Audio: float samples in [-1, 1] at 16 kHz (the io layer converts/resamples), one track per
+// agent, or one mixed track with speech spans (diarization) saying who speaks when; in the
+// mixed mode each agent's features see the mix gated by its speech spans.
+//
+// Slots (types in Config; defaults in default_config):
+//   features  per agent: frame_type, k_lookahead_samples, reset(), push(x, n), pull(frame&)
+//   aversion  per agent: reset(rng), float step(const aversion_input<frame_type>&)
+//   planner   template <class Scene>: k_lookahead_ticks, reset(scene, rng),
+//             step(const planner_input<max_agents>&, gaze_decision*)
+//   ik        per agent: reset(), step(const ik_input&, agent_pose&)
+//   motion    per agent: reset(rng), float step(t, agent, shift, shift_angle, tags, head_offset)
+//   rhythm    per agent: reset(), step(const frame_type&, head_offset)
+//
+// Not guaranteed: the same bits across CPUs/compilers for the trigonometry in the IK (the
+// same build gives the same bits for every block size, which is what is tested).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <new>
+#include <type_traits>
+
+#include "../config.hpp"
+#include "../core/allocator.hpp"
+#include "../core/math.hpp"
+#include "../core/rng.hpp"
+#include "../core/span.hpp"
+#include "../core/status.hpp"
+#include "../gaze/scene.hpp"
+#include "animation.hpp"
+#include "inputs.hpp"
+#include "placeholders.hpp"
+#include "slots.hpp"
+
+namespace s3gaze::pipeline {
+
+/// The default slots. Fields marked "placeholder" are pipeline/placeholders.hpp stand-ins
+/// that will be replaced by the real components of the audio, net, planner and motion areas.
+struct default_config {
+  static constexpr std::size_t max_agents = 4;
+  static constexpr std::size_t max_hotspots = 16;
+  static constexpr std::size_t max_hotspot_keys = 64;
+  using features = placeholder::energy_vad_features;      // placeholder
+  using aversion = placeholder::turn_heuristic_aversion;  // placeholder
+  template <class Scene>
+  using planner = placeholder::simple_planner<Scene>;     // placeholder
+  using ik = placeholder::proportional_ik;                // placeholder
+  using motion = placeholder::blink_gesture_motion;       // placeholder
+  using rhythm = placeholder::energy_rhythm;              // placeholder
+};
+
+/// Result of process()/finish()/run(): a status and the number of frames written (each
+/// frame is agent_count() consecutive agent_frame values, frame-major).
+struct process_result {
+  status st = status::ok;
+  std::size_t frames = 0;
+};
+
+template <class Config = default_config>
+class pipeline {
+ public:
+  static constexpr std::size_t k_max_agents = Config::max_agents;
+  static_assert(k_max_agents >= 1 && k_max_agents <= 8, "max_agents must be in [1, 8]");
+  using scene_type = gaze::scene<Config::max_agents, Config::max_hotspots, Config::max_hotspot_keys>;
+  using features_type = typename Config::features;
+  using feature_frame = typename features_type::frame_type;
+  using aversion_type = typename Config::aversion;
+  using planner_type = typename Config::template planner<scene_type>;
+  using ik_type = typename Config::ik;
+  using motion_type = typename Config::motion;
+  using rhythm_type = typename Config::rhythm;
+
+  static constexpr std::size_t k_feature_lookahead = static_cast<std::size_t>(features_type::k_lookahead_samples);
+  static constexpr std::size_t k_planner_lookahead_ticks = static_cast<std::size_t>(planner_type::k_lookahead_ticks);
+  /// Upper bound of the delay between a frame's time and the end of the audio that releases it.
+  static constexpr std::size_t k_latency_samples =
+      k_hop_samples + k_feature_lookahead + k_planner_lookahead_ticks * k_hop_samples;
+
+  pipeline() = default;
+  pipeline(const pipeline&) = delete;
+  pipeline& operator=(const pipeline&) = delete;
+  ~pipeline() { release(); }
+
+  /// Validates the scene and inputs, copies them, allocates the word/tag/span stores (through
+  /// `alloc`) and resets every slot. Can be called again to start over.
+  status init(const scene_type& scene, const run_inputs& in,
+              allocator& alloc = default_allocator::instance()) noexcept {
+    release();
+    m_ready = false;
+    if (status s = scene.validate(); !ok(s)) return s;
+    if (scene.agents.size() > 8) return status::capacity_exceeded;
+    if (!(in.fps > 0.0 && in.fps <= 1000.0) || !std::isfinite(in.fps)) return status::invalid_argument;
+    m_scene = scene;
+    m_n = scene.agents.size();
+    m_fps = in.fps;
+    m_mode = in.mode;
+    m_alloc = &alloc;
+    // Words: copy and check order; reserve room for streaming pushes.
+    for (std::size_t a = 0; a < m_n; ++a) {
+      const span<const timed_word> w = in.words[a];
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        if (!std::isfinite(w[i].start_s) || !std::isfinite(w[i].end_s)) return status::non_finite;
+        if (w[i].end_s < w[i].start_s || (i > 0 && w[i].start_s < w[i - 1].start_s)) return status::out_of_range;
+      }
+      if (!m_words[a].allocate(alloc, w.size() + in.stream_word_capacity)) return status::capacity_exceeded;
+      for (std::size_t i = 0; i < w.size(); ++i) m_words[a].push(w[i]);
+    }
+    for (std::size_t i = 0; i < in.tags.size(); ++i)
+      if (status s = check_tag(in.tags[i]); !ok(s)) return s;
+    if (!m_tags.allocate(alloc, in.tags.size() + in.stream_tag_capacity)) return status::capacity_exceeded;
+    for (std::size_t i = 0; i < in.tags.size(); ++i) m_tags.push(in.tags[i]);
+    if (m_mode == audio_mode::mixed) {
+      for (std::size_t i = 0; i < in.speech.size(); ++i) {
+        const speech_span& s = in.speech[i];
+        if (!std::isfinite(s.start_s) || !std::isfinite(s.end_s)) return status::non_finite;
+        if (s.agent >= m_n || s.end_s < s.start_s) return status::invalid_argument;
+      }
+      if (!m_speech.allocate(alloc, in.speech.size())) return status::capacity_exceeded;
+      for (std::size_t i = 0; i < in.speech.size(); ++i) m_speech.push(in.speech[i]);
+      // Sort by start (insertion sort: set-up only, spans are few hundred at most).
+      for (std::size_t i = 1; i < m_speech.size; ++i)
+        for (std::size_t j = i; j > 0 && m_speech.data[j].start_s < m_speech.data[j - 1].start_s; --j) {
+          const speech_span t = m_speech.data[j];
+          m_speech.data[j] = m_speech.data[j - 1];
+          m_speech.data[j - 1] = t;
+        }
+    }
+    const rng root(in.seed);
+    for (std::size_t a = 0; a < m_n; ++a) {
+      m_features[a].reset();
+      m_aversion[a].reset(root.fork(100 + a));
+      m_ik[a].reset();
+      m_motion[a].reset(root.fork(300 + a));
+      m_rhythm[a].reset();
+      m_turn[a] = turn_state{};
+      m_word_cursor[a] = 0;
+      m_last_look[a] = vec3::Zero();
+    }
+    m_planner.reset(m_scene, root.fork(200));
+    m_samples = 0;
+    m_pushed = 0;
+    m_ticks = 0;
+    m_next_frame = 0;
+    m_have_prev = false;
+    m_finished = false;
+    for (std::size_t a = 0; a < k_max_agents; ++a) m_pending_valid[a] = false;
+    m_ready = true;
+    return status::ok;
+  }
+
+  std::size_t agent_count() const noexcept { return m_n; }
+  double fps() const noexcept { return m_fps; }
+  const scene_type& scene() const noexcept { return m_scene; }
+  /// Number of output frames for a stream of n samples: ceil(n * fps / 16000).
+  std::size_t frame_count(std::size_t n_samples) const noexcept {
+    return static_cast<std::size_t>(std::ceil(static_cast<double>(n_samples) * m_fps / k_sample_rate));
+  }
+  /// Largest number of frames one process() call over n samples can return (size `out` to
+  /// this times agent_count()).
+  std::size_t max_frames(std::size_t n_samples) const noexcept {
+    // A call completes at most n/160 + 1 ticks; each releases the frames of one tick
+    // interval (at most fps/100 + 1).
+    const double ticks = static_cast<double>(n_samples / k_hop_samples + 2);
+    return static_cast<std::size_t>(std::ceil(ticks * m_fps / 100.0)) + 1;
+  }
+  /// Samples pushed so far.
+  std::size_t samples() const noexcept { return m_samples; }
+
+  /// Adds a word of agent `a` while streaming (in start order). It influences ticks decided
+  /// after it arrives: give it at least k_latency_samples before its end for full effect.
+  status push_word(std::size_t a, const timed_word& w) noexcept {
+    if (!m_ready) return status::not_initialized;
+    if (a >= m_n) return status::invalid_argument;
+    if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s)) return status::non_finite;
+    if (w.end_s < w.start_s || (m_words[a].size && w.start_s < m_words[a].data[m_words[a].size - 1].start_s))
+      return status::out_of_range;
+    return m_words[a].push(w) ? status::ok : status::capacity_exceeded;
+  }
+  /// Adds a script tag while streaming (same timing rule as push_word).
+  status push_tag(const tag_span& t) noexcept {
+    if (!m_ready) return status::not_initialized;
+    if (status s = check_tag(t); !ok(s)) return s;
+    return m_tags.push(t) ? status::ok : status::capacity_exceeded;
+  }
+
+  /// Streaming: consumes n samples of every track (blocks[a] has n samples; mixed mode: one
+  /// block) and writes the frames that became final into `out` (frame-major,
+  /// agent_count() entries per frame). `out` must hold max_frames(n) * agent_count() entries,
+  /// else capacity_exceeded is returned before anything is consumed. noexcept, no allocation.
+  process_result process(span<const span<const float>> blocks, span<agent_frame> out) noexcept {
+    if (!m_ready) return {status::not_initialized, 0};
+    if (m_finished) return {status::invalid_argument, 0};
+    const std::size_t tracks = m_mode == audio_mode::mixed ? 1 : m_n;
+    if (blocks.size() != tracks) return {status::invalid_argument, 0};
+    const std::size_t n = blocks[0].size();
+    for (std::size_t a = 0; a < tracks; ++a)
+      if (blocks[a].size() != n) return {status::invalid_argument, 0};
+    if (out.size() < max_frames(n) * m_n) return {status::capacity_exceeded, 0};
+    return consume(blocks, out);
+  }
+
+  /// Ends the stream: pads with silence until every frame of the stream is final and writes
+  /// the rest into `out` (which must hold frames_left() * agent_count() entries). After
+  /// finish(), call init() to start a new stream.
+  process_result finish(span<agent_frame> out) noexcept {
+    if (!m_ready) return {status::not_initialized, 0};
+    if (m_finished) return {status::ok, 0};
+    const std::size_t total = frame_count(m_samples);
+    if (out.size() < frames_left() * m_n) return {status::capacity_exceeded, 0};
+    begin_output(out, total);
+    static constexpr float zeros[k_hop_samples] = {};
+    span<const float> zb[8];
+    const std::size_t tracks = m_mode == audio_mode::mixed ? 1 : m_n;
+    // Bounded: the slots' lookahead is at most k_latency_samples, so this many hops of
+    // silence complete every frame (the guard only protects against a broken slot).
+    std::size_t guard = k_latency_samples / k_hop_samples + 4;
+    while (m_next_frame < total && !m_overflow && guard-- > 0) {
+      const std::size_t to_hop = k_hop_samples - (m_pushed % k_hop_samples);
+      for (std::size_t a = 0; a < tracks; ++a) zb[a] = span<const float>(zeros, to_hop);
+      feed(span<const span<const float>>(zb, tracks), 0, to_hop, false);
+    }
+    m_finished = true;
+    if (m_next_frame < total) m_overflow = true;
+    process_result r = end_output();
+    if (m_next_frame < total) r.st = status::internal;
+    return r;
+  }
+
+  /// Frames of the stream so far that have not been returned yet.
+  std::size_t frames_left() const noexcept { return frame_count(m_samples) - m_next_frame; }
+
+  /// Offline: the whole tracks (equal length; mixed mode: one track) into `out`, which must
+  /// hold frame_count(n) * agent_count() entries. Identical to process() over any split of
+  /// the same tracks followed by finish(). noexcept, no allocation.
+  process_result run(span<const span<const float>> tracks, span<agent_frame> out) noexcept {
+    if (!m_ready) return {status::not_initialized, 0};
+    if (m_finished || m_samples != 0) return {status::invalid_argument, 0};
+    const std::size_t nt = m_mode == audio_mode::mixed ? 1 : m_n;
+    if (tracks.size() != nt) return {status::invalid_argument, 0};
+    const std::size_t n = tracks[0].size();
+    for (std::size_t a = 0; a < nt; ++a)
+      if (tracks[a].size() != n) return {status::invalid_argument, 0};
+    if (out.size() < frame_count(n) * m_n) return {status::capacity_exceeded, 0};
+    // A stream never emits frame k before it has audio past k / fps, so the whole output
+    // fits in frame_count(n) frames at every step.
+    process_result a = consume(tracks, out);
+    if (!ok(a.st)) return a;
+    process_result b = finish(out.subspan(a.frames * m_n, out.size() - a.frames * m_n));
+    return {b.st, a.frames + b.frames};
+  }
+
+ private:
+  template <class T>
+  struct store {
+    T* data = nullptr;
+    std::size_t size = 0, capacity = 0;
+    bool allocate(allocator& a, std::size_t cap) noexcept {
+      size = 0;
+      capacity = cap;
+      if (cap == 0) return true;
+      data = static_cast<T*>(a.allocate(cap * sizeof(T), alignof(T)));
+      return data != nullptr;
+    }
+    void free(allocator& a) noexcept {
+      if (data) a.deallocate(data, capacity * sizeof(T), alignof(T));
+      data = nullptr;
+      size = capacity = 0;
+    }
+    bool push(const T& v) noexcept {
+      if (size >= capacity) return false;
+      data[size++] = v;
+      return true;
+    }
+    span<const T> view() const noexcept { return span<const T>(data, size); }
+  };
+
+  struct turn_state {
+    bool speaking = false;
+    double start_s = 0.0;
+    double end_s = -1e9;
+  };
+
+  struct tick_out {
+    agent_frame f[k_max_agents];
+  };
+
+  status check_tag(const tag_span& t) const noexcept {
+    if (!std::isfinite(t.start_s) || !std::isfinite(t.end_s)) return status::non_finite;
+    if (t.agent >= m_n) return status::invalid_argument;
+    const bool point = t.kind == tag_kind::nod || t.kind == tag_kind::shake;
+    if (!point && t.end_s < t.start_s) return status::out_of_range;
+    if (t.kind == tag_kind::look_at) {
+      if (t.hotspot >= 0 && static_cast<std::size_t>(t.hotspot) >= m_scene.hotspots.size()) return status::out_of_range;
+      if (t.target_agent >= 0 && static_cast<std::size_t>(t.target_agent) >= m_n) return status::out_of_range;
+      if (t.hotspot < 0 && t.target_agent < 0) return status::invalid_argument;
+    }
+    return status::ok;
+  }
+
+  void release() noexcept {
+    if (!m_alloc) return;
+    for (std::size_t a = 0; a < 8; ++a) m_words[a].free(*m_alloc);
+    m_tags.free(*m_alloc);
+    m_speech.free(*m_alloc);
+  }
+
+  // Pushes `take` samples (not crossing a hop boundary) of every track into the extractors,
+  // then runs the ticks whose feature frames are complete.
+  void feed(span<const span<const float>> blocks, std::size_t off, std::size_t take, bool real) noexcept {
+    if (m_mode == audio_mode::per_agent) {
+      for (std::size_t a = 0; a < m_n; ++a) m_features[a].push(blocks[a].data() + off, take);
+    } else {
+      float gated[k_hop_samples];
+      for (std::size_t a = 0; a < m_n; ++a) {
+        for (std::size_t i = 0; i < take; ++i) {
+          const double t = static_cast<double>(m_pushed + i) / k_sample_rate;
+          gated[i] = speaking_in_spans(a, t) ? blocks[0][off + i] : 0.f;
+        }
+        m_features[a].push(gated, take);
+      }
+    }
+    m_pushed += take;
+    if (real) m_samples += take;
+    for (;;) {
+      bool all = true;
+      for (std::size_t a = 0; a < m_n; ++a)
+        if (!m_pending_valid[a]) m_pending_valid[a] = m_features[a].pull(m_pending[a]);
+      for (std::size_t a = 0; a < m_n; ++a) all = all && m_pending_valid[a];
+      if (!all) break;
+      run_tick();
+      for (std::size_t a = 0; a < m_n; ++a) m_pending_valid[a] = false;
+    }
+  }
+
+  bool speaking_in_spans(std::size_t a, double t) const noexcept {
+    // Spans are sorted by start; a linear scan from the first candidate is fine for the
+    // hundreds of spans of a long dialogue because it stops at the first start after t.
+    for (std::size_t i = 0; i < m_speech.size; ++i) {
+      const speech_span& s = m_speech.data[i];
+      if (s.start_s > t) break;
+      if (s.agent == a && t < s.end_s) return true;
+    }
+    return false;
+  }
+
+  double until_sentence_end(std::size_t a, double t) noexcept {
+    store<timed_word>& w = m_words[a];
+    std::size_t& c = m_word_cursor[a];
+    while (c < w.size && w.data[c].end_s < t) ++c;
+    for (std::size_t i = c; i < w.size; ++i) {
+      if (w.data[i].start_s > t + 30.0) break;
+      if (w.data[i].ends_sentence) return w.data[i].end_s - t;
+    }
+    return -1.0;
+  }
+
+  void run_tick() noexcept {
+    const double t = static_cast<double>(m_ticks) * k_tick_s;
+    turn_timing tt[k_max_agents];
+    for (std::size_t a = 0; a < m_n; ++a) {
+      bool speaking = m_pending[a].speech;
+      if (m_mode == audio_mode::mixed) speaking = speaking_in_spans(a, t);
+      m_pending[a].speech = speaking;
+      turn_state& ts = m_turn[a];
+      if (speaking && !ts.speaking) {
+        // A pause shorter than 0.5 s continues the turn.
+        if (t - ts.end_s > 0.5) ts.start_s = t;
+      }
+      if (!speaking && ts.speaking) ts.end_s = t;
+      ts.speaking = speaking;
+      tt[a].speaking = speaking;
+      tt[a].since_turn_start_s = t - ts.start_s;
+      tt[a].since_turn_end_s = speaking ? 0.0 : t - ts.end_s;
+      tt[a].until_sentence_end_s = until_sentence_end(a, t);
+    }
+    planner_input<k_max_agents> pin;
+    pin.t_s = t;
+    pin.n_agents = m_n;
+    pin.tags = m_tags.view();
+    for (std::size_t a = 0; a < m_n; ++a) {
+      const int partner = m_scene.default_partner(a);
+      const std::size_t pa = partner >= 0 ? static_cast<std::size_t>(partner) : a;
+      aversion_input<feature_frame> ain{t, &m_pending[a], &m_pending[pa], tt[a], tt[pa]};
+      pin.p_avert[a] = m_aversion[a].step(ain);
+      pin.speaking[a] = tt[a].speaking;
+    }
+    gaze_decision dec[k_max_agents];
+    m_planner.step(pin, dec);
+    tick_out& cur = m_cur;
+    for (std::size_t a = 0; a < m_n; ++a) {
+      float offset[3] = {0.f, 0.f, 0.f};
+      m_rhythm[a].step(m_pending[a], offset);
+      const vec3 eye = m_scene.agents[a].eye_midpoint();
+      float shift_angle = 0.f;
+      if (dec[a].shift && m_last_look[a].norm() > 0.f) {
+        const vec3 u = (m_last_look[a] - eye).normalized(), v = (dec[a].look_at - eye).normalized();
+        shift_angle = std::acos(clamp(u.dot(v), -1.f, 1.f));
+      }
+      m_last_look[a] = dec[a].look_at;
+      const float blink = m_motion[a].step(t, static_cast<std::uint8_t>(a), dec[a].shift, shift_angle,
+                                           m_tags.view(), offset);
+      agent_pose pose;
+      ik_input iin{&m_scene.agents[a], dec[a].look_at, {offset[0], offset[1], offset[2]}};
+      m_ik[a].step(iin, pose);
+      agent_frame& f = cur.f[a];
+      f.head[0] = pose.head[0];
+      f.head[1] = pose.head[1];
+      f.head[2] = pose.head[2];
+      f.eye_left[0] = pose.eye_left[0];
+      f.eye_left[1] = pose.eye_left[1];
+      f.eye_right[0] = pose.eye_right[0];
+      f.eye_right[1] = pose.eye_right[1];
+      f.look_at[0] = dec[a].look_at.x();
+      f.look_at[1] = dec[a].look_at.y();
+      f.look_at[2] = dec[a].look_at.z();
+      f.state = dec[a].state;
+      f.p_avert = pin.p_avert[a];
+      f.blink = blink;
+      f.target = dec[a].target;
+      f.speech = tt[a].speaking ? 1.f : 0.f;
+    }
+    ++m_ticks;
+    emit_frames();
+  }
+
+  process_result consume(span<const span<const float>> blocks, span<agent_frame> out) noexcept {
+    begin_output(out, static_cast<std::size_t>(-1));
+    const std::size_t n = blocks[0].size();
+    std::size_t off = 0;
+    while (off < n && !m_overflow) {
+      const std::size_t to_hop = k_hop_samples - (m_pushed % k_hop_samples);
+      const std::size_t take = to_hop < n - off ? to_hop : n - off;
+      feed(blocks, off, take, true);
+      off += take;
+    }
+    return end_output();
+  }
+  void begin_output(span<agent_frame> out, std::size_t limit) noexcept {
+    m_out = out;
+    m_out_frames = 0;
+    m_out_limit = limit;
+    m_overflow = false;
+  }
+  process_result end_output() noexcept {
+    process_result r{m_overflow ? status::capacity_exceeded : status::ok, m_out_frames};
+    m_out = span<agent_frame>();
+    return r;
+  }
+
+  // After tick m_ticks-1 (m_cur) is computed: emits every frame k with
+  // floor(100 k / fps) <= m_ticks - 2, interpolated between m_prev and m_cur.
+  void emit_frames() noexcept {
+    if (!m_have_prev) {
+      m_prev = m_cur;
+      m_have_prev = true;
+      return;
+    }
+    const double j0 = static_cast<double>(m_ticks - 2);
+    while (m_next_frame < m_out_limit) {
+      const double x = static_cast<double>(m_next_frame) * 100.0 / m_fps;
+      const double fl = std::floor(x);
+      if (fl > j0) break;
+      if ((m_out_frames + 1) * m_n > m_out.size()) {
+        m_overflow = true;
+        break;
+      }
+      const float w = static_cast<float>(x - fl);
+      agent_frame* dst = m_out.data() + m_out_frames * m_n;
+      for (std::size_t a = 0; a < m_n; ++a) dst[a] = lerp(m_prev.f[a], m_cur.f[a], w);
+      ++m_out_frames;
+      ++m_next_frame;
+    }
+    m_prev = m_cur;
+  }
+
+  static agent_frame lerp(const agent_frame& a, const agent_frame& b, float w) noexcept {
+    agent_frame f = w < 0.5f ? a : b;
+    auto l = [w](float x, float y) { return w == 0.f ? x : x + (y - x) * w; };
+    for (int i = 0; i < 3; ++i) f.head[i] = l(a.head[i], b.head[i]);
+    for (int i = 0; i < 2; ++i) {
+      f.eye_left[i] = l(a.eye_left[i], b.eye_left[i]);
+      f.eye_right[i] = l(a.eye_right[i], b.eye_right[i]);
+    }
+    for (int i = 0; i < 3; ++i) f.look_at[i] = l(a.look_at[i], b.look_at[i]);
+    f.p_avert = l(a.p_avert, b.p_avert);
+    f.blink = l(a.blink, b.blink);
+    return f;
+  }
+
+  scene_type m_scene;
+  std::size_t m_n = 0;
+  double m_fps = 30.0;
+  audio_mode m_mode = audio_mode::per_agent;
+  allocator* m_alloc = nullptr;
+  bool m_ready = false, m_finished = false;
+  store<timed_word> m_words[8];
+  std::size_t m_word_cursor[8] = {};
+  store<tag_span> m_tags;
+  store<speech_span> m_speech;
+
+  features_type m_features[k_max_agents];
+  feature_frame m_pending[k_max_agents] = {};
+  bool m_pending_valid[k_max_agents] = {};
+  aversion_type m_aversion[k_max_agents];
+  planner_type m_planner;
+  ik_type m_ik[k_max_agents];
+  motion_type m_motion[k_max_agents];
+  rhythm_type m_rhythm[k_max_agents];
+  turn_state m_turn[k_max_agents];
+  vec3 m_last_look[k_max_agents];
+
+  std::size_t m_samples = 0;  ///< real samples pushed
+  std::size_t m_pushed = 0;   ///< samples pushed including finish()'s padding
+  std::size_t m_ticks = 0;
+  std::size_t m_next_frame = 0;
+  tick_out m_prev{}, m_cur{};
+  bool m_have_prev = false;
+  span<agent_frame> m_out;
+  std::size_t m_out_frames = 0, m_out_limit = 0;
+  bool m_overflow = false;
+};
+
+}  // namespace s3gaze::pipeline

@@ -1,0 +1,82 @@
+// pipeline/slots.hpp: what the pipeline hands each slot and what it expects back, per agent
+// and per control tick (100 Hz, one tick per 10 ms feature hop). Core: no allocation.
+//
+// A slot is a type named in the pipeline's config (pipeline/pipeline.hpp). The pipeline
+// calls, for every tick j (time t = j * 0.01 s), in this order:
+//   features[a].push()/pull()            -> feature frame of agent a for tick j
+//   aversion[a].step(aversion_input)     -> p_avert of agent a
+//   planner.step(planner_input)          -> gaze_decision per agent
+//   ik[a].step(ik_input)                 -> head and eye angles
+//   rhythm[a].step(...) / motion[a].step -> rhythmic head offsets, gestures, blinks
+// Each slot keeps its own state and randomness (an s3gaze::rng forked from the run's seed
+// with a fixed stream id), so the same inputs and seed give the same bits however the audio
+// is split into blocks.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "../core/math.hpp"
+#include "../core/span.hpp"
+#include "../gaze/scene.hpp"
+#include "inputs.hpp"
+
+namespace s3gaze::pipeline {
+
+/// The control rate of the pipeline: one tick per feature hop.
+inline constexpr int k_sample_rate = 16000;
+inline constexpr int k_hop_samples = 160;
+inline constexpr double k_tick_s = 0.01;
+
+/// Turn and sentence timing of one agent at a tick (the paper's turn-timing inputs).
+struct turn_timing {
+  bool speaking = false;
+  double since_turn_start_s = 0.0;  ///< time since this agent's current/last turn began
+  double since_turn_end_s = 0.0;    ///< time since its last turn ended (0 while speaking)
+  double until_sentence_end_s = -1.0;  ///< from the transcript/script; -1 when unknown
+};
+
+/// Input of the aversion slot for one agent.
+template <class FeatureFrame>
+struct aversion_input {
+  double t_s;
+  const FeatureFrame* self;     ///< this agent's features at the tick
+  const FeatureFrame* partner;  ///< the current partner's (== self when alone)
+  turn_timing self_turn;
+  turn_timing partner_turn;
+};
+
+/// What the planner decides for one agent at a tick.
+struct gaze_decision {
+  vec3 look_at{0.f, 0.f, 0.f};  ///< world point (metres)
+  std::uint8_t state = 0;        ///< 0 focus, 1 averted
+  std::int16_t target = -1;      ///< agents 0..n-1, then hotspots n..n+h-1; -1 = ambient point
+  bool shift = false;            ///< a new gaze target was chosen at this tick
+};
+
+/// Per-agent pose the IK/motion slots produce at a tick (radians).
+struct agent_pose {
+  float head[3] = {0.f, 0.f, 0.f};   ///< pitch, yaw, roll relative to the body facing
+  float eye_left[2] = {0.f, 0.f};    ///< pitch, yaw local to the head
+  float eye_right[2] = {0.f, 0.f};
+  float blink = 0.f;
+};
+
+/// Input of the planner at a tick.
+template <std::size_t MaxAgents>
+struct planner_input {
+  double t_s = 0.0;
+  std::size_t n_agents = 0;
+  float p_avert[MaxAgents] = {};
+  bool speaking[MaxAgents] = {};
+  span<const tag_span> tags;  ///< all known tags (the planner tests which are active)
+};
+
+/// Input of the IK slot for one agent.
+struct ik_input {
+  const gaze::agent* agent;
+  vec3 look_at;
+  float head_offset[3];  ///< added to the head (pitch, yaw, roll): rhythm and gestures
+};
+
+}  // namespace s3gaze::pipeline

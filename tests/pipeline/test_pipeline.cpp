@@ -1,0 +1,346 @@
+// Tests of pipeline<Config>: offline == streaming (bit for bit, any block size), frame count
+// and latency, no allocation after init(), input validation, and the script tags' effect.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include <s3gaze/pipeline/pipeline.hpp>
+
+#include "support/alloc_counter.hpp"
+
+namespace sp = s3gaze::pipeline;
+using pipe_t = sp::pipeline<>;
+using scene_t = pipe_t::scene_type;
+
+namespace {
+
+scene_t two_agent_scene() {
+  scene_t sc;
+  s3gaze::gaze::agent a, b;
+  a.name = "alice";
+  a.position = s3gaze::vec3(-0.6f, 1.6f, 0.f);
+  a.facing = s3gaze::vec3(1.f, 0.f, 0.f);
+  b.name = "bob";
+  b.position = s3gaze::vec3(0.6f, 1.7f, 0.f);
+  b.facing = s3gaze::vec3(-1.f, 0.f, 0.f);
+  sc.agents.push_back(a);
+  sc.agents.push_back(b);
+  scene_t::hotspot_type h;
+  h.name = "poster";
+  h.keys.push_back({0.0, s3gaze::vec3(0.f, 1.9f, 2.2f), 0.4f});
+  sc.hotspots.push_back(h);
+  scene_t::hotspot_type m;
+  m.name = "passerby";
+  m.keys.push_back({0.0, s3gaze::vec3(2.5f, 1.7f, -2.5f), 0.2f});
+  m.keys.push_back({20.0, s3gaze::vec3(2.5f, 1.7f, 2.5f), 0.4f});
+  sc.hotspots.push_back(m);
+  return sc;
+}
+
+// Alternating turns of a voiced-like signal (harmonic tone with a syllable envelope), 2.5 s
+// each, with 0.4 s gaps; deterministic. Track a speaks in even turns, b in odd ones.
+void dialogue(double seconds, std::vector<float>& a, std::vector<float>& b) {
+  const std::size_t n = static_cast<std::size_t>(seconds * 16000);
+  a.assign(n, 0.f);
+  b.assign(n, 0.f);
+  const double turn = 2.5, gap = 0.4;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / 16000.0;
+    const double cyc = std::fmod(t, 2 * (turn + gap));
+    const bool first = cyc < turn + gap;
+    const double in_turn = first ? cyc : cyc - (turn + gap);
+    if (in_turn >= turn) continue;
+    const double env = 0.5 + 0.5 * std::sin(2 * 3.14159265358979 * 4.0 * t);  // 4 syllables/s
+    const double f0 = first ? 200.0 : 120.0;
+    const double x = 0.2 * env * (std::sin(2 * 3.14159265358979 * f0 * t) + 0.5 * std::sin(4 * 3.14159265358979 * f0 * t));
+    (first ? a : b)[i] = static_cast<float>(x);
+  }
+}
+
+bool same_bits(const sp::agent_frame& x, const sp::agent_frame& y) {
+  return std::memcmp(x.head, y.head, sizeof x.head) == 0 &&
+         std::memcmp(x.eye_left, y.eye_left, sizeof x.eye_left) == 0 &&
+         std::memcmp(x.eye_right, y.eye_right, sizeof x.eye_right) == 0 &&
+         std::memcmp(x.look_at, y.look_at, sizeof x.look_at) == 0 && x.state == y.state &&
+         std::memcmp(&x.p_avert, &y.p_avert, 4) == 0 && std::memcmp(&x.blink, &y.blink, 4) == 0 &&
+         x.target == y.target && std::memcmp(&x.speech, &y.speech, 4) == 0;
+}
+
+std::vector<sp::agent_frame> offline(const scene_t& sc, const sp::run_inputs& in, const std::vector<float>& a,
+                                     const std::vector<float>& b) {
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> out(p->frame_count(a.size()) * 2);
+  s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data(), a.size()),
+                                     s3gaze::span<const float>(b.data(), b.size())};
+  auto r = p->run(s3gaze::span<const s3gaze::span<const float>>(tr, 2), out);
+  REQUIRE(r.st == s3gaze::status::ok);
+  REQUIRE(r.frames == p->frame_count(a.size()));
+  return out;
+}
+
+// Streams in blocks whose sizes cycle through `sizes`.
+std::vector<sp::agent_frame> streamed(const scene_t& sc, const sp::run_inputs& in, const std::vector<float>& a,
+                                      const std::vector<float>& b, std::vector<std::size_t> sizes) {
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> all, buf;
+  std::size_t off = 0, k = 0;
+  while (off < a.size()) {
+    const std::size_t n = std::min(sizes[k++ % sizes.size()], a.size() - off);
+    s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, n),
+                                       s3gaze::span<const float>(b.data() + off, n)};
+    buf.resize(p->max_frames(n) * 2);
+    auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+    REQUIRE(r.st == s3gaze::status::ok);
+    all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+    off += n;
+  }
+  buf.resize(p->frames_left() * 2);
+  auto r = p->finish(buf);
+  REQUIRE(r.st == s3gaze::status::ok);
+  all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+  return all;
+}
+
+}  // namespace
+
+TEST_CASE("streaming gives the offline frames bit for bit in any block size", "[pipeline][stream]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(12.3, a, b);
+  sp::timed_word words_a[] = {{0.5, 0.9, false}, {1.0, 2.4, true}, {6.3, 8.2, true}};
+  sp::tag_span tags[] = {{0, sp::tag_kind::avert_up, -1, -1, 6.0, 7.5}, {1, sp::tag_kind::nod, -1, -1, 3.5, 3.5}};
+  for (double fps : {24.0, 30.0, 60.0, 100.0, 120.0}) {
+    sp::run_inputs in;
+    in.fps = fps;
+    in.seed = 7;
+    in.words[0] = words_a;
+    in.tags = tags;
+    const auto ref = offline(sc, in, a, b);
+    REQUIRE(!ref.empty());
+    for (std::vector<std::size_t> sizes : {std::vector<std::size_t>{160}, {480}, {1024}, {7}, {1, 333, 4096, 17}}) {
+      CAPTURE(fps, sizes[0]);
+      const auto got = streamed(sc, in, a, b, sizes);
+      REQUIRE(got.size() == ref.size());
+      std::size_t mismatches = 0;
+      for (std::size_t i = 0; i < ref.size(); ++i) mismatches += same_bits(ref[i], got[i]) ? 0 : 1;
+      REQUIRE(mismatches == 0);
+    }
+  }
+}
+
+TEST_CASE("frame count is ceil(n * fps / 16000) and frames are not all alike", "[pipeline][offline]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(10.0, a, b);
+  for (std::size_t n : {std::size_t(1), std::size_t(159), std::size_t(533), std::size_t(16000), a.size()}) {
+    std::vector<float> ta(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(n)), tb(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
+    sp::run_inputs in;
+    in.fps = 30;
+    const auto out = offline(sc, in, ta, tb);
+    CHECK(out.size() == 2 * static_cast<std::size_t>(std::ceil(n * 30.0 / 16000.0)));
+  }
+  sp::run_inputs in;
+  const auto out = offline(sc, in, a, b);
+  // Speech flags follow the tracks: alice speaks at 1 s, bob at 4 s (turns of 2.5 s + 0.4 s gap).
+  CHECK(out[2 * 30 + 0].speech == 1.f);
+  CHECK(out[2 * 30 + 1].speech == 0.f);
+  CHECK(out[2 * 120 + 1].speech == 1.f);
+  CHECK(out[2 * 120 + 0].speech == 0.f);
+  // Something moves: head yaw and state vary over the 10 s.
+  int averted = 0, blinks = 0;
+  float yaw_min = 1e9f, yaw_max = -1e9f;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    averted += out[k].state;
+    blinks += out[k].blink > 0.5f;
+    yaw_min = std::min(yaw_min, out[k].head[1]);
+    yaw_max = std::max(yaw_max, out[k].head[1]);
+    REQUIRE(std::isfinite(out[k].head[0]));
+    REQUIRE(std::isfinite(out[k].eye_left[1]));
+  }
+  CHECK(averted > 0);
+  CHECK(averted < static_cast<int>(out.size()));
+  CHECK(blinks > 0);
+  CHECK(yaw_max - yaw_min > 0.02f);
+}
+
+TEST_CASE("frames are released within the documented latency", "[pipeline][stream]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(3.0, a, b);
+  for (double fps : {30.0, 60.0}) {
+    auto p = std::make_unique<pipe_t>();
+    sp::run_inputs in;
+    in.fps = fps;
+    REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+    std::vector<sp::agent_frame> buf(p->max_frames(160) * 2);
+    std::size_t got = 0;
+    for (std::size_t off = 0; off + 160 <= a.size(); off += 160) {
+      s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, 160),
+                                         s3gaze::span<const float>(b.data() + off, 160)};
+      auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+      REQUIRE(r.st == s3gaze::status::ok);
+      got += r.frames;
+      const std::size_t n = off + 160;
+      // Every frame whose time is at least k_latency_samples before the audio's end is out.
+      if (n > pipe_t::k_latency_samples) {
+        const std::size_t due = p->frame_count(n - pipe_t::k_latency_samples);
+        REQUIRE(got >= due);
+      }
+      // ... and no frame is released before its time.
+      REQUIRE(got <= p->frame_count(n));
+    }
+  }
+  CHECK(pipe_t::k_latency_samples == 160 + 400);  // 35 ms with the default slots
+}
+
+TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeline][alloc]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(30.0, a, b);  // 30 s of dialogue, looped 20 times = 10 minutes
+  std::vector<sp::timed_word> words;
+  for (int i = 0; i < 400; ++i) words.push_back({i * 1.5, i * 1.5 + 1.2, i % 3 == 2});
+  sp::tag_span tags[] = {{0, sp::tag_kind::no_aversion, -1, -1, 100.0, 110.0},
+                         {1, sp::tag_kind::look_at, 0, -1, 200.0, 203.0}};
+  auto p = std::make_unique<pipe_t>();
+  sp::run_inputs in;
+  in.words[0] = words;
+  in.tags = tags;
+  in.stream_word_capacity = 32;
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> buf(p->max_frames(160) * 2 + p->max_frames(0) * 2 + 64);
+  std::size_t frames = 0;
+  {
+    s3gaze_test::alloc_guard g;
+    for (int loop = 0; loop < 20; ++loop) {
+      for (std::size_t off = 0; off < a.size(); off += 160) {
+        s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, 160),
+                                           s3gaze::span<const float>(b.data() + off, 160)};
+        auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+        frames += r.frames;
+      }
+      REQUIRE(p->push_word(1, {loop * 30.0 + 29.0, loop * 30.0 + 29.5, true}) == s3gaze::status::ok);
+    }
+    auto r = p->finish(buf);
+    frames += r.frames;
+    REQUIRE(g.count() == 0);
+  }
+  CHECK(frames == static_cast<std::size_t>(600 * 30));
+}
+
+TEST_CASE("init and process reject bad input with a status", "[pipeline][errors]") {
+  const scene_t sc = two_agent_scene();
+  auto p = std::make_unique<pipe_t>();
+  std::vector<sp::agent_frame> buf(64);
+  float x[160] = {};
+  s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(x, 160), s3gaze::span<const float>(x, 160)};
+  const s3gaze::span<const s3gaze::span<const float>> blocks(tr, 2);
+  CHECK(p->process(blocks, buf).st == s3gaze::status::not_initialized);
+
+  sp::run_inputs in;
+  in.fps = 0;
+  CHECK(p->init(sc, in) == s3gaze::status::invalid_argument);
+  in.fps = std::nan("");
+  CHECK(p->init(sc, in) == s3gaze::status::invalid_argument);
+  in.fps = 30;
+  sp::timed_word bad_words[] = {{1.0, std::numeric_limits<double>::infinity(), false}};
+  in.words[1] = bad_words;
+  CHECK(p->init(sc, in) == s3gaze::status::non_finite);
+  sp::timed_word backwards[] = {{2.0, 2.5, false}, {1.0, 1.5, false}};
+  in.words[1] = backwards;
+  CHECK(p->init(sc, in) == s3gaze::status::out_of_range);
+  in.words[1] = {};
+  sp::tag_span bad_tag[] = {{0, sp::tag_kind::look_at, 5, -1, 1.0, 2.0}};  // hotspot 5 of 2
+  in.tags = bad_tag;
+  CHECK(p->init(sc, in) == s3gaze::status::out_of_range);
+  sp::tag_span bad_agent[] = {{3, sp::tag_kind::aversion, -1, -1, 1.0, 2.0}};
+  in.tags = bad_agent;
+  CHECK(p->init(sc, in) == s3gaze::status::invalid_argument);
+  in.tags = {};
+  scene_t empty;
+  CHECK(p->init(empty, in) != s3gaze::status::ok);
+
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> tiny(1);
+  CHECK(p->process(blocks, tiny).st == s3gaze::status::capacity_exceeded);
+  s3gaze::span<const float> uneven[2] = {s3gaze::span<const float>(x, 160), s3gaze::span<const float>(x, 100)};
+  CHECK(p->process(s3gaze::span<const s3gaze::span<const float>>(uneven, 2), buf).st == s3gaze::status::invalid_argument);
+  CHECK(p->process(blocks.first(1), buf).st == s3gaze::status::invalid_argument);
+  CHECK(p->push_tag({0, sp::tag_kind::look_at, -1, -1, 1.0, 2.0}) == s3gaze::status::invalid_argument);
+  CHECK(p->push_word(1, {0.0, 0.5, false}) == s3gaze::status::capacity_exceeded);  // no stream capacity
+}
+
+TEST_CASE("script tags steer the gaze", "[pipeline][tags]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(12.0, a, b);
+  sp::tag_span tags[] = {{0, sp::tag_kind::no_aversion, -1, -1, 0.0, 6.0},
+                         {0, sp::tag_kind::look_at, 0, -1, 7.0, 9.0},
+                         {1, sp::tag_kind::aversion, -1, -1, 2.0, 5.0}};
+  sp::run_inputs in;
+  in.fps = 30;
+  in.tags = tags;
+  const auto out = offline(sc, in, a, b);
+  REQUIRE(out.size() == 2 * 360);
+  for (std::size_t k = 0; k < 180; ++k) {
+    CAPTURE(k);
+    REQUIRE(out[2 * k].state == 0);
+    REQUIRE(out[2 * k].target == 1);  // alice looks at bob
+  }
+  // look-at: from one tick after 7 s to 9 s alice's target is the poster (index 2 + 0).
+  for (std::size_t k = 211; k < 270; ++k) {
+    CAPTURE(k);
+    REQUIRE(out[2 * k].target == 2);
+    REQUIRE(std::abs(out[2 * k].look_at[1] - 1.9f) < 1e-4f);
+  }
+  for (std::size_t k = 61; k < 150; ++k) REQUIRE(out[2 * k + 1].state == 1);
+}
+
+TEST_CASE("mixed track: speech spans decide who speaks", "[pipeline][mixed]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(8.0, a, b);
+  std::vector<float> mix(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) mix[i] = 0.7f * (a[i] + b[i]);
+  sp::speech_span spans[] = {{0, 0.0, 2.5}, {1, 2.9, 5.4}, {0, 5.8, 8.0}};
+  sp::run_inputs in;
+  in.mode = sp::audio_mode::mixed;
+  in.speech = spans;
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> out(p->frame_count(mix.size()) * 2);
+  s3gaze::span<const float> tr[1] = {s3gaze::span<const float>(mix.data(), mix.size())};
+  auto r = p->run(s3gaze::span<const s3gaze::span<const float>>(tr, 1), out);
+  REQUIRE(r.st == s3gaze::status::ok);
+  REQUIRE(r.frames == 240);
+  CHECK(out[2 * 30].speech == 1.f);      // 1 s: alice
+  CHECK(out[2 * 30 + 1].speech == 0.f);
+  CHECK(out[2 * 120 + 1].speech == 1.f);  // 4 s: bob
+  CHECK(out[2 * 120].speech == 0.f);
+  sp::speech_span bad[] = {{5, 0.0, 1.0}};
+  in.speech = bad;
+  CHECK(p->init(sc, in) == s3gaze::status::invalid_argument);
+}
+
+TEST_CASE("the seed changes the animation, the same seed repeats it", "[pipeline][determinism]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(8.0, a, b);
+  sp::run_inputs in;
+  in.seed = 1;
+  const auto x = offline(sc, in, a, b);
+  const auto y = offline(sc, in, a, b);
+  in.seed = 2;
+  const auto z = offline(sc, in, a, b);
+  REQUIRE(x.size() == z.size());
+  std::size_t same_xy = 0, same_xz = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    same_xy += same_bits(x[i], y[i]);
+    same_xz += same_bits(x[i], z[i]);
+  }
+  CHECK(same_xy == x.size());
+  CHECK(same_xz < x.size() / 2);
+}
