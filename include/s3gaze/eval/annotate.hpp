@@ -11,9 +11,17 @@
 //     transitions between consecutive fixations when a fixation is "focus" iff its angle to p
 //     is <= phi; eps = the smallest cone around p holding half the fixations of the partner
 //     cluster (the median angle). The line search steps phi by phi_step_deg from eps to
-//     phi_max_deg. N(phi) is flat over an interval of phi (no fixation angle falls inside it);
-//     we return the middle of the widest interval reaching the maximum, i.e. the cone halfway
-//     between the outermost focus fixation and the innermost aversion fixation.
+//     phi_max_deg. N(phi) is flat over intervals of phi; we return the middle of the widest
+//     interval reaching the maximum, i.e. the cone halfway between the outermost focus
+//     fixation and the innermost aversion fixation.
+//     Margin (our addition): a pair of consecutive fixations counts as a transition only when
+//     one lies at least phi_margin_deg inside the cone and the other at least that far
+//     outside. With margin 0 (the paper's exact count) small shifts between two spots of the
+//     partner's face (eyes, mouth) that straddle a cone edge inside the partner cluster count
+//     too, and on such data N(phi) peaks just above eps, cutting the partner cluster in half
+//     (measured on the synthetic streams of tests/eval: phi 2.7-3.2 deg where the true cone
+//     is 6). The default margin, half the I-DT dispersion threshold, is the resolution at
+//     which fixations are told apart anyway.
 //  5. Per-frame labels, Eq. 1: frame t is focus (0) iff angle(g_t, p) <= phi, averted (1)
 //     otherwise, where g_t is the centroid of the fixation holding frame t (the raw,
 //     possibly bridged, gaze for saccade frames).
@@ -43,6 +51,7 @@ struct annotate_config {
   gmm_config gmm{};
   double phi_step_deg = 0.05;    ///< line-search step of Eq. 2
   double phi_max_deg = 40.0;     ///< largest cone tried
+  double phi_margin_deg = 1.5;   ///< transition margin of the line search (0: the paper's count)
 };
 
 struct annotate_result {
@@ -60,11 +69,16 @@ struct annotate_result {
 
 namespace detail {
 
-/// Number of label changes between consecutive fixations for cone `phi` (angles precomputed).
-inline std::size_t count_transitions(const std::vector<double>& angle, double phi) noexcept {
+/// Number of label changes between consecutive fixations for cone `phi` (angles precomputed):
+/// pairs with one angle <= phi - margin and the other > phi + margin.
+inline std::size_t count_transitions(const std::vector<double>& angle, double phi,
+                                     double margin = 0.0) noexcept {
   std::size_t n = 0;
-  for (std::size_t i = 1; i < angle.size(); ++i)
-    if ((angle[i] <= phi) != (angle[i - 1] <= phi)) ++n;
+  for (std::size_t i = 1; i < angle.size(); ++i) {
+    const double lo = angle[i] < angle[i - 1] ? angle[i] : angle[i - 1];
+    const double hi = angle[i] < angle[i - 1] ? angle[i - 1] : angle[i];
+    if (lo <= phi - margin && hi > phi + margin) ++n;
+  }
   return n;
 }
 
@@ -137,9 +151,10 @@ inline status annotate(const track& in, const annotate_config& cfg, annotate_res
   // 4. Line search of Eq. 2 over phi in [eps, phi_max], middle of the widest maximal plateau.
   const double step = deg2rad(cfg.phi_step_deg > 1e-6 ? cfg.phi_step_deg : 0.05);
   const double phi_max = std::max(deg2rad(cfg.phi_max_deg), out.epsilon);
+  const double margin = deg2rad(cfg.phi_margin_deg > 0.0 ? cfg.phi_margin_deg : 0.0);
   std::vector<std::size_t> counts;
   for (double phi = out.epsilon; phi <= phi_max + 1e-12; phi += step)
-    counts.push_back(detail::count_transitions(ang, phi));
+    counts.push_back(detail::count_transitions(ang, phi, margin));
   std::size_t best = 0;
   for (std::size_t c : counts) best = std::max(best, c);
   std::size_t run_start = 0, best_start = 0, best_len = 0;
@@ -155,7 +170,7 @@ inline status annotate(const track& in, const annotate_config& cfg, annotate_res
   }
   const double mid = static_cast<double>(best_start) + 0.5 * static_cast<double>(best_len - 1);
   out.phi = out.epsilon + mid * step;
-  out.transitions = detail::count_transitions(ang, out.phi);
+  out.transitions = detail::count_transitions(ang, out.phi, margin);
   // 5. Per-frame labels (Eq. 1).
   std::vector<double> sy = yaw, sp = pitch;
   for (const fixation& f : fx)
