@@ -1,0 +1,241 @@
+// audio/pitch.hpp: F0 by autocorrelation in the manner of Boersma (1993), "Accurate
+// short-term analysis of the fundamental frequency and the harmonics-to-noise ratio of a
+// sampled sound" (the algorithm of Praat's To Pitch (ac)), made streaming.
+//
+// Per 10 ms frame (pitch_analyzer, on the signal decimated to 8 kHz):
+//   1. a window of 3 periods of the pitch floor (40 ms at 75 Hz) centred on the frame centre;
+//      the local mean is subtracted and localPeak = max |s - mean| is kept;
+//   2. Hann window, autocorrelation r_a by FFT (|FFT_512|^2 then a second real FFT), and the
+//      normalised r(tau) = r_a(tau) / r_a(0) / r_w(tau), r_w the window's own autocorrelation;
+//   3. voiced candidates: local maxima of r over lags 1/ceiling .. 1/floor with r > vt/2,
+//      refined by parabolic interpolation; strength R + octave_cost log2(F / floor);
+//   4. the unvoiced candidate: strength vt + max(0, 2 - (localPeak/globalPeak) /
+//      (silence_threshold / (1 + vt))). globalPeak is a running peak (Praat uses the whole
+//      file's peak; a stream cannot, so it decays with a 30 s half-life).
+// pitch_tracker then chooses a path through the candidates with Praat's costs
+// (octave_jump_cost |log2(F1/F2)| between voiced frames, voiced_unvoiced_cost at a voicing
+// change) by Viterbi, with a fixed lag: a frame's decision is taken `Lag` frames later by
+// tracing back from the best current state (Praat traces back from the end of the file).
+//
+// Not guaranteed: identical decisions to Praat (decimation, parabolic instead of sinc
+// interpolation, fixed-lag Viterbi, running global peak). Measured agreement on the
+// reference speech is in tests/audio/test_prosody.cpp and bench/README.md.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "dsp.hpp"
+#include "fft.hpp"
+
+namespace s3gaze::audio {
+
+struct pitch_params {
+  float floor_hz = 75.0f;
+  float ceiling_hz = 600.0f;
+  float silence_threshold = 0.03f;
+  float voicing_threshold = 0.45f;
+  float octave_cost = 0.01f;
+  float octave_jump_cost = 0.35f;
+  float voiced_unvoiced_cost = 0.14f;
+};
+
+/// Candidates of one frame; index 0 is the unvoiced candidate (f_hz = 0).
+struct pitch_candidates {
+  static constexpr int k_max = 15;
+  int n = 0;
+  float f_hz[k_max] = {};
+  float strength[k_max] = {};
+  float periodicity = 0.0f;  ///< highest interpolated normalised autocorrelation (0 if none)
+};
+
+/// Candidate analysis at 8 kHz with a 320-sample (40 ms) window.
+class pitch_analyzer {
+ public:
+  static constexpr int k_rate = 8000;
+  static constexpr int k_window = 320;
+  static constexpr int k_nfft = 512;
+  static constexpr int k_bins = k_nfft / 2 + 1;
+
+  void init(const pitch_params& p) noexcept {
+    m_p = p;
+    for (int i = 0; i < k_window; ++i)
+      m_win[i] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.14159265358979323846 * (i + 0.5) / k_window));
+    m_min_lag = static_cast<int>(std::floor(k_rate / p.ceiling_hz));
+    if (m_min_lag < 2) m_min_lag = 2;
+    m_max_lag = static_cast<int>(std::ceil(k_rate / p.floor_hz));
+    if (m_max_lag > k_window / 2) m_max_lag = k_window / 2;
+    double r0 = 0;
+    for (int i = 0; i < k_window; ++i) r0 += double(m_win[i]) * m_win[i];
+    for (int t = 0; t <= m_max_lag + 1; ++t) {
+      double s = 0;
+      for (int i = 0; i + t < k_window; ++i) s += double(m_win[i]) * m_win[i + t];
+      m_inv_rw[t] = static_cast<float>(r0 / s);
+    }
+    for (int i = 0; i < k_nfft; ++i) m_buf[i] = 0.0f;
+  }
+
+  /// seg: k_window decimated samples; global_peak is updated (running peak).
+  void analyse(const float* seg, float& global_peak, pitch_candidates& out) noexcept {
+    float mean = 0.0f;
+    for (int i = 0; i < k_window; ++i) mean += seg[i];
+    mean *= 1.0f / k_window;
+    float lp = 0.0f;
+    for (int i = 0; i < k_window; ++i) {
+      const float v = seg[i] - mean;
+      const float a = v < 0 ? -v : v;
+      lp = a > lp ? a : lp;
+      m_buf[i] = v * m_win[i];
+    }
+    for (int i = k_window; i < k_nfft; ++i) m_buf[i] = 0.0f;
+    global_peak *= 0.99977f;  // half-life 3000 frames = 30 s
+    if (lp > global_peak) global_peak = lp;
+    const float vt = m_p.voicing_threshold;
+    out.n = 1;
+    out.f_hz[0] = 0.0f;
+    out.periodicity = 0.0f;
+    const float rel = global_peak > 0.0f ? lp / global_peak : 0.0f;
+    float us = 2.0f - rel / (m_p.silence_threshold / (1.0f + vt));
+    out.strength[0] = vt + (us > 0.0f ? us : 0.0f);
+    if (!(lp > 0.0f)) return;
+    m_fft.power(m_buf, m_pow, 1.0f);
+    // Autocorrelation = DFT of the (even) power spectrum: r_a(t) = (1/N) sum_k P_k cos(..).
+    m_ac_in[0] = m_pow[0];
+    for (int k = 1; k < k_bins; ++k) {
+      m_ac_in[k] = m_pow[k];
+      m_ac_in[k_nfft - k] = m_pow[k];
+    }
+    m_fft.forward(m_ac_in, m_ac_re, m_ac_im);
+    const float r0 = m_ac_re[0];
+    if (!(r0 > 0.0f)) return;
+    const float inv_r0 = 1.0f / r0;
+    float r[k_window / 2 + 2];
+    for (int t = 0; t <= m_max_lag + 1; ++t) r[t] = m_ac_re[t] * inv_r0 * m_inv_rw[t];
+    const float log2_floor = std::log2(m_p.floor_hz);
+    for (int t = m_min_lag; t <= m_max_lag; ++t) {
+      if (!(r[t] > r[t - 1] && r[t] >= r[t + 1] && r[t] > 0.5f * vt)) continue;
+      const float a = r[t - 1], b = r[t], c = r[t + 1];
+      const float den = a - 2.0f * b + c;
+      float d = den < 0.0f ? 0.5f * (a - c) / den : 0.0f;
+      float rv = b - 0.25f * (a - c) * d;
+      if (rv > 1.0f) rv = 1.0f / rv;
+      const float f = k_rate / (t + d);
+      if (f < m_p.floor_hz || f > m_p.ceiling_hz) continue;
+      if (rv > out.periodicity) out.periodicity = rv;
+      const float s = rv + m_p.octave_cost * (std::log2(f) - log2_floor);
+      if (out.n < pitch_candidates::k_max) {
+        out.f_hz[out.n] = f;
+        out.strength[out.n] = s;
+        ++out.n;
+      } else {  // replace the weakest voiced candidate
+        int w = 1;
+        for (int i = 2; i < out.n; ++i)
+          if (out.strength[i] < out.strength[w]) w = i;
+        if (s > out.strength[w]) {
+          out.f_hz[w] = f;
+          out.strength[w] = s;
+        }
+      }
+    }
+  }
+
+ private:
+  pitch_params m_p{};
+  real_fft<k_nfft> m_fft;
+  int m_min_lag = 13, m_max_lag = 107;
+  alignas(64) float m_win[k_window] = {};
+  alignas(64) float m_buf[k_nfft] = {};
+  alignas(64) float m_pow[k_bins] = {};
+  alignas(64) float m_ac_in[k_nfft] = {};
+  alignas(64) float m_ac_re[k_bins] = {};
+  alignas(64) float m_ac_im[k_bins] = {};
+  float m_inv_rw[k_window / 2 + 2] = {};
+};
+
+/// Fixed-lag Viterbi over pitch candidates (Praat's path costs). Lag frames of look-ahead.
+template <int Lag>
+class pitch_tracker {
+  static_assert(Lag >= 0, "lag must be >= 0");
+
+ public:
+  static constexpr int k_cols = Lag + 1;
+
+  void init(const pitch_params& p) noexcept {
+    m_p = p;
+    reset();
+  }
+  void reset() noexcept { m_count = 0; }
+
+  /// Adds frame t = count() - 1's candidates.
+  void push(const pitch_candidates& c) noexcept {
+    const int col = static_cast<int>(m_count % k_cols);
+    column& cur = m_cols[col];
+    cur.c = c;
+    if (m_count == 0) {
+      for (int i = 0; i < c.n; ++i) {
+        cur.delta[i] = c.strength[i];
+        cur.back[i] = 0;
+      }
+    } else {
+      const column& prev = m_cols[(m_count - 1) % k_cols];
+      float best_all = -1e30f;
+      for (int i = 0; i < c.n; ++i) {
+        const float fi = c.f_hz[i];
+        float best = -1e30f;
+        int arg = 0;
+        for (int j = 0; j < prev.c.n; ++j) {
+          const float fj = prev.c.f_hz[j];
+          float cost;
+          if (fi > 0.0f && fj > 0.0f) {
+            const float l = std::log2(fi / fj);
+            cost = m_p.octave_jump_cost * (l < 0 ? -l : l);
+          } else if (fi > 0.0f || fj > 0.0f) {
+            cost = m_p.voiced_unvoiced_cost;
+          } else {
+            cost = 0.0f;
+          }
+          const float v = prev.delta[j] - cost;
+          if (v > best) {
+            best = v;
+            arg = j;
+          }
+        }
+        cur.delta[i] = best + c.strength[i];
+        cur.back[i] = static_cast<std::uint8_t>(arg);
+        if (cur.delta[i] > best_all) best_all = cur.delta[i];
+      }
+      for (int i = 0; i < c.n; ++i) cur.delta[i] -= best_all;  // keep the numbers small
+    }
+    ++m_count;
+  }
+
+  std::int64_t count() const noexcept { return m_count; }
+
+  /// F0 (0 = unvoiced) of frame count() - 1 - lag, lag in [0, min(Lag, count() - 1)],
+  /// traced back from the best state of the newest frame.
+  float decide(int lag) const noexcept {
+    std::int64_t t = m_count - 1;
+    const column* c = &m_cols[t % k_cols];
+    int best = 0;
+    for (int i = 1; i < c->c.n; ++i)
+      if (c->delta[i] > c->delta[best]) best = i;
+    for (int l = 0; l < lag; ++l) {
+      best = c->back[best];
+      --t;
+      c = &m_cols[t % k_cols];
+    }
+    return c->c.f_hz[best];
+  }
+
+ private:
+  struct column {
+    pitch_candidates c;
+    float delta[pitch_candidates::k_max];
+    std::uint8_t back[pitch_candidates::k_max];
+  };
+  pitch_params m_p{};
+  column m_cols[k_cols];
+  std::int64_t m_count = 0;
+};
+
+}  // namespace s3gaze::audio
