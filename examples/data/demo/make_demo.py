@@ -32,7 +32,7 @@ TURNS = [
     ("alice", 0.45, "It is wonderful. A huge painting of the sea, right by the door."),
     ("bob", -0.30, "Oh, I love the sea."),
     ("alice", 0.30, "Look, <look-at:poster>they put a poster of it over there.</look-at:poster>"),
-    ("bob", 0.50, "<nod>That is nice. Let me think... maybe on Sunday?"),
+    ("bob", 0.50, "<nod>That is nice.</nod> Let me think... maybe on Sunday?"),
     ("alice", 0.40, "Sunday works. <avert-up>Let me remember, it opens at ten, I think.</avert-up>"),
     ("bob", 0.35, "Great. <no-aversion>Then it is a plan.</no-aversion>"),
     ("alice", 0.30, "See you then."),
