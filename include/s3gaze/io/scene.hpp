@@ -98,7 +98,7 @@ struct json_reader {
     return true;
   }
   bool number_f(const nlohmann::json& j, const std::string& where, float& out) {
-    double d;
+    double d = 0.0;
     if (!number(j, where, d)) return false;
     if (std::fabs(d) > 3.0e38) return fail(where, "number is not finite as a float");
     out = static_cast<float>(d);
@@ -107,7 +107,7 @@ struct json_reader {
   bool vec3(const nlohmann::json& j, const std::string& where, s3gaze::vec3& out) {
     if (!j.is_array() || j.size() != 3) return fail(where, "expected an array of 3 numbers");
     for (std::size_t i = 0; i < 3; ++i) {
-      float v;
+      float v = 0.0f;
       if (!number_f(j[i], where + "/" + std::to_string(i), v)) return false;
       out[static_cast<Eigen::Index>(i)] = v;
     }
