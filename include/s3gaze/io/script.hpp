@@ -1,0 +1,488 @@
+// io/script.hpp: the tagged script (the animator's text) and its alignment to the audio.
+//
+// Format: one line per utterance, `speaker_name: text`, the name being an agent of the
+// scene. Empty lines and lines starting with '#' are ignored. Tags are embedded in the
+// text and enclose words:
+//
+//   alice: I was <avert-up>thinking about it<avert-up/> and then <nod amp=10 dur=0.6>yes</nod>
+//   bob: <look-at:lamp>Look at that</look-at> <no-aversion>right now</no-aversion>
+//
+//   gaze:     <avert-up> <avert-down> <avert-left> <avert-right>  <no-aversion> <aversion>
+//             <look-at:NAME> (NAME = a hotspot or another agent of the scene)
+//   gestures: <nod> <shake> <tilt> <eye-roll> <look-up>, optional numeric attributes
+//             `key=value` on the opening tag (passed to the motion layer uninterpreted)
+//   closing:  <tag/> (the paper's form) or </tag>; </look-at> closes the innermost look-at,
+//             <look-at:NAME/> and </look-at:NAME> the one naming NAME.
+// A tag may stay open over several lines of its speaker; it belongs to the speaker of the
+// line that opens it and spans the words of that speaker it encloses. Errors (with "line L,
+// column C"): unknown speaker, unknown tag, unknown NAME, unclosed tag, closing a tag that is
+// not open, malformed attributes, a line without "name:".
+//
+// Alignment (align_script): per agent, the script's words are aligned to the timed words of
+// that agent's transcript (io/whisper.hpp) by global sequence alignment (Needleman–Wunsch)
+// of normalised tokens (ASCII lower case, letters and digits only): match +2, a near miss
+// (edit distance <= 1/3 of the longer word) +1, other substitution −1, gap −1. Aligned words
+// take the transcript word's times; unaligned script words share the gap between their
+// aligned neighbours evenly. So recognition errors (insertions, deletions, misspellings)
+// shift nothing but the words concerned. Without a timed transcript, the agent's script
+// lines are laid on its voice-activity segments: line i on segment i when the counts agree,
+// otherwise by cumulative character share over the concatenated speech time; within a line
+// words are spread by length. A tag takes [start of its first word, end of its last word);
+// a tag enclosing no word is a point at the start of the next word (or the end of the
+// previous one).
+#pragma once
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "../gaze/aversion_features.hpp"  // gaze::interval
+#include "../gaze/tags.hpp"
+#include "error.hpp"
+#include "file.hpp"
+#include "whisper.hpp"
+
+namespace s3gaze::io {
+
+struct script_word {
+  std::string text;  ///< as written
+  std::string norm;  ///< normalised token (may be empty for pure punctuation)
+  int line = 0, column = 0;
+};
+
+struct script_line {
+  int agent = -1;
+  std::size_t first_word = 0, end_word = 0;  ///< into parsed_script::words[agent]
+  int line = 0;
+};
+
+struct script_tag {
+  gaze::tag_kind kind = gaze::tag_kind::no_aversion;
+  int agent = -1;
+  int target_hotspot = -1, target_agent = -1;
+  std::size_t first_word = 0, end_word = 0;  ///< enclosed words [first, end) of the agent
+  static_vector<gaze::tag_attribute, gaze::k_max_tag_attributes> attributes;
+  int line = 0, column = 0;
+};
+
+struct parsed_script {
+  std::vector<std::vector<script_word>> words;  ///< per agent, in script order
+  std::vector<script_line> lines;
+  std::vector<script_tag> tags;
+  std::string path;
+};
+
+/// Normalised token: ASCII letters lower-cased and digits; everything else dropped.
+inline std::string normalize_token(const std::string& w) {
+  std::string n;
+  for (char c : w) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (std::isalnum(u)) n += static_cast<char>(std::tolower(u));
+    else if (u >= 0x80) n += c;  // keep UTF-8 bytes (non-English words still match)
+  }
+  return n;
+}
+
+namespace detail {
+
+inline bool is_name_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+}
+
+}  // namespace detail
+
+/// Parses a tagged script against a scene (agent and hotspot names).
+template <class Scene>
+result<parsed_script> parse_script(const std::string& text, const Scene& sc, const std::string& file) {
+  parsed_script out;
+  out.path = file;
+  out.words.resize(sc.agents.size());
+  struct open_tag {
+    std::size_t tag;  // index in out.tags
+  };
+  std::vector<open_tag> open;
+  auto err = [&](int line, int col, const std::string& problem) -> result<parsed_script> {
+    return make_error(file, "line " + std::to_string(line) + ", column " + std::to_string(col), problem);
+  };
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos <= text.size()) {
+    std::size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) eol = text.size();
+    std::string line = text.substr(pos, eol - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++line_no;
+    const std::size_t next = eol + 1;
+    // skip blank / comment
+    std::size_t i = 0;
+    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    if (i == line.size() || line[i] == '#') {
+      pos = next;
+      if (eol == text.size()) break;
+      continue;
+    }
+    const std::size_t colon = line.find(':', i);
+    const std::size_t lt = line.find('<', i);
+    if (colon == std::string::npos || (lt != std::string::npos && lt < colon))
+      return err(line_no, static_cast<int>(i) + 1, "expected 'speaker: text'");
+    std::size_t ne = colon;
+    while (ne > i && std::isspace(static_cast<unsigned char>(line[ne - 1]))) --ne;
+    const std::string speaker = line.substr(i, ne - i);
+    const int agent = sc.find_agent(speaker.c_str(), speaker.size());
+    if (agent < 0) return err(line_no, static_cast<int>(i) + 1, "unknown speaker '" + speaker + "'");
+    auto& words = out.words[static_cast<std::size_t>(agent)];
+    script_line sl;
+    sl.agent = agent;
+    sl.line = line_no;
+    sl.first_word = words.size();
+    std::size_t k = colon + 1;
+    std::string cur;
+    int cur_col = 0;
+    auto flush_word = [&]() {
+      if (cur.empty()) return;
+      script_word w;
+      w.text = cur;
+      w.norm = normalize_token(cur);
+      w.line = line_no;
+      w.column = cur_col;
+      if (!w.norm.empty()) words.push_back(std::move(w));
+      cur.clear();
+    };
+    while (k < line.size()) {
+      const char c = line[k];
+      if (c == '<') {
+        flush_word();
+        const std::size_t close = line.find('>', k);
+        const int col = static_cast<int>(k) + 1;
+        if (close == std::string::npos) return err(line_no, col, "'<' without '>'");
+        std::string body = line.substr(k + 1, close - k - 1);
+        k = close + 1;
+        bool closing = false;
+        if (!body.empty() && body[0] == '/') {
+          closing = true;
+          body.erase(0, 1);
+        } else if (!body.empty() && body.back() == '/') {
+          closing = true;
+          body.pop_back();
+        }
+        // name [:target] then attributes
+        std::size_t b = 0;
+        while (b < body.size() && std::isspace(static_cast<unsigned char>(body[b]))) ++b;
+        std::size_t e = b;
+        while (e < body.size() && (detail::is_name_char(body[e]) || body[e] == ':')) ++e;
+        std::string name = body.substr(b, e - b);
+        std::string target;
+        const std::size_t tc = name.find(':');
+        if (tc != std::string::npos) {
+          target = name.substr(tc + 1);
+          name = name.substr(0, tc);
+        }
+        gaze::tag_kind kind;
+        if (!gaze::tag_from_name(name.data(), name.size(), kind))
+          return err(line_no, col, "unknown tag '" + name + "'");
+        if (kind == gaze::tag_kind::look_at && target.empty() && !closing)
+          return err(line_no, col, "look-at needs a target: <look-at:NAME>");
+        if (kind != gaze::tag_kind::look_at && !target.empty())
+          return err(line_no, col, "tag '" + name + "' takes no ':NAME'");
+        int th = -1, ta = -1;
+        if (!target.empty()) {
+          th = sc.find_hotspot(target.c_str(), target.size());
+          if (th < 0) ta = sc.find_agent(target.c_str(), target.size());
+          if (th < 0 && ta < 0) {
+            const std::size_t tcol = line.find(':', static_cast<std::size_t>(col - 1));
+            return err(line_no, tcol != std::string::npos ? static_cast<int>(tcol) + 2 : col,
+                       "unknown name '" + target + "' (not a hotspot or agent of the scene)");
+          }
+          if (ta == agent) return err(line_no, col, "an agent cannot look at itself");
+        }
+        if (closing) {
+          std::size_t rest = e;
+          while (rest < body.size() && std::isspace(static_cast<unsigned char>(body[rest]))) ++rest;
+          if (rest != body.size()) return err(line_no, col, "a closing tag takes no attributes");
+          // innermost open tag of this kind (and target) for this speaker
+          std::size_t found = open.size();
+          for (std::size_t q = open.size(); q-- > 0;) {
+            const script_tag& t = out.tags[open[q].tag];
+            if (t.kind != kind || t.agent != agent) continue;
+            if (!target.empty() && (t.target_hotspot != th || t.target_agent != ta)) continue;
+            found = q;
+            break;
+          }
+          if (found == open.size())
+            return err(line_no, col, "closing tag '" + name + "' has no open <" + name + "> of " + speaker);
+          out.tags[open[found].tag].end_word = words.size();
+          open.erase(open.begin() + static_cast<std::ptrdiff_t>(found));
+        } else {
+          script_tag t;
+          t.kind = kind;
+          t.agent = agent;
+          t.target_hotspot = th;
+          t.target_agent = ta;
+          t.first_word = words.size();
+          t.line = line_no;
+          t.column = col;
+          // attributes: key=value (numbers)
+          std::size_t q = e;
+          while (q < body.size()) {
+            while (q < body.size() && std::isspace(static_cast<unsigned char>(body[q]))) ++q;
+            if (q >= body.size()) break;
+            const std::size_t eq = body.find('=', q);
+            if (eq == std::string::npos) return err(line_no, col, "attribute without '=': " + body.substr(q));
+            std::string key = body.substr(q, eq - q);
+            while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+            std::size_t v = eq + 1;
+            while (v < body.size() && std::isspace(static_cast<unsigned char>(body[v]))) ++v;
+            std::size_t ve = v;
+            while (ve < body.size() && !std::isspace(static_cast<unsigned char>(body[ve]))) ++ve;
+            std::string val = body.substr(v, ve - v);
+            if (!val.empty() && val.front() == '"' && val.back() == '"' && val.size() >= 2)
+              val = val.substr(1, val.size() - 2);
+            char* endp = nullptr;
+            const double d = std::strtod(val.c_str(), &endp);
+            if (val.empty() || endp != val.c_str() + val.size() || !std::isfinite(d))
+              return err(line_no, col, "attribute '" + key + "' needs a finite number, got '" + val + "'");
+            if (!gaze::is_gesture(kind))
+              return err(line_no, col, "tag '" + name + "' takes no attributes");
+            gaze::tag_attribute at;
+            if (key.empty() || !at.key.assign(key.data(), key.size()))
+              return err(line_no, col, "bad attribute name '" + key + "'");
+            at.value = static_cast<float>(d);
+            if (!t.attributes.push_back(at))
+              return err(line_no, col, "at most " + std::to_string(gaze::k_max_tag_attributes) + " attributes");
+            q = ve;
+          }
+          out.tags.push_back(t);
+          open.push_back({out.tags.size() - 1});
+        }
+        continue;
+      }
+      if (std::isspace(static_cast<unsigned char>(c))) {
+        flush_word();
+      } else {
+        if (cur.empty()) cur_col = static_cast<int>(k) + 1;
+        cur += c;
+      }
+      ++k;
+    }
+    flush_word();
+    sl.end_word = words.size();
+    out.lines.push_back(sl);
+    pos = next;
+    if (eol == text.size()) break;
+  }
+  if (!open.empty()) {
+    const script_tag& t = out.tags[open.front().tag];
+    return err(t.line, t.column, std::string("unclosed tag <") + gaze::tag_name(t.kind) + ">");
+  }
+  return out;
+}
+
+template <class Scene>
+result<parsed_script> load_script(const std::string& path, const Scene& sc) {
+  auto text = read_file(path);
+  if (!text) return text.err();
+  return parse_script(*text, sc, path);
+}
+
+// ---- alignment ------------------------------------------------------------------------
+
+namespace detail {
+inline std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+inline int pair_score(const std::string& a, const std::string& b) {
+  if (a == b) return 2;
+  const std::size_t L = std::max(a.size(), b.size());
+  if (L == 0) return -1;
+  const std::size_t d = edit_distance(a, b);
+  return 3 * d <= L ? 1 : -1;
+}
+}  // namespace detail
+
+/// Global alignment of two token sequences. Returns, for each token of `a`, the index of
+/// the token of `b` it is aligned to, or -1 (gap / poor substitution).
+inline std::vector<long> align_tokens(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<long> map(n, -1);
+  if (n == 0 || m == 0) return map;
+  constexpr int gap = -1;
+  // Full DP (traceback as bytes); for very long inputs this is n*m bytes: fine up to ~50M.
+  std::vector<int> prev(m + 1), cur(m + 1);
+  std::vector<unsigned char> tb((n + 1) * (m + 1));  // 0 diag, 1 up (gap in b), 2 left
+  for (std::size_t j = 0; j <= m; ++j) {
+    prev[j] = static_cast<int>(j) * gap;
+    tb[j] = 2;
+  }
+  for (std::size_t i = 1; i <= n; ++i) {
+    cur[0] = static_cast<int>(i) * gap;
+    tb[i * (m + 1)] = 1;
+    for (std::size_t j = 1; j <= m; ++j) {
+      const int d = prev[j - 1] + detail::pair_score(a[i - 1], b[j - 1]);
+      const int u = prev[j] + gap;
+      const int l = cur[j - 1] + gap;
+      unsigned char dir = 0;
+      int best = d;
+      if (u > best) best = u, dir = 1;
+      if (l > best) best = l, dir = 2;
+      cur[j] = best;
+      tb[i * (m + 1) + j] = dir;
+    }
+    std::swap(prev, cur);
+  }
+  std::size_t i = n, j = m;
+  while (i > 0 && j > 0) {
+    const unsigned char dir = tb[i * (m + 1) + j];
+    if (dir == 0) {
+      if (detail::pair_score(a[i - 1], b[j - 1]) > 0) map[i - 1] = static_cast<long>(j - 1);
+      --i;
+      --j;
+    } else if (dir == 1) {
+      --i;
+    } else {
+      --j;
+    }
+  }
+  return map;
+}
+
+/// What align_script knows of one agent's speech: its timed transcript words (preferred)
+/// or its voice-activity segments.
+struct agent_speech {
+  std::vector<timed_word> words;
+  std::vector<gaze::interval> vad;
+};
+
+/// Times of every script word of every agent: [agent][word] -> interval.
+inline result<std::vector<std::vector<gaze::interval>>> time_script_words(
+    const parsed_script& ps, const std::vector<agent_speech>& speech) {
+  std::vector<std::vector<gaze::interval>> times(ps.words.size());
+  for (std::size_t a = 0; a < ps.words.size(); ++a) {
+    const auto& sw = ps.words[a];
+    auto& tw = times[a];
+    tw.assign(sw.size(), gaze::interval{});
+    if (sw.empty()) continue;
+    const agent_speech* sp = a < speech.size() ? &speech[a] : nullptr;
+    if (sp && !sp->words.empty()) {
+      std::vector<std::string> ta, tb;
+      for (const auto& w : sw) ta.push_back(w.norm);
+      for (const auto& w : sp->words) tb.push_back(normalize_token(w.text));
+      const std::vector<long> map = align_tokens(ta, tb);
+      // fill aligned, then spread the unaligned runs between neighbours
+      for (std::size_t i = 0; i < sw.size(); ++i)
+        if (map[i] >= 0) tw[i] = {sp->words[static_cast<std::size_t>(map[i])].start_s,
+                                  sp->words[static_cast<std::size_t>(map[i])].end_s};
+      for (std::size_t i = 0; i < sw.size();) {
+        if (map[i] >= 0) {
+          ++i;
+          continue;
+        }
+        std::size_t e = i;
+        while (e < sw.size() && map[e] < 0) ++e;
+        double lo = i > 0 ? tw[i - 1].end_s : sp->words.front().start_s;
+        double hi = e < sw.size() ? tw[e].start_s : sp->words.back().end_s;
+        if (i == 0 && lo > hi) lo = hi;
+        if (hi < lo) hi = lo;
+        const double step = (hi - lo) / static_cast<double>(e - i);
+        for (std::size_t q = i; q < e; ++q)
+          tw[q] = {lo + step * static_cast<double>(q - i), lo + step * static_cast<double>(q - i + 1)};
+        i = e;
+      }
+      continue;
+    }
+    if (!sp || sp->vad.empty())
+      return make_error(ps.path, "", "no timed transcript and no voice activity for agent " + std::to_string(a) +
+                                         ": cannot place its script lines in time");
+    // lines of this agent
+    std::vector<const script_line*> lines;
+    for (const auto& l : ps.lines)
+      if (l.agent == static_cast<int>(a) && l.end_word > l.first_word) lines.push_back(&l);
+    auto spread = [&](std::size_t first, std::size_t end, double t0, double t1) {
+      std::size_t total = 0;
+      for (std::size_t q = first; q < end; ++q) total += sw[q].text.size() + 1;
+      double t = t0;
+      for (std::size_t q = first; q < end; ++q) {
+        const double d = total ? (t1 - t0) * static_cast<double>(sw[q].text.size() + 1) / static_cast<double>(total) : 0.0;
+        tw[q] = {t, t + d};
+        t += d;
+      }
+    };
+    if (lines.size() == sp->vad.size()) {
+      for (std::size_t l = 0; l < lines.size(); ++l)
+        spread(lines[l]->first_word, lines[l]->end_word, sp->vad[l].start_s, sp->vad[l].end_s);
+    } else {
+      // cumulative character share over the concatenated speech time
+      double total_speech = 0.0;
+      for (const auto& s : sp->vad) total_speech += std::max(0.0, s.end_s - s.start_s);
+      std::size_t total_chars = 0;
+      for (const auto& w : sw) total_chars += w.text.size() + 1;
+      auto at = [&](double frac) {
+        double want = frac * total_speech;
+        for (const auto& s : sp->vad) {
+          const double d = std::max(0.0, s.end_s - s.start_s);
+          if (want <= d) return s.start_s + want;
+          want -= d;
+        }
+        return sp->vad.back().end_s;
+      };
+      std::size_t acc = 0;
+      for (std::size_t q = 0; q < sw.size(); ++q) {
+        const double f0 = static_cast<double>(acc) / static_cast<double>(total_chars);
+        acc += sw[q].text.size() + 1;
+        const double f1 = static_cast<double>(acc) / static_cast<double>(total_chars);
+        tw[q] = {at(f0), at(f1)};
+      }
+    }
+  }
+  return times;
+}
+
+/// Aligns the script and returns its tags with times (gaze::tag_span, ready for the
+/// planner and the motion layer). speech[a] describes agent a (missing entries = none).
+inline result<std::vector<gaze::tag_span>> align_script(const parsed_script& ps,
+                                                        const std::vector<agent_speech>& speech) {
+  auto times = time_script_words(ps, speech);
+  if (!times) return times.err();
+  std::vector<gaze::tag_span> out;
+  for (const script_tag& t : ps.tags) {
+    const auto& tw = (*times)[static_cast<std::size_t>(t.agent)];
+    gaze::tag_span s;
+    s.kind = t.kind;
+    s.agent = t.agent;
+    s.target_hotspot = t.target_hotspot;
+    s.target_agent = t.target_agent;
+    s.attributes = t.attributes;
+    s.line = t.line;
+    s.column = t.column;
+    if (t.end_word > t.first_word) {
+      s.start_s = tw[t.first_word].start_s;
+      s.end_s = tw[t.end_word - 1].end_s;
+    } else if (t.first_word < tw.size()) {
+      s.start_s = s.end_s = tw[t.first_word].start_s;
+    } else if (!tw.empty()) {
+      s.start_s = s.end_s = tw.back().end_s;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+/// Speech description of an agent from a loaded transcript.
+inline agent_speech speech_from_transcript(const transcript& tr) {
+  agent_speech s;
+  s.words = tr.words();
+  for (const auto& seg : tr.segments) s.vad.push_back({seg.start_s, seg.end_s});
+  return s;
+}
+
+}  // namespace s3gaze::io
