@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "s3gaze/audio/features.hpp"
 #include "s3gaze/gaze/gaze.hpp"
 #include "support/alloc_counter.hpp"
 
@@ -158,7 +159,18 @@ TEST_CASE("turn timing: elapsed, bridging, sentence end; streamed == offline", "
   REQUIRE(off[350].partner_speaking);
   // VAD-based remaining, seen through the 1 s lookahead: the run [100,200) ends at 200
   REQUIRE(off[150].sentence_remaining_s == Approx(0.50f).margin(1e-5));
-  REQUIRE(off[100].sentence_remaining_s == Approx(1.00f).margin(1e-5));  // saturates at L
+  REQUIRE(off[100].sentence_remaining_s == Approx(1.00f).margin(1e-5));  // end at the window's edge
+  {  // a 3 s run: its end is out of the 1 s window ("far" = the clamp) until 1 s before it
+    std::vector<std::uint8_t> longrun(500, 0), none(500, 0);
+    for (std::size_t i = 100; i < 400; ++i) longrun[i] = 1;
+    std::vector<turn_timing> lt(500);
+    REQUIRE(compute_turn_timing<100>(span<const std::uint8_t>(longrun), span<const std::uint8_t>(none),
+                                     span<const interval>(), span<turn_timing>(lt)) == status::ok);
+    REQUIRE(lt[100].sentence_remaining_s == 10.0f);
+    REQUIRE(lt[299].sentence_remaining_s == 10.0f);
+    REQUIRE(lt[300].sentence_remaining_s == Approx(1.00f).margin(1e-5));
+    REQUIRE(lt[350].sentence_remaining_s == Approx(0.50f).margin(1e-5));
+  }
   REQUIRE(off[450].sentence_remaining_s == Approx(0.50f).margin(1e-5));
   // with transcript sentences the sentence end is exact
   const interval sent[] = {{1.0, 3.0}, {4.0, 5.0}};
@@ -619,7 +631,64 @@ TEST_CASE("placeholder aversion policy: looks away at turn start, back before th
     REQUIRE(x == y);
     highs += x > 0.5f;
   }
-  // listening: intimacy aversions of ~1 s every ~5 s -> roughly 10-30% of frames
+  // listening: aversion bouts of mean 1.44 s after focus gaps of mean 3.75 s -> about 28%
+  // of frames (one seed, 60 s: a few bouts only, so wide bounds 10-45%)
   REQUIRE(highs > 600);
-  REQUIRE(highs < 1800);
+  REQUIRE(highs < 2700);
+}
+
+TEST_CASE("placeholder chain on a 10-minute synthetic dialogue: human-like focus shares", "[gaze][policy][chain]") {
+  // turn-taking: log-normal turns (median 2.5 s), gaps 0.2-0.9 s, speaker change 80%
+  scene_t sc = dyad();
+  rng r(7);
+  const std::size_t n = 60000;
+  std::vector<std::uint8_t> sp[2];
+  sp[0].assign(n, 0);
+  sp[1].assign(n, 0);
+  std::size_t t = 50;
+  int who = 0;
+  while (t < n) {
+    const std::size_t len = static_cast<std::size_t>(r.lognormal(0.9, 0.7) * 100.0);
+    for (std::size_t i = t; i < t + len && i < n; ++i) sp[who][i] = 1;
+    t += len + static_cast<std::size_t>(r.uniform(0.2, 0.9) * 100.0);
+    if (r.bernoulli(0.8)) who = 1 - who;
+  }
+  std::vector<turn_timing> tt[2];
+  for (int k = 0; k < 2; ++k) {
+    tt[k].resize(n);
+    REQUIRE(compute_turn_timing<100>(span<const std::uint8_t>(sp[k]), span<const std::uint8_t>(sp[1 - k]),
+                                     span<const interval>(), span<turn_timing>(tt[k])) == status::ok);
+  }
+  placeholder_aversion_policy pol[2];
+  pol[0].reset(1);
+  pol[1].reset(2);
+  audio::feature_frame f{};  // the audio front end's frame type (values unused by the placeholder)
+  plan_t p;
+  REQUIRE(p.init(sc, span<const tag_span>(), 3) == status::ok);
+  plan_t::input in;
+  plan_t::output o;
+  double fs[2] = {0, 0}, ns[2] = {0, 0}, fl[2] = {0, 0}, nl[2] = {0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      float v[k_aversion_feature_count];
+      assemble_aversion_features(f, f, tt[k][i], v);
+      in.p_avert[k] = pol[k](v);
+      in.speaking[k] = sp[k][i];
+    }
+    REQUIRE(p.step(in, o) == status::ok);
+    for (int k = 0; k < 2; ++k) {
+      if (sp[k][i]) ns[k] += 1, fs[k] += o.agents[k].state == 0;
+      else nl[k] += 1, fl[k] += o.agents[k].state == 0;
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    const double speak = fs[k] / ns[k], listen = fl[k] / nl[k];
+    INFO("agent " << k << " P(focus|speaking) " << speak << " P(focus|listening) " << listen);
+    // CALIBRATION.md §1: 0.69 speaking, 0.76 listening (sd across people 0.14): a broad band
+    REQUIRE(speak > 0.5);
+    REQUIRE(speak < 0.82);
+    REQUIRE(listen > 0.62);
+    REQUIRE(listen < 0.88);
+    REQUIRE(speak < listen);  // speakers look away more than listeners, as people do
+  }
 }

@@ -12,7 +12,9 @@
 //   [132]       seconds since the own current turn began; 0 when not speaking; clamp 10
 //   [133]       seconds until the own current sentence ends (transcript sentence if one
 //               covers the frame, else the end of the voice-activity run, seen through a
-//               fixed lookahead window); 0 when not speaking; clamp 10
+//               fixed lookahead window: when the run does not end inside the window the
+//               value is the clamp, 10, meaning "not in sight"); 0 when not speaking;
+//               clamp 10
 //
 // The model is symmetric: the partner's p_avert comes from the same network fed with the
 // two streams swapped (assemble(partner, own, swapped timing)). A "turn" is a run of
@@ -22,7 +24,7 @@
 //
 // Streaming: turn_tracker<L> decides frame t once the speaking flag of frame t + L has been
 // pushed (L = lookahead in frames, default 100 = 1 s); the VAD-based "until sentence end"
-// value therefore saturates at L / 100 s when no end is visible inside the window.
+// value is exact when the end lies within L frames and 10 (the clamp) otherwise.
 // compute_turn_timing() (offline) runs the same tracker and pads the end with silence, so
 // offline and streamed values are bit-identical.
 //
@@ -191,7 +193,9 @@ class turn_tracker {
       if (rem < 0.0) {
         std::size_t k = 1;
         while (base + k < m_flags.size() && m_flags[base + k]) ++k;
-        rem = static_cast<double>(k) * k_dt;
+        // the run's end is in sight iff a silent frame was found inside the buffer
+        rem = base + k < m_flags.size() ? static_cast<double>(k) * k_dt
+                                        : static_cast<double>(aversion_feature::k_time_clamp_s);
       }
       out.sentence_remaining_s = static_cast<float>(rem);
     } else {

@@ -18,9 +18,12 @@
 //   * floor management: while speaking and less than floor_s (2.3 s) before the sentence
 //     ends (and at least half of cognitive_s into it), p = p_low (0.15): look back to give
 //     the turn;
-//   * intimacy aversions: otherwise p = p_low, except for aversions of
-//     clamp(N(1.0, 0.2), 0.5, 2.5) s, starting every N(4, 1) s while speaking and N(5, 1) s
-//     while listening (times drawn with s3gaze::rng from the reset seed), where p = p_high.
+//   * intimacy aversions: otherwise p = p_low, except during aversions whose timing follows
+//     the eye-contact statistics of CALIBRATION.md §1: focus gaps log-normal (μ = 0.731,
+//     σ = 1.09 ln s: median 2.1 s, mean 3.75 s; speaking_gap_scale multiplies them while
+//     speaking), aversion bouts log-normal (μ = 0.04, σ = 0.955: median 1.0 s, mean 1.44 s),
+//     both clamped to [0.17, 12] s and drawn with s3gaze::rng from the reset seed; there
+//     p = p_high.
 // Deterministic for a seed; allocation-free.
 #pragma once
 
@@ -38,9 +41,9 @@ class placeholder_aversion_policy {
   double floor_s = 2.3;
   float p_high = 0.8f;
   float p_low = 0.15f;
-  double intimacy_period_speaking_s = 4.0, intimacy_period_listening_s = 5.0;
-  double intimacy_period_sd_s = 1.0;
-  double intimacy_dur_s = 1.0, intimacy_dur_sd_s = 0.2;
+  double focus_mu = 0.731, focus_sigma = 1.09;      ///< focus gaps, log-normal (ln s)
+  double speaking_gap_scale = 1.0;                   ///< < 1: speakers avert more often
+  double aversion_mu = 0.04, aversion_sigma = 0.955; ///< aversion bouts, log-normal (ln s)
 
   void reset(std::uint64_t seed) noexcept {
     m_rng.reseed(seed);
@@ -64,9 +67,9 @@ class placeholder_aversion_policy {
 
  private:
   void schedule(double t, bool speaking) noexcept {
-    const double period = speaking ? intimacy_period_speaking_s : intimacy_period_listening_s;
-    const double gap = clamp(m_rng.normal(period, intimacy_period_sd_s), 1.0, 3.0 * period);
-    const double dur = clamp(m_rng.normal(intimacy_dur_s, intimacy_dur_sd_s), 0.5, 2.5);
+    const double gap = clamp(m_rng.lognormal(focus_mu, focus_sigma) * (speaking ? speaking_gap_scale : 1.0),
+                             0.17, 12.0);
+    const double dur = clamp(m_rng.lognormal(aversion_mu, aversion_sigma), 0.17, 12.0);
     m_next_start = t + gap;
     m_end = m_next_start + dur;
   }
