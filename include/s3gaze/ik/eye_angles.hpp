@@ -45,17 +45,24 @@ inline yaw_pitch eye_angles_raw(const mat3d& world_from_head, const vec3d& pivot
 
 /// Both eyes toward `target_world`, clamped to `lim`. `hint` is the previous result (for the
 /// yaw branch of targets behind the head); pass a default eye_pair when there is none.
+/// soft_margin > 0 uses eye_limits::soft_clamped (C¹ saturation within that margin of the
+/// limits) instead of a hard clamp.
 inline eye_pair eye_angles(const mat3d& world_from_head, const vec3d& pivot_world,
                            const eye_rig& rig, const vec3d& target_world, const eye_limits& lim,
-                           const eye_pair& hint = eye_pair{}) noexcept {
+                           const eye_pair& hint = eye_pair{}, double soft_margin = 0.0) noexcept {
   eye_pair out;
   const yaw_pitch l = eye_angles_raw(world_from_head, pivot_world, rig.left_offset(), target_world,
                                      hint.left.yaw);
   const yaw_pitch r = eye_angles_raw(world_from_head, pivot_world, rig.right_offset(), target_world,
                                      hint.right.yaw);
-  out.left = lim.clamped(l);
-  out.right = lim.clamped(r);
-  out.clamped = !lim.contains(l) || !lim.contains(r);
+  out.left = lim.soft_clamped(l, soft_margin);
+  out.right = lim.soft_clamped(r, soft_margin);
+  if (soft_margin > 0.0) {
+    const eye_limits inner{lim.yaw_max - soft_margin, lim.pitch_up - soft_margin, lim.pitch_down - soft_margin};
+    out.clamped = !inner.contains(l) || !inner.contains(r);
+  } else {
+    out.clamped = !lim.contains(l) || !lim.contains(r);
+  }
   return out;
 }
 

@@ -5,6 +5,8 @@
 // range of the neck, not its anatomical extreme. Limits are boxes on the Euler angles.
 #pragma once
 
+#include <cmath>
+
 #include "../core/math.hpp"
 #include "angles.hpp"
 
@@ -23,6 +25,18 @@ struct eye_limits {
   }
   yaw_pitch clamped(const yaw_pitch& e) const noexcept {
     return {clamp(e.yaw, -yaw_max, yaw_max), clamp(e.pitch, -pitch_up, pitch_down)};
+  }
+  /// Like clamped(), but C¹: identity up to `margin` inside each limit, then a tanh knee that
+  /// approaches the limit without reaching it (so a saturating eye has no velocity step).
+  yaw_pitch soft_clamped(const yaw_pitch& e, double margin) const noexcept {
+    if (!(margin > 0.0)) return clamped(e);
+    return {soft(e.yaw, -yaw_max, yaw_max, margin), soft(e.pitch, -pitch_up, pitch_down, margin)};
+  }
+  static double soft(double x, double lo, double hi, double m) noexcept {
+    const double khi = hi - m, klo = lo + m;
+    if (x > khi) return khi + m * std::tanh((x - khi) / m);
+    if (x < klo) return klo + m * std::tanh((x - klo) / m);
+    return x;
   }
   bool valid() const noexcept {
     return yaw_max > 0.0 && pitch_up > 0.0 && pitch_down > 0.0 && yaw_max < k_pi * 0.5 &&

@@ -38,6 +38,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include "../core/math.hpp"
 #include "../core/ring_buffer.hpp"
@@ -62,6 +63,10 @@ namespace motion {
 struct controller_params {
   ik::eye_limits eye_limits{};       ///< motor range, ±45° / ±35°
   ik::head_limits head_limits{};     ///< neck range
+  /// Eye angles saturate smoothly (C¹) within this margin of the motor range, so an eye that
+  /// reaches its limit before the head arrives has no velocity step (0 = hard clamp). The
+  /// head planner keeps settled eyes inside head_ik.eye_reach (40° / 30°), below the knee.
+  double eye_soft_margin = deg2rad(5.0);
   double eye_gain = 0.9;             ///< α of the eye sub-movements, in [0.5, 1]
   double eye_min_duration_s = 0.1;   ///< paper: 100 ms (longer per the main sequence)
   double eye_correction_interval_s = 0.2;  ///< paper: a new eye sub-movement every 200 ms
@@ -84,6 +89,9 @@ struct controller_params {
       return status::invalid_argument;
     if (!(head_latency_min_s >= 0.0) || head_latency_max_s < head_latency_min_s) return status::invalid_argument;
     if (!(pursuit_max >= 0.0) || !(min_distance_m > 0.0)) return status::invalid_argument;
+    if (!(eye_soft_margin >= 0.0) || eye_soft_margin >= eye_limits.pitch_up ||
+        eye_soft_margin >= eye_limits.pitch_down || eye_soft_margin >= eye_limits.yaw_max)
+      return status::invalid_argument;
     if (!microsaccade.valid() || !blink.valid()) return status::invalid_argument;
     return status::ok;
   }
@@ -190,14 +198,16 @@ class gaze_controller {
     return evaluate(t_s, head_delta);
   }
 
-  /// Offline: out.size() frames at t0_s + k / fps, with optional per-frame head deltas
-  /// (deltas.size() == 0 or == out.size()).
-  status process(span<frame_pose> out, double t0_s, double fps,
+  /// A block of frames: out[k] is frame first_frame + k, at time (first_frame + k) / fps
+  /// (docs/conventions.md), with optional per-frame head deltas (deltas.size() == 0 or
+  /// == out.size()). Calling it over consecutive blocks of any sizes gives the same bits as one
+  /// call over all frames, or as step((first_frame + k) / fps) frame by frame.
+  status process(span<frame_pose> out, std::uint64_t first_frame, double fps,
                  span<const ik::head_angles> deltas = span<const ik::head_angles>()) noexcept {
     if (!(fps > 0.0)) return status::invalid_argument;
     if (!deltas.empty() && deltas.size() != out.size()) return status::invalid_argument;
     for (std::size_t k = 0; k < out.size(); ++k)
-      out[k] = step(t0_s + static_cast<double>(k) / fps, deltas.empty() ? ik::head_angles{} : deltas[k]);
+      out[k] = step(static_cast<double>(first_frame + k) / fps, deltas.empty() ? ik::head_angles{} : deltas[k]);
     return status::ok;
   }
 
@@ -219,7 +229,11 @@ class gaze_controller {
   // Angles of a world point relative to the body, from the pivot: (yaw, pitch, ln r).
   void body_angles(const vec3d& p, double yaw_hint, double out[3]) const noexcept {
     const vec3d v = m_rig.world_from_body.transpose() * (p - m_rig.head_pivot_world);
-    const ik::yaw_pitch a = ik::angles_near(v, yaw_hint);
+    // Targets in front take yaw in (-pi, pi]. Only a target behind (|yaw| > 150 deg) while the
+    // gaze is already turned past 90 deg keeps the branch of the turn under way (no flip).
+    ik::yaw_pitch a = ik::angles_of(v);
+    if (std::fabs(a.yaw) > deg2rad(150.0) && std::fabs(yaw_hint) > k_pi * 0.5)
+      a.yaw = yaw_hint + ik::wrap_pi(a.yaw - yaw_hint);
     double r = v.norm();
     if (!(r > m_p.min_distance_m)) r = m_p.min_distance_m;
     out[0] = a.yaw;
@@ -325,7 +339,7 @@ class gaze_controller {
     // Refine with the real eye positions: move the head just enough that both eyes end inside
     // the eye reach (the pivot-based angles of the solver ignore the eyes' offset).
     const ik::eye_limits& reach = head_ik.eye_reach;
-    for (int it = 0; it < 4; ++it) {
+    for (int it = 0; it < 16; ++it) {
       const ik::mat3d wfh = m_rig.world_from_body * ik::head_rotation({head.pitch, head.yaw, 0.0});
       const ik::yaw_pitch l = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.left_offset(),
                                                  m_target_point, 0.0);
@@ -439,7 +453,8 @@ class gaze_controller {
     f.head = m_p.head_limits.clamped(head);
     const ik::mat3d wfh = m_rig.world_from_body * ik::head_rotation(f.head);
     const ik::eye_pair eyes =
-        ik::eye_angles(wfh, m_rig.head_pivot_world, m_rig.eyes, f.look_at_world, m_p.eye_limits, m_prev_eyes);
+        ik::eye_angles(wfh, m_rig.head_pivot_world, m_rig.eyes, f.look_at_world, m_p.eye_limits, m_prev_eyes,
+                       m_p.eye_soft_margin);
     m_prev_eyes = eyes;
     f.eye_left = eyes.left;
     f.eye_right = eyes.right;
