@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <s3gaze/core/math.hpp>
 #include <s3gaze/io/animation.hpp>
+#include <s3gaze/io/export_viewer.hpp>
 
 #include "synthetic.hpp"
 
@@ -748,4 +749,50 @@ TEST_CASE("write node-side fixtures", "[.][export-fixture]") {
   io::export_options o;
   o.gltf_embed_buffer = true;
   REQUIRE(io::write_animation(a, (d / "fixture_embedded.gltf").string(), io::format::gltf, o));
+  REQUIRE(io::write_viewer_html((d / "viewer.html").string(), &a));
+  REQUIRE(io::write_viewer_html((d / "viewer_empty.html").string()));
+  // The audio files the synthetic animation names: quiet 220 Hz tones, 8 kHz mono 16-bit.
+  auto wav = [&](const std::string& name, double amp) {
+    const std::uint32_t rate = 8000, n = static_cast<std::uint32_t>(a.duration_s() * rate);
+    std::string w = "RIFF";
+    auto u32 = [&](std::uint32_t v) { for (int i = 0; i < 4; ++i) w += static_cast<char>((v >> (8 * i)) & 0xff); };
+    auto u16 = [&](std::uint16_t v) { w += static_cast<char>(v & 0xff); w += static_cast<char>(v >> 8); };
+    u32(36 + 2 * n);
+    w += "WAVEfmt ";
+    u32(16); u16(1); u16(1); u32(rate); u32(2 * rate); u16(2); u16(16);
+    w += "data";
+    u32(2 * n);
+    for (std::uint32_t i = 0; i < n; ++i)
+      u16(static_cast<std::uint16_t>(static_cast<std::int16_t>(amp * 32767 * std::sin(2 * k_pi * 220.0 * i / rate))));
+    REQUIRE(io::atomic_write_file((d / name).string(), w));
+  };
+  wav(a.audio, 0.05);
+  for (const auto& t : a.agents) wav(t.audio, 0.02);
+}
+
+TEST_CASE("viewer page: embedded asset and the animation inside", "[export][viewer]") {
+  const std::string page = io::viewer_page();
+  REQUIRE(page.size() == io::detail::viewer::k_page_size);
+  CHECK(page.rfind("<!DOCTYPE html>", 0) == 0);
+  CHECK(page.find("<!--S3GAZE_ANIMATION-->") != std::string::npos);
+  CHECK(page.find("window.s3gaze") != std::string::npos);
+  auto a = synthetic_animation(12);
+  a.agents[0].name = "x</script><b>";  // must not end the JSON script element
+  const std::string json = *io::encode_json(a);
+  const std::string with = io::viewer_page_with_json(json);
+  const std::string open_tag = "<script type=\"application/json\" id=\"s3gaze-animation\">";
+  const std::size_t at = with.find(open_tag);
+  REQUIRE(at != std::string::npos);
+  const std::size_t end = with.find("</script>", at);
+  REQUIRE(end != std::string::npos);
+  // the embedded text is the same JSON document
+  auto back = io::parse_animation_json(with.substr(at + open_tag.size(), end - at - open_tag.size()), "page");
+  REQUIRE(back);
+  CHECK(back->agents[0].name == "x</script><b>");
+  CHECK(back->frame_count == 12);
+  const fs::path d = fresh_dir("viewer");
+  REQUIRE(io::write_viewer_html((d / "viewer.html").string(), &a));
+  CHECK(slurp(d / "viewer.html") == with);
+  CHECK(temp_files_in(d) == 0);
+  fs::remove_all(d);
 }

@@ -1,0 +1,476 @@
+// s3gaze viewer: plays an s3gaze animation JSON (format "s3gaze-animation", version 1) with
+// three.js: simple heads with visible eyes, gaze rays, hotspots, a timeline with a cursor and
+// seeking, optional audio. Conventions as docs/output-formats.md: right-handed, Y up,
+// characters face local +Z; head R = Ry(yaw) Rx(pitch) Rz(roll) (three.js Euler order 'YXZ'),
+// eyes R = Ry(yaw) Rx(pitch). Angles in the file are degrees.
+//
+// window.s3gaze is the page's test/automation interface (see tests/viewer/viewer_test.mjs):
+//   ready, error, load(json), seek(t), play(), pause(), time(), duration(), agents(),
+//   shownHead(i) / shownEyes(i): the rotation the scene graph shows, read back from the
+//   three.js objects and decomposed to degrees, and expectedHead(i, t): the file's value.
+import {
+  Scene, PerspectiveCamera, WebGLRenderer, Color, Group, Mesh, SphereGeometry, ConeGeometry,
+  MeshStandardMaterial, HemisphereLight, DirectionalLight, BufferGeometry,
+  Float32BufferAttribute, LineBasicMaterial, Line, Vector3, Euler, Quaternion, GridHelper,
+} from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+const DEG = Math.PI / 180;
+const AGENT_COLORS = [0x4fc3f7, 0xf06292, 0x81c784, 0xffb74d, 0xba68c8, 0x4db6ac];
+const $ = (id) => document.getElementById(id);
+
+const api = {
+  ready: false, error: null, webgl: false,
+  anim: null,
+  load: (j) => load(j),
+  seek: (t) => { seek(t); renderOnce(); },
+  play: () => play(), pause: () => pause(),
+  time: () => state.t, duration: () => (state.anim ? state.anim.frame_count / state.anim.fps : 0),
+  agents: () => (state.anim ? state.anim.agents.map((a) => a.name) : []),
+  shownHead: (i) => shownAngles(state.views[i].head, 'YXZ'),
+  shownEyes: (i) => ({ left: shownAngles(state.views[i].eyeL, 'YXZ'), right: shownAngles(state.views[i].eyeR, 'YXZ') }),
+  expectedHead: (i, t) => { const s = sample(state.anim.agents[i], t); return { pitch: s.head[0], yaw: s.head[1], roll: s.head[2] }; },
+  frameAt: (t) => frameIndex(t),
+};
+window.s3gaze = api;
+
+const state = { anim: null, t: 0, playing: false, views: [], hotspots: [], audio: [], lastNow: 0, speed: 1, rays: true };
+
+// ---------------------------------------------------------------- three.js scene
+const stage = $('stage');
+const scene = new Scene();
+scene.background = new Color(0x1d2024);
+const camera = new PerspectiveCamera(40, 1, 0.01, 100);
+camera.position.set(0, 2.2, 3.5);
+let renderer = null;
+try {
+  renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
+  stage.insertBefore(renderer.domElement, stage.firstChild);
+  api.webgl = true;
+} catch (e) {
+  renderer = null;
+  $('msg').textContent = 'WebGL is not available: ' + e.message + ' (the timeline still works)';
+}
+const controls = renderer ? new OrbitControls(camera, renderer.domElement) : null;
+if (controls) controls.addEventListener('change', () => renderOnce());
+scene.add(new HemisphereLight(0xffffff, 0x404050, 1.6));
+const sun = new DirectionalLight(0xffffff, 1.6);
+sun.position.set(2, 4, 3);
+scene.add(sun);
+const grid = new GridHelper(6, 12, 0x555a60, 0x383c42);
+scene.add(grid);
+
+const sphere = new SphereGeometry(1, 32, 20);
+const cone = new ConeGeometry(1, 1, 16);
+const matSkin = new MeshStandardMaterial({ color: 0xd9ad8c, roughness: 0.75 });
+const matWhite = new MeshStandardMaterial({ color: 0xf4f4f4, roughness: 0.3 });
+const matPupil = new MeshStandardMaterial({ color: 0x111318, roughness: 0.3 });
+const matHot = new MeshStandardMaterial({ color: 0xffd54f, emissive: 0x5a4500 });
+
+function makeAgent(a, i) {
+  const color = AGENT_COLORS[i % AGENT_COLORS.length];
+  const root = new Group();                      // head rotation centre, facing applied
+  root.position.set(...(a.position || [0, 1.6, 0]));
+  root.rotation.set(0, (a.facing_yaw_deg || 0) * DEG, 0, 'YXZ');
+  scene.add(root);
+  // body: a cone below the head, coloured per agent
+  const body = new Mesh(cone, new MeshStandardMaterial({ color, roughness: 0.8 }));
+  body.scale.set(0.2, 0.45, 0.14);
+  body.position.set(0, -0.38, 0);
+  body.rotation.x = Math.PI;
+  root.add(body);
+  const head = new Group();
+  root.add(head);
+  const skull = new Mesh(sphere, matSkin);
+  skull.scale.set(0.075, 0.1, 0.085);
+  skull.position.set(0, 0.02, 0);
+  head.add(skull);
+  const nose = new Mesh(cone, matSkin);
+  nose.scale.set(0.014, 0.035, 0.014);
+  nose.rotation.x = Math.PI / 2;
+  nose.position.set(0, 0.0, 0.09);
+  head.add(nose);
+  const eyes = [];
+  for (const side of ['left', 'right']) {
+    const off = a[`eye_${side}_offset`] || [side === 'left' ? 0.032 : -0.032, 0.035, 0.085];
+    const eye = new Group();
+    eye.position.set(...off);
+    const ball = new Mesh(sphere, matWhite);
+    ball.scale.setScalar(0.013);
+    eye.add(ball);
+    const pupil = new Mesh(sphere, matPupil);
+    pupil.scale.set(0.0055, 0.0055, 0.003);
+    pupil.position.set(0, 0, 0.0115);
+    eye.add(pupil);
+    head.add(eye);
+    eyes.push(eye);
+  }
+  // gaze rays: one per eye, drawn in world space
+  const rays = eyes.map(() => {
+    const g = new BufferGeometry();
+    g.setAttribute('position', new Float32BufferAttribute(new Float32Array(6), 3));
+    const line = new Line(g, new LineBasicMaterial({ color }));
+    line.frustumCulled = false;
+    scene.add(line);
+    return line;
+  });
+  const label = document.createElement('div');
+  label.className = 'label';
+  label.style.color = '#' + color.toString(16).padStart(6, '0');
+  label.textContent = a.name;
+  $('labels').appendChild(label);
+  return { root, head, eyeL: eyes[0], eyeR: eyes[1], rays, label, color };
+}
+
+function makeHotspot(h) {
+  const m = new Mesh(sphere, matHot);
+  m.scale.setScalar(0.04);
+  scene.add(m);
+  const label = document.createElement('div');
+  label.className = 'label hotspot';
+  label.textContent = h.name;
+  $('labels').appendChild(label);
+  return { mesh: m, label, h };
+}
+
+function clearScene() {
+  for (const v of state.views) {
+    scene.remove(v.root);
+    for (const r of v.rays) scene.remove(r);
+    v.label.remove();
+  }
+  for (const h of state.hotspots) {
+    scene.remove(h.mesh);
+    h.label.remove();
+  }
+  for (const a of state.audio) a.pause();
+  state.views = [];
+  state.hotspots = [];
+  state.audio = [];
+}
+
+// ---------------------------------------------------------------- data
+function checkAnimation(j) {
+  if (!j || j.format !== 's3gaze-animation') throw new Error('not an s3gaze animation (format must be "s3gaze-animation")');
+  if (j.version !== 1) throw new Error('unsupported version ' + j.version + ' (this viewer reads version 1)');
+  if (!(j.fps > 0)) throw new Error('fps must be > 0');
+  if (!Array.isArray(j.agents) || j.agents.length === 0) throw new Error('no agents');
+  for (const a of j.agents) {
+    for (const k of ['head', 'eye_left', 'eye_right', 'look_at', 'state', 'p_avert', 'blink', 'target']) {
+      if (!Array.isArray(a[k]) || a[k].length !== j.frame_count) throw new Error(`agent ${a.name}: "${k}" must have frame_count entries`);
+    }
+  }
+}
+
+function frameIndex(t) {
+  const a = state.anim;
+  return Math.max(0, Math.min(a.frame_count - 1, Math.floor(t * a.fps + 1e-6)));
+}
+const lerp = (x, y, u) => x + (y - x) * u;
+const lerpArr = (p, q, u) => p.map((v, i) => lerp(v, q[i], u));
+// Linear interpolation between frames k = floor(t * fps) and k + 1 (held at the last frame).
+function sample(a, t) {
+  const an = state.anim;
+  const x = Math.max(0, Math.min(an.frame_count - 1, t * an.fps));
+  const k = Math.min(an.frame_count - 1, Math.floor(x + 1e-6));
+  const k1 = Math.min(an.frame_count - 1, k + 1);
+  const u = k1 === k ? 0 : Math.max(0, x - k);
+  return {
+    k,
+    head: lerpArr(a.head[k], a.head[k1], u),
+    eyeL: lerpArr(a.eye_left[k], a.eye_left[k1], u),
+    eyeR: lerpArr(a.eye_right[k], a.eye_right[k1], u),
+    lookAt: lerpArr(a.look_at[k], a.look_at[k1], u),
+    state: a.state[k], p: a.p_avert[k], blink: lerp(a.blink[k], a.blink[k1], u), target: a.target[k],
+    speech: a.speech ? a.speech[k] : 0,
+  };
+}
+
+const _e = new Euler();
+const _q = new Quaternion();
+function shownAngles(obj, order) {
+  _e.setFromQuaternion(obj.quaternion, order);
+  return { pitch: _e.x / DEG, yaw: _e.y / DEG, roll: _e.z / DEG };
+}
+
+function load(j) {
+  try {
+    checkAnimation(j);
+  } catch (e) {
+    api.error = e.message;
+    $('msg').textContent = 'Cannot load: ' + e.message;
+    throw e;
+  }
+  clearScene();
+  state.anim = j;
+  api.anim = j;
+  api.error = null;
+  state.views = j.agents.map((a, i) => makeAgent(a, i));
+  state.hotspots = (j.hotspots || []).map(makeHotspot);
+  $('title').textContent = 's3gaze: ' + j.agents.map((a) => a.name).join(', ');
+  $('msg').textContent = renderer ? '' : $('msg').textContent;
+  // audio: the mixed track and/or per-agent tracks, relative to this page
+  const srcs = [];
+  if (j.audio) srcs.push(j.audio);
+  else for (const a of j.agents) if (a.audio) srcs.push(a.audio);
+  state.audio = srcs.map((s) => { const el = new Audio(); el.preload = 'auto'; el.src = s; return el; });
+  frameCamera();
+  seek(0);
+  drawTimeline();
+  api.ready = true;
+  renderOnce();
+}
+
+function frameCamera() {
+  // frame the agents (hotspots may lie outside the view; orbit with the mouse)
+  const pts = state.anim.agents.map((a) => new Vector3(...(a.position || [0, 1.6, 0])));
+  const c = new Vector3();
+  for (const p of pts) c.add(p);
+  c.divideScalar(Math.max(1, pts.length));
+  let r = 0.5;
+  for (const p of pts) r = Math.max(r, p.distanceTo(c));
+  c.y -= 0.1;
+  camera.position.set(c.x + 0.15 * r, c.y + 0.45 * r + 0.2, c.z + 2.3 * r + 0.5);
+  camera.lookAt(c);
+  grid.position.set(c.x, 0, c.z);
+  if (controls) { controls.target.copy(c); controls.update(); }
+}
+
+// ---------------------------------------------------------------- update
+const _p = new Vector3(), _d = new Vector3(), _w = new Vector3();
+function seek(t) {
+  if (!state.anim) return;
+  const dur = api.duration();
+  state.t = Math.max(0, Math.min(dur, t));
+  applyPose();
+  for (const a of state.audio) { try { if (Math.abs(a.currentTime - state.t) > 0.05) a.currentTime = state.t; } catch (e) { /* not loaded */ } }
+  updateText();
+  drawTimeline();
+}
+
+function applyPose() {
+  const an = state.anim;
+  an.agents.forEach((a, i) => {
+    const v = state.views[i];
+    const s = sample(a, state.t);
+    v.head.quaternion.setFromEuler(_e.set(s.head[0] * DEG, s.head[1] * DEG, s.head[2] * DEG, 'YXZ'));
+    v.eyeL.quaternion.setFromEuler(_e.set(s.eyeL[0] * DEG, s.eyeL[1] * DEG, 0, 'YXZ'));
+    v.eyeR.quaternion.setFromEuler(_e.set(s.eyeR[0] * DEG, s.eyeR[1] * DEG, 0, 'YXZ'));
+    // blinks: squash the eyeballs vertically
+    const open = 1 - 0.85 * Math.max(0, Math.min(1, s.blink));
+    for (const e of [v.eyeL, v.eyeR]) e.scale.set(1, open, 1);
+    v.root.updateMatrixWorld(true);
+    const look = new Vector3(...s.lookAt);
+    [v.eyeL, v.eyeR].forEach((eye, k) => {
+      eye.getWorldPosition(_p);
+      _d.set(0, 0, 1).applyQuaternion(eye.getWorldQuaternion(_q));
+      const len = Math.max(0.3, Math.min(4, _p.distanceTo(look)));
+      _w.copy(_p).addScaledVector(_d, len);
+      const pos = v.rays[k].geometry.attributes.position;
+      pos.setXYZ(0, _p.x, _p.y, _p.z);
+      pos.setXYZ(1, _w.x, _w.y, _w.z);
+      pos.needsUpdate = true;
+      v.rays[k].material.color.setHex(s.state ? 0xff9800 : v.color);
+      v.rays[k].visible = state.rays;
+    });
+  });
+  state.hotspots.forEach((h) => {
+    const ps = h.h.positions;
+    const p = ps.length === 1 ? ps[0] : ps[frameIndex(state.t)];
+    h.mesh.position.set(...p);
+  });
+}
+
+function updateText() {
+  const an = state.anim;
+  $('time').textContent = `${state.t.toFixed(2)} / ${api.duration().toFixed(2)} s  (frame ${frameIndex(state.t)})`;
+  const lines = an.agents.map((a, i) => {
+    const s = sample(a, state.t);
+    const tn = s.target >= 0 && an.targets ? an.targets[s.target] : '-';
+    return `${a.name.padEnd(10)} head yaw ${s.head[1].toFixed(1).padStart(6)}  pitch ${s.head[0].toFixed(1).padStart(6)}  ` +
+      `${s.state ? 'AVERTED' : 'focus  '}  p=${s.p.toFixed(2)}  target ${tn}${s.speech >= 0.5 ? '  (speaking)' : ''}`;
+  });
+  $('info').textContent = lines.join('\n');
+}
+
+function placeLabels() {
+  if (!state.anim) return;
+  const w = stage.clientWidth, h = stage.clientHeight;
+  const put = (el, p) => {
+    _p.copy(p).project(camera);
+    const vis = _p.z < 1;
+    el.style.display = vis ? '' : 'none';
+    el.style.left = ((_p.x + 1) / 2) * w + 'px';
+    el.style.top = ((1 - _p.y) / 2) * h + 'px';
+  };
+  state.views.forEach((v) => { v.head.getWorldPosition(_w); _w.y += 0.14; put(v.label, _w); });
+  state.hotspots.forEach((hs) => { _w.copy(hs.mesh.position); _w.y += 0.05; put(hs.label, _w); });
+}
+
+function resize() {
+  const w = stage.clientWidth, h = stage.clientHeight;
+  camera.aspect = w / Math.max(1, h);
+  camera.updateProjectionMatrix();
+  if (renderer) renderer.setSize(w, h);
+  const c = $('tl');
+  c.width = c.clientWidth * (window.devicePixelRatio || 1);
+  c.height = c.clientHeight * (window.devicePixelRatio || 1);
+  drawTimeline();
+  renderOnce();
+}
+
+function renderOnce() {
+  if (renderer) renderer.render(scene, camera);
+  placeLabels();
+}
+
+// ---------------------------------------------------------------- timeline
+function drawTimeline() {
+  const c = $('tl');
+  const g = c.getContext('2d');
+  const W = c.width, H = c.height, dpr = window.devicePixelRatio || 1;
+  g.clearRect(0, 0, W, H);
+  if (!state.anim) return;
+  const an = state.anim, n = an.frame_count, dur = api.duration() || 1;
+  const left = 90 * dpr, right = 10 * dpr, plotW = W - left - right;
+  const X = (t) => left + (plotW * t) / dur;
+  const laneH = Math.min(40 * dpr, (H - 18 * dpr) / an.agents.length);
+  g.font = `${11 * dpr}px sans-serif`;
+  an.agents.forEach((a, i) => {
+    const y0 = 4 * dpr + i * laneH;
+    const col = '#' + AGENT_COLORS[i % AGENT_COLORS.length].toString(16).padStart(6, '0');
+    g.fillStyle = col;
+    g.fillText(a.name, 6 * dpr, y0 + laneH * 0.55);
+    const run = (pred, y, h, style) => {
+      g.fillStyle = style;
+      let k = 0;
+      while (k < n) {
+        if (!pred(k)) { k++; continue; }
+        let e = k;
+        while (e < n && pred(e)) e++;
+        g.fillRect(X(k / an.fps), y, Math.max(1, X(e / an.fps) - X(k / an.fps)), h);
+        k = e;
+      }
+    };
+    if (a.speech) run((k) => a.speech[k] >= 0.5, y0, laneH * 0.25, '#2e7d32');
+    run((k) => a.state[k] === 1, y0 + laneH * 0.3, laneH * 0.2, '#ef6c00');
+    run((k) => a.blink[k] > 0.5, y0 + laneH * 0.55, laneH * 0.1, '#90a4ae');
+    // p_avert curve
+    g.strokeStyle = '#ce93d8';
+    g.lineWidth = dpr;
+    g.beginPath();
+    const step = Math.max(1, Math.floor(n / plotW));
+    for (let k = 0; k < n; k += step) {
+      const x = X(k / an.fps), y = y0 + laneH * 0.95 - laneH * 0.3 * a.p_avert[k];
+      if (k === 0) g.moveTo(x, y); else g.lineTo(x, y);
+    }
+    g.stroke();
+  });
+  // time axis
+  g.fillStyle = '#999';
+  const yAxis = H - 4 * dpr;
+  let tick = 1;
+  for (const s of [0.5, 1, 2, 5, 10, 15, 30, 60, 120, 300]) { tick = s; if (dur / s <= 16) break; }
+  for (let t = 0; t <= dur + 1e-9; t += tick) {
+    g.fillRect(X(t), 0, 1, H - 14 * dpr);
+    g.fillText(t.toFixed(tick < 1 ? 1 : 0), X(t) + 2 * dpr, yAxis);
+  }
+  // cursor
+  g.fillStyle = '#ffffff';
+  g.fillRect(X(state.t) - dpr, 0, 2 * dpr, H);
+  c._map = { left: left / dpr, plotW: plotW / dpr, dur };
+}
+
+function timelineSeek(ev) {
+  const c = $('tl');
+  if (!c._map) return;
+  const r = c.getBoundingClientRect();
+  const x = ev.clientX - r.left;
+  const t = ((x - c._map.left) / c._map.plotW) * c._map.dur;
+  seek(Math.max(0, Math.min(c._map.dur, t)));
+  renderOnce();
+}
+let scrubbing = false;
+$('tl').addEventListener('pointerdown', (e) => { scrubbing = true; $('tl').setPointerCapture(e.pointerId); timelineSeek(e); });
+$('tl').addEventListener('pointermove', (e) => { if (scrubbing) timelineSeek(e); });
+$('tl').addEventListener('pointerup', () => { scrubbing = false; });
+
+// ---------------------------------------------------------------- playback
+function play() {
+  if (!state.anim || state.playing) return;
+  if (state.t >= api.duration()) seek(0);
+  state.playing = true;
+  state.lastNow = performance.now();
+  for (const a of state.audio) { a.playbackRate = state.speed; a.currentTime = state.t; a.play().catch(() => {}); }
+  $('play').textContent = 'Pause';
+}
+function pause() {
+  state.playing = false;
+  for (const a of state.audio) a.pause();
+  $('play').textContent = 'Play';
+}
+function tick(now) {
+  if (state.playing) {
+    // follow the audio clock when audio plays, else wall time
+    const au = state.audio.find((a) => !a.paused && a.readyState >= 2);
+    const t = au ? au.currentTime : state.t + ((now - state.lastNow) / 1000) * state.speed;
+    state.lastNow = now;
+    state.t = Math.min(api.duration(), t);
+    applyPose();
+    updateText();
+    drawTimeline();
+    if (state.t >= api.duration()) pause();
+  }
+  renderOnce();
+  requestAnimationFrame(tick);
+}
+
+$('play').addEventListener('click', () => (state.playing ? pause() : play()));
+$('speed').addEventListener('change', (e) => { state.speed = parseFloat(e.target.value); for (const a of state.audio) a.playbackRate = state.speed; });
+$('rays').addEventListener('change', (e) => { state.rays = e.target.checked; if (state.anim) applyPose(); renderOnce(); });
+window.addEventListener('keydown', (e) => {
+  if (e.code === 'Space') { e.preventDefault(); state.playing ? pause() : play(); }
+  if (state.anim && e.code === 'ArrowRight') seek(state.t + 1 / state.anim.fps);
+  if (state.anim && e.code === 'ArrowLeft') seek(state.t - 1 / state.anim.fps);
+});
+
+async function readFileAsText(f) { return await f.text(); }
+function loadAudioFile(f) {
+  for (const a of state.audio) a.pause();
+  const el = new Audio(URL.createObjectURL(f));
+  state.audio = [el];
+}
+$('file-anim').addEventListener('change', async (e) => {
+  const f = e.target.files[0];
+  if (!f) return;
+  try { load(JSON.parse(await readFileAsText(f))); } catch (err) { $('msg').textContent = 'Cannot load ' + f.name + ': ' + err.message; }
+});
+$('file-audio').addEventListener('change', (e) => { const f = e.target.files[0]; if (f) loadAudioFile(f); });
+window.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('drag'); });
+window.addEventListener('dragleave', () => document.body.classList.remove('drag'));
+window.addEventListener('drop', async (e) => {
+  e.preventDefault();
+  document.body.classList.remove('drag');
+  for (const f of e.dataTransfer.files) {
+    if (f.type.startsWith('audio/')) loadAudioFile(f);
+    else { try { load(JSON.parse(await readFileAsText(f))); } catch (err) { $('msg').textContent = 'Cannot load ' + f.name + ': ' + err.message; } }
+  }
+});
+window.addEventListener('resize', resize);
+
+// ---------------------------------------------------------------- start
+async function start() {
+  resize();
+  const embedded = document.getElementById('s3gaze-animation');
+  const q = new URLSearchParams(location.search).get('anim');
+  try {
+    if (embedded) load(JSON.parse(embedded.textContent));
+    else if (q) load(await (await fetch(q)).json());
+  } catch (e) {
+    api.error = e.message;
+    $('msg').textContent = 'Cannot load the animation: ' + e.message;
+  }
+  requestAnimationFrame(tick);
+}
+start();
