@@ -6,5 +6,6 @@
 #include "gesture.hpp"
 #include "microsaccade.hpp"
 #include "rhythm_features.hpp"
+#include "rhythmic_head.hpp"
 #include "submovement.hpp"
 #include "types.hpp"
