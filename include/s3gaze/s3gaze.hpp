@@ -3,3 +3,5 @@
 #pragma once
 #include "core/core.hpp"
 #include "gaze/gaze.hpp"
+#include "ik/ik.hpp"
+#include "motion/motion.hpp"

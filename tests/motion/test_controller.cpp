@@ -578,3 +578,38 @@ TEST_CASE("step() does not allocate; bad parameters are rejected", "[motion][con
   bad.eye_limits.yaw_max = -1.0;
   CHECK(c.init(bad, rig, 1) == status::invalid_argument);
 }
+
+TEST_CASE("follow(): per-tick planner decisions, pursuit of a moving partner", "[motion][controller]") {
+  controller_params p;
+  const agent_rig rig = front_rig();
+  gaze_controller<> c;
+  REQUIRE(c.init(p, rig, 17) == status::ok);
+  double worst = 0.0;
+  for (int k = 0; k <= 800; ++k) {
+    const double t = k / 100.0;
+    // the partner walks sideways at 0.2 m/s, 1.5 m away; at t = 4 s the planner jumps to an
+    // aversion point, at t = 5.5 s back to the partner
+    const vec3d partner(-0.8 + 0.2 * t, 1.55, 1.5);
+    gaze_command cmd;
+    cmd.t_s = t;
+    bool shift = (k == 0);
+    if (t >= 4.0 && t < 5.5) {
+      cmd.point_world = vec3d(1.0, 2.2, 1.5);
+      cmd.kind = gaze_kind::avert_cognitive;
+      shift = shift || k == 400;
+    } else {
+      cmd.point_world = partner;
+      shift = shift || k == 550;
+    }
+    const frame_pose f = c.follow(cmd, shift);
+    REQUIRE(finite(f));
+    if ((t > 1.5 && t < 4.0) || t > 7.0) {
+      const double e = gaze_error(rig, f, partner);
+      worst = std::max(worst, e);
+      REQUIRE(deg(e) < 0.5);
+    }
+    if (t > 5.0 && t < 5.5) REQUIRE(deg(gaze_error(rig, f, cmd.point_world)) < 0.5);
+  }
+  INFO("worst pursuit error " << deg(worst) << " deg");
+  CHECK(deg(worst) < 0.5);
+}

@@ -142,7 +142,10 @@ class gaze_controller {
     m_kind = gaze_kind::focus;
     m_tick_t = k_never;
     m_head_t = k_never;
-    m_ms_t = k_never;
+    // the neutral start is a fixation too
+    m_ms_t = params.microsaccades ? microsaccade_sampler::first_delay(m_rng_ms, params.microsaccade) : k_never;
+    m_ms_count = 0;
+    m_ms_last_amp = 0.0;
     m_blink.reset(params.blink, root.fork(4), 0.0);
     m_prev_eyes = ik::eye_pair{};
     m_initialised = true;
@@ -187,6 +190,19 @@ class gaze_controller {
   void update_target_point(const vec3d& p) noexcept { m_target_point = p; }
 
   std::size_t queued_targets() const noexcept { return m_targets.size(); }
+
+  /// Convenience for a planner that reports, per control tick, the current look-at point and
+  /// whether a new target was chosen (pipeline::gaze_decision): a shift queues `c` (its t_s is
+  /// the tick time), otherwise the point in force is updated (pursuit); then step(c.t_s).
+  frame_pose follow(const gaze_command& c, bool shift,
+                    const ik::head_angles& head_delta = ik::head_angles{}) noexcept {
+    if (shift || !m_have_target) {
+      if (!push_target(c)) update_target_point(c.point_world);
+    } else {
+      update_target_point(c.point_world);
+    }
+    return step(c.t_s, head_delta);
+  }
 
   /// Advances to time t_s (non-decreasing; an earlier time is treated as the last one) and
   /// returns the pose. `head_delta` (pitch, yaw, roll) is added to the head before clamping.

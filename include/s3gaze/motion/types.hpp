@@ -69,7 +69,10 @@ struct frame_pose {
   ik::head_angles head;  ///< body-local, R = Ry(yaw)·Rx(pitch)·Rz(roll), radians
   ik::yaw_pitch eye_left;   ///< head-local, R = Ry(yaw)·Rx(pitch), radians
   ik::yaw_pitch eye_right;
-  vec3d look_at_world{0.0, 0.0, 0.0};  ///< the point both eyes aim at (world metres)
+  /// The point both eyes aim at (world metres). While the head is still turning toward a far
+  /// target, or for a target outside head + eye range, the eyes are held at their limits and
+  /// do not reach it.
+  vec3d look_at_world{0.0, 0.0, 0.0};
   float blink = 0.0f;                  ///< eyelid closure, 0 open .. 1 closed
   ik::gaze_kind kind = ik::gaze_kind::focus;  ///< kind of the gaze command in force
 };
