@@ -34,9 +34,11 @@
 // and any block up to Policy::max_block is always taken whole).
 //
 // Latency: frame k is released by pull() once sample 160k + 534 + 160 L has been pushed
-// (L = Policy::lookahead_frames, default 20), i.e. k_latency_samples = 3734 samples
-// (233 ms) after the frame's first sample: 25 ms frame + 8.4 ms pitch window/decimation
-// look-ahead + L frames for the Viterbi pitch path and the VAD hang-over.
+// (L = Policy::lookahead_frames, default 25), i.e. k_latency_samples = 4694 samples
+// (293 ms) after the frame's first sample: 25 ms frame + 8.4 ms pitch window/decimation
+// look-ahead + L frames for the Viterbi pitch path and the VAD hang-over. A policy with a
+// smaller L trades latency for shorter bridged pauses (L - 1 frames) and a shorter
+// pitch-path look-ahead.
 //
 // Determinism: a frame depends only on the samples, never on how they were split into
 // blocks, so streaming in any block size gives bit-identical frames to run() (tested for
@@ -81,7 +83,7 @@ struct features_defaults {
   static constexpr float preemph = 0.97f;
   static constexpr int ceplifter = 22;
   /// Frames of look-ahead for the pitch path and the VAD hang-over (0..60).
-  static constexpr int lookahead_frames = 20;
+  static constexpr int lookahead_frames = 25;
   /// Largest block push() always accepts whole.
   static constexpr int max_block = 8192;
   static constexpr bool pitch = true;
@@ -181,6 +183,8 @@ class feature_extractor {
     m_total_frames = -1;
     m_global_peak = 0.0f;
     m_non_finite = 0;
+    m_prev_speech = false;
+    m_last_speech = -1;
     m_track.reset();
     m_vad.reset();
   }
@@ -243,6 +247,9 @@ class feature_extractor {
       if (nf < out.size()) out[nf++] = f;
     return nf;
   }
+
+  /// Replaces the voice-activity parameters at run time (takes effect from the next frame).
+  void set_vad_params(const vad_params& p) noexcept { m_vad.init(p, 100.0f); }
 
   std::int64_t samples_pushed() const noexcept { return m_n_in; }
   std::int64_t non_finite_samples() const noexcept { return m_non_finite; }
@@ -350,14 +357,19 @@ class feature_extractor {
       m_track.push(pc);
     }
     f.periodicity = pc.periodicity;
-    bool r = false;
-    if constexpr (Policy::vad) r = m_vad.update(f.energy_db, pc.periodicity);
-    m_raw_flag[static_cast<std::size_t>(k) & (k_flag_ring - 1)] = r;
+    vad_evidence ev;
+    if constexpr (Policy::vad) ev = m_vad.update(f.energy_db, pc.periodicity);
+    m_raw_flag[static_cast<std::size_t>(k) & (k_flag_ring - 1)] = ev.start;
+    m_ext_flag[static_cast<std::size_t>(k) & (k_flag_ring - 1)] = ev.extend;
   }
 
   bool raw_flag(std::int64_t j) const noexcept {
     if (j < 0 || j >= m_next) return false;
     return m_raw_flag[static_cast<std::size_t>(j) & (k_flag_ring - 1)];
+  }
+  bool ext_flag(std::int64_t j) const noexcept {
+    if (j < 0 || j >= m_next) return false;
+    return m_ext_flag[static_cast<std::size_t>(j) & (k_flag_ring - 1)];
   }
   bool confirmed(std::int64_t j) const noexcept {
     return raw_flag(j) && (raw_flag(j - 1) || raw_flag(j + 1));
@@ -373,15 +385,29 @@ class feature_extractor {
       out.f0_hz = 0.0f;
     }
     out.voiced = out.f0_hz > 0.0f;
+    // Voice activity (vad.hpp): confirmed start evidence, hysteresis through `extend`
+    // frames, and a hang-over that bridges pauses shorter than B = L - 1 frames.
     bool sp = confirmed(j);
-    if (!sp && k_L > 1) {
-      bool before = false, after = false;
-      for (std::int64_t i = j - (k_L - 1); i < j && !before; ++i) before = confirmed(i);
-      if (before)
-        for (std::int64_t i = j + 1; i <= j + (k_L - 1) && !after; ++i) after = confirmed(i);
-      sp = before && after;
+    if (!sp) {
+      constexpr std::int64_t B = k_L > 1 ? k_L - 1 : 1;
+      std::int64_t run = ext_flag(j) ? j : -1, core = -1;
+      for (std::int64_t i = j + 1; i <= j + B; ++i) {
+        if (!ext_flag(i)) {
+          run = -1;
+          continue;
+        }
+        if (run < 0) run = i;
+        if (confirmed(i)) {
+          core = run;
+          break;
+        }
+      }
+      if (ext_flag(j) && (m_prev_speech || core == j)) sp = true;
+      else if (core >= 0 && m_last_speech >= 0 && j - m_last_speech <= B) sp = true;
     }
+    if (sp) m_last_speech = j;
     out.speech = sp;
+    m_prev_speech = sp;
     ++m_released;
   }
 
@@ -409,6 +435,9 @@ class feature_extractor {
   alignas(64) float m_dec[k_dec_ring] = {};
   feature_frame m_pending[k_L + 1] = {};
   bool m_raw_flag[k_flag_ring] = {};
+  bool m_ext_flag[k_flag_ring] = {};
+  bool m_prev_speech = false;
+  std::int64_t m_last_speech = -1;
   std::int64_t m_n_in = 0, m_n_total = -1, m_n_dec = 0, m_next = 0, m_released = 0;
   std::int64_t m_total_frames = -1, m_non_finite = 0;
   float m_global_peak = 0.0f;
