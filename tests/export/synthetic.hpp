@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include <s3gaze/core/math.hpp>
 #include <s3gaze/io/animation.hpp>
 
 namespace s3gaze_test {

@@ -178,6 +178,30 @@ try {
     });
     check(distinct > 8, `3D view rendered something (${distinct} distinct colours)`);
   }
+  // Audio named in the animation loads from beside the page.
+  if (anim.audio || anim.agents.some((a) => a.audio)) {
+    await page.waitForFunction(() => s3gaze.audioTracks().every((a) => a.readyState >= 1 || a.error), null, { timeout: 10000 })
+      .catch(() => {});
+    const tracks = await page.evaluate(() => s3gaze.audioTracks());
+    check(tracks.length >= 1, 'audio track created');
+    for (const tr of tracks)
+      check(tr.error === 0 && Math.abs(tr.duration - dur) < 0.05, `audio ${tr.src}: duration ${tr.duration} s, error ${tr.error}`);
+  }
+  // The page without an embedded animation loads one through its file input.
+  const emptyPage = path.join(path.dirname(pagePath), 'viewer_empty.html');
+  if (existsSync(emptyPage)) {
+    const p2 = await browser.newPage();
+    p2.on('pageerror', (e) => consoleErrors.push(String(e)));
+    await p2.goto(pathToFileURL(emptyPage).href);
+    await p2.waitForFunction(() => window.s3gaze !== undefined, null, { timeout: 20000 });
+    check(!(await p2.evaluate(() => s3gaze.ready)), 'empty page starts without an animation');
+    await p2.setInputFiles('#file-anim', path.resolve(dir, animName));
+    await p2.waitForFunction(() => s3gaze.ready, null, { timeout: 20000 });
+    const k = Math.floor(anim.frame_count / 2);
+    const shown = await p2.evaluate((t) => { s3gaze.seek(t); return s3gaze.shownHead(0); }, k / anim.fps);
+    check(Math.abs(shown.yaw - anim.agents[0].head[k][1]) < 1e-3, `file input: loaded and shows frame ${k}`);
+    await p2.close();
+  }
   check(external.length === 0, `no network requests (${external.join(', ')})`);
   check(consoleErrors.length === 0, `no page errors (${consoleErrors.join(' | ')})`);
 } finally {

@@ -31,6 +31,7 @@ const api = {
   shownEyes: (i) => ({ left: shownAngles(state.views[i].eyeL, 'YXZ'), right: shownAngles(state.views[i].eyeR, 'YXZ') }),
   expectedHead: (i, t) => { const s = sample(state.anim.agents[i], t); return { pitch: s.head[0], yaw: s.head[1], roll: s.head[2] }; },
   frameAt: (t) => frameIndex(t),
+  audioTracks: () => state.audio.map((a) => ({ src: a.currentSrc || a.src, readyState: a.readyState, duration: a.duration, error: a.error ? a.error.code : 0 })),
 };
 window.s3gaze = api;
 
