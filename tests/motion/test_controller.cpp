@@ -65,9 +65,12 @@ vec3d point_at(const agent_rig& rig, double yaw_deg, double pitch_deg, double di
 TEST_CASE("property: any reachable target, start pose and body transform settles within 0.5 deg",
           "[motion][controller]") {
   rng r(2024);
-  const controller_params p;
-  double worst = 0.0;
+  controller_params p;
+  double worst = 0.0, worst_exact = 0.0;
   for (int trial = 0; trial < 400; ++trial) {
+    // odd trials without microsaccades: then the eyes land exactly (the last eye sub-movement
+    // is exact once close), up to float rounding of the rig arithmetic
+    p.microsaccades = (trial % 2 == 0);
     agent_rig rig;
     rig.world_from_body = random_rotation(r);
     rig.head_pivot_world = vec3d(r.uniform(-5, 5), r.uniform(0, 2), r.uniform(-5, 5));
@@ -98,12 +101,16 @@ TEST_CASE("property: any reachable target, start pose and body transform settles
       if (f.t_s >= 2.5) {
         const double e = gaze_error(rig, f, target);
         worst = std::max(worst, e);
+        if (!p.microsaccades) {
+          worst_exact = std::max(worst_exact, e);
+          REQUIRE(deg(e) < 1e-3);
+        }
         INFO("trial " << trial << " t " << f.t_s << " error " << deg(e) << " deg; head " << deg(f.head.yaw) << " " << deg(f.head.pitch) << " eyes " << deg(f.eye_left.yaw) << " " << deg(f.eye_left.pitch) << " " << deg(f.eye_right.yaw) << " " << deg(f.eye_right.pitch) << " want head " << deg(ht.yaw) << " " << deg(ht.pitch) << " eye " << deg(et.yaw) << " " << deg(et.pitch) << " dist " << dist);
         REQUIRE(deg(e) < 0.5);
       }
     }
   }
-  INFO("worst settled error " << deg(worst) << " deg");
+  INFO("worst settled error " << deg(worst) << " deg; without microsaccades " << deg(worst_exact) << " deg");
   CHECK(deg(worst) < 0.5);
 }
 

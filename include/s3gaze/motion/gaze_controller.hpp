@@ -17,7 +17,8 @@
 //    while the head moves (vestibulo-ocular reflex) and converge on near points. Eye angles
 //    are clamped to the motor range; while the head is still on its way to a far target the
 //    eyes may wait at their limit.
-//  * Microsaccades (motion/microsaccade.hpp) in fixations, blinks (motion/blink.hpp), gestures
+//  * Microsaccades (motion/microsaccade.hpp) in fixations, as conjugate eye rotations added to
+//    both eyes' angles (the look-at point does not include them), blinks (motion/blink.hpp), gestures
 //    (motion/gesture.hpp) and an optional per-frame head delta (the rhythmic head controller,
 //    motion/rhythmic_head.hpp, or listener nods) are layered on top; the head sum is clamped to
 //    the head range.
@@ -460,17 +461,28 @@ class gaze_controller {
       go += m_gestures[i].at(t);
       ++i;
     }
-    const double gy = g[0] + ms[0] + go.gaze_yaw;
-    const double gp = clamp(g[1] + ms[1] + go.gaze_pitch, -deg2rad(89.0), deg2rad(89.0));
+    const double gy = g[0] + go.gaze_yaw;
+    const double gp = clamp(g[1] + go.gaze_pitch, -deg2rad(89.0), deg2rad(89.0));
     f.look_at_world = m_rig.head_pivot_world +
                       m_rig.world_from_body * (ik::direction(gy, gp) * det_exp(g[2]));
     ik::head_angles head{h[1] + go.head_pitch + delta.pitch, h[0] + go.head_yaw + delta.yaw,
                          go.head_roll + delta.roll};
     f.head = m_p.head_limits.clamped(head);
     const ik::mat3d wfh = m_rig.world_from_body * ik::head_rotation(f.head);
-    const ik::eye_pair eyes =
-        ik::eye_angles(wfh, m_rig.head_pivot_world, m_rig.eyes, f.look_at_world, m_p.eye_limits, m_prev_eyes,
-                       m_p.eye_soft_margin);
+    // Eye angles toward the look-at point (vergence, VOR), plus the fixational offset: a
+    // microsaccade is a conjugate eye rotation, so it is added to both eyes' angles (the gaze
+    // error it causes is at most microsaccade.radius, whatever the distance).
+    ik::yaw_pitch l = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.left_offset(), f.look_at_world,
+                                         m_prev_eyes.left.yaw);
+    ik::yaw_pitch r = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.right_offset(), f.look_at_world,
+                                         m_prev_eyes.right.yaw);
+    l.yaw += ms[0];
+    l.pitch += ms[1];
+    r.yaw += ms[0];
+    r.pitch += ms[1];
+    ik::eye_pair eyes;
+    eyes.left = m_p.eye_limits.soft_clamped(l, m_p.eye_soft_margin);
+    eyes.right = m_p.eye_limits.soft_clamped(r, m_p.eye_soft_margin);
     m_prev_eyes = eyes;
     f.eye_left = eyes.left;
     f.eye_right = eyes.right;

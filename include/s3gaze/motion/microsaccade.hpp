@@ -4,7 +4,8 @@
 // microsaccade comes max(min_fixation_s, N(0.5, 0.1)) s after the fixation starts, then at
 // intervals N(0.5, 0.1) s (clamped to >= 0.2 s): so fixations shorter than 0.5 s have none,
 // and a long fixation has close to 2 per second (CALIBRATION.md §3: about 1–2 per second).
-// Each one moves the eyes' fixational offset (added to the gaze direction) by a step of
+// Each one moves the eyes' fixational offset (a conjugate rotation added to both eyes' yaw and
+// pitch by the controller) by a step of
 // amplitude lognormal(median 0.35°, σ 0.45) clamped to [0.05°, 1.9°] in a uniform direction;
 // the landing point stays within `radius` of the target (the step is reflected, and as a last
 // resort shortened), so the gaze error stays under `radius` and amplitudes under 2°
