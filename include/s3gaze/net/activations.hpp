@@ -13,9 +13,8 @@
 //   fast_math   a [13/6] rational approximation of tanh (the one Eigen uses), clamped to
 //               |x| <= 7.90531; sigmoid(x) = 0.5 + 0.5 tanh(x / 2). No exp, no branch.
 //               Measured maximum absolute error over x in [-20, 20] (step 1e-4, against double
-//               precision; test "fast math error bound" in tests/net/test_activations.cpp):
-//               see the comment on fast_math below. It does not guarantee monotonicity in the
-//               last ulp.
+//               precision; test "fast math error bound" in tests/net/test_kernels.cpp):
+//               tanh 3.3e-7, sigmoid 2.3e-7. It does not guarantee monotonicity in the last ulp.
 #pragma once
 
 #include <cmath>
@@ -79,7 +78,8 @@ inline constexpr float k_tb0 = 4.89352518554385e-03f, k_tb2 = 2.26843463243900e-
 
 /// Fast math: rational tanh, sigmoid through tanh. Maximum absolute error measured on this
 /// machine (AMD EPYC, AVX-512 and scalar paths, x in [-20, 20] step 1e-4, vs double):
-/// tanh <= 3e-7, sigmoid <= 2e-7 (the test asserts <= 1e-6 for both).
+/// tanh 3.3e-7, sigmoid 2.3e-7, identical on the scalar and AVX-512 paths (the test asserts
+/// <= 1e-6 for both). exact_math measured 9.3e-8 (tanh) and 8.9e-8 (sigmoid).
 struct fast_math {
   static constexpr const char* k_name = "fast";
   static float tanh(float a) noexcept {

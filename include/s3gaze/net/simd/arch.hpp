@@ -62,6 +62,10 @@ struct bf16 {
   static constexpr const char* k_name = "bf16";
 };
 
+inline const char* storage_kind_name(storage_kind k) noexcept {
+  return k == storage_kind::fp32 ? "fp32" : (k == storage_kind::fp16 ? "fp16" : "bf16");
+}
+
 namespace detail {
 
 inline float bits_to_float(std::uint32_t u) noexcept {
@@ -155,6 +159,12 @@ inline typename S::type narrow(float v) noexcept {
 }
 
 #if S3GAZE_NET_HAS_SIMD
+// GCC 12 flags the _mm512_undefined_* idiom inside the conversion intrinsics once inlined.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 namespace simd {
 
 using arch = xsimd::default_arch;
@@ -211,6 +221,9 @@ S3GAZE_FORCE_INLINE batch load(const typename S::type* p) noexcept {
 }
 
 }  // namespace simd
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #endif
 
 }  // namespace s3gaze::net

@@ -27,6 +27,9 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// gemm's frame loop is bounded by k_chunk at every call site; GCC cannot see that and warns
+// about iterations that would run past the layer's block buffer.
+#pragma GCC diagnostic ignored "-Waggressive-loop-optimizations"
 #endif
 
 namespace s3gaze::net {
