@@ -181,6 +181,26 @@ TEST_CASE("rhythmic head: bounded lookahead, safe with wild weights and inputs, 
     REQUIRE(std::fabs(d.roll) <= hw.params.max_abs[2]);
   }
 
+  // full-context offline form: finite, bounded, deterministic, and different from streaming
+  {
+    std::vector<float> ws_raw(rhythmic_head<>::full_context_workspace_floats(frames) + 16);
+    float* ws = ws_raw.data();
+    while (reinterpret_cast<std::uintptr_t>(ws) % 64 != 0) ++ws;
+    span<float> wsp(ws, rhythmic_head<>::full_context_workspace_floats(frames));
+    std::vector<ik::head_angles> f1(frames), f2(frames);
+    REQUIRE(ha.process_full_context(span<const float>(a), span<ik::head_angles>(f1), wsp) == status::ok);
+    REQUIRE(ha.process_full_context(span<const float>(a), span<ik::head_angles>(f2), wsp) == status::ok);
+    bool other = false;
+    for (std::size_t t = 0; t < frames; ++t) {
+      REQUIRE(std::isfinite(f1[t].yaw));
+      REQUIRE(std::fabs(f1[t].yaw) <= ha.params.max_abs[1]);
+      REQUIRE(f1[t].pitch == f2[t].pitch);
+      other = other || (f1[t].pitch != oa[t].pitch);
+    }
+    CHECK(other);
+    CHECK(ha.process_full_context(span<const float>(a), span<ik::head_angles>(f1), wsp.first(10)) ==
+          status::invalid_argument);
+  }
   // streaming push does not allocate
   ha.reset();
   {

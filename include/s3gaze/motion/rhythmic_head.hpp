@@ -22,6 +22,9 @@
 // build_rhythm_features(); the weights may carry the input normalisation (net::model applies
 // input_mean/input_std).
 //
+// process_full_context() is the paper's offline form (backward pass and attention over the whole
+// sequence); it gives different numbers from streaming and is only for full-context weights.
+//
 // Outputs are made safe whatever the weights: non-finite values become 0, each axis is scaled by
 // output_scale and clamped to ±max_abs (defaults 20° pitch, 25° yaw, 20° roll). Non-finite
 // inputs are replaced by 0 before the network. push() is noexcept and does not allocate.
@@ -157,6 +160,35 @@ class rhythmic_head {
     }
     n += flush(out.subspan(n, frames - n));
     for (; n < frames; ++n) out[n] = ik::head_angles{};  // unreachable with net::model
+    return status::ok;
+  }
+
+  /// Floats of workspace process_full_context() needs for `frames` frames.
+  static constexpr std::size_t full_context_workspace_floats(std::size_t frames) noexcept {
+    return Net::workspace_floats(frames) + frames * k_rhythm_outputs + 16;
+  }
+
+  /// Offline with full context: the Bi-LSTM's backward pass and the attention see the whole
+  /// sequence (the paper's offline form, as PyTorch computes it). NOT the same numbers as
+  /// push()/process_offline() (which truncate the future to the streaming lookahead); use it
+  /// only with weights trained on full context. `workspace`: full_context_workspace_floats()
+  /// floats, 64-byte aligned.
+  status process_full_context(span<const float> features, span<ik::head_angles> out,
+                              span<float> workspace) noexcept {
+    if (!m_net.bound()) return status::not_initialized;
+    if (features.size() % k_rhythm_features != 0) return status::invalid_argument;
+    const std::size_t frames = features.size() / k_rhythm_features;
+    if (out.size() != frames) return status::invalid_argument;
+    if (workspace.size() < full_context_workspace_floats(frames)) return status::invalid_argument;
+    if (frames == 0) return status::ok;
+    // inputs are used as given here (the caller's sequence), non-finite values included; the
+    // outputs are sanitised below
+    const std::size_t net_ws = Net::workspace_floats(frames);
+    float* y = workspace.data() + net_ws;
+    const status st = m_net.forward_sequence(features.data(), frames, y, workspace.first(net_ws));
+    if (st != status::ok) return st;
+    for (std::size_t t = 0; t < frames; ++t) out[t] = sanitize(y + t * k_rhythm_outputs);
+    m_net.reset();
     return status::ok;
   }
 
