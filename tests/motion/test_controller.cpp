@@ -620,3 +620,39 @@ TEST_CASE("follow(): per-tick planner decisions, pursuit of a moving partner", "
   INFO("worst pursuit error " << deg(worst) << " deg");
   CHECK(deg(worst) < 0.5);
 }
+
+TEST_CASE("the body turning under a fixation: the eyes hold the world point, the head follows",
+          "[motion][controller]") {
+  controller_params p;
+  agent_rig rig = front_rig();
+  gaze_controller<> c;
+  REQUIRE(c.init(p, rig, 21) == status::ok);
+  const vec3d target(0.0, 1.6, 2.0);  // a world point, straight ahead at the start
+  gaze_command cmd;
+  cmd.t_s = 0.1;
+  cmd.point_world = target;
+  REQUIRE(c.push_target(cmd));
+  double worst = 0.0;
+  frame_pose f;
+  for (int k = 0; k <= 700; ++k) {
+    const double t = k / 100.0;
+    // the body turns right at 20 deg/s from t = 1 s to t = 4 s (60 deg), then stops
+    const double body_yaw = -rad(20.0) * clamp(t - 1.0, 0.0, 3.0);
+    rig.world_from_body = ik::rot_y(body_yaw);
+    c.set_rig(rig);
+    f = c.step(t);
+    REQUIRE(finite(f));
+    REQUIRE(p.head_limits.contains(f.head));
+    if (t > 1.0) {
+      const double e = gaze_error(rig, f, target);
+      worst = std::max(worst, e);
+      REQUIRE(deg(e) < 0.5);
+    }
+  }
+  INFO("worst error " << deg(worst) << " deg; final head yaw " << deg(f.head.yaw) << " deg, eye yaw "
+                      << deg(f.eye_left.yaw) << " deg");
+  // relative to the body the target is now 60 deg to the left: the head has taken a share
+  // and the eyes are inside their reach
+  CHECK(deg(f.head.yaw) > 20.0);
+  CHECK(std::fabs(deg(f.eye_left.yaw)) < 40.0);
+}

@@ -76,6 +76,9 @@ struct controller_params {
   double head_peak_velocity = deg2rad(150.0);  ///< longer head movements for large shifts
   double head_latency_min_s = 0.1, head_latency_max_s = 0.2;  ///< head starts after the eyes
   double pursuit_max = deg2rad(2.0); ///< per step; a larger target jump is a new shift
+  /// Pursuit that has moved the gaze this far since the head was last planned re-plans the
+  /// head (a partner walking round the character, the body turning under a fixation).
+  double head_replan = deg2rad(5.0);
   double min_distance_m = 0.1;       ///< look-at points closer than this are pushed out
   bool microsaccades = true;
   bool blinks = true;
@@ -89,7 +92,7 @@ struct controller_params {
     if (!(eye_exact_below >= 0.0) || !(head_duration_s > 0.0) || !(head_peak_velocity > 0.0))
       return status::invalid_argument;
     if (!(head_latency_min_s >= 0.0) || head_latency_max_s < head_latency_min_s) return status::invalid_argument;
-    if (!(pursuit_max >= 0.0) || !(min_distance_m > 0.0)) return status::invalid_argument;
+    if (!(pursuit_max >= 0.0) || !(min_distance_m > 0.0) || !(head_replan > 0.0)) return status::invalid_argument;
     if (!(eye_soft_margin >= 0.0) || eye_soft_margin >= eye_limits.pitch_up ||
         eye_soft_margin >= eye_limits.pitch_down || eye_soft_margin >= eye_limits.yaw_max)
       return status::invalid_argument;
@@ -345,6 +348,7 @@ class gaze_controller {
   }
 
   void plan_head(double te, double dwell_s) noexcept {
+    m_drift[0] = m_drift[1] = 0.0;
     double h[2];
     m_head.position(te, h);
     ik::head_query q;
@@ -432,6 +436,14 @@ class gaze_controller {
       m_target[0] = now[0];
       m_target[1] = now[1];
       m_target[2] = now[2];
+      m_drift[0] += d[0];
+      m_drift[1] += d[1];
+      if (norm2(m_drift[0], m_drift[1]) > m_p.head_replan && m_head_t == k_never) {
+        m_head.retire(t);
+        plan_head(t, m_cmd.dwell_s);
+        start_head(t);  // smooth pursuit: the head follows without a new latency
+        m_drift[0] = m_drift[1] = 0.0;
+      }
       return;
     }
     gaze_command c = m_cmd;
@@ -502,6 +514,7 @@ class gaze_controller {
   gaze_command m_cmd{};
   vec3d m_target_point{0.0, 0.0, 1.0};
   double m_target[3] = {0.0, 0.0, 0.0};
+  double m_drift[2] = {0.0, 0.0};  // pursuit since the last head plan
   ik::yaw_pitch m_head_target{};
   ik::eye_pair m_prev_eyes{};
   gaze_kind m_kind = gaze_kind::focus;
