@@ -59,6 +59,16 @@ void dialogue(double seconds, std::vector<float>& a, std::vector<float>& b) {
   }
 }
 
+sp::tag_span tag(int agent, sp::tag_kind k, double start, double end, int hotspot = -1) {
+  sp::tag_span t;
+  t.agent = agent;
+  t.kind = k;
+  t.target_hotspot = hotspot;
+  t.start_s = start;
+  t.end_s = end;
+  return t;
+}
+
 bool same_bits(const sp::agent_frame& x, const sp::agent_frame& y) {
   return std::memcmp(x.head, y.head, sizeof x.head) == 0 &&
          std::memcmp(x.eye_left, y.eye_left, sizeof x.eye_left) == 0 &&
@@ -112,7 +122,7 @@ TEST_CASE("streaming gives the offline frames bit for bit in any block size", "[
   std::vector<float> a, b;
   dialogue(12.3, a, b);
   sp::timed_word words_a[] = {{0.5, 0.9, false}, {1.0, 2.4, true}, {6.3, 8.2, true}};
-  sp::tag_span tags[] = {{0, sp::tag_kind::avert_up, -1, -1, 6.0, 7.5}, {1, sp::tag_kind::nod, -1, -1, 3.5, 3.5}};
+  sp::tag_span tags[] = {tag(0, sp::tag_kind::avert_up, 6.0, 7.5), tag(1, sp::tag_kind::nod, 3.5, 3.5)};
   for (double fps : {24.0, 30.0, 60.0, 100.0, 120.0}) {
     sp::run_inputs in;
     in.fps = fps;
@@ -194,7 +204,8 @@ TEST_CASE("frames are released within the documented latency", "[pipeline][strea
       REQUIRE(got <= p->frame_count(n));
     }
   }
-  CHECK(pipe_t::k_latency_samples == 160 + 400);  // 35 ms with the default slots
+  // The documented formula: interpolation + feature lookahead + 1 s turn-timing lookahead.
+  CHECK(pipe_t::k_latency_samples == 160 + pipe_t::features_type::k_lookahead_samples + 160 * 100);
 }
 
 TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeline][alloc]") {
@@ -203,15 +214,16 @@ TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeli
   dialogue(30.0, a, b);  // 30 s of dialogue, looped 20 times = 10 minutes
   std::vector<sp::timed_word> words;
   for (int i = 0; i < 400; ++i) words.push_back({i * 1.5, i * 1.5 + 1.2, i % 3 == 2});
-  sp::tag_span tags[] = {{0, sp::tag_kind::no_aversion, -1, -1, 100.0, 110.0},
-                         {1, sp::tag_kind::look_at, 0, -1, 200.0, 203.0}};
+  sp::tag_span tags[] = {tag(0, sp::tag_kind::no_aversion, 100.0, 110.0),
+                         tag(1, sp::tag_kind::look_at, 200.0, 203.0, 0)};
   auto p = std::make_unique<pipe_t>();
   sp::run_inputs in;
   in.words[0] = words;
   in.tags = tags;
   in.stream_word_capacity = 32;
   REQUIRE(p->init(sc, in) == s3gaze::status::ok);
-  std::vector<sp::agent_frame> buf(p->max_frames(160) * 2 + p->max_frames(0) * 2 + 64);
+  // Room for one block's frames, or for finish()'s (the frames within the latency).
+  std::vector<sp::agent_frame> buf(2 * std::max(p->max_frames(160), p->frame_count(pipe_t::k_latency_samples + 480)));
   std::size_t frames = 0;
   {
     s3gaze_test::alloc_guard g;
@@ -253,10 +265,10 @@ TEST_CASE("init and process reject bad input with a status", "[pipeline][errors]
   in.words[1] = backwards;
   CHECK(p->init(sc, in) == s3gaze::status::out_of_range);
   in.words[1] = {};
-  sp::tag_span bad_tag[] = {{0, sp::tag_kind::look_at, 5, -1, 1.0, 2.0}};  // hotspot 5 of 2
+  sp::tag_span bad_tag[] = {tag(0, sp::tag_kind::look_at, 1.0, 2.0, 5)};  // hotspot 5 of 2
   in.tags = bad_tag;
   CHECK(p->init(sc, in) == s3gaze::status::out_of_range);
-  sp::tag_span bad_agent[] = {{3, sp::tag_kind::aversion, -1, -1, 1.0, 2.0}};
+  sp::tag_span bad_agent[] = {tag(3, sp::tag_kind::aversion, 1.0, 2.0)};
   in.tags = bad_agent;
   CHECK(p->init(sc, in) == s3gaze::status::invalid_argument);
   in.tags = {};
@@ -269,7 +281,7 @@ TEST_CASE("init and process reject bad input with a status", "[pipeline][errors]
   s3gaze::span<const float> uneven[2] = {s3gaze::span<const float>(x, 160), s3gaze::span<const float>(x, 100)};
   CHECK(p->process(s3gaze::span<const s3gaze::span<const float>>(uneven, 2), buf).st == s3gaze::status::invalid_argument);
   CHECK(p->process(blocks.first(1), buf).st == s3gaze::status::invalid_argument);
-  CHECK(p->push_tag({0, sp::tag_kind::look_at, -1, -1, 1.0, 2.0}) == s3gaze::status::invalid_argument);
+  CHECK(p->push_tag(tag(0, sp::tag_kind::look_at, 1.0, 2.0)) == s3gaze::status::invalid_argument);
   CHECK(p->push_word(1, {0.0, 0.5, false}) == s3gaze::status::capacity_exceeded);  // no stream capacity
 }
 
@@ -277,9 +289,9 @@ TEST_CASE("script tags steer the gaze", "[pipeline][tags]") {
   const scene_t sc = two_agent_scene();
   std::vector<float> a, b;
   dialogue(12.0, a, b);
-  sp::tag_span tags[] = {{0, sp::tag_kind::no_aversion, -1, -1, 0.0, 6.0},
-                         {0, sp::tag_kind::look_at, 0, -1, 7.0, 9.0},
-                         {1, sp::tag_kind::aversion, -1, -1, 2.0, 5.0}};
+  sp::tag_span tags[] = {tag(0, sp::tag_kind::no_aversion, 0.0, 6.0),
+                         tag(0, sp::tag_kind::look_at, 7.0, 9.0, 0),
+                         tag(1, sp::tag_kind::aversion, 2.0, 5.0)};
   sp::run_inputs in;
   in.fps = 30;
   in.tags = tags;

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "../core/span.hpp"
+#include "../gaze/tags.hpp"
 
 namespace s3gaze::pipeline {
 
@@ -22,30 +23,11 @@ struct timed_word {
   bool ends_sentence = false;  ///< the word carries '.', '?' or '!' (or ends a segment)
 };
 
-/// Script tags (paper Section 5.6, Table 1). Spans have start < end; point tags (nod, shake)
-/// use start_s only.
-enum class tag_kind : std::uint8_t {
-  avert_up,
-  avert_down,
-  avert_left,
-  avert_right,
-  no_aversion,  ///< force focus on the partner
-  aversion,     ///< force aversion
-  look_at,      ///< look at hotspot `hotspot` (or agent `target_agent`) while active
-  nod,          ///< a head nod gesture at start_s
-  shake         ///< a head shake gesture at start_s
-};
-
-/// A tag with its time span, already aligned to the words it encloses.
-struct tag_span {
-  std::uint8_t agent = 0;      ///< index of the agent whose line carries the tag
-  tag_kind kind = tag_kind::no_aversion;
-  std::int16_t hotspot = -1;   ///< look_at: hotspot index, or -1
-  std::int16_t target_agent = -1;  ///< look_at: agent index when NAME is an agent, or -1
-  double start_s = 0.0;
-  double end_s = 0.0;
-  bool active_at(double t_s) const noexcept { return t_s >= start_s && t_s < end_s; }
-};
+/// Script tags (paper Section 5.6, Table 1) with their aligned times: the planner's type
+/// (gaze/tags.hpp), so io::align_script's output goes straight in. Point tags (nod, shake)
+/// with start_s == end_s are gestures at start_s.
+using tag_kind = gaze::tag_kind;
+using tag_span = gaze::tag_span;
 
 /// A stretch of speech of one agent (from an RTTM diarization of a mixed track).
 struct speech_span {

@@ -18,27 +18,39 @@
 // followed by finish(), and every stage advances per 10 ms tick, never per call.
 //
 // Timing. The control rate is 100 Hz (tick j at t = j * 10 ms, one feature frame each; frame
-// j of the feature stream covers samples [160 j, 160 j + window)). Output frame k is at
+// j of the feature stream covers samples [160 j, 160 j + 400)). Output frame k is at
 // t = k / fps, linearly interpolated between ticks floor(100 t) and floor(100 t) + 1
-// (discrete fields - state, target - from the nearer tick). Frame k is returned by the
-// process() call whose audio completes tick floor(100 t) + 1 + planner lookahead, so the
-// latency from a frame's time to its emission is at most k_latency_samples samples
-// (= 10 ms interpolation + the feature window + the planner lookahead; 35 ms with the
-// default slots). At the end of the stream, finish() pads with silence internally and
-// returns the remaining frames; the stream has frame_count(n) = ceil(n * fps / 16000) frames.
+// (discrete fields - state, target - from the nearer tick). A tick is decided once its
+// feature frame exists (feature lookahead) and the turn-timing slot has seen the speaking
+// flags up to its lookahead (1 s by default: "seconds until the sentence ends" looks ahead
+// at voice activity when no transcript covers the frame). So frame k is returned by the
+// process() call whose audio reaches k / fps + k_latency_samples / 16000 s at the latest:
+//   k_latency_samples = 160 (interpolation) + features::k_lookahead_samples
+//                       + 160 * (turn-timing lookahead + planner lookahead)
+//   (about 1.3 s with default_config: the audio front end's ~0.29 s plus the 1 s lookahead;
+//   the constant is exact, the tests check frames against it).
+// At the end of the stream, finish() pads with silence internally and returns the remaining
+// frames; the stream has frame_count(n) = ceil(n * fps / 16000) frames.
 //
 // Audio: float samples in [-1, 1] at 16 kHz (the io layer converts/resamples), one track per
 // agent, or one mixed track with speech spans (diarization) saying who speaks when; in the
-// mixed mode each agent's features see the mix gated by its speech spans.
+// mixed mode each agent's features see the mix gated by its speech spans and its speaking
+// flag is the spans'.
 //
 // Slots (types in Config; defaults in default_config):
-//   features  per agent: frame_type, k_lookahead_samples, reset(), push(x, n), pull(frame&)
-//   aversion  per agent: reset(rng), float step(const aversion_input<frame_type>&)
-//   planner   template <class Scene>: k_lookahead_ticks, reset(scene, rng),
-//             step(const planner_input<max_agents>&, gaze_decision*)
-//   ik        per agent: reset(), step(const ik_input&, agent_pose&)
-//   motion    per agent: reset(rng), float step(t, agent, shift, shift_angle, tags, head_offset)
-//   rhythm    per agent: reset(), step(const frame_type&, head_offset)
+//   features      per agent: frame_type (mfcc[13], logfbank[26], ssc[26], energy_db, speech,
+//                 ...), k_lookahead_samples, reset(), push(x, n) (n <= 160), pull(frame&)
+//   turn_tracker  per agent: k_lookahead_frames, reset(), set_sentences(span<interval>),
+//                 bool push(own, partner, gaze::turn_timing&)   (gaze::turn_tracker)
+//   aversion      per agent: reset(seed), float operator()(const float* x134) - the 134
+//                 inputs of gaze/aversion_features.hpp (own + partner features, timing)
+//   planner       template <class Scene>: k_lookahead_ticks, status reset(scene, tags, seed),
+//                 step(const planner_input<max_agents>&, gaze_decision*)
+//   ik            per agent: reset(), step(const ik_input&, agent_pose&)
+//   motion        per agent: reset(rng), float step(t, agent, shift, shift_angle, tags, head_offset)
+//                 (blinks and gestures; returns the eyelid closure)
+//   rhythm        per agent: reset(), step(const frame_type&, head_offset)
+// Each slot's randomness is forked from the run's seed with a fixed stream id.
 //
 // Not guaranteed: the same bits across CPUs/compilers for the trigonometry in the IK (the
 // same build gives the same bits for every block size, which is what is tested).
@@ -54,30 +66,35 @@
 #include "../config.hpp"
 #include "../core/allocator.hpp"
 #include "../core/math.hpp"
+#include "../core/ring_buffer.hpp"
 #include "../core/rng.hpp"
 #include "../core/span.hpp"
 #include "../core/status.hpp"
 #include "../gaze/scene.hpp"
 #include "animation.hpp"
 #include "inputs.hpp"
+#include "../gaze/aversion_features.hpp"
+#include "../gaze/aversion_policy.hpp"
+#include "components.hpp"
 #include "placeholders.hpp"
 #include "slots.hpp"
 
 namespace s3gaze::pipeline {
 
-/// The default slots. Fields marked "placeholder" are pipeline/placeholders.hpp stand-ins
-/// that will be replaced by the real components of the audio, net, planner and motion areas.
+/// The default slots: the real components where they exist, pipeline/placeholders.hpp
+/// stand-ins where not yet (marked "placeholder").
 struct default_config {
   static constexpr std::size_t max_agents = 4;
   static constexpr std::size_t max_hotspots = 16;
   static constexpr std::size_t max_hotspot_keys = 64;
-  using features = placeholder::energy_vad_features;      // placeholder
-  using aversion = placeholder::turn_heuristic_aversion;  // placeholder
+  using features = audio_features<>;                       // audio::feature_extractor
+  using turn_tracker = gaze::turn_tracker<100>;            // turn timing, 1 s lookahead
+  using aversion = gaze::placeholder_aversion_policy;      // placeholder (gaze area's) until models::aversion_v1
   template <class Scene>
-  using planner = placeholder::simple_planner<Scene>;     // placeholder
-  using ik = placeholder::proportional_ik;                // placeholder
-  using motion = placeholder::blink_gesture_motion;       // placeholder
-  using rhythm = placeholder::energy_rhythm;              // placeholder
+  using planner = s3_planner<Scene>;                       // gaze::planner
+  using ik = placeholder::proportional_ik;                 // placeholder
+  using motion = placeholder::blink_gesture_motion;        // placeholder
+  using rhythm = placeholder::energy_rhythm;               // placeholder
 };
 
 /// Result of process()/finish()/run(): a status and the number of frames written (each
@@ -95,6 +112,7 @@ class pipeline {
   using scene_type = gaze::scene<Config::max_agents, Config::max_hotspots, Config::max_hotspot_keys>;
   using features_type = typename Config::features;
   using feature_frame = typename features_type::frame_type;
+  using turn_tracker_type = typename Config::turn_tracker;
   using aversion_type = typename Config::aversion;
   using planner_type = typename Config::template planner<scene_type>;
   using ik_type = typename Config::ik;
@@ -103,9 +121,13 @@ class pipeline {
 
   static constexpr std::size_t k_feature_lookahead = static_cast<std::size_t>(features_type::k_lookahead_samples);
   static constexpr std::size_t k_planner_lookahead_ticks = static_cast<std::size_t>(planner_type::k_lookahead_ticks);
-  /// Upper bound of the delay between a frame's time and the end of the audio that releases it.
+  static constexpr std::size_t k_turn_lookahead_ticks = turn_tracker_type::k_lookahead_frames;
+  /// Upper bound of the delay between a frame's time and the end of the audio that releases
+  /// it: 10 ms interpolation + feature lookahead + turn-timing and planner lookahead.
   static constexpr std::size_t k_latency_samples =
-      k_hop_samples + k_feature_lookahead + k_planner_lookahead_ticks * k_hop_samples;
+      k_hop_samples + k_feature_lookahead + (k_turn_lookahead_ticks + k_planner_lookahead_ticks) * k_hop_samples;
+  /// Feature frames kept between extraction and decision (turn-timing lookahead + slack).
+  static constexpr std::size_t k_delay_ticks = k_turn_lookahead_ticks + 4;
 
   pipeline() = default;
   pipeline(const pipeline&) = delete;
@@ -134,7 +156,9 @@ class pipeline {
         if (w[i].end_s < w[i].start_s || (i > 0 && w[i].start_s < w[i - 1].start_s)) return status::out_of_range;
       }
       if (!m_words[a].allocate(alloc, w.size() + in.stream_word_capacity)) return status::capacity_exceeded;
-      for (std::size_t i = 0; i < w.size(); ++i) m_words[a].push(w[i]);
+      if (!m_sentences[a].allocate(alloc, w.size() + in.stream_word_capacity)) return status::capacity_exceeded;
+      m_sentence_open[a] = -1.0;
+      for (std::size_t i = 0; i < w.size(); ++i) add_word(a, w[i]);
     }
     for (std::size_t i = 0; i < in.tags.size(); ++i)
       if (status s = check_tag(in.tags[i]); !ok(s)) return s;
@@ -156,21 +180,24 @@ class pipeline {
           m_speech.data[j - 1] = t;
         }
     }
-    const rng root(in.seed);
+    rng root(in.seed);
     for (std::size_t a = 0; a < m_n; ++a) {
       m_features[a].reset();
-      m_aversion[a].reset(root.fork(100 + a));
+      m_tracker[a].reset();
+      m_tracker[a].set_sentences(m_sentences[a].view());
+      m_aversion[a].reset(root.fork(100 + a).next_u64());
       m_ik[a].reset();
       m_motion[a].reset(root.fork(300 + a));
       m_rhythm[a].reset();
-      m_turn[a] = turn_state{};
-      m_word_cursor[a] = 0;
+      m_delay[a].clear();
+      m_partner[a] = m_scene.default_partner(a);
       m_last_look[a] = vec3::Zero();
     }
-    m_planner.reset(m_scene, root.fork(200));
+    if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(200).next_u64()); !ok(s)) return s;
     m_samples = 0;
     m_pushed = 0;
     m_ticks = 0;
+    m_feature_ticks = 0;
     m_next_frame = 0;
     m_have_prev = false;
     m_finished = false;
@@ -205,9 +232,14 @@ class pipeline {
     if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s)) return status::non_finite;
     if (w.end_s < w.start_s || (m_words[a].size && w.start_s < m_words[a].data[m_words[a].size - 1].start_s))
       return status::out_of_range;
-    return m_words[a].push(w) ? status::ok : status::capacity_exceeded;
+    if (m_words[a].size >= m_words[a].capacity) return status::capacity_exceeded;
+    add_word(a, w);
+    m_tracker[a].set_sentences(m_sentences[a].view());
+    return status::ok;
   }
-  /// Adds a script tag while streaming (same timing rule as push_word).
+  /// Adds a script tag while streaming (same timing rule as push_word). Such tags reach the
+  /// motion slot (gestures); the planner slot sees the tags given to init() (gaze::planner
+  /// references its tag list from init on).
   status push_tag(const tag_span& t) noexcept {
     if (!m_ready) return status::not_initialized;
     if (status s = check_tag(t); !ok(s)) return s;
@@ -305,32 +337,29 @@ class pipeline {
     span<const T> view() const noexcept { return span<const T>(data, size); }
   };
 
-  struct turn_state {
-    bool speaking = false;
-    double start_s = 0.0;
-    double end_s = -1e9;
-  };
-
   struct tick_out {
     agent_frame f[k_max_agents];
   };
 
   status check_tag(const tag_span& t) const noexcept {
     if (!std::isfinite(t.start_s) || !std::isfinite(t.end_s)) return status::non_finite;
-    if (t.agent >= m_n) return status::invalid_argument;
+    if (t.agent < 0 || static_cast<std::size_t>(t.agent) >= m_n) return status::invalid_argument;
     const bool point = t.kind == tag_kind::nod || t.kind == tag_kind::shake;
     if (!point && t.end_s < t.start_s) return status::out_of_range;
     if (t.kind == tag_kind::look_at) {
-      if (t.hotspot >= 0 && static_cast<std::size_t>(t.hotspot) >= m_scene.hotspots.size()) return status::out_of_range;
+      if (t.target_hotspot >= 0 && static_cast<std::size_t>(t.target_hotspot) >= m_scene.hotspots.size()) return status::out_of_range;
       if (t.target_agent >= 0 && static_cast<std::size_t>(t.target_agent) >= m_n) return status::out_of_range;
-      if (t.hotspot < 0 && t.target_agent < 0) return status::invalid_argument;
+      if (t.target_hotspot < 0 && t.target_agent < 0) return status::invalid_argument;
     }
     return status::ok;
   }
 
   void release() noexcept {
     if (!m_alloc) return;
-    for (std::size_t a = 0; a < 8; ++a) m_words[a].free(*m_alloc);
+    for (std::size_t a = 0; a < 8; ++a) {
+      m_words[a].free(*m_alloc);
+      m_sentences[a].free(*m_alloc);
+    }
     m_tags.free(*m_alloc);
     m_speech.free(*m_alloc);
   }
@@ -358,14 +387,13 @@ class pipeline {
         if (!m_pending_valid[a]) m_pending_valid[a] = m_features[a].pull(m_pending[a]);
       for (std::size_t a = 0; a < m_n; ++a) all = all && m_pending_valid[a];
       if (!all) break;
-      run_tick();
+      feature_tick();
       for (std::size_t a = 0; a < m_n; ++a) m_pending_valid[a] = false;
     }
   }
 
   bool speaking_in_spans(std::size_t a, double t) const noexcept {
-    // Spans are sorted by start; a linear scan from the first candidate is fine for the
-    // hundreds of spans of a long dialogue because it stops at the first start after t.
+    // Spans are sorted by start; the scan stops at the first start after t.
     for (std::size_t i = 0; i < m_speech.size; ++i) {
       const speech_span& s = m_speech.data[i];
       if (s.start_s > t) break;
@@ -374,53 +402,61 @@ class pipeline {
     return false;
   }
 
-  double until_sentence_end(std::size_t a, double t) noexcept {
-    store<timed_word>& w = m_words[a];
-    std::size_t& c = m_word_cursor[a];
-    while (c < w.size && w.data[c].end_s < t) ++c;
-    for (std::size_t i = c; i < w.size; ++i) {
-      if (w.data[i].start_s > t + 30.0) break;
-      if (w.data[i].ends_sentence) return w.data[i].end_s - t;
+  // Words -> sentence intervals for the turn-timing slot (a sentence runs from its first
+  // word's start to the end of the word that ends it).
+  void add_word(std::size_t a, const timed_word& w) noexcept {
+    (void)m_words[a].push(w);
+    if (m_sentence_open[a] < 0.0) m_sentence_open[a] = w.start_s;
+    if (w.ends_sentence) {
+      (void)m_sentences[a].push(gaze::interval{m_sentence_open[a], w.end_s});
+      m_sentence_open[a] = -1.0;
     }
-    return -1.0;
   }
 
-  void run_tick() noexcept {
-    const double t = static_cast<double>(m_ticks) * k_tick_s;
-    turn_timing tt[k_max_agents];
+  // Stage 1, per feature frame of every agent: speaking flags into the turn trackers, the
+  // frame into the delay line. Stage 2 runs when the trackers release a tick.
+  void feature_tick() noexcept {
+    const double t = static_cast<double>(m_feature_ticks) * k_tick_s;
+    bool speaking[k_max_agents] = {};
     for (std::size_t a = 0; a < m_n; ++a) {
-      bool speaking = m_pending[a].speech;
-      if (m_mode == audio_mode::mixed) speaking = speaking_in_spans(a, t);
-      m_pending[a].speech = speaking;
-      turn_state& ts = m_turn[a];
-      if (speaking && !ts.speaking) {
-        // A pause shorter than 0.5 s continues the turn.
-        if (t - ts.end_s > 0.5) ts.start_s = t;
-      }
-      if (!speaking && ts.speaking) ts.end_s = t;
-      ts.speaking = speaking;
-      tt[a].speaking = speaking;
-      tt[a].since_turn_start_s = t - ts.start_s;
-      tt[a].since_turn_end_s = speaking ? 0.0 : t - ts.end_s;
-      tt[a].until_sentence_end_s = until_sentence_end(a, t);
+      speaking[a] = m_mode == audio_mode::mixed ? speaking_in_spans(a, t) : m_pending[a].speech;
+      m_pending[a].speech = speaking[a];
+      (void)m_delay[a].push(m_pending[a]);
     }
+    ++m_feature_ticks;
+    bool released = true;
+    for (std::size_t a = 0; a < m_n; ++a) {
+      // The partner flag: any other agent speaking (two agents: the other one).
+      bool other = false;
+      for (std::size_t b = 0; b < m_n; ++b) other = other || (b != a && speaking[b]);
+      released = m_tracker[a].push(speaking[a], other, m_timing[a]) && released;
+    }
+    if (released) decide_tick();
+  }
+
+  // Stage 2: tick m_ticks (its features are the delay lines' fronts, its turn timing in
+  // m_timing): aversion policy -> planner -> rhythm, gestures, blinks -> IK -> frames.
+  void decide_tick() noexcept {
+    const double t = static_cast<double>(m_ticks) * k_tick_s;
     planner_input<k_max_agents> pin;
     pin.t_s = t;
     pin.n_agents = m_n;
-    pin.tags = m_tags.view();
+    alignas(64) float x[gaze::k_aversion_feature_count];
     for (std::size_t a = 0; a < m_n; ++a) {
-      const int partner = m_scene.default_partner(a);
+      const int partner = m_partner[a];
       const std::size_t pa = partner >= 0 ? static_cast<std::size_t>(partner) : a;
-      aversion_input<feature_frame> ain{t, &m_pending[a], &m_pending[pa], tt[a], tt[pa]};
-      pin.p_avert[a] = m_aversion[a].step(ain);
-      pin.speaking[a] = tt[a].speaking;
+      gaze::assemble_aversion_features(m_delay[a].front(), m_delay[pa].front(), m_timing[a], x);
+      pin.p_avert[a] = m_aversion[a](x);
+      pin.speaking[a] = m_timing[a].own_speaking;
     }
     gaze_decision dec[k_max_agents];
     m_planner.step(pin, dec);
     tick_out& cur = m_cur;
     for (std::size_t a = 0; a < m_n; ++a) {
+      if (dec[a].partner >= 0) m_partner[a] = dec[a].partner;
+      const feature_frame& ff = m_delay[a].front();
       float offset[3] = {0.f, 0.f, 0.f};
-      m_rhythm[a].step(m_pending[a], offset);
+      m_rhythm[a].step(ff, offset);
       const vec3 eye = m_scene.agents[a].eye_midpoint();
       float shift_angle = 0.f;
       if (dec[a].shift && m_last_look[a].norm() > 0.f) {
@@ -448,8 +484,9 @@ class pipeline {
       f.p_avert = pin.p_avert[a];
       f.blink = blink;
       f.target = dec[a].target;
-      f.speech = tt[a].speaking ? 1.f : 0.f;
+      f.speech = m_timing[a].own_speaking ? 1.f : 0.f;
     }
+    for (std::size_t a = 0; a < m_n; ++a) (void)m_delay[a].pop();
     ++m_ticks;
     emit_frames();
   }
@@ -525,24 +562,29 @@ class pipeline {
   allocator* m_alloc = nullptr;
   bool m_ready = false, m_finished = false;
   store<timed_word> m_words[8];
-  std::size_t m_word_cursor[8] = {};
+  store<gaze::interval> m_sentences[8];
+  double m_sentence_open[8] = {};
   store<tag_span> m_tags;
   store<speech_span> m_speech;
 
   features_type m_features[k_max_agents];
   feature_frame m_pending[k_max_agents] = {};
   bool m_pending_valid[k_max_agents] = {};
+  ring_buffer<feature_frame, k_delay_ticks> m_delay[k_max_agents];
+  turn_tracker_type m_tracker[k_max_agents];
+  gaze::turn_timing m_timing[k_max_agents];
+  int m_partner[k_max_agents] = {};
   aversion_type m_aversion[k_max_agents];
   planner_type m_planner;
   ik_type m_ik[k_max_agents];
   motion_type m_motion[k_max_agents];
   rhythm_type m_rhythm[k_max_agents];
-  turn_state m_turn[k_max_agents];
   vec3 m_last_look[k_max_agents];
 
   std::size_t m_samples = 0;  ///< real samples pushed
   std::size_t m_pushed = 0;   ///< samples pushed including finish()'s padding
-  std::size_t m_ticks = 0;
+  std::size_t m_ticks = 0;          ///< decided ticks
+  std::size_t m_feature_ticks = 0;  ///< feature frames of every agent received
   std::size_t m_next_frame = 0;
   tick_out m_prev{}, m_cur{};
   bool m_have_prev = false;

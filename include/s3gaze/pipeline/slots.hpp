@@ -28,30 +28,13 @@ inline constexpr int k_sample_rate = 16000;
 inline constexpr int k_hop_samples = 160;
 inline constexpr double k_tick_s = 0.01;
 
-/// Turn and sentence timing of one agent at a tick (the paper's turn-timing inputs).
-struct turn_timing {
-  bool speaking = false;
-  double since_turn_start_s = 0.0;  ///< time since this agent's current/last turn began
-  double since_turn_end_s = 0.0;    ///< time since its last turn ended (0 while speaking)
-  double until_sentence_end_s = -1.0;  ///< from the transcript/script; -1 when unknown
-};
-
-/// Input of the aversion slot for one agent.
-template <class FeatureFrame>
-struct aversion_input {
-  double t_s;
-  const FeatureFrame* self;     ///< this agent's features at the tick
-  const FeatureFrame* partner;  ///< the current partner's (== self when alone)
-  turn_timing self_turn;
-  turn_timing partner_turn;
-};
-
 /// What the planner decides for one agent at a tick.
 struct gaze_decision {
   vec3 look_at{0.f, 0.f, 0.f};  ///< world point (metres)
   std::uint8_t state = 0;        ///< 0 focus, 1 averted
   std::int16_t target = -1;      ///< agents 0..n-1, then hotspots n..n+h-1; -1 = ambient point
   bool shift = false;            ///< a new gaze target was chosen at this tick
+  int partner = -1;              ///< the agent's current conversational partner
 };
 
 /// Per-agent pose the IK/motion slots produce at a tick (radians).
@@ -69,7 +52,6 @@ struct planner_input {
   std::size_t n_agents = 0;
   float p_avert[MaxAgents] = {};
   bool speaking[MaxAgents] = {};
-  span<const tag_span> tags;  ///< all known tags (the planner tests which are active)
 };
 
 /// Input of the IK slot for one agent.

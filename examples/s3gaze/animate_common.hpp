@@ -1,0 +1,115 @@
+// Shared by `s3gaze animate`, `batch` and `demo`: option parsing and one scene -> files.
+#pragma once
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <s3gaze/io/animation.hpp>
+#include <s3gaze/io/pipeline_inputs.hpp>
+#include <s3gaze/pipeline/pipeline.hpp>
+
+#include "command.hpp"
+
+namespace s3gaze::cli {
+
+using tool_pipeline = s3gaze::pipeline::pipeline<s3gaze::pipeline::default_config>;
+
+struct animate_request {
+  std::string scene;
+  std::string output;
+  io::format format = io::format::automatic;
+  io::animate_options run;
+  io::pipeline_load_options load;
+};
+
+struct animate_outcome {
+  int code = k_exit_ok;
+  std::string message;               ///< error message (file: place: problem)
+  std::vector<std::string> written;  ///< files written
+};
+
+inline bool parse_u64(const std::string& s, std::uint64_t& v) {
+  if (s.empty() || s[0] == '-' || s[0] == '+') return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long x = std::strtoull(s.c_str(), &end, 10);
+  if (errno || !end || *end) return false;
+  v = x;
+  return true;
+}
+
+/// --format/--fps/--seed/--stream/--pad into `req`; false + err on a bad value.
+inline bool parse_animate_options(const args& a, animate_request& req, std::string& err) {
+  if (a.has("--format")) {
+    auto f = io::parse_format(a.get("--format"));
+    if (!f) {
+      err = "--format: " + f.err().problem;
+      return false;
+    }
+    req.format = *f;
+  }
+  if (a.has("--fps")) {
+    const std::string s = a.get("--fps");
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || !end || *end || !(v > 0.0 && v <= 1000.0)) {
+      err = "--fps: '" + s + "' is not a frame rate in (0, 1000]";
+      return false;
+    }
+    req.run.fps = v;
+  }
+  if (a.has("--seed") && !parse_u64(a.get("--seed"), req.run.seed)) {
+    err = "--seed: '" + a.get("--seed") + "' is not an unsigned integer";
+    return false;
+  }
+  if (a.has("--stream")) {
+    std::uint64_t b = 0;
+    if (!parse_u64(a.get("--stream"), b) || b == 0 || b > (1u << 24)) {
+      err = "--stream: '" + a.get("--stream") + "' is not a block size in [1, 16777216] samples";
+      return false;
+    }
+    req.run.stream_block = static_cast<std::size_t>(b);
+  }
+  req.load.pad_tracks = a.has("--pad");
+  return true;
+}
+
+/// Loads, animates and writes one scene. Never throws; bad input gives k_exit_bad_input.
+inline animate_outcome animate_one(const animate_request& req) {
+  animate_outcome out;
+  io::format fmt = req.format;
+  if (fmt == io::format::automatic) {
+    auto f = io::format_from_path(req.output);
+    if (!f) {
+      out.code = k_exit_bad_input;
+      out.message = f.err().message() + " (give --format)";
+      return out;
+    }
+    fmt = *f;
+  }
+  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, req.load);
+  if (!job) {
+    out.code = k_exit_bad_input;
+    out.message = job.err().message();
+    return out;
+  }
+  auto anim = io::animate(*job, req.run, req.output);
+  if (!anim) {
+    out.code = k_exit_failure;
+    out.message = anim.err().message();
+    return out;
+  }
+  auto w = io::write_animation_files(*anim, req.output, fmt);
+  if (!w) {
+    out.code = k_exit_bad_input;  // an unwritable output path is the user's input
+    out.message = w.err().message();
+    return out;
+  }
+  out.written = *w;
+  return out;
+}
+
+}  // namespace s3gaze::cli

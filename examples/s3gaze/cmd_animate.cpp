@@ -1,0 +1,58 @@
+// `s3gaze animate SCENE.json -o OUT [...]`: a dialogue in, animation files out.
+#include <cstdio>
+#include <string>
+
+#include <s3gaze/io/animation.hpp>
+#include <s3gaze/io/pipeline_inputs.hpp>
+
+#include "animate_common.hpp"
+#include "command.hpp"
+
+static const char* k_usage =
+    "usage: s3gaze animate SCENE.json -o OUT [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad]\n"
+    "\n"
+    "Animates the heads and eyes of the agents of SCENE.json (schema: docs/scene-schema.md):\n"
+    "one WAV per agent (agent 'audio') or one mixed WAV plus an RTTM diarization (scene 'mix'\n"
+    "and 'rttm', agent 'rttm_speaker'); optional Whisper JSON transcripts (agent 'transcript')\n"
+    "and a tagged script (scene 'script'). Paths are relative to the scene file.\n"
+    "\n"
+    "options:\n"
+    "  -o, --output OUT   output file (required); written atomically (temporary file, then rename)\n"
+    "  --format FMT       json | csv | bvh | gltf | glb | livelink | arkit | anim | svg;\n"
+    "                     default: from OUT's extension (.json .csv .bvh .gltf .glb\n"
+    "                     .livelink.csv .arkit.csv .anim .svg). gltf also writes OUT's .bin;\n"
+    "                     livelink writes one file per agent (OUT_<name>.livelink.csv) when\n"
+    "                     the scene has several agents\n"
+    "  --fps N            output frame rate, (0, 1000]; default: the scene's 'fps', else 30\n"
+    "  --seed N           random seed (unsigned integer, default 1); same seed, same output\n"
+    "  --stream BLOCK     run the streaming path in blocks of BLOCK samples (16 kHz) instead\n"
+    "                     of the offline run; the output is byte-identical\n"
+    "  --pad              pad shorter agent tracks with silence (default: tracks of different\n"
+    "                     lengths are an error)\n"
+    "  -q, --quiet        print nothing on success\n"
+    "\n"
+    "exit codes: 0 ok, 1 internal failure, 2 bad input or usage (the message names the file,\n"
+    "the place in it and the problem)";
+
+static int run_animate(s3gaze::cli::args& a) {
+  using namespace s3gaze;
+  std::string err;
+  if (!a.parse({"-o", "--output", "--format", "--fps", "--seed", "--stream"}, {"--pad", "-q", "--quiet"}, err))
+    return cli::bad_input(err + " (see s3gaze help animate)");
+  if (a.positional().size() != 1) return cli::bad_input("animate needs exactly one SCENE.json (see s3gaze help animate)");
+  cli::animate_request req;
+  req.scene = a.positional()[0];
+  req.output = a.has("-o") ? a.get("-o") : a.get("--output");
+  if (req.output.empty()) return cli::bad_input("animate needs -o OUT (see s3gaze help animate)");
+  if (!cli::parse_animate_options(a, req, err)) return cli::bad_input(err);
+  const cli::animate_outcome out = cli::animate_one(req);
+  if (out.code != cli::k_exit_ok) {
+    std::fprintf(stderr, "s3gaze: error: %s\n", out.message.c_str());
+    return out.code;
+  }
+  if (!a.has("-q") && !a.has("--quiet"))
+    for (const auto& p : out.written) std::printf("wrote %s\n", p.c_str());
+  return cli::k_exit_ok;
+}
+
+S3GAZE_REGISTER_COMMAND(animate, "animate a dialogue scene into animation files", k_usage, run_animate);

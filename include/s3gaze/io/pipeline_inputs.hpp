@@ -1,0 +1,329 @@
+// io/pipeline_inputs.hpp: loads a scene file and everything it points to (per-agent WAVs or a
+// mixed WAV + RTTM, Whisper transcripts, the tagged script) into pipeline inputs, runs the
+// pipeline offline or streamed, and turns its frames into an io::animation for the exporters.
+//
+//   auto job = s3gaze::io::load_pipeline_job<s3gaze::pipeline::pipeline<>>("scene.json");
+//   if (!job) die(job.err().message());            // "FILE: PLACE: PROBLEM"
+//   auto anim = s3gaze::io::animate(*job, {});     // offline; opt.stream_block > 0 streams
+//   s3gaze::io::write_animation(*anim, "out.glb");
+//
+// Input rules (README, "Inputs"):
+//  - Per-agent mode: every agent has `audio`. Mixed mode: the scene has `mix` and `rttm`, and
+//    agents name their RTTM label in `rttm_speaker`; an RTTM speaker that no agent names is
+//    an error (line of the RTTM). An agent with neither audio nor a mix is an error.
+//  - Audio at any rate is resampled to 16 kHz (io::read_wav_16k).
+//  - Tracks of different lengths are an ERROR by default (names both files and lengths);
+//    with `pad_tracks` shorter tracks are padded with silence to the longest.
+//  - Transcripts give timed words; the script's tags are aligned to them (io::align_script),
+//    or to voice activity when an agent has no transcript.
+//  - fps: options.fps if > 0, else the scene's `fps`, else 30.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../pipeline/pipeline.hpp"
+#include "animation.hpp"
+#include "error.hpp"
+#include "file.hpp"
+#include "scene.hpp"
+#include "script.hpp"
+#include "wav.hpp"
+#include "whisper.hpp"
+
+namespace s3gaze::io {
+
+struct pipeline_load_options {
+  bool pad_tracks = false;  ///< pad shorter audio tracks with silence instead of failing
+};
+
+struct animate_options {
+  double fps = 0.0;              ///< > 0 overrides the scene's fps
+  std::uint64_t seed = 1;
+  std::size_t stream_block = 0;  ///< 0: offline run(); else process() in blocks of this many samples
+};
+
+/// Everything a pipeline run needs, loaded and checked.
+template <class Pipeline>
+struct pipeline_job {
+  scene_file<typename Pipeline::scene_type> scene;
+  pipeline::audio_mode mode = pipeline::audio_mode::per_agent;
+  std::vector<std::vector<float>> tracks;          ///< per agent, or one mixed track
+  std::vector<std::string> track_paths;
+  std::vector<std::vector<pipeline::timed_word>> words;  ///< per agent
+  std::vector<pipeline::tag_span> tags;
+  std::vector<pipeline::speech_span> speech;       ///< mixed mode
+  std::size_t samples = 0;                         ///< length of every track (16 kHz)
+};
+
+namespace detail {
+
+inline bool ends_sentence(const std::string& w) {
+  std::size_t e = w.size();
+  while (e > 0 && (w[e - 1] == ' ' || w[e - 1] == '"' || w[e - 1] == '\'' || w[e - 1] == ')')) --e;
+  return e > 0 && (w[e - 1] == '.' || w[e - 1] == '?' || w[e - 1] == '!');
+}
+
+/// RTTM lines: SPEAKER file chnl tbeg tdur <NA> <NA> name <NA> <NA>. Blank lines and lines
+/// starting with '#' or ';' are skipped; other record types (SPKR-INFO, ...) are ignored.
+struct rttm_entry {
+  std::string speaker;
+  double start_s, end_s;
+  int line;
+};
+inline result<std::vector<rttm_entry>> parse_rttm(const std::string& text, const std::string& file) {
+  std::vector<rttm_entry> out;
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos <= text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) nl = text.size();
+    std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    std::vector<std::string> f;
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+      std::size_t j = i;
+      while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+      if (j > i) f.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    if (f.empty() || f[0][0] == '#' || f[0][0] == ';') continue;
+    if (f[0] != "SPEAKER") continue;
+    const std::string where = "line " + std::to_string(line_no);
+    if (f.size() < 8) return make_error(file, where, "RTTM SPEAKER line needs at least 8 fields, found " + std::to_string(f.size()));
+    double tb = 0, td = 0;
+    try {
+      std::size_t used = 0;
+      tb = std::stod(f[3], &used);
+      if (used != f[3].size()) throw std::invalid_argument("x");
+      td = std::stod(f[4], &used);
+      if (used != f[4].size()) throw std::invalid_argument("x");
+    } catch (const std::exception&) {
+      return make_error(file, where, "onset '" + f[3] + "' or duration '" + f[4] + "' is not a number");
+    }
+    if (!std::isfinite(tb) || !std::isfinite(td)) return make_error(file, where, "onset or duration is not finite");
+    if (tb < 0 || td < 0) return make_error(file, where, "negative onset or duration");
+    out.push_back({f[7], tb, tb + td, line_no});
+    if (nl == text.size()) break;
+  }
+  return out;
+}
+
+inline std::string seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f s", s);
+  return b;
+}
+
+}  // namespace detail
+
+/// Loads a scene file and its media (see the file comment for the rules).
+template <class Pipeline>
+result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
+                                                 const pipeline_load_options& opt = {}) {
+  using job_t = pipeline_job<Pipeline>;
+  job_t job;
+  {
+    auto sf = load_scene<typename Pipeline::scene_type>(scene_path);
+    if (!sf) return sf.err();
+    job.scene = std::move(*sf);
+  }
+  const auto& sc = job.scene.scene;
+  const std::size_t n = sc.agents.size();
+  bool all_audio = true;
+  for (std::size_t a = 0; a < n; ++a) all_audio = all_audio && !job.scene.media[a].audio.empty();
+  if (all_audio) {
+    job.mode = pipeline::audio_mode::per_agent;
+    for (std::size_t a = 0; a < n; ++a) {
+      auto w = read_wav_16k(job.scene.media[a].audio);
+      if (!w) return w.err();
+      job.tracks.push_back(std::move(w->samples));
+      job.track_paths.push_back(job.scene.media[a].audio);
+    }
+  } else if (!job.scene.mix.empty()) {
+    job.mode = pipeline::audio_mode::mixed;
+    if (job.scene.rttm.empty())
+      return make_error(scene_path, "/rttm", "the scene has a mix but no rttm saying who speaks when");
+    auto w = read_wav_16k(job.scene.mix);
+    if (!w) return w.err();
+    job.tracks.push_back(std::move(w->samples));
+    job.track_paths.push_back(job.scene.mix);
+    auto text = read_file(job.scene.rttm);
+    if (!text) return text.err();
+    auto entries = detail::parse_rttm(*text, job.scene.rttm);
+    if (!entries) return entries.err();
+    for (const auto& e : *entries) {
+      int agent = -1;
+      for (std::size_t a = 0; a < n; ++a)
+        if (job.scene.media[a].rttm_speaker == e.speaker) agent = static_cast<int>(a);
+      if (agent < 0)
+        return make_error(job.scene.rttm, "line " + std::to_string(e.line),
+                          "speaker '" + e.speaker + "' is not the rttm_speaker of any agent in " + scene_path);
+      job.speech.push_back({static_cast<std::uint8_t>(agent), e.start_s, e.end_s});
+    }
+  } else {
+    for (std::size_t a = 0; a < n; ++a)
+      if (job.scene.media[a].audio.empty())
+        return make_error(scene_path, "/agents/" + std::to_string(a),
+                          "agent '" + std::string(sc.agents[a].name.c_str()) +
+                              "' has no 'audio' and the scene has no 'mix'");
+  }
+  // Equal lengths (or padding).
+  std::size_t longest = 0, li = 0;
+  for (std::size_t i = 0; i < job.tracks.size(); ++i)
+    if (job.tracks[i].size() > longest) {
+      longest = job.tracks[i].size();
+      li = i;
+    }
+  for (std::size_t i = 0; i < job.tracks.size(); ++i) {
+    if (job.tracks[i].size() == longest) continue;
+    if (!opt.pad_tracks)
+      return make_error(job.track_paths[i], "",
+                        "audio is " + detail::seconds(job.tracks[i].size() / 16000.0) + " long but " +
+                            job.track_paths[li] + " is " + detail::seconds(longest / 16000.0) +
+                            "; agent tracks must have the same length (--pad pads shorter tracks with silence)");
+    job.tracks[i].resize(longest, 0.f);
+  }
+  if (longest == 0 && !job.tracks.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
+  job.samples = longest;
+
+  // Transcripts -> timed words.
+  job.words.resize(n);
+  std::vector<agent_speech> speech(n);
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::string& tp = job.scene.media[a].transcript;
+    if (tp.empty()) {
+      // Voice-activity stand-in for script alignment: the RTTM spans (mixed mode).
+      for (const auto& s : job.speech)
+        if (s.agent == a) speech[a].vad.push_back({s.start_s, s.end_s});
+      continue;
+    }
+    auto tr = load_whisper(tp);
+    if (!tr) return tr.err();
+    speech[a] = speech_from_transcript(*tr);
+    const auto words = tr->words();
+    for (std::size_t i = 0; i < words.size(); ++i) {
+      pipeline::timed_word w;
+      w.start_s = words[i].start_s;
+      w.end_s = words[i].end_s;
+      w.ends_sentence = detail::ends_sentence(words[i].text);
+      if (!job.words[a].empty() && w.start_s < job.words[a].back().start_s)
+        return make_error(tp, "word " + std::to_string(i + 1), "word times go backwards");
+      job.words[a].push_back(w);
+    }
+  }
+  // Script -> aligned tags.
+  if (!job.scene.script.empty()) {
+    auto ps = load_script(job.scene.script, sc);
+    if (!ps) return ps.err();
+    auto tags = align_script(*ps, speech);
+    if (!tags) return tags.err();
+    job.tags = std::move(*tags);
+  }
+  return job;
+}
+
+/// Builds the animation container (scene placement, hotspot paths, target names) for frames.
+template <class Pipeline>
+animation make_animation(const pipeline_job<Pipeline>& job, double fps, const std::vector<agent_frame>& frames,
+                         const std::string& output_path = "") {
+  namespace fs = std::filesystem;
+  const auto& sc = job.scene.scene;
+  const std::size_t n = sc.agents.size();
+  animation a;
+  a.fps = fps;
+  a.frame_count = n ? frames.size() / n : 0;
+  auto rel = [&](const std::string& p) {
+    if (p.empty() || output_path.empty()) return p;
+    std::error_code ec;
+    const fs::path base = fs::absolute(fs::path(output_path), ec).parent_path();
+    const fs::path r = fs::relative(fs::absolute(fs::path(p), ec), base, ec);
+    return ec || r.empty() ? p : r.generic_string();
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const gaze::agent& g = sc.agents[i];
+    agent_track t;
+    t.name = g.name.c_str();
+    t.frames.resize(a.frame_count);
+    for (std::size_t k = 0; k < a.frame_count; ++k) t.frames[k] = frames[k * n + i];
+    const vec3 pivot = g.head_pivot();
+    t.position = {pivot.x(), pivot.y(), pivot.z()};
+    const vec3 f = g.forward();
+    t.facing_yaw = std::atan2(f.x(), f.z());
+    const vec3 el = vec3(0.5f * g.rig.interocular_m, 0.f, 0.f) - g.rig.pivot_from_eyes;
+    const vec3 er = vec3(-0.5f * g.rig.interocular_m, 0.f, 0.f) - g.rig.pivot_from_eyes;
+    t.eye_left_offset = {el.x(), el.y(), el.z()};
+    t.eye_right_offset = {er.x(), er.y(), er.z()};
+    if (job.mode == pipeline::audio_mode::per_agent && i < job.track_paths.size()) t.audio = rel(job.track_paths[i]);
+    a.agents.push_back(std::move(t));
+  }
+  if (job.mode == pipeline::audio_mode::mixed && !job.track_paths.empty()) a.audio = rel(job.track_paths[0]);
+  for (std::size_t i = 0; i < n; ++i) a.target_names.push_back(sc.agents[i].name.c_str());
+  for (std::size_t h = 0; h < sc.hotspots.size(); ++h) {
+    hotspot_track ht;
+    ht.name = sc.hotspots[h].name.c_str();
+    a.target_names.push_back(ht.name);
+    if (sc.hotspots[h].keys.size() <= 1) {
+      const vec3 p = sc.hotspots[h].position_at(0.0);
+      ht.positions.push_back({p.x(), p.y(), p.z()});
+    } else {
+      for (std::size_t k = 0; k < a.frame_count; ++k) {
+        const vec3 p = sc.hotspots[h].position_at(static_cast<double>(k) / fps);
+        ht.positions.push_back({p.x(), p.y(), p.z()});
+      }
+    }
+    a.hotspots.push_back(std::move(ht));
+  }
+  return a;
+}
+
+/// Runs the pipeline on a loaded job (offline, or streamed in opt.stream_block samples).
+template <class Pipeline>
+result<animation> animate(const pipeline_job<Pipeline>& job, const animate_options& opt,
+                          const std::string& output_path = "") {
+  const double fps = opt.fps > 0 ? opt.fps : job.scene.fps;
+  pipeline::run_inputs in;
+  in.fps = fps;
+  in.seed = opt.seed;
+  in.mode = job.mode;
+  for (std::size_t a = 0; a < job.words.size() && a < 8; ++a) in.words[a] = job.words[a];
+  in.tags = job.tags;
+  in.speech = job.speech;
+  auto p = std::make_unique<Pipeline>();
+  const status st = p->init(job.scene.scene, in);
+  if (!ok(st)) return make_error(job.scene.path, "", std::string("pipeline set-up failed: ") + to_string(st));
+  const std::size_t n = p->agent_count();
+  const std::size_t nt = job.tracks.size();
+  std::vector<agent_frame> frames;
+  std::vector<span<const float>> tr(nt);
+  if (opt.stream_block == 0) {
+    frames.resize(p->frame_count(job.samples) * n);
+    for (std::size_t i = 0; i < nt; ++i) tr[i] = span<const float>(job.tracks[i].data(), job.samples);
+    const auto r = p->run(span<const span<const float>>(tr.data(), nt), frames);
+    if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st));
+    frames.resize(r.frames * n);
+  } else {
+    std::vector<agent_frame> buf(p->max_frames(opt.stream_block) * n);
+    for (std::size_t off = 0; off < job.samples; off += opt.stream_block) {
+      const std::size_t m = std::min(opt.stream_block, job.samples - off);
+      for (std::size_t i = 0; i < nt; ++i) tr[i] = span<const float>(job.tracks[i].data() + off, m);
+      const auto r = p->process(span<const span<const float>>(tr.data(), nt), buf);
+      if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st));
+      frames.insert(frames.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * n));
+    }
+    buf.resize(std::max(buf.size(), p->frames_left() * n));
+    const auto r = p->finish(buf);
+    if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st));
+    frames.insert(frames.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * n));
+  }
+  return make_animation(job, fps, frames, output_path);
+}
+
+}  // namespace s3gaze::io

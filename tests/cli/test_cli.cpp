@@ -1,0 +1,395 @@
+// Tests of the s3gaze tool's animate / batch / demo commands: the contract (formats, options,
+// help), streaming == offline byte for byte, and bad input (exit code 2, file + place +
+// problem), run as a user would: the binary at S3GAZE_TOOL_PATH in a scratch directory.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct run_result {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+run_result run(const std::string& args) {
+  const std::string cmd = std::string(S3GAZE_TOOL_PATH) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = ::pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& s) {
+  std::ofstream f(p, std::ios::binary);
+  f << s;
+}
+
+// 16 kHz mono 16-bit PCM: a 180 Hz tone with a syllable envelope in [on_s, off_s).
+void write_wav(const fs::path& p, double seconds, double on_s, double off_s) {
+  const std::uint32_t n = static_cast<std::uint32_t>(seconds * 16000);
+  std::string d;
+  auto u32 = [&](std::uint32_t v) { for (int i = 0; i < 4; ++i) d.push_back(static_cast<char>((v >> (8 * i)) & 255)); };
+  auto u16 = [&](std::uint16_t v) { d.push_back(static_cast<char>(v & 255)); d.push_back(static_cast<char>(v >> 8)); };
+  d += "RIFF";
+  u32(36 + 2 * n);
+  d += "WAVEfmt ";
+  u32(16);
+  u16(1);
+  u16(1);
+  u32(16000);
+  u32(32000);
+  u16(2);
+  u16(16);
+  d += "data";
+  u32(2 * n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const double t = i / 16000.0;
+    const double env = (t >= on_s && t < off_s) ? 0.5 + 0.5 * std::sin(2 * 3.14159265 * 4 * t) : 0.0;
+    u16(static_cast<std::uint16_t>(static_cast<std::int16_t>(6000 * env * std::sin(2 * 3.14159265 * 180 * t))));
+  }
+  write_text(p, d);
+}
+
+// A scratch directory with a small two-agent scene (3 s) and its media.
+struct fixture {
+  fs::path dir;
+  fixture() {
+    dir = fs::temp_directory_path() / ("s3gaze_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    write_wav(dir / "a.wav", 3.0, 0.2, 1.4);
+    write_wav(dir / "b.wav", 3.0, 1.7, 2.8);
+    write_text(dir / "a.json", R"({"segments":[{"start":0.2,"end":1.4,"text":" Hello there my friend.","words":[
+      {"word":" Hello","start":0.2,"end":0.5},{"word":" there","start":0.55,"end":0.8},
+      {"word":" my","start":0.85,"end":1.0},{"word":" friend.","start":1.05,"end":1.4}]}]})");
+    write_text(dir / "script.txt", "a: Hello <avert-up>there my</avert-up> friend.\n");
+    write_text(dir / "scene.json", scene_text());
+  }
+  ~fixture() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
+  static std::string scene_text(const std::string& extra_agent_a = "", const std::string& top = "") {
+    return R"({ "fps": 30, "script": "script.txt", )" + top + R"(
+  "agents": [
+    { "name": "a", "position": [-0.6, 1.6, 0.0], "facing": [1, 0, 0], "audio": "a.wav", "transcript": "a.json")" +
+           extra_agent_a + R"( },
+    { "name": "b", "position": [0.6, 1.6, 0.0], "facing": [-1, 0, 0], "audio": "b.wav" }
+  ],
+  "hotspots": [ { "name": "lamp", "position": [0.0, 2.2, 1.5], "salience": 0.4 } ]
+})";
+  }
+  std::string p(const std::string& name) const { return "'" + (dir / name).string() + "'"; }
+};
+
+bool contains(const std::string& s, const std::string& sub) { return s.find(sub) != std::string::npos; }
+
+std::string demo_dir() { return std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo"; }
+
+}  // namespace
+
+TEST_CASE("--version, --help and help animate document the tool", "[cli][help]") {
+  const auto v = run("--version");
+  CHECK(v.code == 0);
+  CHECK(contains(v.out, "s3gaze "));
+  const auto h = run("--help");
+  CHECK(h.code == 0);
+  CHECK(contains(h.out, "animate"));
+  CHECK(contains(h.out, "batch"));
+  CHECK(contains(h.out, "demo"));
+  const auto a = run("help animate");
+  REQUIRE(a.code == 0);
+  for (const char* opt : {"-o", "--format", "--fps", "--seed", "--stream", "--pad", "json", "csv", "bvh", "gltf", "glb",
+                          "livelink", "arkit", "anim", "svg", "exit codes"}) {
+    CAPTURE(opt);
+    CHECK(contains(a.out, opt));
+  }
+  CHECK(run("animate --help").out == a.out);
+  const auto b = run("help batch");
+  CHECK(b.code == 0);
+  CHECK(contains(b.out, "-j"));
+  CHECK(contains(b.out, "parallel"));
+  CHECK(run("help demo").code == 0);
+}
+
+TEST_CASE("animate writes the documented JSON", "[cli][animate]") {
+  fixture f;
+  const auto r = run("animate " + f.p("scene.json") + " -o " + f.p("out.json"));
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  const std::string text = slurp(f.dir / "out.json");
+  REQUIRE(!text.empty());
+  const auto j = nlohmann::json::parse(text);
+  CHECK(j["fps"].get<double>() == 30.0);
+  REQUIRE(j["frame_count"].get<int>() == 90);  // 3 s at 30 fps
+  REQUIRE(j["agents"].size() == 2);
+  const auto& a = j["agents"][0];
+  CHECK(a["name"] == "a");
+  for (const char* k : {"head", "eye_left", "eye_right", "look_at", "state", "p_avert", "blink", "target"}) {
+    CAPTURE(k);
+    REQUIRE(a.contains(k));
+    CHECK(a[k].size() == 90);
+  }
+  CHECK(a["head"][0].size() == 3);
+  CHECK(a["eye_left"][0].size() == 2);
+  // --fps on the command line wins over the scene's.
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("out60.json") + " --fps 60").code == 0);
+  CHECK(nlohmann::json::parse(slurp(f.dir / "out60.json"))["frame_count"].get<int>() == 180);
+  // The seed changes the output; the same seed repeats it.
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("s2.json") + " --seed 2").code == 0);
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("s2b.json") + " --seed 2").code == 0);
+  CHECK(slurp(f.dir / "s2.json") == slurp(f.dir / "s2b.json"));
+  CHECK(slurp(f.dir / "s2.json") != text);
+}
+
+TEST_CASE("every format, from the extension or --format", "[cli][formats]") {
+  fixture f;
+  for (const char* ext : {"json", "csv", "bvh", "gltf", "glb", "arkit.csv", "anim", "svg"}) {
+    CAPTURE(ext);
+    const std::string out = std::string("o.") + ext;
+    const auto r = run("animate " + f.p("scene.json") + " -o " + f.p(out) + " -q");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(fs::file_size(f.dir / out) > 100);
+  }
+  CHECK(fs::exists(f.dir / "o.bin"));  // the .gltf's buffer
+  // Live Link Face is one face per file: one file per agent.
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("o.livelink.csv") + " -q").code == 0);
+  CHECK(fs::exists(f.dir / "o_a.livelink.csv"));
+  CHECK(fs::exists(f.dir / "o_b.livelink.csv"));
+  // --format overrides the extension.
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("x.txt") + " --format csv -q").code == 0);
+  CHECK(slurp(f.dir / "x.txt") == slurp(f.dir / "o.csv"));
+  // No format and an unknown extension: usage error naming the file.
+  const auto r = run("animate " + f.p("scene.json") + " -o " + f.p("x.unknown"));
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, "x.unknown"));
+  CHECK(run("animate " + f.p("scene.json") + " -o " + f.p("y.json") + " --format fbx").code == 2);
+}
+
+TEST_CASE("--stream BLOCK gives byte-identical output to the offline run", "[cli][stream]") {
+  const std::string scene = "'" + demo_dir() + "/scene.json'";
+  fixture f;
+  for (const char* ext : {"json", "glb"}) {
+    CAPTURE(ext);
+    REQUIRE(run("animate " + scene + " -o " + f.p(std::string("off.") + ext) + " -q").code == 0);
+    const std::string ref = slurp(f.dir / (std::string("off.") + ext));
+    REQUIRE(ref.size() > 1000);
+    for (int block : {160, 480, 1024}) {
+      CAPTURE(block);
+      const std::string out = "s" + std::to_string(block) + "." + ext;
+      REQUIRE(run("animate " + scene + " -o " + f.p(out) + " -q --stream " + std::to_string(block)).code == 0);
+      CHECK(slurp(f.dir / out) == ref);
+    }
+  }
+  // The mixed-track + RTTM form of the same dialogue runs too, and streams identically.
+  const std::string mix = "'" + demo_dir() + "/scene_mix.json'";
+  REQUIRE(run("animate " + mix + " -o " + f.p("mix.json") + " -q").code == 0);
+  REQUIRE(run("animate " + mix + " -o " + f.p("mix160.json") + " -q --stream 160").code == 0);
+  CHECK(slurp(f.dir / "mix.json") == slurp(f.dir / "mix160.json"));
+}
+
+TEST_CASE("bad input: exit code 2 and file, place and problem", "[cli][errors]") {
+  fixture f;
+  const std::string anim = "animate ";
+  SECTION("malformed JSON: line and column") {
+    write_text(f.dir / "bad.json", "{\n  \"fps\": 30,\n  \"agents\": [ { \"name\": \"a\", }\n]}\n");
+    const auto r = run(anim + f.p("bad.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "bad.json"));
+    CHECK(contains(r.out, "line 3, column"));
+    CHECK(!fs::exists(f.dir / "o.json"));
+  }
+  SECTION("missing scene file and missing WAV") {
+    auto r = run(anim + f.p("nope.json") + " -o " + f.p("o.json"));
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "nope.json"));
+    fs::remove(f.dir / "b.wav");
+    r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "b.wav"));
+    CHECK(contains(r.out, "cannot open"));
+  }
+  SECTION("WAV problems: truncated header, not a WAV") {
+    write_text(f.dir / "b.wav", std::string("RIFF\x24\x00\x00\x00WAVEfmt ", 16));
+    auto r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "b.wav"));
+    write_text(f.dir / "b.wav", "this is not audio at all, just text");
+    r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "b.wav"));
+  }
+  SECTION("unknown tag in the script: line and column") {
+    write_text(f.dir / "script.txt", "a: Hello there\na: my <glance-left>friend.</glance-left>\n");
+    const auto r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "script.txt"));
+    CHECK(contains(r.out, "line 2"));
+    CHECK(contains(r.out, "glance-left"));
+  }
+  SECTION("look-at a name that is not in the scene") {
+    write_text(f.dir / "script.txt", "a: Hello <look-at:moon>there</look-at:moon> my friend.\n");
+    const auto r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "moon"));
+  }
+  SECTION("non-finite numbers") {
+    write_text(f.dir / "scene.json", fixture::scene_text().replace(fixture::scene_text().find("[-0.6"), 5, "[1e999"));
+    const auto r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "scene.json"));
+    CHECK(contains(r.out, "finite"));
+  }
+  SECTION("RTTM speaker not in the scene: RTTM file and line") {
+    write_wav(f.dir / "mix.wav", 3.0, 0.2, 2.8);
+    write_text(f.dir / "mix.rttm",
+               "SPEAKER mix 1 0.20 1.20 <NA> <NA> S0 <NA> <NA>\nSPEAKER mix 1 1.70 1.10 <NA> <NA> S9 <NA> <NA>\n");
+    std::string sc = fixture::scene_text(R"(, "rttm_speaker": "S0")", R"("mix": "mix.wav", "rttm": "mix.rttm",)");
+    // Mixed mode: no per-agent audio.
+    for (const char* key : {R"(, "audio": "a.wav")", R"(, "audio": "b.wav")"}) sc.erase(sc.find(key), std::strlen(key));
+    write_text(f.dir / "mix_scene.json", sc);
+    const auto r = run(anim + f.p("mix_scene.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "mix.rttm"));
+    CHECK(contains(r.out, "line 2"));
+    CHECK(contains(r.out, "S9"));
+  }
+  SECTION("tracks of different lengths: an error, or padded with --pad") {
+    write_wav(f.dir / "b.wav", 2.5, 1.7, 2.4);
+    auto r = run(anim + f.p("scene.json") + " -o " + f.p("o.json"));
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, "b.wav"));
+    CHECK(contains(r.out, "a.wav"));
+    CHECK(contains(r.out, "same length"));
+    CHECK(!fs::exists(f.dir / "o.json"));
+    r = run(anim + f.p("scene.json") + " -o " + f.p("o.json") + " --pad");
+    CHECK(r.code == 0);
+    CHECK(nlohmann::json::parse(slurp(f.dir / "o.json"))["frame_count"].get<int>() == 90);
+  }
+  SECTION("bad options") {
+    for (const char* opt : {"--fps 0", "--fps -3", "--fps abc", "--seed -1", "--seed x", "--stream 0", "--bogus"}) {
+      CAPTURE(opt);
+      const auto r = run(anim + f.p("scene.json") + " -o " + f.p("o.json") + " " + opt);
+      CHECK(r.code == 2);
+    }
+    CHECK(run(anim + f.p("scene.json")).code == 2);  // no -o
+    CHECK(run("animate -o " + f.p("o.json")).code == 2);  // no scene
+  }
+}
+
+TEST_CASE("outputs are written atomically", "[cli][atomic]") {
+  fixture f;
+  write_text(f.dir / "o.json", "previous content");
+  // A failing run leaves the previous file untouched ...
+  write_text(f.dir / "script.txt", "a: <unknown-tag>Hello</unknown-tag>\n");
+  CHECK(run("animate " + f.p("scene.json") + " -o " + f.p("o.json")).code == 2);
+  CHECK(slurp(f.dir / "o.json") == "previous content");
+  // ... an output directory that does not exist is an error with no file left anywhere ...
+  write_text(f.dir / "script.txt", "a: Hello there my friend.\n");
+  const auto r = run("animate " + f.p("scene.json") + " -o " + f.p("no/such/dir/o.json"));
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, "no/such/dir/o.json"));
+  // ... and a successful run replaces it whole, leaving no temporary file behind.
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("o.json")).code == 0);
+  CHECK(nlohmann::json::parse(slurp(f.dir / "o.json"))["frame_count"].get<int>() == 90);
+  for (const auto& e : fs::directory_iterator(f.dir)) CHECK(!contains(e.path().filename().string(), ".tmp."));
+}
+
+TEST_CASE("batch: N threads, a bad scene does not stop the rest, failures summarised", "[cli][batch]") {
+  fixture f;
+  write_text(f.dir / "broken.json", "{ \"agents\": [ }");
+  write_text(f.dir / "manifest.txt",
+             "# scene output\n"
+             "scene.json out1.json\n"
+             "\n"
+             "broken.json out2.json\n"
+             "scene.json \"out 3.csv\"\n"
+             "missing.json out4.json\n"
+             "scene.json out5.bvh\n");
+  const auto r = run("batch " + f.p("manifest.txt") + " -j 2");
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(fs::exists(f.dir / "out1.json"));
+  CHECK(fs::exists(f.dir / "out 3.csv"));
+  CHECK(fs::exists(f.dir / "out5.bvh"));
+  CHECK(!fs::exists(f.dir / "out2.json"));
+  CHECK(contains(r.out, "5 job(s), 3 ok, 2 failed"));
+  CHECK(contains(r.out, "line 4"));
+  CHECK(contains(r.out, "broken.json"));
+  CHECK(contains(r.out, "line 6"));
+  CHECK(contains(r.out, "missing.json"));
+  // Same outputs as animate would write, whatever the thread count.
+  REQUIRE(run("animate " + f.p("scene.json") + " -o " + f.p("ref.json") + " -q").code == 0);
+  CHECK(slurp(f.dir / "out1.json") == slurp(f.dir / "ref.json"));
+  // All good: exit 0.
+  write_text(f.dir / "good.txt", "scene.json g1.json\nscene.json g2.svg\n");
+  CHECK(run("batch " + f.p("good.txt") + " -j 3 -q").code == 0);
+  CHECK(fs::exists(f.dir / "g2.svg"));
+  // A malformed manifest line is a usage error naming the line.
+  write_text(f.dir / "bad.txt", "scene.json\n");
+  const auto b = run("batch " + f.p("bad.txt"));
+  CHECK(b.code == 2);
+  CHECK(contains(b.out, "line 1"));
+  CHECK(run("batch " + f.p("good.txt") + " -j 0").code == 2);
+}
+
+TEST_CASE("demo writes every format from the shipped dialogue", "[cli][demo]") {
+  fixture f;
+  const auto r = run("demo -o " + f.p("demo") + " --data '" + demo_dir() + "'");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  for (const char* name : {"demo.json", "demo.csv", "demo.bvh", "demo.gltf", "demo.bin", "demo.glb",
+                           "demo_alice.livelink.csv", "demo_bob.livelink.csv", "demo.arkit.csv", "demo.anim",
+                           "demo.svg", "alice.wav", "bob.wav"}) {
+    CAPTURE(name);
+    REQUIRE(fs::exists(f.dir / "demo" / name));
+    CHECK(fs::file_size(f.dir / "demo" / name) > 100);
+  }
+  const auto j = nlohmann::json::parse(slurp(f.dir / "demo" / "demo.json"));
+  CHECK(j["agents"].size() == 2);
+  // 16-bit mono with a 44-byte header (make_demo.py writes it with Python's wave module).
+  const double samples = (static_cast<double>(fs::file_size(demo_dir() + "/alice.wav")) - 44) / 2;
+  CHECK(j["frame_count"].get<int>() == static_cast<int>(std::ceil(samples * 30.0 / 16000)));
+  // The audio the JSON names sits beside it.
+  CHECK(j["agents"][0]["audio"] == "alice.wav");
+  CHECK(run("demo -o " + f.p("d2") + " --data " + f.p("nowhere")).code == 2);
+}
