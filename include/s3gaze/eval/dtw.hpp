@@ -12,6 +12,7 @@
 // Used by eval/rhythm.hpp (the S3 paper's Section 4.3) to align head rotation with gaze.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -104,6 +105,63 @@ inline dtw_result dtw(const double* a, std::size_t n, const double* b, std::size
   dtw_accumulate(C, n, m, band, D);
   r.cost = D[n * m - 1];
   r.path = dtw_backtrack(D, n, m);
+  return r;
+}
+
+/// Subsequence DTW with a band: aligns all of `a` (n rows) with a stretch of `b` (m rows)
+/// that may start and end anywhere, path cells restricted to |j - (i + offset)| <= band.
+///   D[0][j] = C[0][j] (free start), D[i][j] = C[i][j] + min(D[i-1][j], D[i][j-1],
+///   D[i-1][j-1]); cost = min_j D[n-1][j] (free end), backtracked from that cell to row 0.
+/// With b = a longer context around a's time span (offset = frames of context before it),
+/// alignments near the window edges can reach the gaze just outside the window, which a
+/// plain DTW cannot (it must pair first with first and last with last).
+inline dtw_result dtw_subsequence(const double* a, std::size_t n, const double* b, std::size_t m,
+                                  std::size_t dims, std::size_t band, std::size_t offset) {
+  dtw_result r;
+  if (n == 0 || m == 0) return r;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> C, D(n * m, inf);
+  dtw_cost_matrix(a, n, b, m, dims, C);
+  const auto in_band = [&](std::size_t i, std::size_t j) {
+    const std::size_t c = i + offset;
+    return (j > c ? j - c : c - j) <= band;
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < m; ++j) {
+      if (!in_band(i, j)) continue;
+      double best = i == 0 ? 0.0 : inf;
+      if (i > 0 && j > 0 && D[(i - 1) * m + (j - 1)] < best) best = D[(i - 1) * m + (j - 1)];
+      if (i > 0 && D[(i - 1) * m + j] < best) best = D[(i - 1) * m + j];
+      if (j > 0 && D[i * m + (j - 1)] < best) best = D[i * m + (j - 1)];
+      D[i * m + j] = best + C[i * m + j];
+    }
+  std::size_t jend = m;
+  r.cost = inf;
+  for (std::size_t j = 0; j < m; ++j)
+    if (D[(n - 1) * m + j] < r.cost) {
+      r.cost = D[(n - 1) * m + j];
+      jend = j;
+    }
+  if (jend == m) return r;  // band outside b: no path
+  std::size_t i = n - 1, j = jend;
+  std::vector<std::pair<std::size_t, std::size_t>> path;
+  path.emplace_back(i, j);
+  while (i > 0) {
+    double dg = inf, up = inf, lf = inf;
+    if (j > 0) dg = D[(i - 1) * m + (j - 1)];
+    up = D[(i - 1) * m + j];
+    if (j > 0) lf = D[i * m + (j - 1)];
+    if (dg <= up && dg <= lf) {
+      --i;
+      --j;
+    } else if (up <= lf) {
+      --i;
+    } else {
+      --j;
+    }
+    path.emplace_back(i, j);
+  }
+  r.path.assign(path.rbegin(), path.rend());
   return r;
 }
 

@@ -6,7 +6,17 @@
 //  1. Split the stream into sliding windows (window_s long, every hop_s).
 //  2. In each window, DTW (eval/dtw.hpp) between the eye (gaze) rotation and the head
 //     rotation, both (pitch, yaw) with the window mean removed: cost matrix, accumulated
-//     cost, backtracking. The window's alignment cost is the path cost per path step.
+//     cost, backtracking. The window's alignment cost is the path cost per path step divided
+//     by the head's mean distance from its window mean (the cost of pairing it with a still
+//     gaze): a dimensionless "share of the head motion the gaze does not explain". Without
+//     this normalisation (ours) the rhythm itself sets every window's cost, and the mean
+//     splits windows where the head follows the gaze about at random.
+//     Two refinements of ours: the gaze side carries band_s of context on each side
+//     (subsequence DTW within a Sakoe-Chiba band), so a head that lags the gaze near a window
+//     edge can still be paired with the gaze that drove it; and the constant offset left by
+//     centring a lagged signal is estimated along the path and removed before re-aligning
+//     (twice). Without them a head that follows the gaze exactly, 0.1-0.2 s late, scored
+//     worse than a still head on the synthetic streams of tests/eval.
 //  3. Windows whose cost is below the mean over all windows: the head follows the gaze
 //     there, so subtract the aligned gaze rotation from the head (for head frame i, the
 //     mean of the gaze frames the path pairs with i), scaled by `gain` (1, the paper) or, with
@@ -48,7 +58,10 @@ struct rhythm_result {
   std::vector<double> pitch, yaw, roll;  ///< radians
   std::size_t windows = 0;
   std::size_t subtracted_windows = 0;    ///< windows below the mean cost
-  double mean_cost = 0.0;                ///< radians per path step
+  double mean_cost = 0.0;                ///< mean normalised cost (see step 2)
+  std::vector<double> window_start_s;    ///< per window: start time
+  std::vector<double> window_cost;       ///< per window: normalised DTW cost
+  std::vector<bool> window_subtracted;   ///< per window: gaze subtracted (else re-centred)
 };
 
 /// Extracts the rhythmic head motion. invalid_argument when there are fewer than 2 frames,
@@ -102,14 +115,16 @@ inline status extract_rhythm(const track& in, const rhythm_config& cfg, rhythm_r
   for (std::size_t s = 0; s + wlen <= n; s += hop) starts.push_back(s);
   if (starts.empty() || starts.back() + wlen < n) starts.push_back(n - wlen);
   struct win {
-    std::size_t start;
+    std::size_t start, ctx_start, ctx_len;
     double cost;
     std::vector<std::pair<std::size_t, std::size_t>> path;
   };
   std::vector<win> wins;
-  std::vector<double> a(2 * wlen), b(2 * wlen);
-  auto centred = [&](std::size_t s, const std::vector<double>& p, const std::vector<double>& y,
-                     std::vector<double>& dst) {
+  std::vector<double> a(2 * wlen), b(2 * (wlen + 2 * band));
+  // Window rows of (pitch, yaw) minus their mean over the window [s, s + wlen); the context
+  // [c0, c0 + clen) (the window plus up to `band` frames each side) is centred by the same mean.
+  auto centred = [&](std::size_t s, std::size_t c0, std::size_t clen, const std::vector<double>& p,
+                     const std::vector<double>& y, std::vector<double>& dst) {
     double mp = 0.0, my = 0.0;
     for (std::size_t k = 0; k < wlen; ++k) {
       mp += p[s + k];
@@ -117,17 +132,45 @@ inline status extract_rhythm(const track& in, const rhythm_config& cfg, rhythm_r
     }
     mp /= static_cast<double>(wlen);
     my /= static_cast<double>(wlen);
-    for (std::size_t k = 0; k < wlen; ++k) {
-      dst[2 * k] = p[s + k] - mp;
-      dst[2 * k + 1] = y[s + k] - my;
+    for (std::size_t k = 0; k < clen; ++k) {
+      dst[2 * k] = p[c0 + k] - mp;
+      dst[2 * k + 1] = y[c0 + k] - my;
     }
   };
   double cost_sum = 0.0;
   for (std::size_t s : starts) {
-    centred(s, hp, hy, a);
-    centred(s, gp, gy, b);
-    dtw_result r = dtw(a.data(), wlen, b.data(), wlen, 2, band);
-    win w{s, r.cost / static_cast<double>(r.path.size()), std::move(r.path)};
+    const std::size_t c0 = s >= band ? s - band : 0;
+    const std::size_t c1 = std::min(n, s + wlen + band);
+    const std::size_t clen = c1 - c0;
+    centred(s, s, wlen, hp, hy, a);
+    centred(s, c0, clen, gp, gy, b);
+    // Subsequence DTW of the head window against the gaze with `band` frames of context: the
+    // head may lag (or lead) the gaze by up to band_s, also across the window edges.
+    dtw_result r = dtw_subsequence(a.data(), wlen, b.data(), clen, 2, band, s - c0);
+    // Removing each signal's own mean leaves an offset when the head lags: the lagged
+    // window holds more of the old pose. Estimate it along the path and align again.
+    for (int pass = 0; pass < 2 && !r.path.empty(); ++pass) {
+      double op = 0.0, oy = 0.0;
+      for (const auto& pr : r.path) {
+        op += a[2 * pr.first] - b[2 * pr.second];
+        oy += a[2 * pr.first + 1] - b[2 * pr.second + 1];
+      }
+      op /= static_cast<double>(r.path.size());
+      oy /= static_cast<double>(r.path.size());
+      for (std::size_t k = 0; k < clen; ++k) {
+        b[2 * k] += op;
+        b[2 * k + 1] += oy;
+      }
+      r = dtw_subsequence(a.data(), wlen, b.data(), clen, 2, band, s - c0);
+    }
+    if (r.path.empty()) return status::internal;
+    // Normalise by the cost of pairing the head with a still gaze (its mean distance from the
+    // window mean): 1 = aligning with the gaze explains nothing, near 0 = the head follows.
+    double still = 0.0;
+    for (std::size_t k = 0; k < wlen; ++k) still += std::hypot(a[2 * k], a[2 * k + 1]);
+    still /= static_cast<double>(wlen);
+    const double per_step = r.cost / static_cast<double>(r.path.size());
+    win w{s, c0, clen, per_step / (still > 1e-9 ? still : 1e-9), std::move(r.path)};
     cost_sum += w.cost;
     wins.push_back(std::move(w));
   }
@@ -137,11 +180,14 @@ inline status extract_rhythm(const track& in, const rhythm_config& cfg, rhythm_r
   std::vector<double> rp(wlen), ry(wlen), rr(wlen), ag(2 * wlen), cnt(wlen);
   for (const win& w : wins) {
     const std::size_t s = w.start;
-    centred(s, hp, hy, a);
+    centred(s, s, wlen, hp, hy, a);
     const bool subtract = w.cost < out.mean_cost;
+    out.window_start_s.push_back(t[s]);
+    out.window_cost.push_back(w.cost);
+    out.window_subtracted.push_back(subtract);
     if (subtract) {
       ++out.subtracted_windows;
-      centred(s, gp, gy, b);
+      centred(s, w.ctx_start, w.ctx_len, gp, gy, b);
       std::fill(ag.begin(), ag.end(), 0.0);
       std::fill(cnt.begin(), cnt.end(), 0.0);
       for (const auto& pr : w.path) {
