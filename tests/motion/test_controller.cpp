@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <s3gaze/core/rng.hpp>
@@ -655,4 +656,39 @@ TEST_CASE("the body turning under a fixation: the eyes hold the world point, the
   // and the eyes are inside their reach
   CHECK(deg(f.head.yaw) > 20.0);
   CHECK(std::fabs(deg(f.eye_left.yaw)) < 40.0);
+}
+
+TEST_CASE("non-finite inputs are rejected and never reach the output", "[motion][controller]") {
+  controller_params p;
+  agent_rig rig = front_rig();
+  gaze_controller<> c;
+  REQUIRE(c.init(p, rig, 2) == status::ok);
+  const double nan = std::nan("");
+  gaze_command bad;
+  bad.t_s = 0.1;
+  bad.point_world = vec3d(nan, 1.0, 1.0);
+  CHECK_FALSE(c.push_target(bad));
+  bad.point_world = vec3d(0.0, 1.5, 2.0);
+  bad.t_s = nan;
+  CHECK_FALSE(c.push_target(bad));
+  bad.t_s = 0.2;
+  REQUIRE(c.push_target(bad));
+  c.update_target_point(vec3d(0.0, std::numeric_limits<double>::infinity(), 1.0));
+  agent_rig broken = rig;
+  broken.head_pivot_world.x() = nan;
+  c.set_rig(broken);
+  gesture_span g;
+  g.t0_s = 0.5;
+  g.amplitude_deg = std::nanf("");
+  CHECK_FALSE(c.push_gesture(g));
+  g.amplitude_deg = 5.0f;
+  g.duration_s = std::nanf("");
+  g.t1_s = nan;
+  REQUIRE(c.push_gesture(g));  // the duration falls back to the kind's default
+  for (int k = 0; k < 300; ++k) {
+    const frame_pose f = c.step(k % 50 == 7 ? nan : k / 100.0, ik::head_angles{nan, 1e300, 0.0});
+    REQUIRE(finite(f));
+  }
+  gaze_controller<> d;
+  CHECK(d.init(p, broken, 1) == status::non_finite);
 }

@@ -123,6 +123,7 @@ class gaze_controller {
   status init(const controller_params& params, const agent_rig& rig, std::uint64_t seed) noexcept {
     const status st = params.validate();
     if (st != status::ok) return st;
+    if (!rig_finite(rig)) return status::non_finite;
     m_p = params;
     head_ik.limits = params.head_limits;
     m_rig = rig;
@@ -159,6 +160,7 @@ class gaze_controller {
   /// Sets the starting pose (before the first step, or to teleport): head angles (only pitch and
   /// yaw are used; roll comes from gestures and deltas) and the point looked at.
   void set_pose(const ik::head_angles& head, const vec3d& look_at_world) noexcept {
+    if (!finite3(look_at_world) || !std::isfinite(head.yaw) || !std::isfinite(head.pitch)) return;
     const double h[2] = {head.yaw, head.pitch};
     m_head.reset(h);
     m_target_point = look_at_world;
@@ -173,25 +175,33 @@ class gaze_controller {
   }
 
   /// Changes the rig (body rotation, pivot, eyes); the gaze follows by pursuit or a new shift.
-  void set_rig(const agent_rig& rig) noexcept { m_rig = rig; }
+  /// A rig with non-finite values is ignored (the previous one stays).
+  void set_rig(const agent_rig& rig) noexcept {
+    if (rig_finite(rig)) m_rig = rig;
+  }
   const agent_rig& rig() const noexcept { return m_rig; }
   const controller_params& params() const noexcept { return m_p; }
 
   /// Queues a gaze command. Commands must come in non-decreasing t_s (earlier ones are moved to
   /// the last queued time). Returns false when the queue is full.
   bool push_target(const gaze_command& c) noexcept {
-    if (m_targets.full()) return false;
+    if (m_targets.full() || !finite3(c.point_world) || !(c.t_s == c.t_s)) return false;
     gaze_command q = c;
     if (!m_targets.empty() && q.t_s < m_targets.back().t_s) q.t_s = m_targets.back().t_s;
     if (q.t_s < m_t) q.t_s = m_t;
     return m_targets.push(q);
   }
-  /// Queues a gesture; false when full. Gestures may overlap and come in any order.
+  /// Queues a gesture; false when full or when t0_s / amplitude_deg are not finite (or the
+  /// amplitude exceeds 180°). Gestures may overlap and come in any order.
   bool push_gesture(const gesture_span& g) noexcept {
+    if (!std::isfinite(g.t0_s) || !std::isfinite(g.amplitude_deg) || std::fabs(g.amplitude_deg) > 180.0f)
+      return false;
     return m_gestures.push_back(gesture_curve::from(g));
   }
   /// Updates the point of the command in force (a moving partner) without a new command.
-  void update_target_point(const vec3d& p) noexcept { m_target_point = p; }
+  void update_target_point(const vec3d& p) noexcept {
+    if (finite3(p)) m_target_point = p;
+  }
 
   std::size_t queued_targets() const noexcept { return m_targets.size(); }
 
@@ -211,11 +221,15 @@ class gaze_controller {
   /// Advances to time t_s (non-decreasing; an earlier time is treated as the last one) and
   /// returns the pose. `head_delta` (pitch, yaw, roll) is added to the head before clamping.
   frame_pose step(double t_s, const ik::head_angles& head_delta = ik::head_angles{}) noexcept {
-    if (t_s < m_t) t_s = m_t;
+    if (!(t_s >= m_t)) t_s = m_t;  // also catches NaN
     run_events(t_s);
     m_t = t_s;
     track(t_s);
-    return evaluate(t_s, head_delta);
+    ik::head_angles d = head_delta;  // non-finite deltas count as 0
+    if (!(d.pitch == d.pitch) || std::fabs(d.pitch) > 1e6) d.pitch = 0.0;
+    if (!(d.yaw == d.yaw) || std::fabs(d.yaw) > 1e6) d.yaw = 0.0;
+    if (!(d.roll == d.roll) || std::fabs(d.roll) > 1e6) d.roll = 0.0;
+    return evaluate(t_s, d);
   }
 
   /// A block of frames: out[k] is frame first_frame + k, at time (first_frame + k) / fps
@@ -245,6 +259,14 @@ class gaze_controller {
 
  private:
   static constexpr double k_never = 1e300;
+
+  static bool finite3(const vec3d& v) noexcept {
+    return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+  }
+  static bool rig_finite(const agent_rig& r) noexcept {
+    return r.world_from_body.allFinite() && finite3(r.head_pivot_world) && finite3(r.eyes.center_offset) &&
+           std::isfinite(r.eyes.interocular_m);
+  }
 
   // Angles of a world point relative to the body, from the pivot: (yaw, pitch, ln r).
   void body_angles(const vec3d& p, double yaw_hint, double out[3]) const noexcept {
