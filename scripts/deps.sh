@@ -21,4 +21,12 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+# JavaScript side (viewer bundle, glTF validator, playwright-core): from the npm registry,
+# pinned by viewer/package-lock.json.
+here=$(cd "$(dirname "$0")/.." && pwd)
+if [ -f "$here/viewer/package-lock.json" ]; then
+  if [ ! -d "$here/viewer/node_modules" ] || [ "$here/viewer/package-lock.json" -nt "$here/viewer/node_modules/.package-lock.json" ]; then
+    (cd "$here/viewer" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  fi
+fi
 echo "dependencies ok"

@@ -46,3 +46,8 @@ if(NOT CMAKE_CROSSCOMPILING)
             -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
   set_tests_properties("consumer: find_package and add_subdirectory" PROPERTIES LABELS consumer TIMEOUT 600)
 endif()
+
+# Node-side checks: Khronos glTF validator, viewer in headless Chromium (tests/viewer/).
+if(NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_checks.cmake)
+endif()
