@@ -5,6 +5,7 @@
 #include "gaze_controller.hpp"
 #include "gesture.hpp"
 #include "microsaccade.hpp"
+#include "prosody_rhythm.hpp"
 #include "rhythm_features.hpp"
 #include "rhythmic_head.hpp"
 #include "submovement.hpp"
