@@ -692,3 +692,31 @@ TEST_CASE("non-finite inputs are rejected and never reach the output", "[motion]
   gaze_controller<> d;
   CHECK(d.init(p, broken, 1) == status::non_finite);
 }
+
+TEST_CASE("small target jumps are saccades, not steps; slow motion is pursuit", "[motion][controller]") {
+  controller_params p;
+  p.microsaccades = false;
+  const agent_rig rig = front_rig();
+  gaze_controller<> c;
+  REQUIRE(c.init(p, rig, 6) == status::ok);
+  gaze_command cmd;
+  cmd.t_s = 0.0;
+  cmd.point_world = point_at(rig, 0.0, 0.0, 1.5);
+  (void)c.follow(cmd, true);
+  double prev_yaw = 0.0, max_step = 0.0;
+  for (int k = 1; k <= 400; ++k) {
+    cmd.t_s = k / 100.0;
+    // 1.5 deg jump at t = 1 s (eyes to mouth-like), then slow drift at 5 deg/s from t = 2 s
+    const double yaw = (k >= 100 ? 1.5 : 0.0) + (k >= 200 ? 5.0 * (cmd.t_s - 2.0) : 0.0);
+    cmd.point_world = point_at(rig, yaw, 0.0, 1.5);
+    const frame_pose f = c.follow(cmd, false);
+    const double gy = deg(gaze_of(rig, f).yaw);
+    if (k > 1) max_step = std::max(max_step, std::fabs(gy - prev_yaw));
+    prev_yaw = gy;
+    if (k == 160) REQUIRE(std::fabs(gy - 1.5) < 1e-6);  // the jump landed exactly
+  }
+  INFO("largest gaze change between 10 ms frames " << max_step << " deg");
+  // a 1.5 deg jump taken in one frame would be 1.5 deg; as a 100 ms minimum-jerk saccade its
+  // largest 10 ms step is about 1.875 * 1.5 * 0.1 = 0.28 deg
+  CHECK(max_step < 0.4);
+}

@@ -22,8 +22,9 @@
 //    (motion/gesture.hpp) and an optional per-frame head delta (the rhythmic head controller,
 //    motion/rhythmic_head.hpp, or listener nods) are layered on top; the head sum is clamped to
 //    the head range.
-//  * Pursuit: when the commanded point or the rig moves by less than `pursuit_max` between
-//    steps the gaze follows it directly; a larger jump starts a new shift.
+//  * Pursuit: when the commanded point or the rig moves slower than `pursuit_max_velocity`
+//    (40°/s, smooth-pursuit speeds) the gaze follows it directly; a faster move or a jump
+//    starts a new shift (a saccade), so the eyes never jump between frames.
 //
 // Streaming: push_target()/push_gesture() queue inputs (time-ordered, fixed capacity), step(t)
 // processes every event up to t in time order and returns the pose at t. All random draws happen
@@ -75,7 +76,7 @@ struct controller_params {
   double head_duration_s = 0.6;      ///< paper: 600 ms
   double head_peak_velocity = deg2rad(150.0);  ///< longer head movements for large shifts
   double head_latency_min_s = 0.1, head_latency_max_s = 0.2;  ///< head starts after the eyes
-  double pursuit_max = deg2rad(2.0); ///< per step; a larger target jump is a new shift
+  double pursuit_max_velocity = deg2rad(40.0);  ///< rad/s; faster target motion is a new shift
   /// Pursuit that has moved the gaze this far since the head was last planned re-plans the
   /// head (a partner walking round the character, the body turning under a fixation).
   double head_replan = deg2rad(5.0);
@@ -92,7 +93,7 @@ struct controller_params {
     if (!(eye_exact_below >= 0.0) || !(head_duration_s > 0.0) || !(head_peak_velocity > 0.0))
       return status::invalid_argument;
     if (!(head_latency_min_s >= 0.0) || head_latency_max_s < head_latency_min_s) return status::invalid_argument;
-    if (!(pursuit_max >= 0.0) || !(min_distance_m > 0.0) || !(head_replan > 0.0)) return status::invalid_argument;
+    if (!(pursuit_max_velocity >= 0.0) || !(min_distance_m > 0.0) || !(head_replan > 0.0)) return status::invalid_argument;
     if (!(eye_soft_margin >= 0.0) || eye_soft_margin >= eye_limits.pitch_up ||
         eye_soft_margin >= eye_limits.pitch_down || eye_soft_margin >= eye_limits.yaw_max)
       return status::invalid_argument;
@@ -448,12 +449,15 @@ class gaze_controller {
 
   // Pursuit of a moving point / rig; large jumps start a new shift.
   void track(double t) noexcept {
+    const double dt = t - m_track_t;
+    m_track_t = t;
     if (!m_have_target) return;
     double now[3];
     body_angles(m_target_point, m_target[0], now);
     const double d[3] = {now[0] - m_target[0], now[1] - m_target[1], now[2] - m_target[2]};
     if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0) return;
-    if (norm2(d[0], d[1]) <= m_p.pursuit_max) {
+    // a tiny floor so float noise of a static rig never counts as a jump
+    if (norm2(d[0], d[1]) <= m_p.pursuit_max_velocity * dt + 1e-9) {
       m_eye.offset(d);
       m_target[0] = now[0];
       m_target[1] = now[1];
@@ -537,6 +541,7 @@ class gaze_controller {
   vec3d m_target_point{0.0, 0.0, 1.0};
   double m_target[3] = {0.0, 0.0, 0.0};
   double m_drift[2] = {0.0, 0.0};  // pursuit since the last head plan
+  double m_track_t = 0.0;           // time of the last pursuit check
   ik::yaw_pitch m_head_target{};
   ik::eye_pair m_prev_eyes{};
   gaze_kind m_kind = gaze_kind::focus;
