@@ -21,9 +21,14 @@
 
 namespace s3gaze::io {
 
+/// Largest magnitude accepted for a float sample (see wav_options::allow_non_finite).
+inline constexpr double k_max_float_sample = 65536.0;
+
 struct wav_options {
   int channel = -1;               ///< -1: average all channels; otherwise the 0-based channel
-  bool allow_non_finite = false;  ///< float files: accept NaN/Inf samples (else an error)
+  /// Float files: NaN/Inf samples and samples beyond +-65536 are an error by default; with
+  /// this set they are sanitised instead (NaN/Inf -> 0, out of range -> clamped).
+  bool allow_non_finite = false;
 };
 
 struct wav_data {
@@ -148,8 +153,18 @@ inline result<wav_data> parse_wav(const std::string& bytes, const std::string& n
           } else {
             std::memcpy(&v, p, 8);
           }
-          if (!std::isfinite(v) && !opt.allow_non_finite)
-            return make_error(name, byte_at(off), std::string(std::isnan(v) ? "NaN" : "infinite") + " sample (frame " + std::to_string(f) + ", channel " + std::to_string(c) + ")");
+          if (!std::isfinite(v)) {
+            if (!opt.allow_non_finite)
+              return make_error(name, byte_at(off), std::string(std::isnan(v) ? "NaN" : "infinite") + " sample (frame " + std::to_string(f) + ", channel " + std::to_string(c) + ")");
+            v = 0.0;  // sanitised: a NaN/Inf sample becomes silence
+          } else if (std::fabs(v) > k_max_float_sample) {
+            // Float samples are nominally in [-1, 1]; int16-scaled float files reach 32768.
+            // Anything beyond 65536 is corrupt data that would overflow float arithmetic
+            // downstream (found by fuzzing: finite doubles of 1e246 became inf floats).
+            if (!opt.allow_non_finite)
+              return make_error(name, byte_at(off), "sample out of range (" + std::to_string(v) + ", frame " + std::to_string(f) + ", channel " + std::to_string(c) + "; float samples must lie within +-65536)");
+            v = v > 0 ? k_max_float_sample : -k_max_float_sample;
+          }
           acc += v;
         }
         w.samples[f] = static_cast<float>(opt.channel >= 0 ? acc : acc / channels);
