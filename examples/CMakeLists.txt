@@ -6,8 +6,13 @@ target_include_directories(s3gaze_tool PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/s3gaz
 target_link_libraries(s3gaze_tool PRIVATE s3gaze::io s3gaze_dev_flags)
 find_package(Threads REQUIRED)
 target_link_libraries(s3gaze_tool PRIVATE Threads::Threads)
+# `s3gaze demo` finds the shipped dialogue here in the build tree, or in
+# <prefix>/share/s3gaze/demo once installed.
+target_compile_definitions(s3gaze_tool PRIVATE S3GAZE_DEMO_DIR="${PROJECT_SOURCE_DIR}/examples/data/demo")
 if(S3GAZE_INSTALL)
   install(TARGETS s3gaze_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY data/demo/ DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/demo
+          PATTERN "make_demo*" EXCLUDE)
 endif()
 
 # Short API examples: one executable per examples/*.cpp (example_<name>).
