@@ -21,7 +21,9 @@ namespace ik {
 /// Where the eyes sit in the head frame (metres, relative to the head pivot).
 /// Left is +X (docs/conventions.md); the left eye is at center + (interocular/2, 0, 0).
 struct eye_rig {
-  vec3d center_offset = vec3d(0.0, 0.09, 0.09);  ///< pivot (top of the neck) to the mid-eye point
+  /// Pivot (top of the neck) to the mid-eye point; the scene's default rig_offsets::pivot_from_eyes
+  /// is the negative of this default.
+  vec3d center_offset = vec3d(0.0, 0.09, 0.08);
   double interocular_m = 0.063;
 
   vec3d left_offset() const noexcept { return center_offset + vec3d(0.5 * interocular_m, 0.0, 0.0); }
