@@ -214,6 +214,16 @@ TEST_CASE("<no-aversion> gives no averted frame, <aversion> all averted", "[gaze
   REQUIRE(averted_in_no == 0);
   REQUIRE(focus_in_av == 0);
   REQUIRE(averted_outside > 300);  // the square wave does avert outside the tags
+  // invalid tags are refused with a status
+  const tag_span bad_agent[] = {tag(tag_kind::aversion, 5, 0.0, 1.0)};
+  REQUIRE(p.set_tags(span<const tag_span>(bad_agent, 1)) == status::out_of_range);
+  const tag_span backwards[] = {tag(tag_kind::aversion, 0, 2.0, 1.0)};
+  REQUIRE(p.set_tags(span<const tag_span>(backwards, 1)) == status::invalid_argument);
+  plan_t q;
+  REQUIRE(q.init(sc, span<const tag_span>(bad_agent, 1), 1) == status::out_of_range);
+  plan_t::input in;
+  plan_t::output o;
+  REQUIRE(q.step(in, o) == status::not_initialized);
 }
 
 TEST_CASE("<avert-up> puts every aversion target above the partner's eye line", "[gaze][planner][tags]") {

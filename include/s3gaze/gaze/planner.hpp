@@ -138,6 +138,9 @@ class planner {
               const planner_params& params = planner_params{}) noexcept;
   /// Back to frame 0 with the same scene, tags, seed and params.
   void reset() noexcept;
+  /// Re-binds the tag list without resetting (streaming: tags that became known later, e.g.
+  /// from a TTS engine). Same checks as init(); on error the old list stays bound.
+  status set_tags(span<const tag_span> tags) noexcept;
 
   /// Decides the next frame from its input. noexcept, allocation-free.
   status step(const input& in, output& out) noexcept;

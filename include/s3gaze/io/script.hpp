@@ -37,6 +37,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "../gaze/aversion_features.hpp"  // gaze::interval
@@ -305,6 +306,8 @@ inline int pair_score(const std::string& a, const std::string& b) {
   if (a == b) return 2;
   const std::size_t L = std::max(a.size(), b.size());
   if (L == 0) return -1;
+  const std::size_t dl = a.size() > b.size() ? a.size() - b.size() : b.size() - a.size();
+  if (3 * dl > L) return -1;  // the length difference alone exceeds the near-miss bound
   const std::size_t d = edit_distance(a, b);
   return 3 * d <= L ? 1 : -1;
 }
@@ -317,7 +320,29 @@ inline std::vector<long> align_tokens(const std::vector<std::string>& a, const s
   std::vector<long> map(n, -1);
   if (n == 0 || m == 0) return map;
   constexpr int gap = -1;
-  // Full DP (traceback as bytes); for very long inputs this is n*m bytes: fine up to ~50M.
+  // Pair scores are cached per pair of distinct tokens (a dialogue has few distinct words).
+  std::unordered_map<std::string, std::size_t> ids_a, ids_b;
+  std::vector<std::size_t> ia(n), ib(m);
+  std::vector<const std::string*> ua, ub;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto it = ids_a.emplace(a[i], ua.size());
+    if (it.second) ua.push_back(&a[i]);
+    ia[i] = it.first->second;
+  }
+  for (std::size_t j = 0; j < m; ++j) {
+    auto it = ids_b.emplace(b[j], ub.size());
+    if (it.second) ub.push_back(&b[j]);
+    ib[j] = it.first->second;
+  }
+  const bool cache = ua.size() * ub.size() <= (std::size_t{1} << 24);
+  std::vector<signed char> memo(cache ? ua.size() * ub.size() : 0, static_cast<signed char>(127));
+  auto score = [&](std::size_t i, std::size_t j) -> int {
+    if (!cache) return detail::pair_score(a[i], b[j]);
+    signed char& c = memo[ia[i] * ub.size() + ib[j]];
+    if (c == 127) c = static_cast<signed char>(detail::pair_score(*ua[ia[i]], *ub[ib[j]]));
+    return c;
+  };
+  // Full DP with a byte traceback: n*m bytes (a one-hour dialogue, ~5000 x 5000 words: 25 MB).
   std::vector<int> prev(m + 1), cur(m + 1);
   std::vector<unsigned char> tb((n + 1) * (m + 1));  // 0 diag, 1 up (gap in b), 2 left
   for (std::size_t j = 0; j <= m; ++j) {
@@ -328,7 +353,7 @@ inline std::vector<long> align_tokens(const std::vector<std::string>& a, const s
     cur[0] = static_cast<int>(i) * gap;
     tb[i * (m + 1)] = 1;
     for (std::size_t j = 1; j <= m; ++j) {
-      const int d = prev[j - 1] + detail::pair_score(a[i - 1], b[j - 1]);
+      const int d = prev[j - 1] + score(i - 1, j - 1);
       const int u = prev[j] + gap;
       const int l = cur[j - 1] + gap;
       unsigned char dir = 0;
@@ -344,7 +369,7 @@ inline std::vector<long> align_tokens(const std::vector<std::string>& a, const s
   while (i > 0 && j > 0) {
     const unsigned char dir = tb[i * (m + 1) + j];
     if (dir == 0) {
-      if (detail::pair_score(a[i - 1], b[j - 1]) > 0) map[i - 1] = static_cast<long>(j - 1);
+      if (score(i - 1, j - 1) > 0) map[i - 1] = static_cast<long>(j - 1);
       --i;
       --j;
     } else if (dir == 1) {

@@ -15,19 +15,30 @@ status planner<Config>::init(const scene_type& sc, span<const tag_span> tags, st
       !(params.mutual_reaction_s >= 0.0) || !(params.partner_min_speech_s >= 0.0) ||
       !(params.turn_bridge_s >= 0.0) || !(params.cognitive_window_s >= 0.0))
     return status::invalid_argument;
-  const int na = static_cast<int>(sc.agents.size());
-  const int nh = static_cast<int>(sc.hotspots.size());
+  m_scene = &sc;
+  const status ts = set_tags(tags);
+  if (ts != status::ok) {
+    m_scene = nullptr;
+    return ts;
+  }
+  m_params = params;
+  m_seed = seed;
+  reset();
+  return status::ok;
+}
+
+template <class Config>
+status planner<Config>::set_tags(span<const tag_span> tags) noexcept {
+  if (!m_scene) return status::not_initialized;
+  const int na = static_cast<int>(m_scene->agents.size());
+  const int nh = static_cast<int>(m_scene->hotspots.size());
   for (const tag_span& t : tags) {
     if (t.agent < 0 || t.agent >= na) return status::out_of_range;
     if (t.target_hotspot >= nh || t.target_agent >= na) return status::out_of_range;
     if (!std::isfinite(t.start_s) || !std::isfinite(t.end_s)) return status::non_finite;
     if (t.end_s < t.start_s) return status::invalid_argument;
   }
-  m_scene = &sc;
   m_tags = tags;
-  m_params = params;
-  m_seed = seed;
-  reset();
   return status::ok;
 }
 
