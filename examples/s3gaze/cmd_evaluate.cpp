@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <s3gaze/eval/metrics.hpp>
+#include <s3gaze/io/animation.hpp>
 #include <s3gaze/io/file.hpp>
 #include <s3gaze/io/labels_csv.hpp>
 
@@ -80,9 +81,28 @@ int run_evaluate(s3gaze::cli::args& a) {
   if (!pdata) return cli::bad_input(pdata.err().message());
   eval::label_track pred;
   if (looks_like_json(pred_path, *pdata)) {
-    auto r = io::parse_animation_states(*pdata, pred_path, a.get("--agent"));
+    auto r = io::parse_animation_json(*pdata, pred_path);
     if (!r) return cli::bad_input(r.err().message());
-    pred = std::move(*r);
+    const std::string want = a.get("--agent");
+    std::string names;
+    const io::agent_track* ag = nullptr;
+    for (const auto& t : r->agents) {
+      names += (names.empty() ? "" : ", ") + t.name;
+      if (t.name == want) ag = &t;
+    }
+    if (want.empty()) {
+      if (r->agents.size() != 1)
+        return cli::bad_input(pred_path + ": " + std::to_string(r->agents.size()) +
+                              " agents (" + names + "): choose one with --agent NAME");
+      ag = &r->agents[0];
+    } else if (!ag) {
+      return cli::bad_input(pred_path + ": no agent named '" + want + "' (agents: " + names + ")");
+    }
+    for (std::size_t k = 0; k < ag->frames.size(); ++k) {
+      pred.time_s.push_back(static_cast<double>(k) / r->fps);
+      pred.state.push_back(static_cast<std::int8_t>(ag->frames[k].state ? 1 : 0));
+    }
+    if (pred.size() == 0) return cli::bad_input(pred_path + ": the animation has no frames");
   } else {
     auto r = io::parse_labels_or_intervals_csv(*pdata, pred_path);
     if (!r) return cli::bad_input(r.err().message());

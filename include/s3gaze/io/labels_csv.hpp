@@ -1,5 +1,4 @@
-// io/labels_csv.hpp: gaze labels and focus intervals as CSV, and the per-frame states of an
-// `s3gaze animate` JSON.
+// io/labels_csv.hpp: gaze labels and focus intervals as CSV.
 //
 // Labels CSV (what `s3gaze annotate` writes and `s3gaze evaluate` reads):
 //     # partner_yaw_deg=-12.03 partner_pitch_deg=4.98 phi_deg=6.10 ...   (comments: '#')
@@ -14,10 +13,8 @@
 //     0.0,2.4
 //     3.1,7.9
 //   end_s >= start_s; intervals may come in any order. Every other time is averted.
-// Animation JSON (written by `s3gaze animate`): top-level "fps" and "agents": [{"name": ...,
-//   "state": [0, 1, ...]}] — the per-frame state array may also sit under the agent's
-//   "frames" or "tracks" object; states are 0/1/-1 or "focus"/"averted"/"unknown". Frame i is
-//   at time i / fps (or at "time_s"[i] when the agent or the top level has that array).
+// (`s3gaze evaluate` also takes an `s3gaze animate` JSON as the prediction: it reads it with
+// io::read_animation_json, io/animation.hpp, and uses each frame's `state`.)
 //
 // Errors name the file, "line L, column C (name)" or a JSON pointer, and the problem.
 #pragma once
@@ -27,8 +24,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "../eval/track.hpp"
 #include "error.hpp"
@@ -130,94 +125,6 @@ inline std::string format_labels_csv(const eval::label_track& labels,
     s += buf;
   }
   return s;
-}
-
-/// Per-frame states of agent `agent` (empty name: the only agent) of an animation JSON.
-inline result<eval::label_track> parse_animation_states(std::string_view data,
-                                                        const std::string& file,
-                                                        const std::string& agent) {
-  using nlohmann::json;
-  json j = json::parse(data.begin(), data.end(), nullptr, false);
-  if (j.is_discarded()) return make_error(file, "", "not valid JSON");
-  if (!j.is_object()) return make_error(file, "/", "expected a JSON object");
-  if (!j.contains("agents") || !j["agents"].is_array() || j["agents"].empty())
-    return make_error(file, "/agents", "missing or empty 'agents' array");
-  const json& agents = j["agents"];
-  std::size_t pick = agents.size();
-  std::string names;
-  for (std::size_t i = 0; i < agents.size(); ++i) {
-    std::string nm = agents[i].is_object() && agents[i].contains("name") && agents[i]["name"].is_string()
-                         ? agents[i]["name"].get<std::string>()
-                         : std::string();
-    names += (names.empty() ? "" : ", ") + nm;
-    if (!agent.empty() && nm == agent) pick = i;
-  }
-  if (agent.empty()) {
-    if (agents.size() != 1)
-      return make_error(file, "/agents",
-                        "several agents (" + names + "): choose one with --agent NAME");
-    pick = 0;
-  } else if (pick == agents.size()) {
-    return make_error(file, "/agents", "no agent named '" + agent + "' (agents: " + names + ")");
-  }
-  const std::string ap = "/agents/" + std::to_string(pick);
-  const json& a = agents[pick];
-  const json* st = nullptr;
-  std::string sp;
-  if (a.contains("state")) {
-    st = &a["state"];
-    sp = ap + "/state";
-  } else if (a.contains("frames") && a["frames"].is_object() && a["frames"].contains("state")) {
-    st = &a["frames"]["state"];
-    sp = ap + "/frames/state";
-  } else if (a.contains("tracks") && a["tracks"].is_object() && a["tracks"].contains("state")) {
-    st = &a["tracks"]["state"];
-    sp = ap + "/tracks/state";
-  }
-  if (!st || !st->is_array()) return make_error(file, ap + "/state", "missing per-frame 'state' array");
-  const json* times = nullptr;
-  if (a.contains("time_s") && a["time_s"].is_array()) times = &a["time_s"];
-  else if (j.contains("time_s") && j["time_s"].is_array()) times = &j["time_s"];
-  double fps = 0.0;
-  if (!times) {
-    if (!j.contains("fps") || !j["fps"].is_number() || !(j["fps"].get<double>() > 0.0))
-      return make_error(file, "/fps", "missing or non-positive 'fps'");
-    fps = j["fps"].get<double>();
-  } else if (times->size() != st->size()) {
-    return make_error(file, sp, "'state' and 'time_s' differ in length");
-  }
-  eval::label_track out;
-  for (std::size_t i = 0; i < st->size(); ++i) {
-    const json& v = (*st)[i];
-    int s = 2;
-    if (v.is_number_integer()) {
-      s = v.get<int>();
-    } else if (v.is_string()) {
-      const std::string x = v.get<std::string>();
-      s = x == "focus" ? 0 : (x == "averted" || x == "aversion" || x == "avert") ? 1 : x == "unknown" ? -1 : 2;
-    } else if (v.is_boolean()) {
-      s = v.get<bool>() ? 1 : 0;  // true = averted
-    }
-    if (s < -1 || s > 1)
-      return make_error(file, sp + "/" + std::to_string(i),
-                        "state must be 0/1/-1 or \"focus\"/\"averted\"/\"unknown\"");
-    double t = static_cast<double>(i) / (fps > 0.0 ? fps : 1.0);
-    if (times) {
-      if (!(*times)[i].is_number()) return make_error(file, "/time_s/" + std::to_string(i), "not a number");
-      t = (*times)[i].get<double>();
-    }
-    out.time_s.push_back(t);
-    out.state.push_back(static_cast<std::int8_t>(s));
-  }
-  if (out.size() == 0) return make_error(file, sp, "no frames");
-  return out;
-}
-
-inline result<eval::label_track> read_animation_states(const std::string& path,
-                                                       const std::string& agent) {
-  auto data = read_file(path);
-  if (!data) return data.err();
-  return parse_animation_states(*data, path, agent);
 }
 
 }  // namespace s3gaze::io
