@@ -702,3 +702,36 @@ TEST_CASE("placeholder chain on a 10-minute synthetic dialogue: human-like focus
     REQUIRE(speak < listen);  // speakers look away more than listeners, as people do
   }
 }
+
+TEST_CASE("planner aversion fixations follow the shifted gamma on the frame grid (KS)", "[gaze][walk][planner]") {
+  scene_t sc = dyad();
+  const tag_span tags[] = {tag(tag_kind::aversion, 0, 0.0, 1e9)};
+  plan_t p;
+  REQUIRE(p.init(sc, span<const tag_span>(tags, 1), 17) == status::ok);
+  plan_t::input in;
+  plan_t::output o;
+  std::vector<int> frames;  // frames between successive walk steps
+  std::int64_t last = -1;
+  for (int i = 0; i < 60000; ++i) {
+    REQUIRE(p.step(in, o) == status::ok);
+    if (o.agents[0].new_target) {
+      if (last >= 0) frames.push_back(static_cast<int>(o.frame - last));
+      last = o.frame;
+    }
+  }
+  REQUIRE(frames.size() > 1000);
+  // A step fires at the first frame at or after start + dur, so the observed duration is
+  // ceil(100 dur) frames and P(observed <= k frames) = F(k / 100) exactly: compare the
+  // empirical CDF with F on the grid (a KS statistic on grid points, conservative).
+  std::sort(frames.begin(), frames.end());
+  const double N = static_cast<double>(frames.size());
+  double D = 0.0;
+  std::size_t idx = 0;
+  for (int k = 1; k <= frames.back(); ++k) {
+    while (idx < frames.size() && frames[idx] <= k) ++idx;
+    const double F = gamma_p(1.2394, std::max(0.0, (k / 100.0 - 0.08) / 0.1880));
+    D = std::max(D, std::fabs(static_cast<double>(idx) / N - F));
+  }
+  INFO("n = " << frames.size() << " D = " << D);
+  REQUIRE(D < 1.949 / std::sqrt(N));  // alpha = 0.001
+}
