@@ -1,0 +1,171 @@
+#!/usr/bin/python3
+"""Train the default aversion network (S3 paper, section 5.3) on dumped corpus features.
+
+Model: LSTM(134 -> 64) + dense(64 -> 1) + sigmoid, binary cross-entropy against the
+statistical teacher's labels, Adam; 10 s segments (1000 frames at 100 Hz) with 5 s overlap;
+9:1 split by dialogue (common.split). Inputs are the 134-value vectors written by
+`s3gaze dump_features` (the library's own extractor + assembler), normalised per dimension
+with the training set's mean / sd (baked into the exported header).
+
+Writes: OUT_JSON (state_dict + input_mean/input_std, the source of the generated header) and
+METRICS_JSON (held-out metrics, training settings). Deterministic for a seed on one thread
+count (torch CPU kernels).
+
+Usage: /usr/bin/python3 models/recipes/train_aversion.py --dumps /work/dump --out-json
+       models/data/aversion_v1.json --metrics models/data/aversion_v1_metrics.json
+       [--epochs 12] [--budget-min 20] [--threads 2] [--max-train-dialogues N]
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+import torch.nn as nn
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+SEG, HOP = 1000, 500
+
+
+class AversionNet(nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.lstm = nn.LSTM(134, 64, batch_first=True)
+        self.head = nn.Linear(64, 1)
+
+    def forward(self, x):
+        h, _ = self.lstm(x)
+        return self.head(h).squeeze(-1)  # logits
+
+
+def load_set(dirs):
+    xs, ys = [], []
+    for d in dirs:
+        for side in ("a", "b"):
+            xs.append(common.load(d, side, "aversion").astype(np.float32))
+            ys.append(common.load(d, side, "avert").astype(np.float32))
+    return xs, ys
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dumps", required=True)
+    ap.add_argument("--out-json", required=True)
+    ap.add_argument("--metrics", required=True)
+    ap.add_argument("--epochs", type=int, default=12)
+    ap.add_argument("--budget-min", type=float, default=20.0)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=3e-3)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--max-train-dialogues", type=int, default=0)
+    ap.add_argument("--heldout-every", type=int, default=10, help="every Nth dialogue is held out (9:1)")
+    a = ap.parse_args()
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)
+    rng = np.random.default_rng(a.seed)
+    t0 = time.time()
+    dirs = common.list_dumps(a.dumps)
+    train_dirs, held_dirs = common.split(dirs, a.heldout_every)
+    if a.max_train_dialogues:
+        train_dirs = train_dirs[:a.max_train_dialogues]
+    if not train_dirs or not held_dirs:
+        sys.exit(f"need training and held-out dialogues in {a.dumps} (found {len(dirs)})")
+    xtr, ytr = load_set(train_dirs)
+    xte, yte = load_set(held_dirs)
+    allx = np.concatenate(xtr)
+    mean = allx.mean(0, dtype=np.float64)
+    std = allx.std(0, dtype=np.float64)
+    std[std < 1e-6] = 1.0
+    del allx
+    mean32, std32 = mean.astype(np.float32), std.astype(np.float32)
+    norm = lambda x: (x - mean32) / std32  # noqa: E731
+    segs = []
+    for i, x in enumerate(xtr):
+        for s in common.segments(len(x), SEG, HOP):
+            segs.append((i, s))
+    xtr_n = [torch.from_numpy(norm(x)) for x in xtr]
+    ytr_t = [torch.from_numpy(y) for y in ytr]
+    model = AversionNet()
+    opt = torch.optim.Adam(model.parameters(), lr=a.lr)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=a.epochs)
+    lossf = nn.BCEWithLogitsLoss()
+
+    def evaluate():
+        model.eval()
+        ps, ys = [], []
+        with torch.no_grad():
+            for x, y in zip(xte, yte):
+                p = torch.sigmoid(model(torch.from_numpy(norm(x))[None]))[0].numpy()
+                ps.append(p)
+                ys.append(y)
+        model.train()
+        per = [common.aversion_metrics(p, y) for p, y in zip(ps, ys)]
+        m = common.aversion_metrics(np.concatenate(ps), np.concatenate(ys))
+        # Transition metrics over concatenated tracks join track ends: use per-track means.
+        for k in ("transition_accuracy", "transition_precision", "aversion_instance_ratio"):
+            m[k] = round(float(np.mean([q[k] for q in per])), 4)
+        return m
+
+    history = []
+    best = None
+    best_state = None
+    epochs_done = 0
+    for ep in range(a.epochs):
+        order = rng.permutation(len(segs))
+        tot, nb = 0.0, 0
+        for b in range(0, len(order), a.batch):
+            idx = order[b:b + a.batch]
+            xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
+            yb = torch.stack([ytr_t[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
+            opt.zero_grad()
+            loss = lossf(model(xb), yb)
+            loss.backward()
+            nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            opt.step()
+            tot += float(loss)
+            nb += 1
+            if (time.time() - t0) / 60 > a.budget_min:
+                break
+        sched.step()
+        epochs_done = ep + 1
+        m = evaluate()
+        m["epoch"] = ep + 1
+        m["train_bce"] = round(tot / max(nb, 1), 4)
+        m["minutes"] = round((time.time() - t0) / 60, 2)
+        history.append(m)
+        print(json.dumps(m), flush=True)
+        if best is None or m["frame_accuracy"] > best["frame_accuracy"]:
+            best = m
+            best_state = {k: v.clone() for k, v in model.state_dict().items()}
+        if (time.time() - t0) / 60 > a.budget_min:
+            print("time budget reached", flush=True)
+            break
+    model.load_state_dict(best_state)
+    hours = sum(len(x) for x in xtr) / 100 / 3600
+    metrics = {
+        "heldout": best,
+        "train_hours_agent_tracks": round(hours, 3),
+        "train_dialogues": len(train_dirs), "heldout_dialogues": len(held_dirs),
+        "segments": len(segs), "segment_frames": SEG, "hop_frames": HOP,
+        "epochs_run": epochs_done, "batch": a.batch, "lr": a.lr, "seed": a.seed, "threads": a.threads,
+        "wall_minutes": round((time.time() - t0) / 60, 2), "history": history,
+        "torch": torch.__version__,
+    }
+    sha = common.state_dict_json(model, a.out_json, {"input_mean": mean32.tolist(), "input_std": std32.tolist(),
+                                                      "arch": "lstm:lstm(134,64) | head:dense(64,1,sigmoid)"})
+    metrics["source_sha256"] = sha
+    with open(a.metrics, "w") as fh:
+        json.dump(metrics, fh, indent=1)
+    summary = {k: v for k, v in metrics.items() if k not in ("history", "source_sha256")}
+    with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    print(json.dumps(best))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,204 @@
+#!/usr/bin/python3
+"""Train the default rhythmic-head network (S3 paper, section 5.5) on dumped corpus features.
+
+Model: Bi-LSTM(71 -> 2x16) -> windowed multi-head self-attention (32 wide, window 32 frames,
+2 heads, 8 frames lookahead; exactly net::attention's band mask) -> dense(32 -> 3): head
+offsets (pitch, yaw, roll) per 10 ms frame, radians. Targets: the head-motion teacher
+(motion/head_teacher.hpp) written by `s3gaze dump_features`. Inputs: the 71-value rhythm
+vectors of the same tool (motion/rhythm_features.hpp), normalised with the training set's
+mean / sd (baked into the header).
+
+Loss (as in the paper): weighted MSE on position and on velocity; each frame's weight grows
+with the target's distance from the mean, w = 1 + ALPHA * |y - mean| / sd (per axis), so
+the network is pushed away from a static mean. Trained in degrees; the final layer is
+scaled by pi/180 before export so the header outputs radians. 9:1 split by dialogue.
+
+Usage: /usr/bin/python3 models/recipes/train_rhythm.py --dumps DIR --out-json
+       models/data/rhythm_v1.json --metrics models/data/rhythm_v1_metrics.json
+       [--budget-min 20] [--threads 2]
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+import torch.nn as nn
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+SEG, HOP = 400, 200
+H, D, W, HEADS, AHEAD = 16, 32, 32, 2, 8
+LB = 8  # streaming lookahead of the bidirectional layer (C++ only)
+ALPHA, VEL_W = 1.0, 0.05
+ARCH = (f"rnn:bilstm(71,{H},lookahead={LB}) | attn:attention({D},{W},heads={HEADS},lookahead={AHEAD}) | "
+        f"head:dense({D},3)")
+
+
+def band_mask(T, past, ahead):
+    i = torch.arange(T)[:, None]
+    j = torch.arange(T)[None, :]
+    return ~((j >= i - past) & (j <= i + ahead))
+
+
+class RhythmNet(nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.rnn = nn.LSTM(71, H, batch_first=True, bidirectional=True)
+        self.attn = nn.MultiheadAttention(D, HEADS, batch_first=True)
+        self.head = nn.Linear(D, 3)
+
+    def forward(self, x):
+        z, _ = self.rnn(x)
+        m = band_mask(x.shape[1], W - 1 - AHEAD, AHEAD)
+        a, _ = self.attn(z, z, z, attn_mask=m, need_weights=False)
+        return self.head(a)
+
+
+def stats(y, fps=100.0):
+    """Per-axis sd (deg), pitch+yaw speed percentiles (deg/s) after a 5-frame (30 fps) mean,
+    resampled to 30 fps like CALIBRATION §5."""
+    idx = (np.arange(int(len(y) * 30 / fps)) * fps / 30).astype(int)
+    z = np.degrees(y[idx])
+    k = np.ones(5) / 5
+    zs = np.stack([np.convolve(z[:, a], k, mode="same") for a in range(3)], 1)
+    v = np.gradient(zs[:, :2], 1 / 30, axis=0)
+    sp = np.hypot(v[:, 0], v[:, 1])
+    return {"sd_deg": [round(float(s), 3) for s in zs.std(0)],
+            "speed_p50_p90_p99": [round(float(np.percentile(sp, q)), 2) for q in (50, 90, 99)]}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dumps", required=True)
+    ap.add_argument("--out-json", required=True)
+    ap.add_argument("--metrics", required=True)
+    ap.add_argument("--epochs", type=int, default=6)
+    ap.add_argument("--budget-min", type=float, default=20.0)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=3e-3)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--heldout-every", type=int, default=10)
+    ap.add_argument("--max-train-dialogues", type=int, default=0)
+    a = ap.parse_args()
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)
+    rng = np.random.default_rng(a.seed)
+    t0 = time.time()
+    train_dirs, held_dirs = common.split(common.list_dumps(a.dumps), a.heldout_every)
+    if a.max_train_dialogues:
+        train_dirs = train_dirs[:a.max_train_dialogues]
+    if not train_dirs or not held_dirs:
+        sys.exit("need training and held-out dialogues")
+    load = lambda dirs, n: [common.load(d, s, n).astype(np.float32) for d in dirs for s in ("a", "b")]  # noqa
+    xtr, ytr = load(train_dirs, "rhythm"), load(train_dirs, "head")
+    xte, yte = load(held_dirs, "rhythm"), load(held_dirs, "head")
+    allx = np.concatenate(xtr)
+    mean, std = allx.mean(0), allx.std(0)
+    std[std < 1e-6] = 1.0
+    del allx
+    ally = np.degrees(np.concatenate(ytr))
+    ymean, ystd = ally.mean(0), ally.std(0)
+    del ally
+    xtr_n = [torch.from_numpy((x - mean) / std) for x in xtr]
+    ytr_d = [torch.from_numpy(np.degrees(y).astype(np.float32)) for y in ytr]
+    segs = [(i, s) for i, x in enumerate(xtr) for s in common.segments(len(x), SEG, HOP)]
+    model = RhythmNet()
+    opt = torch.optim.Adam(model.parameters(), lr=a.lr)
+    ym, ys = torch.tensor(ymean, dtype=torch.float32), torch.tensor(ystd, dtype=torch.float32)
+
+    def loss_fn(p, y):
+        w = 1.0 + ALPHA * (y - ym).abs() / ys
+        lp = (w * (p - y) ** 2).mean()
+        dv_p, dv_y = (p[:, 1:] - p[:, :-1]) * 100.0, (y[:, 1:] - y[:, :-1]) * 100.0
+        wv = 1.0 + ALPHA * dv_y.abs() / (dv_y.abs().mean() + 1e-6)
+        lv = (wv * (dv_p - dv_y) ** 2).mean()
+        return lp + VEL_W * lv, lp, lv
+
+    def evaluate():
+        model.eval()
+        out = []
+        with torch.no_grad():
+            for x, y in zip(xte, yte):
+                p = model(torch.from_numpy((x - mean) / std)[None])[0].numpy()
+                out.append((np.radians(p), y))
+        model.train()
+        pred = np.concatenate([p for p, _ in out])
+        true = np.concatenate([y for _, y in out])
+        mse = float(np.mean((np.degrees(pred) - np.degrees(true)) ** 2))
+        base = float(np.mean((np.degrees(true) - ymean) ** 2))
+        # Speed vs energy coupling of the prediction (held-out, per track, mean r at best lag).
+        rs, lags = [], []
+        for (p, _), x in zip(out, xte):
+            st = stats(p)
+            idx = (np.arange(int(len(p) * 30 / 100)) * 100 / 30).astype(int)
+            z = np.degrees(p[idx])
+            k = np.ones(5) / 5
+            zs = np.stack([np.convolve(z[:, q], k, mode="same") for q in range(2)], 1)
+            v = np.gradient(zs, 1 / 30, axis=0)
+            sp = np.hypot(v[:, 0], v[:, 1])
+            e = x[idx, 64]
+            best, bl = -2, 0
+            for lag in range(-15, 16):
+                if lag >= 0:
+                    a_, b_ = sp[:len(sp) - lag], e[lag:]
+                else:
+                    a_, b_ = sp[-lag:], e[:lag]
+                r = float(np.corrcoef(a_, b_)[0, 1])
+                if r > best:
+                    best, bl = r, lag / 30
+            rs.append(best)
+            lags.append(bl)
+        return {"mse_deg2": round(mse, 4), "mse_static_mean_deg2": round(base, 4), "pred": stats(pred),
+                "teacher": stats(true), "speed_energy_r": round(float(np.median(rs)), 3),
+                "speed_energy_lag_s": round(float(np.median(lags)), 3)}
+
+    history, best, best_state = [], None, None
+    for ep in range(a.epochs):
+        order = rng.permutation(len(segs))
+        tot, nb = 0.0, 0
+        for b in range(0, len(order), a.batch):
+            idx = order[b:b + a.batch]
+            xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
+            yb = torch.stack([ytr_d[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
+            opt.zero_grad()
+            loss, _, _ = loss_fn(model(xb), yb)
+            loss.backward()
+            nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            opt.step()
+            tot += float(loss)
+            nb += 1
+            if (time.time() - t0) / 60 > a.budget_min:
+                break
+        m = evaluate()
+        m.update({"epoch": ep + 1, "train_loss": round(tot / max(nb, 1), 4), "minutes": round((time.time() - t0) / 60, 2)})
+        history.append(m)
+        print(json.dumps(m), flush=True)
+        if best is None or m["mse_deg2"] < best["mse_deg2"]:
+            best, best_state = m, {k: v.clone() for k, v in model.state_dict().items()}
+        if (time.time() - t0) / 60 > a.budget_min:
+            print("time budget reached", flush=True)
+            break
+    model.load_state_dict(best_state)
+    with torch.no_grad():  # degrees -> radians in the last layer
+        model.head.weight.mul_(math.pi / 180)
+        model.head.bias.mul_(math.pi / 180)
+    sha = common.state_dict_json(model, a.out_json, {"input_mean": mean.tolist(), "input_std": std.tolist(), "arch": ARCH})
+    summary = {"heldout": best, "train_dialogues": len(train_dirs), "heldout_dialogues": len(held_dirs),
+               "train_hours_agent_tracks": round(sum(len(x) for x in xtr) / 360000, 3),
+               "segment_frames": SEG, "hop_frames": HOP, "epochs_run": len(history), "seed": a.seed,
+               "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__}
+    with open(a.metrics, "w") as fh:
+        json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
+    with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    print(json.dumps(best))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,237 @@
+// Tests of the statistical gaze teacher (gaze/teacher.hpp) and the head-motion teacher
+// (motion/head_teacher.hpp) against CALIBRATION.md §1 and §5, on synthetic dialogues made
+// inside the test by the library's own timing model (deterministic seeds). No data files.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "s3gaze/gaze/teacher.hpp"
+#include "s3gaze/motion/head_teacher.hpp"
+#include "support/alloc_counter.hpp"
+
+using namespace s3gaze;
+using namespace s3gaze::gaze;
+
+namespace {
+
+struct labelled {
+  std::vector<std::uint8_t> focus;
+  std::vector<teacher_input> in;
+  std::vector<speech_interval> turns;
+};
+
+// n_dialogues 10-minute dialogues (both parties labelled), concatenated.
+labelled label_dialogues(int n_dialogues, std::uint64_t seed, double fps = 25.0) {
+  labelled L;
+  const double secs = 600.0;
+  std::vector<speech_interval> a(4000), b(4000), ta(4000), tb(4000);
+  const std::size_t frames = static_cast<std::size_t>(secs * fps);
+  std::vector<teacher_input> in(frames);
+  double offset = 0.0;
+  for (int d = 0; d < n_dialogues; ++d) {
+    std::size_t na = 0, nb = 0;
+    REQUIRE(generate_dialogue_timing(secs, seed * 1000 + d, a, na, b, nb) == status::ok);
+    REQUIRE(na > 50);
+    REQUIRE(nb > 50);
+    for (int side = 0; side < 2; ++side) {
+      span<const speech_interval> own(side ? b.data() : a.data(), side ? nb : na);
+      span<const speech_interval> par(side ? a.data() : b.data(), side ? na : nb);
+      const std::size_t nto = segment_turns(own, par, ta), ntp = segment_turns(par, own, tb);
+      REQUIRE(make_teacher_inputs(own, par, span<const speech_interval>(ta.data(), nto),
+                                  span<const speech_interval>(tb.data(), ntp), fps, in) == status::ok);
+      statistical_gaze_teacher t(seed * 77 + d * 2 + side);
+      for (std::size_t k = 0; k < frames; ++k) {
+        L.focus.push_back(t.step(in[k], 1.0 / fps).averted ? 0 : 1);
+        L.in.push_back(in[k]);
+      }
+      for (std::size_t i = 0; i < nto; ++i) L.turns.push_back({ta[i].start_s + offset, ta[i].end_s + offset});
+      offset += secs;
+    }
+  }
+  return L;
+}
+
+gaze_stats stats_of(const labelled& L, double fps = 25.0) {
+  std::vector<float> scratch(L.focus.size() / 2 + 2);
+  gaze_stats s;
+  REQUIRE(compute_gaze_stats(L.focus, L.in, L.turns, fps, scratch, s) == status::ok);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("bout laws reproduce the CALIBRATION §1 deciles", "[models][teacher]") {
+  // z at the decile points maps exactly to the deciles; the median is z = 0.
+  REQUIRE(k_focus_bouts.at(0.0, 1.0) == Approx(2.04).epsilon(1e-9));
+  REQUIRE(k_aversion_bouts.at(0.0, 1.0) == Approx(0.96).epsilon(1e-9));
+  REQUIRE(k_focus_bouts.at(1.2815515655, 1.0) == Approx(8.28).epsilon(1e-6));
+  REQUIRE(k_aversion_bouts.at(-1.2815515655, 1.0) == Approx(0.17).epsilon(1e-6));
+  // Sampled: 20000 draws, empirical median within 3% (sampling sd of a median ~1%).
+  rng r(5);
+  std::vector<double> v(20000);
+  for (auto& x : v) x = k_focus_bouts.sample(r, 1.0);
+  std::nth_element(v.begin(), v.begin() + 10000, v.end());
+  REQUIRE(v[10000] == Approx(2.04).epsilon(0.03));
+}
+
+TEST_CASE("timing model: turn lengths like CALIBRATION §1 (median 2 s)", "[models][teacher]") {
+  std::vector<speech_interval> a(8000), b(8000), ta(8000);
+  std::size_t na = 0, nb = 0;
+  REQUIRE(generate_dialogue_timing(3600.0, 3, a, na, b, nb) == status::ok);
+  const std::size_t nt = segment_turns(span<const speech_interval>(a.data(), na),
+                                       span<const speech_interval>(b.data(), nb), ta);
+  REQUIRE(nt > 200);
+  std::vector<double> len;
+  for (std::size_t i = 0; i < nt; ++i) len.push_back(ta[i].duration_s());
+  std::sort(len.begin(), len.end());
+  // §1: median 2 s at 1 s resolution, 90th percentile 9 s. Tolerances: the §1 values are
+  // rounded to whole seconds, so +-0.5 s on the median and 6..11 s on the 90th percentile.
+  REQUIRE(len[len.size() / 2] == Approx(2.0).margin(0.5));
+  REQUIRE(len[len.size() * 9 / 10] > 6.0);
+  REQUIRE(len[len.size() * 9 / 10] < 11.0);
+  // Both parties talk a comparable amount.
+  double sa = 0, sb = 0;
+  for (std::size_t i = 0; i < na; ++i) sa += a[i].duration_s();
+  for (std::size_t i = 0; i < nb; ++i) sb += b[i].duration_s();
+  REQUIRE(sa / (sa + sb) > 0.3);
+  REQUIRE(sa / (sa + sb) < 0.7);
+}
+
+TEST_CASE("gaze teacher reproduces CALIBRATION §1 over long dialogues", "[models][teacher]") {
+  // 12 ten-minute dialogues x 2 parties = 4 h of labels, a fresh seed (the fit used seed 1).
+  const labelled L = label_dialogues(12, 424242);
+  const gaze_stats s = stats_of(L);
+  INFO("focus " << s.focus_share << " speaking " << s.focus_share_speaking << " listening "
+                << s.focus_share_listening << " focus median " << s.focus_median_s << " aversion median "
+                << s.aversion_median_s);
+  REQUIRE(s.n_focus_bouts > 1000);
+  REQUIRE(s.n_long_turns > 300);
+  // Shares: §1 reports 0.723 (sd across people 0.138); the per-person sd of the mean over
+  // 48 people is 0.02: tolerance +-0.03 around each share, and speaking < listening.
+  REQUIRE(s.focus_share == Approx(0.723).margin(0.03));
+  REQUIRE(s.focus_share_speaking == Approx(0.69).margin(0.03));
+  REQUIRE(s.focus_share_listening == Approx(0.76).margin(0.03));
+  REQUIRE(s.focus_share_speaking < s.focus_share_listening - 0.03);
+  // Bout medians within 25% of §1 (2.04 s, 0.96 s): events (cognitive, look-back) cut focus
+  // bouts, the fit trades this against the shares and profiles.
+  REQUIRE(s.focus_median_s == Approx(2.04).epsilon(0.25));
+  REQUIRE(s.aversion_median_s == Approx(0.96).epsilon(0.25));
+  // Onset dip: focus in bins 0 and +1 (first two seconds of own long turns) at least 0.06
+  // below the pre-onset baseline (bins -3..-1); §1: 0.733 -> 0.625, a dip of 0.11.
+  const double pre = (s.onset[0] + s.onset[1] + s.onset[2]) / 3.0;
+  const double dip = (s.onset[3] + s.onset[4]) / 2.0;
+  INFO("onset pre " << pre << " dip " << dip);
+  REQUIRE(pre - dip > 0.06);
+  REQUIRE(dip == Approx(0.625).margin(0.06));
+  // End rise: bins -1/0 above bin -3 by at least 0.04 (§1: 0.671 -> 0.755, +0.08).
+  INFO("end " << s.end[0] << " " << s.end[2] << " " << s.end[3]);
+  REQUIRE(s.end[2] - s.end[0] > 0.04);
+  REQUIRE(s.end[2] == Approx(0.755).margin(0.06));
+}
+
+TEST_CASE("gaze teacher: deterministic, allocation-free, any frame rate", "[models][teacher]") {
+  const labelled a = label_dialogues(1, 9), b = label_dialogues(1, 9);
+  REQUIRE(a.focus == b.focus);
+  const labelled c = label_dialogues(1, 10);
+  REQUIRE(a.focus != c.focus);
+  // 100 Hz (the network's frame rate) gives the same statistics within tolerance.
+  const labelled h = label_dialogues(3, 31, 100.0);
+  const gaze_stats s = stats_of(h, 100.0);
+  REQUIRE(s.focus_share == Approx(0.723).margin(0.05));
+  // step() never allocates.
+  statistical_gaze_teacher t(1);
+  teacher_input in;
+  in.own_turn = true;
+  s3gaze_test::alloc_guard g;
+  float acc = 0;
+  for (int k = 0; k < 10000; ++k) {
+    in.s_since_turn_start = k * 0.01f;
+    acc += t.step(in, 0.01).p_avert;
+  }
+  REQUIRE(g.count() == 0);
+  REQUIRE(acc > 0.f);
+}
+
+TEST_CASE("gaze teacher without lookahead still averts at onsets", "[models][teacher]") {
+  // Streaming use without s_until_turn_end / s_until_next_turn: cognitive aversions start
+  // at the onset, there is no look-back; the onset dip must remain.
+  labelled L = label_dialogues(6, 5150);
+  // Re-label with the lookahead fields removed.
+  std::vector<std::uint8_t> f2;
+  statistical_gaze_teacher t(99);
+  for (std::size_t k = 0; k < L.in.size(); ++k) {
+    teacher_input in = L.in[k];
+    in.s_until_turn_end = -1.f;
+    in.s_until_next_turn = -1.f;
+    in.turn_length_s = -1.f;
+    if (k % 15000 == 0) t.reset(99 + k);
+    f2.push_back(t.step(in, 1.0 / 25.0).averted ? 0 : 1);
+  }
+  L.focus = f2;
+  const gaze_stats s = stats_of(L);
+  const double pre = (s.onset[0] + s.onset[1] + s.onset[2]) / 3.0;
+  const double dip = (s.onset[3] + s.onset[4]) / 2.0;
+  REQUIRE(pre - dip > 0.04);
+  REQUIRE(s.focus_share == Approx(0.72).margin(0.06));
+}
+
+TEST_CASE("head teacher: CALIBRATION §5 statistics on synthetic speech", "[models][head_teacher]") {
+  const double fps = 100.0, secs = 120.0;
+  std::vector<speech_interval> a(2000), b(2000);
+  std::vector<double> sd_p, sd_y, sd_r, p50, p90, p99, t1e, r, lag;
+  for (int d = 0; d < 5; ++d) {
+    std::size_t na = 0, nb = 0;
+    REQUIRE(generate_dialogue_timing(secs, 700 + d, a, na, b, nb) == status::ok);
+    const std::size_t n = static_cast<std::size_t>(secs * fps);
+    std::vector<motion::prosody_frame> pr(n);
+    motion::make_synthetic_prosody(span<const speech_interval>(a.data(), na),
+                                   span<const speech_interval>(b.data(), nb), fps, 1700 + d,
+                                   span<motion::prosody_frame>(pr));
+    std::vector<motion::head_offset> h(n);
+    REQUIRE(motion::run_head_teacher(pr, fps, 2700 + d, h) == status::ok);
+    std::vector<float> e(n), scratch(3 * (n + 2));
+    for (std::size_t k = 0; k < n; ++k) e[k] = pr[k].energy_db;
+    motion::head_stats s;
+    REQUIRE(motion::compute_head_stats(h, e, fps, scratch, s) == status::ok);
+    sd_p.push_back(s.sd_deg[0]); sd_y.push_back(s.sd_deg[1]); sd_r.push_back(s.sd_deg[2]);
+    p50.push_back(s.speed_p50); p90.push_back(s.speed_p90); p99.push_back(s.speed_p99);
+    t1e.push_back(s.autocorr_1e_s); r.push_back(s.best_r); lag.push_back(s.best_lag_s);
+  }
+  auto med = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; };
+  INFO("sd " << med(sd_p) << " " << med(sd_y) << " " << med(sd_r) << " speed " << med(p50) << " " << med(p90)
+             << " " << med(p99) << " t1e " << med(t1e) << " r " << med(r) << " lag " << med(lag));
+  // Spread inside the §5 clip ranges (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg).
+  REQUIRE(med(sd_p) > 1.1); REQUIRE(med(sd_p) < 2.9);
+  REQUIRE(med(sd_y) > 1.3); REQUIRE(med(sd_y) < 8.3);
+  REQUIRE(med(sd_r) > 1.5); REQUIRE(med(sd_r) < 7.2);
+  // Speed percentiles within a factor 1.5 of §5 (6.8 / 18.3 / 41.6 deg/s; speakers differ by ~3x).
+  REQUIRE(med(p50) > 6.8 / 1.5); REQUIRE(med(p50) < 6.8 * 1.5);
+  REQUIRE(med(p90) > 18.3 / 1.5); REQUIRE(med(p90) < 18.3 * 1.5);
+  REQUIRE(med(p99) > 41.6 / 1.5); REQUIRE(med(p99) < 41.6 * 1.5);
+  // Time scale: autocorrelation below 1/e after 0.4-0.9 s (§5: about 0.6 s).
+  REQUIRE(med(t1e) > 0.4); REQUIRE(med(t1e) < 0.9);
+  // Coupling: positive speed-energy correlation, the head leading (best lag 0.05-0.35 s).
+  REQUIRE(med(r) > 0.15);
+  REQUIRE(med(lag) > 0.05); REQUIRE(med(lag) < 0.35);
+}
+
+TEST_CASE("head teacher: deterministic and quiet without speech", "[models][head_teacher]") {
+  const std::size_t n = 3000;
+  std::vector<motion::prosody_frame> pr(n);  // silence, nobody speaks
+  std::vector<motion::head_offset> h1(n), h2(n);
+  REQUIRE(motion::run_head_teacher(pr, 100.0, 5, h1) == status::ok);
+  REQUIRE(motion::run_head_teacher(pr, 100.0, 5, h2) == status::ok);
+  double mx = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    REQUIRE(h1[k].pitch == h2[k].pitch);
+    REQUIRE(h1[k].yaw == h2[k].yaw);
+    mx = std::max(mx, std::abs(rad2deg(double(h1[k].yaw))));
+  }
+  // Listening drift only: yaw stays within ~4 sd of the listening spread (1.9 deg).
+  REQUIRE(mx < 8.0);
+  REQUIRE(mx > 0.2);  // not frozen
+  std::vector<motion::head_offset> bad(n - 1);
+  REQUIRE(motion::run_head_teacher(pr, 100.0, 5, bad) == status::invalid_argument);
+}
