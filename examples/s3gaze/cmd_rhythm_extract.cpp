@@ -62,9 +62,9 @@ int run_rhythm_extract(s3gaze::cli::args& a) {
   std::string s;
   char buf[160];
   std::snprintf(buf, sizeof buf,
-                "# s3gaze rhythm-extract %s\n# windows=%zu subtracted=%zu mean_cost_deg=%.4f "
+                "# s3gaze rhythm-extract %s\n# windows=%zu subtracted=%zu mean_normalised_cost=%.4f "
                 "window_s=%.3f hop_s=%.3f gain=%s\n",
-                in_path.c_str(), res.windows, res.subtracted_windows, rad2deg(res.mean_cost),
+                in_path.c_str(), res.windows, res.subtracted_windows, res.mean_cost,
                 cfg.window_s, cfg.hop_s, cfg.fit_gain ? "fit" : "1");
   s += buf;
   s += "time_s,pitch_deg,yaw_deg,roll_deg\n";

@@ -170,6 +170,57 @@ TEST_CASE("DTW equals a brute-force search over all paths", "[eval][dtw]") {
   }
 }
 
+// Subsequence reference: free start anywhere in row 0 and free end anywhere in the last row,
+// cells within |j - (i + offset)| <= band.
+double brute_force_sub(const std::vector<double>& a, const std::vector<double>& b, std::size_t dims,
+                       std::size_t i, std::size_t j, std::size_t band, std::size_t offset) {
+  const std::size_t n = a.size() / dims, m = b.size() / dims;
+  const std::size_t c0 = i + offset;
+  if ((j > c0 ? j - c0 : c0 - j) > band) return std::numeric_limits<double>::infinity();
+  double c = 0.0;
+  for (std::size_t d = 0; d < dims; ++d) c += (a[i * dims + d] - b[j * dims + d]) * (a[i * dims + d] - b[j * dims + d]);
+  c = std::sqrt(c);
+  if (i == n - 1) return c;  // free end (moving on along the last row only adds cost)
+  double best = std::numeric_limits<double>::infinity();
+  best = std::min(best, brute_force_sub(a, b, dims, i + 1, j, band, offset));
+  if (j + 1 < m) best = std::min(best, brute_force_sub(a, b, dims, i, j + 1, band, offset));
+  if (j + 1 < m) best = std::min(best, brute_force_sub(a, b, dims, i + 1, j + 1, band, offset));
+  return c + best;
+}
+
+TEST_CASE("subsequence DTW equals a brute-force search", "[eval][dtw]") {
+  rng r(8);
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::size_t n = 1 + r.uniform_int(5), dims = 1 + r.uniform_int(2);
+    const std::size_t offset = r.uniform_int(3), band = 1 + r.uniform_int(3);
+    const std::size_t m = n + offset + r.uniform_int(4);
+    std::vector<double> a(n * dims), b(m * dims);
+    for (double& v : a) v = r.normal(0.0, 1.0);
+    for (double& v : b) v = r.normal(0.0, 1.0);
+    double ref = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < m; ++j) ref = std::min(ref, brute_force_sub(a, b, dims, 0, j, band, offset));
+    const auto res = eval::dtw_subsequence(a.data(), n, b.data(), m, dims, band, offset);
+    INFO("n " << n << " m " << m << " offset " << offset << " band " << band);
+    REQUIRE(std::isfinite(ref));
+    CHECK(res.cost == Approx(ref).epsilon(1e-12));
+    REQUIRE(!res.path.empty());
+    CHECK(res.path.front().first == 0);
+    CHECK(res.path.back().first == n - 1);
+    std::vector<double> C;
+    eval::dtw_cost_matrix(a.data(), n, b.data(), m, dims, C);
+    double sum = C[res.path[0].first * m + res.path[0].second];
+    for (std::size_t k = 1; k < res.path.size(); ++k) {
+      const auto [i0, j0] = res.path[k - 1];
+      const auto [i1, j1] = res.path[k];
+      CHECK(i1 - i0 <= 1);
+      CHECK(j1 - j0 <= 1);
+      CHECK(i1 + j1 > i0 + j0);
+      sum += C[i1 * m + j1];
+    }
+    CHECK(sum == Approx(res.cost).epsilon(1e-12));
+  }
+}
+
 TEST_CASE("DTW aligns a delayed copy along the delay", "[eval][dtw]") {
   std::vector<double> a(40), b(40);
   for (int i = 0; i < 40; ++i) {
