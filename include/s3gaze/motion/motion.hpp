@@ -1,5 +1,7 @@
-// motion/motion.hpp: all of motion/ (sub-movements, microsaccades, blinks, gestures, the gaze
-// controller, rhythmic head features and controller).
+// motion/motion.hpp: motion/ without the net runtime (sub-movements, microsaccades, blinks,
+// gestures, the gaze controller, the rhythm feature layout, the prosody fallback). The
+// network-based rhythmic head is motion/rhythmic_head.hpp: include it where the net runtime
+// (xsimd) is available.
 #pragma once
 #include "blink.hpp"
 #include "gaze_controller.hpp"
@@ -7,6 +9,5 @@
 #include "microsaccade.hpp"
 #include "prosody_rhythm.hpp"
 #include "rhythm_features.hpp"
-#include "rhythmic_head.hpp"
 #include "submovement.hpp"
 #include "types.hpp"
