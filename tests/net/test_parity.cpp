@@ -203,8 +203,8 @@ TEST_CASE("dense with each activation matches torch (65 -> 37)", "[net][dense][p
 TEST_CASE("16-bit weight storage stays within its stated tolerance of torch", "[net][storage][parity]") {
   // The reference network's weights are rounded to 16 bits (relative error <= 2^-11 for fp16,
   // 2^-8 for bf16), so outputs move away from the fp32 torch reference. Tolerances on the
-  // sigmoid output (values in (0, 1)) and on the hidden state, set about 3x above what this
-  // test measured (printed on failure): fp16 5e-4, bf16 4e-3.
+  // sigmoid output (values in (0, 1)), set about 3x above what this test measured on AVX-512
+  // (printed as warnings): fp16 1.8e-5 -> 6e-5, bf16 1.55e-4 -> 5e-4.
   const reference r = load("lstm_h64.json");
   using M32 = models::test_lstm_h64::model;
   require_ref<M32>(r);
@@ -231,8 +231,8 @@ TEST_CASE("16-bit weight storage stays within its stated tolerance of torch", "[
     CHECK(e_run == e_off);  // bit-identical tables -> identical outputs
     CHECK(e_off > 1e-7);    // the storage really is 16-bit
   };
-  check(static_cast<models::test_lstm_h64_fp16*>(nullptr), 5e-4);
-  check(static_cast<models::test_lstm_h64_bf16*>(nullptr), 4e-3);
+  check(static_cast<models::test_lstm_h64_fp16*>(nullptr), 6e-5);
+  check(static_cast<models::test_lstm_h64_bf16*>(nullptr), 5e-4);
 }
 
 TEST_CASE("run-time loader reports bad input with file and place", "[net][io]") {

@@ -105,30 +105,49 @@ struct simd_kernels {
 
  private:
   // One block of NB output vectors starting at vector v0: the accumulators live in registers
-  // for the whole pass over the inputs.
+  // for the whole pass over the inputs. Narrow blocks (NB <= 4, e.g. a dense layer with one
+  // output) would be one dependent FMA chain per register, bound by FMA latency; they keep P
+  // partial sums over interleaved inputs instead and add them at the end.
   template <class S, std::size_t Rows, std::size_t NB>
   static S3GAZE_FORCE_INLINE void gemv_block(std::size_t v0, float* y, const float* init,
                                              const typename S::type* w1, const float* x1,
                                              std::size_t n1, const typename S::type* w2,
                                              const float* x2, std::size_t n2) noexcept {
-    batch acc[NB];
+    constexpr std::size_t P = NB <= 2 ? 4 : (NB <= 4 ? 2 : 1);
+    batch acc[P][NB];
 #pragma GCC unroll 16
-    for (std::size_t k = 0; k < NB; ++k)
-      acc[k] = init ? batch::load_aligned(init + (v0 + k) * W) : batch(0.0f);
-    const typename S::type* col = w1 + v0 * W;
-    for (std::size_t j = 0; j < n1; ++j, col += Rows) {
-      const batch xj(x1[j]);
-#pragma GCC unroll 16
-      for (std::size_t k = 0; k < NB; ++k) acc[k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[k]);
+    for (std::size_t k = 0; k < NB; ++k) {
+      acc[0][k] = init ? batch::load_aligned(init + (v0 + k) * W) : batch(0.0f);
+#pragma GCC unroll 4
+      for (std::size_t p = 1; p < P; ++p) acc[p][k] = batch(0.0f);
     }
-    col = w2 + v0 * W;
-    for (std::size_t j = 0; j < n2; ++j, col += Rows) {
-      const batch xj(x2[j]);
+    auto pass = [&](const typename S::type* w, const float* x, std::size_t n) {
+      const typename S::type* col = w + v0 * W;
+      std::size_t j = 0;
+      for (; j + P <= n; j += P, col += P * Rows) {
+#pragma GCC unroll 4
+        for (std::size_t p = 0; p < P; ++p) {
+          const batch xj(x[j + p]);
 #pragma GCC unroll 16
-      for (std::size_t k = 0; k < NB; ++k) acc[k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[k]);
+          for (std::size_t k = 0; k < NB; ++k)
+            acc[p][k] = xsimd::fma(simd::load<S>(col + p * Rows + k * W), xj, acc[p][k]);
+        }
+      }
+      for (; j < n; ++j, col += Rows) {
+        const batch xj(x[j]);
+#pragma GCC unroll 16
+        for (std::size_t k = 0; k < NB; ++k) acc[0][k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
+      }
+    };
+    pass(w1, x1, n1);
+    if (n2) pass(w2, x2, n2);
+#pragma GCC unroll 16
+    for (std::size_t k = 0; k < NB; ++k) {
+      batch r = acc[0][k];
+#pragma GCC unroll 4
+      for (std::size_t p = 1; p < P; ++p) r += acc[p][k];
+      r.store_aligned(y + (v0 + k) * W);
     }
-#pragma GCC unroll 16
-    for (std::size_t k = 0; k < NB; ++k) acc[k].store_aligned(y + (v0 + k) * W);
   }
 
   // F frames x NB output vectors: each weight vector loaded once is used for F frames.
