@@ -5,6 +5,9 @@
 //                           python_speech_features, mel, Praat-style intensity, pitch, VAD)
 //   s3_planner<Scene>       gaze::planner (state machine, target walk, overrides, capture,
 //                           mutual gaze, N-party partners), 100 Hz, lookahead 0
+//   s3_animator<Settings>   motion::gaze_controller (minimum-jerk eye and head sub-movements,
+//                           head contribution IK, vergence, VOR, microsaccades, blinks,
+//                           gestures from nod/shake/tilt/eye-roll/look-up tags)
 // The aversion slot takes a gaze aversion policy directly (reset(seed), operator()(const
 // float* features134)); the turn-timing slot a gaze::turn_tracker<L>.
 #pragma once
@@ -14,6 +17,7 @@
 
 #include "../audio/features.hpp"
 #include "../gaze/planner.hpp"
+#include "../motion/gaze_controller.hpp"
 #include "slots.hpp"
 
 namespace s3gaze::pipeline {
@@ -82,6 +86,95 @@ class s3_planner {
   planner_type m_planner;
   typename planner_type::output m_out;
   std::size_t m_n = 0;
+};
+
+/// motion::gaze_controller as the animator slot: a gaze command at every planner shift,
+/// pursuit of moving targets in between, script gestures queued at reset().
+template <class Settings = motion::controller_defaults>
+class s3_animator {
+ public:
+  using controller_type = motion::gaze_controller<Settings>;
+  /// Run-time parameters handed to the controller at reset() (change before init()).
+  motion::controller_params params{};
+
+  status reset(const gaze::agent& agent, std::size_t index, span<const tag_span> tags, std::uint64_t seed) noexcept {
+    ik::eye_rig eyes;
+    eyes.center_offset = -agent.rig.pivot_from_eyes.template cast<double>();
+    eyes.interocular_m = agent.rig.interocular_m;
+    const motion::agent_rig rig =
+        motion::agent_rig::from_eyes(agent.eye_midpoint().template cast<double>(), agent.facing.template cast<double>(), eyes);
+    if (status s = m_ctl.init(params, rig, seed); !ok(s)) return s;
+    // Gestures of this agent, in time order (the controller wants them sorted).
+    const tag_span* picked[Settings::max_gestures];
+    std::size_t n = 0;
+    for (const tag_span& t : tags) {
+      if (t.agent != static_cast<int>(index) || !is_gesture(t.kind)) continue;
+      if (n == Settings::max_gestures) return status::capacity_exceeded;
+      std::size_t j = n++;
+      for (; j > 0 && picked[j - 1]->start_s > t.start_s; --j) picked[j] = picked[j - 1];
+      picked[j] = &t;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const tag_span& t = *picked[i];
+      motion::gesture_span g;
+      g.t0_s = t.start_s;
+      g.t1_s = t.end_s;
+      g.kind = gesture_of(t.kind);
+      for (const auto& at : t.attributes) {
+        if (at.key == gaze::fixed_name("amp")) g.amplitude_deg = at.value;
+        else if (at.key == gaze::fixed_name("dur")) g.duration_s = at.value;
+        else if (at.key == gaze::fixed_name("cycles")) g.cycles = static_cast<int>(at.value);
+      }
+      if (!m_ctl.push_gesture(g)) return status::invalid_argument;
+    }
+    m_first = true;
+    return status::ok;
+  }
+
+  void step(const animator_input& in, agent_pose& out) noexcept {
+    const gaze_decision& d = in.decision;
+    const vec3d p = d.look_at.template cast<double>();
+    if (d.shift || m_first) {
+      motion::gaze_command c;
+      c.t_s = in.t_s;
+      c.point_world = p;
+      c.kind = d.state == 0 ? ik::gaze_kind::focus : (d.target >= 0 ? ik::gaze_kind::look_at : ik::gaze_kind::avert);
+      (void)m_ctl.push_target(c);
+      m_first = false;
+    } else {
+      m_ctl.update_target_point(p);  // pursuit of a moving partner or hotspot
+    }
+    ik::head_angles delta;
+    delta.pitch = in.head_offset[0];
+    delta.yaw = in.head_offset[1];
+    delta.roll = in.head_offset[2];
+    const motion::frame_pose pose = m_ctl.step(in.t_s, delta);
+    out.head[0] = static_cast<float>(pose.head.pitch);
+    out.head[1] = static_cast<float>(pose.head.yaw);
+    out.head[2] = static_cast<float>(pose.head.roll);
+    out.eye_left[0] = static_cast<float>(pose.eye_left.pitch);
+    out.eye_left[1] = static_cast<float>(pose.eye_left.yaw);
+    out.eye_right[0] = static_cast<float>(pose.eye_right.pitch);
+    out.eye_right[1] = static_cast<float>(pose.eye_right.yaw);
+    out.blink = pose.blink;
+  }
+
+ private:
+  static bool is_gesture(tag_kind k) noexcept {
+    return k == tag_kind::nod || k == tag_kind::shake || k == tag_kind::tilt || k == tag_kind::eye_roll ||
+           k == tag_kind::look_up;
+  }
+  static motion::gesture_kind gesture_of(tag_kind k) noexcept {
+    switch (k) {
+      case tag_kind::shake: return motion::gesture_kind::shake;
+      case tag_kind::tilt: return motion::gesture_kind::tilt;
+      case tag_kind::eye_roll: return motion::gesture_kind::eye_roll;
+      case tag_kind::look_up: return motion::gesture_kind::look_up;
+      default: return motion::gesture_kind::nod;
+    }
+  }
+  controller_type m_ctl;
+  bool m_first = true;
 };
 
 }  // namespace s3gaze::pipeline

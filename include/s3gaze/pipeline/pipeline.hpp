@@ -46,9 +46,8 @@
 //                 inputs of gaze/aversion_features.hpp (own + partner features, timing)
 //   planner       template <class Scene>: k_lookahead_ticks, status reset(scene, tags, seed),
 //                 step(const planner_input<max_agents>&, gaze_decision*)
-//   ik            per agent: reset(), step(const ik_input&, agent_pose&)
-//   motion        per agent: reset(rng), float step(t, agent, shift, shift_angle, tags, head_offset)
-//                 (blinks and gestures; returns the eyelid closure)
+//   animator      per agent: status reset(agent, index, tags, seed),
+//                 step(const animator_input&, agent_pose&)   (IK + motion: head, eyes, blinks)
 //   rhythm        per agent: reset(), step(const frame_type&, head_offset)
 // Each slot's randomness is forked from the run's seed with a fixed stream id.
 //
@@ -92,8 +91,7 @@ struct default_config {
   using aversion = gaze::placeholder_aversion_policy;      // placeholder (gaze area's) until models::aversion_v1
   template <class Scene>
   using planner = s3_planner<Scene>;                       // gaze::planner
-  using ik = placeholder::proportional_ik;                 // placeholder
-  using motion = placeholder::blink_gesture_motion;        // placeholder
+  using animator = s3_animator<>;                          // motion::gaze_controller: IK, motion, blinks, gestures
   using rhythm = placeholder::energy_rhythm;               // placeholder
 };
 
@@ -115,8 +113,7 @@ class pipeline {
   using turn_tracker_type = typename Config::turn_tracker;
   using aversion_type = typename Config::aversion;
   using planner_type = typename Config::template planner<scene_type>;
-  using ik_type = typename Config::ik;
-  using motion_type = typename Config::motion;
+  using animator_type = typename Config::animator;
   using rhythm_type = typename Config::rhythm;
 
   static constexpr std::size_t k_feature_lookahead = static_cast<std::size_t>(features_type::k_lookahead_samples);
@@ -186,14 +183,14 @@ class pipeline {
       m_tracker[a].reset();
       m_tracker[a].set_sentences(m_sentences[a].view());
       m_aversion[a].reset(root.fork(100 + a).next_u64());
-      m_ik[a].reset();
-      m_motion[a].reset(root.fork(300 + a));
       m_rhythm[a].reset();
       m_delay[a].clear();
       m_partner[a] = m_scene.default_partner(a);
-      m_last_look[a] = vec3::Zero();
     }
     if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(200).next_u64()); !ok(s)) return s;
+    for (std::size_t a = 0; a < m_n; ++a)
+      if (status s = m_animator[a].reset(m_scene.agents[a], a, m_tags.view(), root.fork(300 + a).next_u64()); !ok(s))
+        return s;
     m_samples = 0;
     m_pushed = 0;
     m_ticks = 0;
@@ -455,20 +452,13 @@ class pipeline {
     for (std::size_t a = 0; a < m_n; ++a) {
       if (dec[a].partner >= 0) m_partner[a] = dec[a].partner;
       const feature_frame& ff = m_delay[a].front();
-      float offset[3] = {0.f, 0.f, 0.f};
-      m_rhythm[a].step(ff, offset);
-      const vec3 eye = m_scene.agents[a].eye_midpoint();
-      float shift_angle = 0.f;
-      if (dec[a].shift && m_last_look[a].norm() > 0.f) {
-        const vec3 u = (m_last_look[a] - eye).normalized(), v = (dec[a].look_at - eye).normalized();
-        shift_angle = std::acos(clamp(u.dot(v), -1.f, 1.f));
-      }
-      m_last_look[a] = dec[a].look_at;
-      const float blink = m_motion[a].step(t, static_cast<std::uint8_t>(a), dec[a].shift, shift_angle,
-                                           m_tags.view(), offset);
+      animator_input ain;
+      ain.t_s = t;
+      ain.decision = dec[a];
+      m_rhythm[a].step(ff, ain.head_offset);
       agent_pose pose;
-      ik_input iin{&m_scene.agents[a], dec[a].look_at, {offset[0], offset[1], offset[2]}};
-      m_ik[a].step(iin, pose);
+      m_animator[a].step(ain, pose);
+      const float blink = pose.blink;
       agent_frame& f = cur.f[a];
       f.head[0] = pose.head[0];
       f.head[1] = pose.head[1];
@@ -576,10 +566,8 @@ class pipeline {
   int m_partner[k_max_agents] = {};
   aversion_type m_aversion[k_max_agents];
   planner_type m_planner;
-  ik_type m_ik[k_max_agents];
-  motion_type m_motion[k_max_agents];
+  animator_type m_animator[k_max_agents];
   rhythm_type m_rhythm[k_max_agents];
-  vec3 m_last_look[k_max_agents];
 
   std::size_t m_samples = 0;  ///< real samples pushed
   std::size_t m_pushed = 0;   ///< samples pushed including finish()'s padding

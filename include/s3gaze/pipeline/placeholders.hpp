@@ -9,6 +9,8 @@
 //                         from the current head pose, clamped to +-45 / +-35 degrees.
 //   blink_gesture_motion  blinks at shifted-gamma intervals and on large gaze shifts; nod and
 //                         shake gestures from tags.
+//   simple_animator       the two above as one animator slot (the default uses
+//                         motion::gaze_controller instead, pipeline/components.hpp).
 //   energy_rhythm         small head pitch bobbing following speech energy. Not a learned
 //                         rhythm model.
 #pragma once
@@ -92,15 +94,23 @@ class energy_vad_features {
   ring_buffer<feature_frame, 8> m_out;
 };
 
+/// Weights of proportional_ik_t. Derive and override.
+struct ik_weights_defaults {
+  static constexpr float head_yaw_share = 0.45f;    ///< share of the gaze yaw the head takes
+  static constexpr float head_pitch_share = 0.30f;  ///< share of the gaze pitch the head takes
+  static constexpr float head_time_s = 0.18f;       ///< spring time constant of the head
+};
+
 /// Head takes a share of the gaze rotation; eyes make up the rest (see the file comment).
-class proportional_ik {
+template <class Weights = ik_weights_defaults>
+class proportional_ik_t {
  public:
-  static constexpr float k_head_yaw_share = 0.45f, k_head_pitch_share = 0.30f;
-  static constexpr float k_head_time_s = 0.18f;  ///< spring time constant of the head
+  static constexpr float k_head_yaw_share = Weights::head_yaw_share, k_head_pitch_share = Weights::head_pitch_share;
+  static constexpr float k_head_time_s = Weights::head_time_s;
   static constexpr float k_eye_time_s = 0.025f;  ///< fast first-order eye follow (saccade-like)
   static constexpr float k_eye_yaw_max = 0.785398f, k_eye_pitch_max = 0.610865f;
 
-  void reset() noexcept { *this = proportional_ik(); }
+  void reset() noexcept { *this = proportional_ik_t(); }
   void step(const ik_input& in, agent_pose& out) noexcept {
     const gaze::agent& ag = *in.agent;
     const vec3 fwd = ag.forward(), left = ag.left(), up(0, 1, 0);
@@ -150,6 +160,8 @@ class proportional_ik {
   float m_vel[2] = {0.f, 0.f};
   float m_eye[2][2] = {{0.f, 0.f}, {0.f, 0.f}};
 };
+
+using proportional_ik = proportional_ik_t<>;
 
 /// Blinks and scripted gestures.
 class blink_gesture_motion {
@@ -221,5 +233,45 @@ class energy_rhythm {
   float m_fast = 0.f, m_slow = 0.f, m_pitch = 0.f, m_yaw_phase = 0.f;
   bool m_started = false;
 };
+
+/// proportional_ik_t<Weights> + blink_gesture_motion as one animator slot.
+template <class Weights = ik_weights_defaults>
+class simple_animator_t {
+ public:
+  status reset(const gaze::agent& agent, std::size_t index, span<const tag_span> tags, std::uint64_t seed) noexcept {
+    m_agent = &agent;
+    m_index = static_cast<std::uint8_t>(index);
+    m_tags = tags;
+    m_ik.reset();
+    m_motion.reset(rng(seed));
+    m_last = vec3::Zero();
+    return status::ok;
+  }
+  void step(const animator_input& in, agent_pose& out) noexcept {
+    float offset[3] = {in.head_offset[0], in.head_offset[1], in.head_offset[2]};
+    const vec3 eye = m_agent->eye_midpoint();
+    float shift_angle = 0.f;
+    if (in.decision.shift && m_last.norm() > 0.f) {
+      const vec3 u = (m_last - eye).normalized(), v = (in.decision.look_at - eye).normalized();
+      shift_angle = std::acos(clamp(u.dot(v), -1.f, 1.f));
+    }
+    m_last = in.decision.look_at;
+    out.blink = m_motion.step(in.t_s, m_index, in.decision.shift, shift_angle, m_tags, offset);
+    ik_input iin{m_agent, in.decision.look_at, {offset[0], offset[1], offset[2]}};
+    const float blink = out.blink;
+    m_ik.step(iin, out);
+    out.blink = blink;
+  }
+
+ private:
+  const gaze::agent* m_agent = nullptr;
+  std::uint8_t m_index = 0;
+  span<const tag_span> m_tags;
+  proportional_ik_t<Weights> m_ik;
+  blink_gesture_motion m_motion;
+  vec3 m_last{0.f, 0.f, 0.f};
+};
+
+using simple_animator = simple_animator_t<>;
 
 }  // namespace s3gaze::pipeline::placeholder

@@ -6,8 +6,8 @@
 //   features[a].push()/pull()            -> feature frame of agent a for tick j
 //   aversion[a].step(aversion_input)     -> p_avert of agent a
 //   planner.step(planner_input)          -> gaze_decision per agent
-//   ik[a].step(ik_input)                 -> head and eye angles
-//   rhythm[a].step(...) / motion[a].step -> rhythmic head offsets, gestures, blinks
+//   rhythm[a].step(...)                  -> rhythmic head offsets
+//   animator[a].step(animator_input)     -> head and eye angles, blinks, gestures
 // Each slot keeps its own state and randomness (an s3gaze::rng forked from the run's seed
 // with a fixed stream id), so the same inputs and seed give the same bits however the audio
 // is split into blocks.
@@ -59,6 +59,13 @@ struct ik_input {
   const gaze::agent* agent;
   vec3 look_at;
   float head_offset[3];  ///< added to the head (pitch, yaw, roll): rhythm and gestures
+};
+
+/// Input of the animator slot (IK + motion: gaze target -> head, eyes, blinks) for one agent.
+struct animator_input {
+  double t_s = 0.0;
+  gaze_decision decision;
+  float head_offset[3] = {0.f, 0.f, 0.f};  ///< rhythmic head (pitch, yaw, roll), added to the head
 };
 
 }  // namespace s3gaze::pipeline
