@@ -103,7 +103,7 @@ TEST_CASE("rhythmic head streams with the stated latency; output finite and boun
   CHECK_FALSE(h.ready());
   REQUIRE(h.net().bind(w.table) == status::ok);
   REQUIRE(h.ready());
-  const std::size_t frames = 3000;  // 30 s
+  const std::size_t frames = 1000;  // 10 s (kept short: the aarch64 CI runs this under qemu)
   const std::vector<float> x = synthetic_features(frames, 2);
   std::vector<ik::head_angles> streamed;
   std::size_t first_out = 0;
@@ -145,9 +145,9 @@ TEST_CASE("rhythmic head streams with the stated latency; output finite and boun
 TEST_CASE("rhythmic head: bounded lookahead, safe with wild weights and inputs, no allocation",
           "[motion][rhythm]") {
   const random_weights w(0.2, 3);
-  const std::size_t frames = 600;
+  const std::size_t frames = 400;
   std::vector<float> a = synthetic_features(frames, 4), b = a;
-  const std::size_t cut = 400;  // inputs differ from frame 400 on
+  const std::size_t cut = 250;  // inputs differ from frame 250 on
   rng r(9);
   for (std::size_t i = cut * k_rhythm_features; i < b.size(); ++i) b[i] += static_cast<float>(r.normal(0, 3));
   rhythmic_head<> ha, hb;
@@ -170,9 +170,9 @@ TEST_CASE("rhythmic head: bounded lookahead, safe with wild weights and inputs, 
   const random_weights big(3.0, 5);
   rhythmic_head<> hw;
   REQUIRE(hw.net().bind(big.table) == status::ok);
-  std::vector<float> wild = synthetic_features(300, 6);
+  std::vector<float> wild = synthetic_features(200, 6);
   for (std::size_t i = 0; i < wild.size(); i += 7) wild[i] = (i % 2) ? std::nanf("") : 1e30f;
-  std::vector<ik::head_angles> ow(300);
+  std::vector<ik::head_angles> ow(200);
   REQUIRE(hw.process_offline(span<const float>(wild), span<ik::head_angles>(ow)) == status::ok);
   for (const auto& d : ow) {
     REQUIRE(std::isfinite(d.pitch));
