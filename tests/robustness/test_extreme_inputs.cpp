@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -30,6 +31,17 @@
 #include <s3gaze/ik/limits.hpp>
 #include <s3gaze/io/wav.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
+
+#include "support/alloc_counter.hpp"
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define S3GAZE_ROBUST_HAS_ASAN 1
+#endif
+#endif
+#ifndef S3GAZE_ROBUST_HAS_ASAN
+#define S3GAZE_ROBUST_HAS_ASAN 0
+#endif
 
 namespace fs = std::filesystem;
 using s3gaze::status;
@@ -750,4 +762,155 @@ TEST_CASE("a tagged script whose tags cover the whole dialogue (tool)", "[robust
   INFO(r.out);
   REQUIRE(r.code == 0);
   CHECK(slurp(s.dir / "out_s.json") == slurp(s.dir / "out.json"));
+}
+
+// =============================================================================================
+// A long stream (short version of examples/long_stream.cpp, which runs eight hours).
+
+
+namespace {
+
+// Deterministic two-agent dialogue, generated on the fly (the same generator as
+// examples/long_stream.cpp): alternating turns (1-6 s) of syllable bursts (120-300 ms, pitch
+// ~125 / ~210 Hz with harmonics, raised-cosine envelope), pauses of 40-200 ms, turn gaps of
+// 0.2-1.2 s, a -70 dB noise floor.
+class dialogue_synth {
+ public:
+  explicit dialogue_synth(std::uint64_t seed) : m_rng(seed) { next_turn(); }
+  void fill(float* a, float* b, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      float s = 0.f;
+      if (m_in_syllable) {
+        const double u = static_cast<double>(m_pos) / static_cast<double>(m_len);
+        const double env = 0.5 - 0.5 * std::cos(2.0 * s3gaze::k_pi * u);
+        m_phase += 2.0 * s3gaze::k_pi * m_f0 * (1.0 + 0.05 * std::sin(s3gaze::k_pi * u)) / 16000.0;
+        if (m_phase > 2.0 * s3gaze::k_pi) m_phase -= 2.0 * s3gaze::k_pi;
+        s = static_cast<float>(0.3 * env * (std::sin(m_phase) + 0.5 * std::sin(2 * m_phase) + 0.25 * std::sin(3 * m_phase)));
+      }
+      const float n0 = static_cast<float>(m_rng.uniform(-3e-4, 3e-4));
+      const float n1 = static_cast<float>(m_rng.uniform(-3e-4, 3e-4));
+      a[i] = (m_speaker == 0 ? s : 0.f) + n0;
+      b[i] = (m_speaker == 1 ? s : 0.f) + n1;
+      if (++m_pos >= m_len) advance();
+    }
+  }
+
+ private:
+  void next_turn() {
+    m_speaker = m_rng.bernoulli(0.8) ? 1 - m_speaker : m_speaker;
+    m_turn_left = static_cast<std::size_t>(m_rng.uniform(1.0, 6.0) * 16000.0);
+    m_f0 = (m_speaker == 0 ? 125.0 : 210.0) * m_rng.uniform(0.9, 1.1);
+    start_segment(true);
+  }
+  void start_segment(bool syllable) {
+    m_in_syllable = syllable;
+    m_pos = 0;
+    m_len = static_cast<std::size_t>((syllable ? m_rng.uniform(0.12, 0.30) : m_rng.uniform(0.04, 0.20)) * 16000.0);
+  }
+  void advance() {
+    m_turn_left = m_turn_left > m_len ? m_turn_left - m_len : 0;
+    if (m_turn_left == 0 && m_in_syllable) {
+      m_in_syllable = false;
+      m_pos = 0;
+      m_len = static_cast<std::size_t>(m_rng.uniform(0.2, 1.2) * 16000.0);
+      m_gap = true;
+      return;
+    }
+    if (m_gap) {
+      m_gap = false;
+      next_turn();
+      return;
+    }
+    start_segment(!m_in_syllable);
+  }
+  s3gaze::rng m_rng;
+  int m_speaker = 1;
+  bool m_in_syllable = false, m_gap = false;
+  std::size_t m_pos = 0, m_len = 1, m_turn_left = 0;
+  double m_f0 = 125.0, m_phase = 0.0;
+};
+
+long rss_kib() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return -1;
+  long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%ld %ld", &size, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * (sysconf(_SC_PAGESIZE) / 1024) : -1;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+TEST_CASE("long stream: 10 minutes in 10 ms blocks, no allocation, flat memory, no time drift", "[robustness][stream]") {
+  // 10 min = 60000 blocks of 160 samples (about 1-2 s in Release). Windows: the first minute
+  // after a 10 s warm-up, and the last minute.
+  constexpr std::size_t k_block = 160, k_blocks = 60000, k_warm = 1000, k_win = 6000;
+  const auto sc = two_agents();
+  run_inputs in;
+  in.seed = 7;
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == status::ok);
+  std::vector<agent_frame> out(p->max_frames(k_block) * 2);
+  std::vector<agent_frame> tail(p->frame_count(pipe_t::k_latency_samples + 4 * k_block) * 2 + 64);
+  std::vector<double> first(k_win, 0.0), last(k_win, 0.0);  // touched before any RSS reading
+  dialogue_synth synth(2026);
+  float x0[k_block], x1[k_block];
+  std::size_t frames = 0, bad = 0, errors = 0;
+  long rss_warm = -1;
+  long long allocs = -1;
+  {
+    s3gaze_test::alloc_guard g;
+    for (std::size_t i = 0; i < k_blocks; ++i) {
+      synth.fill(x0, x1, k_block);
+      s3gaze::span<const float> bl[2] = {{x0, k_block}, {x1, k_block}};
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(bl, 2), out);
+      const auto t1 = std::chrono::steady_clock::now();
+      const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+      errors += r.st != status::ok;
+      if (i >= k_warm && i < k_warm + k_win) first[i - k_warm] = us;
+      if (i >= k_blocks - k_win) last[i - (k_blocks - k_win)] = us;
+      if (i + 1 == k_warm) rss_warm = rss_kib();
+      for (std::size_t k = 0; k < r.frames * 2; ++k) bad += !finite(out[k]);
+      frames += r.frames;
+    }
+    allocs = g.count();
+  }
+  const long rss_end = rss_kib();
+  const auto r = p->finish(tail);
+  REQUIRE(r.st == status::ok);
+  for (std::size_t k = 0; k < r.frames * 2; ++k) bad += !finite(tail[k]);
+  frames += r.frames;
+  CHECK(errors == 0);
+  CHECK(bad == 0);
+  CHECK(frames == p->frame_count(k_blocks * k_block));
+  CHECK(frames == 18000);  // 600 s at 30 fps
+  // The streaming hot path allocates nothing (pipeline.hpp's contract), so memory cannot grow
+  // with the stream; RSS is a second, coarser check: at most 256 KiB (64 pages) of growth
+  // between 10 s and 10 min, which allows stack/page-touch noise but not a per-block leak
+  // (a leak of even 8 bytes per block would be 460 KiB here). The 8-hour figures are in
+  // bench/README.md ("robustness").
+  CHECK(allocs == 0);
+  REQUIRE(rss_warm > 0);
+  INFO("rss after 10 s: " << rss_warm << " KiB, after 10 min: " << rss_end << " KiB");
+#if defined(__SANITIZE_ADDRESS__) || S3GAZE_ROBUST_HAS_ASAN
+  // AddressSanitizer's shadow memory and quarantine make RSS meaningless; allocs == 0 above
+  // still holds there.
+  (void)rss_end;
+#else
+  CHECK(rss_end - rss_warm <= 256);
+#endif
+  // Per-block time: the median of the last minute within 2x that of the first minute. Medians,
+  // because on a shared machine single blocks are preempted for milliseconds (the mean and max
+  // measure the scheduler); a per-block cost growing with the stream length (a scan of
+  // everything seen so far) would show as a ratio far above 2 after 60000 blocks.
+  const double m_first = median(first), m_last = median(last);
+  INFO("median per-block time: first minute " << m_first << " us, last minute " << m_last << " us");
+  CHECK(m_first > 0.0);
+  CHECK(m_last <= 2.0 * m_first);
 }
