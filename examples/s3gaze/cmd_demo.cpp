@@ -10,6 +10,8 @@
 #include <s3gaze/io/file.hpp>
 
 #include "animate_common.hpp"
+#include <s3gaze/io/export_viewer.hpp>
+
 #include "command.hpp"
 
 static const char* k_demo_usage =
@@ -26,9 +28,8 @@ static const char* k_demo_usage =
     "  --data DEMO_DIR    where the demo dialogue is; default: $S3GAZE_DEMO_DIR, then the\n"
     "                     directory compiled in (S3GAZE_DEMO_DIR), then <exe>/../share/s3gaze/demo,\n"
     "                     then ./examples/data/demo\n"
-    "  --viewer FILE      the bundled viewer page to copy; default: $S3GAZE_VIEWER, then the\n"
-    "                     compiled-in S3GAZE_VIEWER_HTML, then <exe>/../share/s3gaze/viewer.html,\n"
-    "                     then viewer/dist/viewer.html beside the demo's source tree\n"
+    "  --viewer FILE      copy this viewer page instead of the built-in one (which has the\n"
+    "                     animation embedded, so it opens from file:// as it is)\n"
     "  --seed N, --fps N  as for s3gaze animate";
 
 namespace {
@@ -110,33 +111,21 @@ static int run_demo(s3gaze::cli::args& a) {
       for (const auto& p : *w) std::printf("wrote %s\n", p.c_str());
   }
 
-  // The viewer page (built by the viewer area: one self-contained HTML file).
-  std::string viewer;
+  // The viewer page: the bundled three.js page compiled into the library
+  // (io/export_viewer_page.hpp), with this animation embedded so it opens from file://
+  // with no server and no file picking. --viewer FILE copies another page instead.
+  const std::string dst = (fs::path(out_dir) / "viewer.html").string();
   if (a.has("--viewer")) {
-    viewer = a.get("--viewer");
-    if (first_existing({viewer}, nullptr).empty()) return cli::bad_input(viewer + ": viewer page not found");
-  } else {
-    const char* env = std::getenv("S3GAZE_VIEWER");
-    viewer = first_existing({env ? env : "",
-#ifdef S3GAZE_VIEWER_HTML
-                             S3GAZE_VIEWER_HTML,
-#endif
-                             exe.empty() ? "" : exe + "/../share/s3gaze/viewer.html",
-                             data + "/../../../viewer/dist/viewer.html"},
-                            nullptr);
-  }
-  if (!viewer.empty()) {
+    const std::string viewer = a.get("--viewer");
     auto bytes = io::read_file(viewer);
     if (!bytes) return cli::bad_input(bytes.err().message());
-    const std::string dst = (fs::path(out_dir) / "viewer.html").string();
     auto w = io::atomic_write_file(dst, *bytes);
     if (!w) return cli::bad_input(w.err().message());
-    if (!quiet) std::printf("wrote %s  (open it in a browser; it loads demo.json and the WAVs)\n", dst.c_str());
   } else {
-    std::fprintf(stderr,
-                 "s3gaze demo: note: viewer page not found (build it with 'npm --prefix viewer run build',\n"
-                 "  or pass --viewer FILE); every animation file was written\n");
+    auto w = io::write_viewer_html(dst, &*anim);
+    if (!w) return cli::bad_input(w.err().message());
   }
+  if (!quiet) std::printf("wrote %s  (open it in a browser: heads, gaze rays, timeline, audio)\n", dst.c_str());
   if (!quiet) std::printf("demo: %zu agents, %zu frames at %g fps from %s\n", anim->agents.size(), anim->frame_count, anim->fps,
                           data.c_str());
   return cli::k_exit_ok;

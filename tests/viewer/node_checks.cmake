@@ -29,3 +29,23 @@ set_tests_properties("viewer: headless Chromium" PROPERTIES
 add_test(NAME "viewer: bundled page matches viewer/src"
   COMMAND ${S3GAZE_NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/viewer/build.mjs --check)
 set_tests_properties("viewer: bundled page matches viewer/src" PROPERTIES LABELS viewer TIMEOUT 300)
+
+# The demo's own output: `s3gaze demo` writes every format and viewer.html (animation
+# embedded); the Khronos validator checks its glTF/GLB and headless Chromium plays it.
+if(TARGET s3gaze_tool)
+  set(_s3_demo ${CMAKE_CURRENT_BINARY_DIR}/demo_out)
+  add_test(NAME "demo: s3gaze demo writes every output"
+    COMMAND ${CMAKE_COMMAND} -E env S3GAZE_DEMO_OUT=${_s3_demo} $<TARGET_FILE:s3gaze_tool> demo -o ${_s3_demo} -q)
+  set_tests_properties("demo: s3gaze demo writes every output" PROPERTIES
+    FIXTURES_SETUP s3gaze_demo_files LABELS demo TIMEOUT 300)
+  add_test(NAME "export: Khronos glTF validator on the demo"
+    COMMAND ${S3GAZE_NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/export/validate_gltf.mjs
+            ${_s3_demo}/demo.gltf ${_s3_demo}/demo.glb)
+  set_tests_properties("export: Khronos glTF validator on the demo" PROPERTIES
+    FIXTURES_REQUIRED s3gaze_demo_files LABELS export TIMEOUT 300)
+  add_test(NAME "viewer: demo output in headless Chromium"
+    COMMAND ${S3GAZE_NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_test.mjs ${_s3_demo}
+            --anim demo.json --shot ${_s3_demo}/viewer_screenshot.png)
+  set_tests_properties("viewer: demo output in headless Chromium" PROPERTIES
+    FIXTURES_REQUIRED s3gaze_demo_files LABELS viewer TIMEOUT 300 RUN_SERIAL ON)
+endif()
