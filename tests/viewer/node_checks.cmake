@@ -35,7 +35,7 @@ set_tests_properties("viewer: bundled page matches viewer/src" PROPERTIES LABELS
 if(TARGET s3gaze_tool)
   set(_s3_demo ${CMAKE_CURRENT_BINARY_DIR}/demo_out)
   add_test(NAME "demo: s3gaze demo writes every output"
-    COMMAND ${CMAKE_COMMAND} -E env S3GAZE_DEMO_OUT=${_s3_demo} $<TARGET_FILE:s3gaze_tool> demo -o ${_s3_demo} -q)
+    COMMAND $<TARGET_FILE:s3gaze_tool> demo -o ${_s3_demo} -q)
   set_tests_properties("demo: s3gaze demo writes every output" PROPERTIES
     FIXTURES_SETUP s3gaze_demo_files LABELS demo TIMEOUT 300)
   add_test(NAME "export: Khronos glTF validator on the demo"
