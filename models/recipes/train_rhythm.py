@@ -125,7 +125,9 @@ def main():
         out = []
         with torch.no_grad():
             for x, y in zip(xte, yte):
-                p = model(torch.from_numpy((x - mean) / std)[None])[0].numpy()
+                # Chunks of 2000 frames: the band mask and attention matrix grow as T^2.
+                xn = torch.from_numpy((x - mean) / std)
+                p = np.concatenate([model(xn[s:s + 2000][None])[0].numpy() for s in range(0, len(xn), 2000)])
                 out.append((np.radians(p), y))
         model.train()
         pred = np.concatenate([p for p, _ in out])

@@ -235,3 +235,70 @@ TEST_CASE("head teacher: deterministic and quiet without speech", "[models][head
   std::vector<motion::head_offset> bad(n - 1);
   REQUIRE(motion::run_head_teacher(pr, 100.0, 5, bad) == status::invalid_argument);
 }
+
+TEST_CASE("teacher_aversion_policy (experimental): the teacher from the planner's 134-value features", "[models][teacher]") {
+  // Speech flags of synthetic dialogues -> the planner's turn timing (VAD-only, no transcript)
+  // -> features [130..133] -> the policy.
+  const double fps = 100.0, secs = 600.0;
+  const std::size_t n = static_cast<std::size_t>(secs * fps);
+  std::vector<speech_interval> a(4000), b(4000), ta(4000), tb(4000);
+  std::vector<std::uint8_t> focus;
+  std::vector<teacher_input> ins;
+  std::vector<speech_interval> turns;
+  std::vector<teacher_input> in(n);
+  double offset = 0;
+  for (int d = 0; d < 4; ++d) {
+    std::size_t na = 0, nb = 0;
+    REQUIRE(generate_dialogue_timing(secs, 8800 + d, a, na, b, nb) == status::ok);
+    for (int side = 0; side < 2; ++side) {
+      span<const speech_interval> own(side ? b.data() : a.data(), side ? nb : na);
+      span<const speech_interval> par(side ? a.data() : b.data(), side ? na : nb);
+      const std::size_t nto = segment_turns(own, par, ta), ntp = segment_turns(par, own, tb);
+      REQUIRE(make_teacher_inputs(own, par, span<const speech_interval>(ta.data(), nto),
+                                  span<const speech_interval>(tb.data(), ntp), fps, in) == status::ok);
+      std::vector<std::uint8_t> fo(n), fp(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        fo[k] = in[k].own_speaking;
+        fp[k] = in[k].partner_speaking;
+      }
+      std::vector<turn_timing> tt(n);
+      REQUIRE(compute_turn_timing(span<const std::uint8_t>(fo), span<const std::uint8_t>(fp),
+                                  span<const interval>(), span<turn_timing>(tt)) == status::ok);
+      teacher_aversion_policy pol;
+      pol.reset(31 + d * 2 + side);
+      float x[k_aversion_feature_count] = {};
+      for (std::size_t k = 0; k < n; ++k) {
+        x[aversion_feature::k_own_speaking] = tt[k].own_speaking ? 1.f : 0.f;
+        x[aversion_feature::k_partner_speaking] = tt[k].partner_speaking ? 1.f : 0.f;
+        x[aversion_feature::k_turn_elapsed] = tt[k].own_speaking ? tt[k].turn_elapsed_s : 0.f;
+        x[aversion_feature::k_sentence_remaining] = tt[k].own_speaking ? tt[k].sentence_remaining_s : 0.f;
+        const float p = pol(x);
+        REQUIRE((p == 0.f || p == 1.f));
+        focus.push_back(p > 0.5f ? 0 : 1);
+        ins.push_back(in[k]);
+      }
+      for (std::size_t i = 0; i < nto; ++i) turns.push_back({ta[i].start_s + offset, ta[i].end_s + offset});
+      offset += secs;
+    }
+  }
+  std::vector<float> scratch(focus.size() / 2 + 2);
+  gaze_stats s;
+  REQUIRE(compute_gaze_stats(focus, ins, turns, fps, scratch, s) == status::ok);
+  const double pre = (s.onset[0] + s.onset[1] + s.onset[2]) / 3.0;
+  const double dip = (s.onset[3] + s.onset[4]) / 2.0;
+  INFO("focus " << s.focus_share << " speaking " << s.focus_share_speaking << " listening "
+                << s.focus_share_listening << " medians " << s.focus_median_s << " " << s.aversion_median_s
+                << " onset pre " << pre << " dip " << dip);
+  // NOT calibrated in this mode (measured: focus 0.63, speaking 0.61, listening 0.66, no
+  // clear onset dip; docs/models.md). Only what holds is asserted: it averts and focuses in
+  // plausible proportions, with bouts of human-like length.
+  REQUIRE(s.focus_share > 0.5);
+  REQUIRE(s.focus_share < 0.85);
+  REQUIRE(s.n_aversion_bouts > 500);
+  REQUIRE(s.focus_median_s > 1.0);
+  REQUIRE(s.focus_median_s < 4.0);
+  REQUIRE(s.aversion_median_s > 0.5);
+  REQUIRE(s.aversion_median_s < 2.0);
+  (void)pre;
+  (void)dip;
+}

@@ -37,6 +37,7 @@
 #include "../core/rng.hpp"
 #include "../core/span.hpp"
 #include "../core/status.hpp"
+#include "aversion_features.hpp"
 
 namespace s3gaze::gaze {
 
@@ -543,4 +544,85 @@ inline status compute_gaze_stats(span<const std::uint8_t> focus, span<const teac
   return status::ok;
 }
 
+// ---------------------------------------------------------------------------------------
+// The teacher as an aversion policy of the planner (gaze/aversion_policy.hpp interface):
+// reads only the turn-timing inputs [130..133] of the 134-value feature vector.
+// ---------------------------------------------------------------------------------------
+
+/// statistical_gaze_teacher behind the planner's aversion-policy interface
+/// (`reset(seed)`, `float operator()(const float* features)`, one call per 100 Hz frame).
+/// Own turns are rebuilt from [130] with the teacher's turn rules (pauses up to
+/// turn_rules::max_pause_s keep the turn); [133] (seconds until the own sentence ends) is
+/// can optionally be used as the lookahead to the turn end (lookback_from_sentence_end) when it
+/// is below the saturation of the VAD-only tracker (`vad_lookahead_s`, 1 s). There is no
+/// lookahead to own onsets, so cognitive aversions start at the onset. Output: 1 while
+/// averted, 0 otherwise (the planner's |dp| > 0.2 rule then switches on every change).
+/// EXPERIMENTAL: the fitted defaults assume the offline lookahead; in this streaming mode the
+/// measured statistics are off (tests/models: focus 0.63, speaking 0.61, listening 0.66, no
+/// clear onset dip, against 0.72 / 0.69 / 0.76 and a 0.11 dip). Re-fit before relying on it.
+class teacher_aversion_policy {
+ public:
+  teacher_params params{};
+  turn_rules rules{};
+  double vad_lookahead_s = 1.0;
+  /// Treat [133] (own sentence end, or with VAD only the end of the speech run) as the turn
+  /// end for the look-back. Off by default: [133] cannot tell a sentence end or a pause from
+  /// the end of the turn, and a look-back held from the first pause on suppresses the
+  /// speaker's regulating aversions (measured: speaking focus 0.74 > listening 0.73).
+  bool lookback_from_sentence_end = false;
+
+  void reset(std::uint64_t seed) noexcept {
+    m_teacher.set_params(params);
+    m_teacher.reset(seed);
+    m_in_turn = false;
+    m_silence_s = 0.0;
+    m_partner_in_pause_s = 0.0;
+    m_turn_s = 0.0;
+    m_partner_turn = false;
+    m_partner_silence_s = 0.0;
+  }
+
+  float operator()(const float* f) noexcept {
+    constexpr double dt = 1.0 / k_feature_rate_hz;
+    const bool own = f[aversion_feature::k_own_speaking] > 0.5f;
+    const bool partner = f[aversion_feature::k_partner_speaking] > 0.5f;
+    if (own) {
+      if (!m_in_turn) m_turn_s = 0.0;
+      m_in_turn = true;
+      m_silence_s = 0.0;
+      m_partner_in_pause_s = 0.0;
+    } else if (m_in_turn) {
+      m_silence_s += dt;
+      if (partner) m_partner_in_pause_s += dt;
+      if (m_silence_s > rules.max_pause_s || m_partner_in_pause_s > rules.max_partner_s) m_in_turn = false;
+    }
+    if (partner) {
+      m_partner_turn = true;
+      m_partner_silence_s = 0.0;
+    } else if (m_partner_turn) {
+      m_partner_silence_s += dt;
+      if (m_partner_silence_s > rules.max_pause_s) m_partner_turn = false;
+    }
+    teacher_input in;
+    in.own_speaking = own;
+    in.partner_speaking = partner;
+    in.own_turn = m_in_turn;
+    in.partner_turn = m_partner_turn && !m_in_turn;
+    in.boundary = m_in_turn && m_prev_own && !own;
+    in.s_since_turn_start = static_cast<float>(m_turn_s);
+    const float rem = f[aversion_feature::k_sentence_remaining];
+    if (lookback_from_sentence_end && own && rem > 0.f && rem < static_cast<float>(vad_lookahead_s) - 0.015f)
+      in.s_until_turn_end = rem;
+    m_prev_own = own;
+    if (m_in_turn) m_turn_s += dt;
+    return m_teacher.step(in, dt).p_avert;
+  }
+
+ private:
+  statistical_gaze_teacher m_teacher{};
+  bool m_in_turn = false, m_partner_turn = false, m_prev_own = false;
+  double m_silence_s = 0.0, m_partner_in_pause_s = 0.0, m_turn_s = 0.0, m_partner_silence_s = 0.0;
+};
+
 }  // namespace s3gaze::gaze
+
