@@ -203,7 +203,9 @@ class feature_extractor {
         v = 0.0f;
         ++m_non_finite;
       }
-      m_raw[static_cast<std::size_t>(m_n_in) & (k_ring - 1)] = v;
+      const std::size_t at = static_cast<std::size_t>(m_n_in) & (k_ring - 1);
+      m_raw[at] = v;
+      m_raw[at + k_ring] = v;  // mirror: any window of <= k_ring samples is contiguous
       ++m_n_in;
     }
     return n;
@@ -281,8 +283,8 @@ class feature_extractor {
       const std::int64_t c = 2 * m_n_dec;
       float s = 0.0f;
       if (c - k_dec_half >= 0 && c + k_dec_half < m_n_in) {
-        const std::size_t base = static_cast<std::size_t>(c - k_dec_half);
-        for (int i = 0; i < k_dec_taps; ++i) s += m_dec_h[i] * m_raw[(base + i) & (k_ring - 1)];
+        const float* S3GAZE_RESTRICT x = m_raw + (static_cast<std::size_t>(c - k_dec_half) & (k_ring - 1));
+        for (int i = 0; i < k_dec_taps; ++i) s += m_dec_h[i] * x[i];
       } else {
         for (int i = 0; i < k_dec_taps; ++i) s += m_dec_h[i] * raw(c - k_dec_half + i);
       }
@@ -301,12 +303,22 @@ class feature_extractor {
     // the emphasised domain, as psf pads the emphasised signal.
     const std::int64_t end = m_n_total >= 0 ? m_n_total : m_n_in;
     float xm = 0.0f;
-    for (int i = 0; i < 400; ++i) {
-      const std::int64_t n = base + i;
-      const float x0 = raw(n);
-      m_x[i] = x0;
-      xm += x0;
-      m_frame[i] = n < end ? (n == 0 ? sc * x0 : sc * x0 - a * (sc * raw(n - 1))) : 0.0f;
+    if (base >= 1 && base + 400 <= end) {  // the common case: contiguous, no edges
+      const float* S3GAZE_RESTRICT x = m_raw + (static_cast<std::size_t>(base - 1) & (k_ring - 1));
+      for (int i = 0; i < 400; ++i) {
+        const float x0 = x[i + 1];
+        m_x[i] = x0;
+        xm += x0;
+        m_frame[i] = sc * x0 - a * (sc * x[i]);
+      }
+    } else {
+      for (int i = 0; i < 400; ++i) {
+        const std::int64_t n = base + i;
+        const float x0 = raw(n);
+        m_x[i] = x0;
+        xm += x0;
+        m_frame[i] = n < end ? (n == 0 ? sc * x0 : sc * x0 - a * (sc * raw(n - 1))) : 0.0f;
+      }
     }
     for (int i = 400; i < 512; ++i) m_frame[i] = 0.0f;
     // Intensity.
@@ -431,7 +443,7 @@ class feature_extractor {
   alignas(64) float m_pr[257] = {};
   alignas(64) float m_seg[pitch_analyzer::k_window] = {};
   // stream state
-  alignas(64) float m_raw[k_ring] = {};
+  alignas(64) float m_raw[2 * k_ring] = {};
   alignas(64) float m_dec[k_dec_ring] = {};
   feature_frame m_pending[k_L + 1] = {};
   bool m_raw_flag[k_flag_ring] = {};

@@ -171,6 +171,7 @@ class pitch_tracker {
     const int col = static_cast<int>(m_count % k_cols);
     column& cur = m_cols[col];
     cur.c = c;
+    for (int i = 0; i < c.n; ++i) cur.log2f[i] = c.f_hz[i] > 0.0f ? std::log2(c.f_hz[i]) : 0.0f;
     if (m_count == 0) {
       for (int i = 0; i < c.n; ++i) {
         cur.delta[i] = c.strength[i];
@@ -187,7 +188,7 @@ class pitch_tracker {
           const float fj = prev.c.f_hz[j];
           float cost;
           if (fi > 0.0f && fj > 0.0f) {
-            const float l = std::log2(fi / fj);
+            const float l = cur.log2f[i] - prev.log2f[j];
             cost = m_p.octave_jump_cost * (l < 0 ? -l : l);
           } else if (fi > 0.0f || fj > 0.0f) {
             cost = m_p.voiced_unvoiced_cost;
@@ -231,6 +232,7 @@ class pitch_tracker {
   struct column {
     pitch_candidates c;
     float delta[pitch_candidates::k_max];
+    float log2f[pitch_candidates::k_max];
     std::uint8_t back[pitch_candidates::k_max];
   };
   pitch_params m_p{};
