@@ -59,13 +59,13 @@ int run_rhythm_extract(s3gaze::cli::args& a) {
   if (!ok(st))
     return cli::bad_input(in_path + ": cannot extract the rhythm (" + to_string(st) +
                           "): needs at least 2 frames, one of them tracked");
-  std::string s;
-  char buf[160];
+  std::string s = "# s3gaze rhythm-extract " + in_path + "\n";
+  char buf[1400];  // %.6f/%.4f of any finite double fit (DBL_MAX has 309 digits)
   std::snprintf(buf, sizeof buf,
-                "# s3gaze rhythm-extract %s\n# windows=%zu subtracted=%zu mean_normalised_cost=%.4f "
-                "window_s=%.3f hop_s=%.3f gain=%s\n",
-                in_path.c_str(), res.windows, res.subtracted_windows, res.mean_cost,
-                cfg.window_s, cfg.hop_s, cfg.fit_gain ? "fit" : "1");
+                "# windows=%zu subtracted=%zu mean_normalised_cost=%.4f window_s=%.3f hop_s=%.3f "
+                "gain=%s\n",
+                res.windows, res.subtracted_windows, res.mean_cost, cfg.window_s, cfg.hop_s,
+                cfg.fit_gain ? "fit" : "1");
   s += buf;
   s += "time_s,pitch_deg,yaw_deg,roll_deg\n";
   for (std::size_t i = 0; i < res.time_s.size(); ++i) {

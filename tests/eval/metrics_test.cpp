@@ -190,6 +190,14 @@ TEST_CASE("labels and interval CSVs read and report errors", "[eval][io]") {
   CHECK(back->labels.time_s == l.time_s);
   REQUIRE(back->comments.size() == 1);
   CHECK(back->comments[0] == "partner_yaw_deg=1.000");
+  // Regression (found by fuzz_labels_csv): a huge time used to be cut by a 64-byte buffer.
+  eval::label_track huge;
+  huge.time_s = {0.0, 2.3e60};
+  huge.state = {1, 0};
+  auto hb = io::parse_labels_or_intervals_csv(io::format_labels_csv(huge), "huge.csv");
+  REQUIRE(hb.ok());
+  CHECK(hb->labels.state == huge.state);
+  CHECK(hb->labels.time_s[1] == Approx(2.3e60));
   auto bad_state = io::parse_labels_or_intervals_csv("time_s,state\n0,0\n1,2\n", "s.csv");
   REQUIRE_FALSE(bad_state.ok());
   CHECK(bad_state.err().where == "line 3, column 2 (state)");

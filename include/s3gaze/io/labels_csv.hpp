@@ -119,7 +119,7 @@ inline std::string format_labels_csv(const eval::label_track& labels,
   std::string s;
   for (const std::string& c : comments) s += "# " + c + "\n";
   s += "time_s,state\n";
-  char buf[64];
+  char buf[400];  // %.6f of any finite double fits (DBL_MAX has 309 digits)
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::snprintf(buf, sizeof buf, "%.6f,%d\n", labels.time_s[i], static_cast<int>(labels.state[i]));
     s += buf;

@@ -116,8 +116,10 @@ inline std::string cell_place(std::size_t line, std::size_t col, std::string_vie
 
 /// Parses a finite double occupying the whole cell.
 inline bool parse_double(std::string_view cell, double& v) {
-  if (cell.empty() || cell.size() > 64) return false;
-  char buf[80];
+  // 400 bytes hold any finite double in fixed notation (DBL_MAX has 309 digits), so what
+  // format_labels_csv writes always reads back.
+  if (cell.empty() || cell.size() > 400) return false;
+  char buf[416];
   cell.copy(buf, cell.size());
   buf[cell.size()] = '\0';
   char* end = nullptr;
