@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
 # Installs what s3gaze needs on Debian 12 (idempotent, quiet). Run as root (or with sudo).
-#   scripts/deps.sh          build + test dependencies (what CI needs)
-#   scripts/deps.sh --train  also python3-torch, for retraining the default models
+#   scripts/deps.sh          build + test dependencies (what CI needs; python3-torch is among
+#                            them: the retraining walk-through test trains a tiny model)
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build git pkg-config
       libeigen3-dev libxsimd-dev nlohmann-json3-dev catch2 libbenchmark-dev
-      python3 python3-numpy espeak-ng sox
+      python3 python3-numpy python3-torch espeak-ng sox
       g++-aarch64-linux-gnu qemu-user gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
       clang libclang-rt-14-dev chromium)
-if [ "${1:-}" = "--train" ]; then pkgs+=(python3-torch); fi
 command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)
 missing=()
 for p in "${pkgs[@]}"; do
