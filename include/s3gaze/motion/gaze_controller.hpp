@@ -510,10 +510,15 @@ class gaze_controller {
     // Eye angles toward the look-at point (vergence, VOR), plus the fixational offset: a
     // microsaccade is a conjugate eye rotation, so it is added to both eyes' angles (the gaze
     // error it causes is at most microsaccade.radius, whatever the distance).
+    // Yaw branch (matters only for points behind the head): the one of the gaze curve itself,
+    // gaze yaw minus head yaw, which is continuous in time. The previous (clamped) eye yaw is
+    // no hint there: a point crossing the back of the head would flip a saturated eye from
+    // one limit to the other (90 deg) between two frames.
+    const double yaw_hint = gy - f.head.yaw;
     ik::yaw_pitch l = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.left_offset(), f.look_at_world,
-                                         m_prev_eyes.left.yaw);
+                                         yaw_hint);
     ik::yaw_pitch r = ik::eye_angles_raw(wfh, m_rig.head_pivot_world, m_rig.eyes.right_offset(), f.look_at_world,
-                                         m_prev_eyes.right.yaw);
+                                         yaw_hint);
     l.yaw += ms[0];
     l.pitch += ms[1];
     r.yaw += ms[0];
