@@ -18,7 +18,7 @@ endif()
 set(S3GAZE_TEST_AREAS "" CACHE STRING "Only build these test folders (empty = all)")
 file(GLOB _entries RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area IN LISTS _entries)
-  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area} OR area MATCHES "^(support|data|consumer|fuzz|embedded)$")
+  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area} OR area MATCHES "^(support|data|consumer|fuzz|embedded|assert_modes)$")
     continue()
   endif()
   if(S3GAZE_TEST_AREAS AND NOT area IN_LIST S3GAZE_TEST_AREAS)
@@ -51,3 +51,19 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   include(${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_checks.cmake)
 endif()
+
+# S3GAZE_ASSERT's other modes (the unit tests use THROW): one tiny program per mode, each
+# built without exceptions so the mode is the only thing that differs.
+foreach(mode none handler abort)
+  add_executable(assert_mode_${mode} assert_modes/assert_${mode}.cpp)
+  target_link_libraries(assert_mode_${mode} PRIVATE s3gaze::s3gaze)
+  target_compile_options(assert_mode_${mode} PRIVATE -fno-exceptions -fno-rtti)
+  if(mode STREQUAL "abort")
+    add_test(NAME "core: S3GAZE_ASSERT mode ${mode}"
+      COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:assert_mode_${mode}>
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/assert_modes/expect_abort.cmake)
+  else()
+    add_test(NAME "core: S3GAZE_ASSERT mode ${mode}" COMMAND assert_mode_${mode})
+  endif()
+  set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
+endforeach()
