@@ -694,6 +694,27 @@ TEST_CASE("hotspots moving faster than the eyes can follow", "[robustness][scene
   REQUIRE(off.init == status::ok);
   REQUIRE(off.st == status::ok);
   check_frames(off.frames, 2, tr[0].size(), 100);
+  // The gaze (head + eye) moves by sub-movements, not by teleporting to wherever the hotspot
+  // happens to be, and a saturated eye does not flip from one limit to the other when the
+  // point crosses the back of the head (it used to: 90 deg between two frames). Bound: 20 deg
+  // per 10 ms frame. Measured here: 15.3 deg (1530 deg/s, head and eyes turning together),
+  // which is above human saccade peak velocities (~700 deg/s): a calibration question for
+  // the motion layer, not a discontinuity.
+  double max_step = 0;
+  for (std::size_t k = 1; k < off.frames.size() / 2; ++k)
+    for (std::size_t a = 0; a < 2; ++a) {
+      const agent_frame& p = off.frames[2 * (k - 1) + a];
+      const agent_frame& c = off.frames[2 * k + a];
+      for (int e = 0; e < 2; ++e) {
+        const float* pe = e ? p.eye_right : p.eye_left;
+        const float* ce = e ? c.eye_right : c.eye_left;
+        const double dp = (c.head[0] + ce[0]) - (p.head[0] + pe[0]);
+        const double dy = (c.head[1] + ce[1]) - (p.head[1] + pe[1]);
+        max_step = std::max(max_step, std::hypot(dp, dy));
+      }
+    }
+  INFO("largest gaze step per 10 ms frame: " << s3gaze::rad2deg(max_step) << " deg");
+  CHECK(s3gaze::rad2deg(max_step) <= 20.0);
 }
 
 // =============================================================================================
