@@ -3,10 +3,14 @@
 //   BM_pipeline_offline     init() + run() over 60 s; counter x_realtime = audio s / wall s
 //   BM_pipeline_stream_10ms process() of one 10 ms block (160 samples x 2 agents), timed per
 //                           block over the 60 s stream; counters p50_us, p99_us, max_us
+//   BM_pipeline_features_only the audio front end alone (the pipeline's features slot, two
+//                           agents, 160-sample pushes as the pipeline does, 60 s): its share of
+//                           BM_pipeline_offline is the part the other stages cannot reduce
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -113,6 +117,31 @@ void BM_pipeline_stream_10ms(benchmark::State& state) {
   state.counters["x_realtime"] = benchmark::Counter(60.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_pipeline_stream_10ms)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_pipeline_features_only(benchmark::State& state) {
+  const dialogue& d = sixty_seconds();
+  if (!d.ok) {
+    state.SkipWithError("demo dialogue not found");
+    return;
+  }
+  using fx_t = pipe_t::features_type;
+  auto fx = std::make_unique<fx_t[]>(2);
+  pipe_t::feature_frame f{};
+  std::int64_t frames = 0;
+  for (auto _ : state) {
+    for (int a = 0; a < 2; ++a) fx[a].reset();
+    for (std::size_t off = 0; off + 160 <= d.job.samples; off += 160) {
+      for (int a = 0; a < 2; ++a) {
+        fx[a].push(d.job.tracks[static_cast<std::size_t>(a)].data() + off, 160);
+        while (fx[a].pull(f)) ++frames;
+      }
+    }
+    benchmark::DoNotOptimize(f);
+  }
+  benchmark::DoNotOptimize(frames);
+  state.counters["x_realtime"] = benchmark::Counter(60.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_pipeline_features_only)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 
