@@ -119,7 +119,7 @@ std::string demo_dir() { return std::string(S3GAZE_SOURCE_DIR) + "/examples/data
 
 }  // namespace
 
-TEST_CASE("--version, --help and help animate document the tool", "[cli][help]") {
+TEST_CASE("the tool documents itself: --version, --help, help animate", "[cli][help]") {
   const auto v = run("--version");
   CHECK(v.code == 0);
   CHECK(contains(v.out, "s3gaze "));
@@ -198,7 +198,7 @@ TEST_CASE("every format, from the extension or --format", "[cli][formats]") {
   CHECK(run("animate " + f.p("scene.json") + " -o " + f.p("y.json") + " --format fbx").code == 2);
 }
 
-TEST_CASE("--stream BLOCK gives byte-identical output to the offline run", "[cli][stream]") {
+TEST_CASE("animate --stream BLOCK gives byte-identical output to the offline run", "[cli][stream]") {
   const std::string scene = "'" + demo_dir() + "/scene.json'";
   fixture f;
   for (const char* ext : {"json", "glb"}) {
