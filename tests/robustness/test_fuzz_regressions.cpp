@@ -6,6 +6,7 @@
 #include <string>
 
 #include <s3gaze/io/file.hpp>
+#include <s3gaze/io/rttm.hpp>
 #include <s3gaze/io/wav.hpp>
 
 namespace {
@@ -32,4 +33,17 @@ TEST_CASE("float WAV with out-of-range samples is rejected or sanitised", "[robu
     REQUIRE(std::isfinite(x));
     REQUIRE(std::fabs(x) <= 65536.0f);
   }
+}
+
+// fuzz_rttm: a 95-digit channel number overflowed the int conversion (UB).
+TEST_CASE("RTTM with an absurd channel number is a clear error", "[robustness][rttm][fuzz]") {
+  const std::string path = data_path("fuzz_rttm_huge_channel.rttm");
+  auto bytes = s3gaze::io::read_file(path);
+  REQUIRE(bytes);
+  REQUIRE_FALSE(bytes->empty());
+  auto r = s3gaze::io::read_rttm(path);
+  REQUIRE_FALSE(r);
+  CHECK_THAT(r.err().message(), Catch::Contains("fuzz_rttm_huge_channel.rttm"));
+  CHECK_THAT(r.err().message(), Catch::Contains("line 3, field 3 (chnl)"));
+  CHECK_THAT(r.err().message(), Catch::Contains("channel must be an integer"));
 }

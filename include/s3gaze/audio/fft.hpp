@@ -89,6 +89,12 @@ class real_fft {
         float* S3GAZE_RESTRICT ai = zi + g;
         float* S3GAZE_RESTRICT br = zr + g + m;
         float* S3GAZE_RESTRICT bi = zi + g + m;
+        // The four halves never overlap; GCC 12 does not vectorise this loop on its own
+        // (too many run-time alias checks), and the pragma changes no result bits: each
+        // element's operations stay the same and in the same order.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
         for (int j = 0; j < m; ++j) {
           const float tr = br[j] * wr[j] - bi[j] * wi[j];
           const float ti = br[j] * wi[j] + bi[j] * wr[j];

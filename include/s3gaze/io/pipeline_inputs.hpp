@@ -30,6 +30,7 @@
 #include "animation.hpp"
 #include "error.hpp"
 #include "file.hpp"
+#include "rttm.hpp"
 #include "scene.hpp"
 #include "script.hpp"
 #include "wav.hpp"
@@ -66,54 +67,6 @@ inline bool ends_sentence(const std::string& w) {
   std::size_t e = w.size();
   while (e > 0 && (w[e - 1] == ' ' || w[e - 1] == '"' || w[e - 1] == '\'' || w[e - 1] == ')')) --e;
   return e > 0 && (w[e - 1] == '.' || w[e - 1] == '?' || w[e - 1] == '!');
-}
-
-/// RTTM lines: SPEAKER file chnl tbeg tdur <NA> <NA> name <NA> <NA>. Blank lines and lines
-/// starting with '#' or ';' are skipped; other record types (SPKR-INFO, ...) are ignored.
-struct rttm_entry {
-  std::string speaker;
-  double start_s, end_s;
-  int line;
-};
-inline result<std::vector<rttm_entry>> parse_rttm(const std::string& text, const std::string& file) {
-  std::vector<rttm_entry> out;
-  std::size_t pos = 0;
-  int line_no = 0;
-  while (pos <= text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) nl = text.size();
-    std::string line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    ++line_no;
-    std::vector<std::string> f;
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-      std::size_t j = i;
-      while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
-      if (j > i) f.push_back(line.substr(i, j - i));
-      i = j;
-    }
-    if (f.empty() || f[0][0] == '#' || f[0][0] == ';') continue;
-    if (f[0] != "SPEAKER") continue;
-    const std::string where = "line " + std::to_string(line_no);
-    if (f.size() < 8) return make_error(file, where, "RTTM SPEAKER line needs at least 8 fields, found " + std::to_string(f.size()));
-    double tb = 0, td = 0;
-    try {
-      std::size_t used = 0;
-      tb = std::stod(f[3], &used);
-      if (used != f[3].size()) throw std::invalid_argument("x");
-      td = std::stod(f[4], &used);
-      if (used != f[4].size()) throw std::invalid_argument("x");
-    } catch (const std::exception&) {
-      return make_error(file, where, "onset '" + f[3] + "' or duration '" + f[4] + "' is not a number");
-    }
-    if (!std::isfinite(tb) || !std::isfinite(td)) return make_error(file, where, "onset or duration is not finite");
-    if (tb < 0 || td < 0) return make_error(file, where, "negative onset or duration");
-    out.push_back({f[7], tb, tb + td, line_no});
-    if (nl == text.size()) break;
-  }
-  return out;
 }
 
 inline std::string seconds(double s) {
@@ -155,18 +108,16 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
     if (!w) return w.err();
     job.tracks.push_back(std::move(w->samples));
     job.track_paths.push_back(job.scene.mix);
-    auto text = read_file(job.scene.rttm);
-    if (!text) return text.err();
-    auto entries = detail::parse_rttm(*text, job.scene.rttm);
-    if (!entries) return entries.err();
-    for (const auto& e : *entries) {
+    auto rttm = read_rttm(job.scene.rttm);
+    if (!rttm) return rttm.err();
+    for (const auto& e : rttm->segments) {
       int agent = -1;
       for (std::size_t a = 0; a < n; ++a)
         if (job.scene.media[a].rttm_speaker == e.speaker) agent = static_cast<int>(a);
       if (agent < 0)
         return make_error(job.scene.rttm, "line " + std::to_string(e.line),
                           "speaker '" + e.speaker + "' is not the rttm_speaker of any agent in " + scene_path);
-      job.speech.push_back({static_cast<std::uint8_t>(agent), e.start_s, e.end_s});
+      job.speech.push_back({static_cast<std::uint8_t>(agent), e.start_s, e.end_s()});
     }
   } else {
     for (std::size_t a = 0; a < n; ++a)

@@ -30,6 +30,7 @@ struct rttm_segment {
   double start_s = 0;
   double duration_s = 0;
   std::string speaker;
+  int line = 0;  ///< 1-based line of the record in the file (for error messages)
   double end_s() const { return start_s + duration_s; }
 };
 
@@ -68,12 +69,17 @@ inline result<rttm_data> parse_rttm(const std::string& text, const std::string& 
     };
     double ch = 1;
     if (!num(f[2], "chnl", ch)) return make_error(name, where + ", field 3 (chnl)", "not a number: '" + f[2] + "'");
+    // A channel is a small non-negative integer; anything else would overflow the int
+    // conversion (found by fuzzing: a 95-digit channel number).
+    if (!(ch >= 0 && ch <= 65535 && ch == std::floor(ch)))
+      return make_error(name, where + ", field 3 (chnl)", "channel must be an integer in [0, 65535]: '" + f[2] + "'");
     s.channel = static_cast<int>(ch);
     if (!num(f[3], "tbeg", s.start_s)) return make_error(name, where + ", field 4 (tbeg)", "not a number: '" + f[3] + "'");
     if (!num(f[4], "tdur", s.duration_s)) return make_error(name, where + ", field 5 (tdur)", "not a number: '" + f[4] + "'");
     if (s.start_s < 0) return make_error(name, where + ", field 4 (tbeg)", "negative start time");
     if (s.duration_s < 0) return make_error(name, where + ", field 5 (tdur)", "negative duration");
     s.speaker = f[7];
+    s.line = lineno;
     if (std::find(d.speakers.begin(), d.speakers.end(), s.speaker) == d.speakers.end()) d.speakers.push_back(s.speaker);
     d.segments.push_back(std::move(s));
   }
