@@ -70,17 +70,6 @@ std::string tmp_dir() {
   return p.string();
 }
 
-void write_bytes(const std::string& path, const std::string& b) {
-  std::ofstream f(path, std::ios::binary);
-  f << b;
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 // problem), run as a user would: the binary at S3GAZE_TOOL_PATH in a scratch directory.
 #include <catch2/catch.hpp>
 
+#include "support/run_tool.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,22 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct run_result {
-  int code;
-  std::string out;  // stdout + stderr
-};
-
-run_result run(const std::string& args) {
-  const std::string cmd = std::string(S3GAZE_TOOL_PATH) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  std::string out;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = ::pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using run_result = s3gaze_test::tool_result;
+constexpr auto run = &s3gaze_test::run_tool;
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

@@ -8,6 +8,8 @@
 // generated here, never committed.
 #include <catch2/catch.hpp>
 
+#include "support/run_tool.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -226,22 +228,8 @@ std::vector<float> speech(double seconds, double on_s, double off_s, double f0 =
 // ---------------------------------------------------------------------------------------------
 // Tool drivers.
 
-struct tool_result {
-  int code;
-  std::string out;  // stdout + stderr
-};
-
-tool_result tool(const std::string& args) {
-  const std::string cmd = std::string(S3GAZE_TOOL_PATH) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  std::string out;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = ::pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using s3gaze_test::tool_result;
+constexpr auto tool = &s3gaze_test::run_tool;
 
 bool contains(const std::string& s, const std::string& sub) { return s.find(sub) != std::string::npos; }
 
