@@ -33,7 +33,9 @@ for s in "${stages[@]}"; do
       cmake --preset aarch64 -DS3GAZE_TEST_AREAS="${S3GAZE_AARCH64_AREAS:-core;net;audio;gaze;ik;motion}" >/dev/null
       cmake --build --preset aarch64 -j"$jobs"
       stamp "aarch64 tests (qemu-aarch64)"
-      ctest --preset aarch64 -j"$jobs"
+      # The tool is not cross-built (S3GAZE_BUILD_EXAMPLES=OFF), so the one test that drives
+      # it is run by the native stages only.
+      ctest --preset aarch64 -j"$jobs" -E "features tool tests"
       ;;
     asan)
       stamp "ASan+UBSan build"

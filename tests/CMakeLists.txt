@@ -59,8 +59,10 @@ foreach(mode none handler abort)
   target_link_libraries(assert_mode_${mode} PRIVATE s3gaze::s3gaze)
   target_compile_options(assert_mode_${mode} PRIVATE -fno-exceptions -fno-rtti)
   if(mode STREQUAL "abort")
+    # Cross builds run the program through the emulator (its list joined with '|').
+    string(REPLACE ";" "|" _emu "${CMAKE_CROSSCOMPILING_EMULATOR}")
     add_test(NAME "core: S3GAZE_ASSERT mode ${mode}"
-      COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:assert_mode_${mode}>
+      COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:assert_mode_${mode}> "-DEMU=${_emu}"
               -P ${CMAKE_CURRENT_SOURCE_DIR}/assert_modes/expect_abort.cmake)
   else()
     add_test(NAME "core: S3GAZE_ASSERT mode ${mode}" COMMAND assert_mode_${mode})
