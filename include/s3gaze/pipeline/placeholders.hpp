@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "../audio/features.hpp"
 #include "../core/math.hpp"
 #include "../core/ring_buffer.hpp"
 #include "../core/rng.hpp"
@@ -27,17 +28,8 @@
 
 namespace s3gaze::pipeline::placeholder {
 
-/// The feature fields the audio front end produces; here only energy_db and speech are set.
-struct feature_frame {
-  float mfcc[13];
-  float logfbank[26];
-  float ssc[26];
-  float mel[64];
-  float energy_db;
-  float f0_hz;
-  bool voiced;
-  bool speech;
-};
+/// The audio front end's frame; the placeholder extractor sets only energy_db and speech.
+using feature_frame = audio::feature_frame;
 
 /// Energy + threshold VAD, streaming, block-size invariant. Frame j covers samples
 /// [j*160, j*160 + 400) of the stream (zero before the start), like python_speech_features.
