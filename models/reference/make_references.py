@@ -17,12 +17,17 @@ References:
                     input normalisation (input_mean/input_std; torch runs on (x - mean) / std).
   bilstm.json       nn.LSTM(10, 12, bidirectional=True), 600 frames: "output" (full sequence) and
                     "output_stream" (lookahead 4: frame t's backward half is the reverse LSTM run
-                    from a zero state over frames t+4 .. t only), frames 0..T-5.
+                    from a zero state over frames t+4 .. t only), frames 0..T-5; and
+                    "output_stream_full": what streaming + drain/flush gives for all T frames
+                    (the last 4 frames' backward context is cut at the sequence end).
+  bigru.json        nn.GRU(10, 12, bidirectional=True), 600 frames, lookahead 3: "output",
+                    "output_stream" (frames 0..T-4), "output_stream_full" (all T frames).
   attention.json    nn.MultiheadAttention(16, 4 heads) with the band mask of
                     net::attention<16, 10, 4, 2> (past 7, lookahead 2), 600 frames.
   rhythm.json       Bi-LSTM(8, 8) -> attention(16, window 12, 2 heads, lookahead 3) -> Linear(16, 3):
                     "output" offline; "output_stream" for bidirectional lookahead 3 (frames
-                    0 .. T-1-3-3).
+                    0 .. T-1-3-3); "output_stream_full" for streaming + flush (all T frames:
+                    the bidirectional tail, then attention over all T streamed frames).
   dense_acts.json   Linear(65, 37) and its identity/relu/sigmoid/tanh outputs, 500 frames.
 """
 import argparse
@@ -69,20 +74,23 @@ def band_mask(T, past, ahead):
     return ~allowed  # True = not allowed (torch bool attn_mask convention)
 
 
-def reverse_windowed(lstm_bi, x, L):
-    """Backward half of a bidirectional LSTM with a lookahead of L frames (streaming)."""
-    H = lstm_bi.hidden_size
-    rev = torch.nn.LSTM(lstm_bi.input_size, H, batch_first=True)
+def reverse_windowed(bi, x, L, full=False):
+    """Backward half of a bidirectional LSTM/GRU with a lookahead of L frames (streaming): frame
+    t's backward state runs from zero over frames min(t + L, T - 1) .. t. full=False: frames
+    0 .. T-1-L only (what step() emits); full=True: all T frames (step() + drain())."""
+    H = bi.hidden_size
+    cls = torch.nn.LSTM if isinstance(bi, torch.nn.LSTM) else torch.nn.GRU
+    rev = cls(bi.input_size, H, batch_first=True)
     with torch.no_grad():
-        rev.weight_ih_l0.copy_(lstm_bi.weight_ih_l0_reverse)
-        rev.weight_hh_l0.copy_(lstm_bi.weight_hh_l0_reverse)
-        rev.bias_ih_l0.copy_(lstm_bi.bias_ih_l0_reverse)
-        rev.bias_hh_l0.copy_(lstm_bi.bias_hh_l0_reverse)
+        rev.weight_ih_l0.copy_(bi.weight_ih_l0_reverse)
+        rev.weight_hh_l0.copy_(bi.weight_hh_l0_reverse)
+        rev.bias_ih_l0.copy_(bi.bias_ih_l0_reverse)
+        rev.bias_hh_l0.copy_(bi.bias_hh_l0_reverse)
     T = x.shape[1]
     outs = []
     with torch.no_grad():
-        for t in range(T - L):
-            seg = torch.flip(x[:, t:t + L + 1, :], dims=[1])
+        for t in range(T if full else T - L):
+            seg = torch.flip(x[:, t:min(t + L + 1, T), :], dims=[1])
             y, _ = rev(seg)
             outs.append(y[0, -1])
     return torch.stack(outs)
@@ -141,9 +149,25 @@ def main():
         y, _ = bi(x)
     hb = reverse_windowed(bi, x, L)
     ys = torch.cat([y[0, :600 - L, :12], hb], dim=1)
+    ysf = torch.cat([y[0, :, :12], reverse_windowed(bi, x, L, full=True)], dim=1)
     write("bilstm.json", {"generator": gen_meta(61), "arch": f"rnn:bilstm(10,12,lookahead={L})",
                           "lookahead": L, "state_dict": sd_json({"rnn": bi}), "input": f32(x[0]),
-                          "output": f32(y[0]), "output_stream": f32(ys), "tolerance": 1e-5})
+                          "output": f32(y[0]), "output_stream": f32(ys),
+                          "output_stream_full": f32(ysf), "tolerance": 1e-5})
+
+    # ---- bidirectional GRU, offline and streaming (lookahead 3)
+    torch.manual_seed(101)
+    bg = torch.nn.GRU(10, 12, batch_first=True, bidirectional=True)
+    x = torch.randn(1, 600, 10, generator=torch.Generator().manual_seed(102))
+    L = 3
+    with torch.no_grad():
+        y, _ = bg(x)
+    ys = torch.cat([y[0, :600 - L, :12], reverse_windowed(bg, x, L)], dim=1)
+    ysf = torch.cat([y[0, :, :12], reverse_windowed(bg, x, L, full=True)], dim=1)
+    write("bigru.json", {"generator": gen_meta(101), "arch": f"rnn:bigru(10,12,lookahead={L})",
+                         "lookahead": L, "state_dict": sd_json({"rnn": bg}), "input": f32(x[0]),
+                         "output": f32(y[0]), "output_stream": f32(ys),
+                         "output_stream_full": f32(ysf), "tolerance": 1e-5})
 
     # ---- attention alone: net::attention<16, 10, 4, 2>
     torch.manual_seed(71)
@@ -176,11 +200,16 @@ def main():
         Ts = T - Lb
         a_s, _ = mha(zs, zs, zs, attn_mask=band_mask(Ts, W - 1 - A, A), need_weights=False)
         ys = head(a_s)[0, :Ts - A]
+        # streaming + flush: all T bidirectional frames (tail cut at the end), attention over
+        # all of them (windows cut at the end as offline)
+        zf = torch.cat([z[0, :, :8], reverse_windowed(bi, x, Lb, full=True)], dim=1).unsqueeze(0)
+        a_f, _ = mha(zf, zf, zf, attn_mask=band_mask(T, W - 1 - A, A), need_weights=False)
+        ysf = head(a_f)[0]
     write("rhythm.json", {"generator": gen_meta(81),
                           "arch": f"rnn:bilstm(8,8,lookahead={Lb}) | attn:attention({D},{W},heads={NH},lookahead={A}) | head:dense({D},3)",
                           "state_dict": sd_json({"rnn": bi, "attn": mha, "head": head}),
                           "input": f32(x[0]), "output": f32(y[0]), "output_stream": f32(ys),
-                          "tolerance": 1e-5})
+                          "output_stream_full": f32(ysf), "tolerance": 1e-5})
 
     # ---- dense + activations (65 -> 37: not a multiple of any vector width)
     torch.manual_seed(91)

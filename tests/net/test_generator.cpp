@@ -43,7 +43,7 @@ TEST_CASE("re-running the weight generator reproduces the committed headers", "[
     ++compared;
   }
   fs::remove_all(tmp);
-  CHECK(compared == 12);
+  CHECK(compared == 13);
 }
 
 TEST_CASE("the generator rejects a bad architecture or a missing key", "[net][generator]") {

@@ -11,6 +11,7 @@
 
 #include <s3gaze/io/net_weights.hpp>
 #include <s3gaze/models/test_attention.hpp>
+#include <s3gaze/models/test_bigru.hpp>
 #include <s3gaze/models/test_bilstm.hpp>
 #include <s3gaze/models/test_dense_identity.hpp>
 #include <s3gaze/models/test_dense_relu.hpp>
@@ -27,6 +28,7 @@
 #include <memory>
 
 #include "net_test_util.hpp"
+#include "support/alloc_counter.hpp"
 
 using namespace s3gaze;
 using net_test::flat;
@@ -179,6 +181,97 @@ TEST_CASE("bidirectional lstm: offline = torch, streaming = torch with lookahead
           "[net][bidirectional][parity]") {
   static_assert(models::test_bilstm::model::k_latency == 4, "lookahead 4");
   check_all<models::test_bilstm>("bilstm.json", "", "output", true);
+}
+
+TEST_CASE("bidirectional gru: offline = torch, streaming = torch with lookahead 3",
+          "[net][bidirectional][gru][parity]") {
+  static_assert(models::test_bigru::model::k_latency == 3, "lookahead 3");
+  check_all<models::test_bigru>("bigru.json", "", "output", true);
+}
+
+namespace {
+// Streams every frame, then flushes: one output per input frame, compared with the reference's
+// "output_stream_full" (torch with the backward context cut at t + L and at the sequence end,
+// make_references.py). Embedded and run-time-loaded weights; no allocation in push or flush.
+template <class W>
+void check_flush(const std::string& file) {
+  using M = typename W::model;
+  const reference r = load(file);
+  require_ref<M>(r);
+  std::size_t rows = 0, cols = 0;
+  const std::vector<float> full = flat(r.doc["output_stream_full"], rows, cols);
+  REQUIRE(rows == r.frames);
+  REQUIRE(cols == M::k_out);
+  auto emb = std::make_unique<M>();
+  emb->template bind<W>();
+  auto run = std::make_unique<M>();
+  std::vector<float> buf(M::weight_buffer_floats());
+  auto table = io::load_net_weights<M>(net_test::data_path(file), buf);
+  REQUIRE(table);
+  REQUIRE(run->bind(*table) == status::ok);
+  for (M* m : {emb.get(), run.get()}) {
+    m->reset();
+    std::vector<float> y(r.frames * M::k_out, -99.0f);
+    std::size_t emitted = 0, flushed = 0;
+    bool again = true;
+    {
+      s3gaze_test::alloc_guard g;
+      for (std::size_t t = 0; t < r.frames; ++t)
+        if (m->forward(r.input.data() + t * M::k_in, y.data() + emitted * M::k_out)) ++emitted;
+      while (emitted + flushed < r.frames && m->flush(y.data() + (emitted + flushed) * M::k_out)) ++flushed;
+      float spare[M::k_out];
+      again = m->flush(spare);  // nothing left
+      CHECK(g.count() == 0);
+    }
+    const double err = max_abs_diff(y.data(), full.data(), r.frames * M::k_out);
+    const double err_tail = max_abs_diff(y.data() + emitted * M::k_out, full.data() + emitted * M::k_out, flushed * M::k_out);
+    WARN(file << " streaming + flush vs torch (truncated context), all " << r.frames
+              << " frames: max abs error " << err << " (flushed tail: " << err_tail << ")");
+    CHECK(emitted == r.frames - M::k_latency);
+    CHECK(flushed == M::k_latency);
+    CHECK_FALSE(again);
+    CHECK(err <= r.tol);
+  }
+  // the flushed tail of a bidirectional layer is the offline output (the sequence end cuts the
+  // backward context the same way), so the reference itself must say so for the last frame
+  REQUIRE(r.output.size() == full.size());
+  if constexpr (M::k_layers == 1)
+    CHECK(max_abs_diff(full.data() + (r.frames - 1) * M::k_out, r.output.data() + (r.frames - 1) * M::k_out, M::k_out) == 0.0);
+}
+}  // namespace
+
+TEST_CASE("streaming + flush gives every frame: bidirectional lstm/gru and bi-lstm -> attention",
+          "[net][bidirectional][flush][parity]") {
+  check_flush<models::test_bilstm>("bilstm.json");
+  check_flush<models::test_bigru>("bigru.json");
+  check_flush<models::test_rhythm>("rhythm.json");
+}
+
+TEST_CASE("flush on short streams and on models without lookahead", "[net][bidirectional][flush]") {
+  // fewer frames than the lookahead: nothing streams out, flush gives them all, and they equal
+  // the offline pass over the same short sequence
+  using B = models::test_bilstm::model;  // lookahead 4
+  auto b = std::make_unique<B>();
+  b->bind<models::test_bilstm>();
+  const reference r = load("bilstm.json");
+  REQUIRE(r.frames >= 3);
+  std::vector<float> y(3 * B::k_out), off(3 * B::k_out);
+  for (std::size_t t = 0; t < 3; ++t) CHECK_FALSE(b->forward(r.input.data() + t * B::k_in, y.data()));
+  std::size_t n = 0;
+  while (n < 3 && b->flush(y.data() + n * B::k_out)) ++n;
+  CHECK(n == 3);
+  CHECK_FALSE(b->flush(off.data()));
+  net_test::aligned_buffer ws(B::workspace_floats(3));
+  REQUIRE(b->forward_sequence(r.input.data(), 3, off.data(), span<float>(ws.p, ws.n)) == status::ok);
+  CHECK(max_abs_diff(y.data(), off.data(), 3 * B::k_out) <= 1e-6);
+  // without lookahead there is never anything to flush
+  using M = models::test_lstm_h64::model;
+  auto m = std::make_unique<M>();
+  m->bind<models::test_lstm_h64>();
+  float out = 0.0f;
+  std::vector<float> x(65, 0.1f);
+  CHECK(m->forward(x.data(), &out));
+  CHECK_FALSE(m->flush(&out));
 }
 
 TEST_CASE("windowed multi-head attention matches torch MultiheadAttention",

@@ -14,7 +14,9 @@
 // Streaming: the q/k/v projections of the last Window frames are kept in a ring; after frame t
 // is pushed the layer emits y_{t-Lookahead} (latency Lookahead frames; step() returns false
 // while it fills). The streamed output equals the offline one for every frame whose window
-// does not reach past the end of the sequence. Offline needs the whole sequence (scratch:
+// does not reach past the end of the sequence. End of stream: drain(y) emits the Lookahead
+// held frames one per call (false when none is left), their windows cut at the last pushed
+// frame exactly as the offline pass cuts them at the sequence end. Offline needs the whole sequence (scratch:
 // frames * 3 * pad_to(Dim) floats), so it is not a block-wise ("causal") layer.
 //
 // Tensors, Dp = pad_to(Dim):
@@ -66,7 +68,8 @@ struct attention {
       m_wo = static_cast<const wtype*>(t[2]);
       m_bo = static_cast<const float*>(t[3]);
     }
-    void reset() noexcept { m_t = 0; }
+    void reset() noexcept { m_t = m_out = 0; }
+    std::size_t pending() const noexcept { return m_t - m_out; }
 
     bool step(const float* x, float* y) noexcept {
       kernels::template gemv2<storage, k_rows>(m_ring.v + (m_t % Window) * k_rows, m_bqkv, m_wqkv,
@@ -77,6 +80,16 @@ struct attention {
       const std::size_t lo = tau >= k_past ? tau - k_past : 0;
       attend_ring(tau, lo, m_t - 1);
       output(y);
+      m_out = tau + 1;
+      return true;
+    }
+    /// End of stream: emits the oldest held frame, its window ending at the last pushed frame.
+    bool drain(float* y) noexcept {
+      if (m_out >= m_t) return false;
+      const std::size_t tau = m_out;
+      attend_ring(tau, tau >= k_past ? tau - k_past : 0, m_t - 1);
+      output(y);
+      m_out = tau + 1;
       return true;
     }
 
@@ -137,7 +150,7 @@ struct attention {
     const float* m_bqkv = nullptr;
     const wtype* m_wo = nullptr;
     const float* m_bo = nullptr;
-    std::size_t m_t = 0;
+    std::size_t m_t = 0, m_out = 0;
     float m_sc[Window];
     detail::fbuf<Window * k_rows> m_ring;
     detail::fbuf<k_dp> m_o, m_y;

@@ -14,6 +14,14 @@
 // only when the backward context is truncated the same way; tests compare it against a
 // PyTorch reference computed with that truncation (models/reference/make_references.py).
 //
+// End of stream: after the last frame T-1 has been pushed, the outputs of frames T-L .. T-1
+// (all frames if T <= L) are still held. drain(y) emits them one per call, oldest first, and
+// returns false when none is left (pending() says how many). Drained frame t's backward half
+// runs from a zero state over frames T-1, ..., t: the sequence end truncates the context, so
+// these frames equal the offline (whole-sequence) output exactly as PyTorch computes it, up to
+// float rounding. Streaming + drain therefore gives one output per input frame. Push no more
+// frames after drain() without reset() (drain() leaves the frames it drained consumed).
+//
 // Tensors: the forward direction's tensors, then the reverse direction's (torch's *_reverse).
 #pragma once
 
@@ -64,7 +72,11 @@ struct bidirectional {
       m_fwd.reset();
       m_bwd.reset();
       m_t = 0;
+      m_out = 0;
     }
+
+    /// Outputs still held by the lookahead (frames pushed but not emitted).
+    std::size_t pending() const noexcept { return m_t - m_out; }
 
     bool step(const float* x, float* y) noexcept {
       const std::size_t slot = m_t % k_ring;
@@ -72,17 +84,14 @@ struct bidirectional {
       m_bwd.project(x, k_in, 1, m_pb.v + slot * k_rows);
       ++m_t;
       if (m_t < k_ring) return false;
-      m_bwd.reset();
-      for (std::size_t q = 0; q < k_ring; ++q) {
-        const std::size_t frame = m_t - 1 - q;  // t, t-1, ..., t-L
-        m_bwd.step_projected(m_pb.v + (frame % k_ring) * k_rows);
-      }
-      const float* hf = m_hf.v + ((m_t - k_ring) % k_ring) * H;
-      const float* hb = m_bwd.hidden();
-      for (std::size_t k = 0; k < H; ++k) {
-        y[k] = hf[k];
-        y[H + k] = hb[k];
-      }
+      emit(m_t - k_ring, y);  // frame t - L, backward over t .. t - L
+      return true;
+    }
+
+    /// End of stream: emits the oldest held output (see the header comment); false when none.
+    bool drain(float* y) noexcept {
+      if (m_out >= m_t) return false;
+      emit(m_out, y);  // backward over T-1 .. m_out (fewer than L + 1 frames)
       return true;
     }
 
@@ -93,8 +102,23 @@ struct bidirectional {
     }
 
    private:
+    // Output of frame tau (m_t - k_ring <= tau < m_t): forward half from the ring, backward
+    // half from a zero state over frames m_t - 1, ..., tau (their projections are in the ring).
+    void emit(std::size_t tau, float* y) noexcept {
+      m_bwd.reset();
+      for (std::size_t frame = m_t; frame-- > tau;)
+        m_bwd.step_projected(m_pb.v + (frame % k_ring) * k_rows);
+      const float* hf = m_hf.v + (tau % k_ring) * H;
+      const float* hb = m_bwd.hidden();
+      for (std::size_t k = 0; k < H; ++k) {
+        y[k] = hf[k];
+        y[H + k] = hb[k];
+      }
+      m_out = tau + 1;
+    }
+
     rnn m_fwd, m_bwd;
-    std::size_t m_t = 0;
+    std::size_t m_t = 0, m_out = 0;
     detail::fbuf<k_ring * H> m_hf;
     detail::fbuf<k_ring * k_rows> m_pb;
   };

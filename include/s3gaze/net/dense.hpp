@@ -46,6 +46,8 @@ struct dense {
       m_b = static_cast<const float*>(t[1]);
     }
     void reset() noexcept {}
+    /// No lookahead: nothing is ever held back (drain() is part of the layer protocol).
+    bool drain(float*) noexcept { return false; }
     bool step(const float* x, float* y) noexcept {
       kernels::template gemv2<storage, k_op>(m_y.v, m_b, m_w, x, In, nullptr, nullptr, 0);
       kernels::template activate_inplace<Activation, math, k_op>(m_y.v);

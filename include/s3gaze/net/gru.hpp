@@ -67,6 +67,8 @@ struct gru {
       kernels::template gemv2<storage, k_rows>(m_gh.v, nullptr, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
       kernels::template gru_cell<math, k_hp>(proj, m_gh.v, m_bhn, m_h.v);
     }
+    /// No lookahead: nothing is ever held back (drain() is part of the layer protocol).
+    bool drain(float*) noexcept { return false; }
     bool step(const float* x, float* y) noexcept {
       kernels::template gemv2<storage, k_rows>(m_gx.v, m_bx, m_wx, x, In, nullptr, nullptr, 0);
       step_projected(m_gx.v);

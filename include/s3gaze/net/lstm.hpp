@@ -72,6 +72,8 @@ struct lstm {
       kernels::template lstm_cell<math, k_hp>(m_g.v, m_c.v, m_h.v);
     }
 
+    /// No lookahead: nothing is ever held back (drain() is part of the layer protocol).
+    bool drain(float*) noexcept { return false; }
     bool step(const float* x, float* y) noexcept {
       kernels::template gemv2<storage, k_rows>(m_g.v, m_b, m_wx, x, In, m_wh, m_h.v, Hidden);
       kernels::template lstm_cell<math, k_hp>(m_g.v, m_c.v, m_h.v);

@@ -25,6 +25,10 @@
 // Streaming: forward(in, out) pushes one input frame. It returns true when `out` received an
 // output frame: the output of input frame t - k_latency, where k_latency is the sum of the
 // layers' lookaheads (0 for LSTM/GRU/dense models, which always return true).
+// End of stream: after the last frame, `while (m.flush(out)) use(out);` emits the k_latency
+// outputs still held by the lookahead layers (bidirectional, attention), oldest first; their
+// context is cut at the last pushed frame, as the offline pass cuts it at the sequence end.
+// Streaming + flush gives one output per input frame. reset() before streaming again.
 //
 // Offline:
 //  - forward_sequence(in, frames, out): for models whose layers are all block-wise (k_causal:
@@ -217,6 +221,13 @@ class basic_model {
     return step_from<0>(x, out);
   }
 
+  /// End of stream: writes the oldest output still held by the lookahead layers and returns
+  /// true; false when none is left (at most k_latency outputs; always false when k_latency is 0).
+  bool flush(float* out) noexcept {
+    S3GAZE_ASSERT(m_bound, "net::model used before bind()");
+    return flush_from<0>(out);
+  }
+
   /// Offline over `frames` frames (block-wise models only; see the header comment).
   void forward_sequence(const float* in, std::size_t frames, float* out) noexcept {
     static_assert(k_causal,
@@ -296,6 +307,20 @@ class basic_model {
       float* tmp = m_sbuf[I % 2].v;
       if (!l.step(x, tmp)) return false;
       return step_from<I + 1>(tmp, out);
+    }
+  }
+  // Layers before I have nothing left: drains layer I, pushing what it emits through the rest
+  // of the model, until one output comes out the end; then moves on to layer I + 1.
+  template <std::size_t I>
+  bool flush_from(float* out) noexcept {
+    auto& l = std::get<I>(m_layers);
+    if constexpr (I + 1 == sizeof...(Layers)) {
+      return l.drain(out);
+    } else {
+      float* tmp = m_sbuf[I % 2].v;
+      while (l.drain(tmp))
+        if (step_from<I + 1>(tmp, out)) return true;
+      return flush_from<I + 1>(out);
     }
   }
   template <std::size_t I>

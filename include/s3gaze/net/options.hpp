@@ -23,6 +23,8 @@
 //   bind(const void* const*) point at tensors (never copies)
 //   reset()                  clear the recurrent state
 //   step(x, y) -> bool       streaming, one frame; false while the lookahead fills
+//   drain(y) -> bool         end of stream: emits the oldest output still held by the
+//                            lookahead; false when none is left (always false without lookahead)
 //   sequence(x, n, y, scratch)  offline over n frames (scratch: scratch_floats(n) floats,
 //                            64-byte aligned; only non-causal layers use it)
 #pragma once
