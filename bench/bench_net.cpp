@@ -135,6 +135,10 @@ using small_fast = small_t<opts<net::fp32, net::default_kernels, net::fast_math>
 using big_simd = big_t<opts<net::fp32, net::default_kernels>>;
 using big_scalar = big_t<opts<net::fp32, net::scalar_kernels>>;
 using big_bf16 = big_t<opts<net::bf16, net::default_kernels>>;
+#if S3GAZE_NET_HAS_BF16DOT
+using small_bf16dot = small_t<opts<net::bf16, net::bf16dot_kernels>>;
+using big_bf16dot = big_t<opts<net::bf16, net::bf16dot_kernels>>;
+#endif
 
 }  // namespace
 
@@ -154,5 +158,13 @@ BENCHMARK_TEMPLATE(bm_stream, big_scalar)->Name("lstm134x128/stream/scalar/fp32"
 BENCHMARK_TEMPLATE(bm_offline, big_scalar)->Name("lstm134x128/offline/scalar/fp32")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(bm_stream, big_bf16)->Name("lstm134x128/stream/simd/bf16")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(bm_offline, big_bf16)->Name("lstm134x128/offline/simd/bf16")->Unit(benchmark::kMicrosecond);
+
+#if S3GAZE_NET_HAS_BF16DOT
+// bf16 tables through AVX-512 BF16 dot products (inputs rounded to bf16 too; own tolerance).
+BENCHMARK_TEMPLATE(bm_stream, small_bf16dot)->Name("lstm65x64+dense/stream/simd/bf16dot")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(bm_offline, small_bf16dot)->Name("lstm65x64+dense/offline/simd/bf16dot")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(bm_stream, big_bf16dot)->Name("lstm134x128/stream/simd/bf16dot")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(bm_offline, big_bf16dot)->Name("lstm134x128/offline/simd/bf16dot")->Unit(benchmark::kMicrosecond);
+#endif
 
 BENCHMARK_MAIN();

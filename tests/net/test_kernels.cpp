@@ -59,11 +59,10 @@ std::vector<float> random_input(std::size_t n, std::uint64_t seed) {
 }
 
 // Same architecture with scalar and SIMD kernels, same weights: streaming and offline outputs.
-template <class Storage, class Math, std::size_t In, std::size_t Out, class... Layers>
-void compare_kernels(std::size_t frames, double tol) {
+template <class Kernels, class Storage, class Math, std::size_t In, std::size_t Out, class... Layers>
+double compare_kernels_with(std::size_t frames, double tol) {
   using MS = net::basic_model<net::options<Storage, Math, net::scalar_kernels>, In, Out, Layers...>;
-  using MV = net::basic_model<net::options<Storage, Math, net::default_kernels>, In, Out, Layers...>;
-  random_weights<MS> w(77);
+  using MV = net::basic_model<net::options<Storage, Math, Kernels>, In, Out, Layers...>;  random_weights<MS> w(77);
   auto ms = std::make_unique<MS>();
   auto mv = std::make_unique<MV>();
   REQUIRE(ms->bind(w.table) == status::ok);
@@ -87,8 +86,8 @@ void compare_kernels(std::size_t frames, double tol) {
   REQUIRE(ms->forward_sequence(x.data(), frames, os.data(), span<float>(ws.p, ws.n)) == status::ok);
   REQUIRE(mv->forward_sequence(x.data(), frames, ov.data(), span<float>(ws.p, ws.n)) == status::ok);
   const double err_off = max_abs_diff(os.data(), ov.data(), frames * Out);
-  INFO(net::default_kernels::k_name << " vs scalar: streaming " << err << ", offline " << err_off
-                                    << ", output magnitude " << mag);
+  INFO(Kernels::k_name << " vs scalar: streaming " << err << ", offline " << err_off
+                      << ", output magnitude " << mag);
   CHECK(mag > 0.05);  // the outputs are not trivially zero
   CHECK(err <= tol);
   CHECK(err_off <= tol);
@@ -98,6 +97,12 @@ void compare_kernels(std::size_t frames, double tol) {
     mv->forward_sequence(x.data(), frames, oc.data());
     CHECK(max_abs_diff(oc.data(), ov.data(), frames * Out) == 0.0);
   }
+  return std::max(err, err_off);
+}
+
+template <class Storage, class Math, std::size_t In, std::size_t Out, class... Layers>
+void compare_kernels(std::size_t frames, double tol) {
+  compare_kernels_with<net::default_kernels, Storage, Math, In, Out, Layers...>(frames, tol);
 }
 
 }  // namespace
@@ -122,6 +127,30 @@ TEST_CASE("simd kernels match the scalar reference (16-bit storage, fast math)",
   compare_kernels<net::fp16, net::exact_math, 65, 37, net::gru<65, 37>>(300, 2e-6);
   compare_kernels<net::fp16, net::fast_math, 65, 1, net::lstm<65, 64>, net::dense<64, 1, net::sigmoid>>(300, 2e-6);
 }
+
+#if S3GAZE_NET_HAS_BF16DOT
+// bf16dot_kernels also round the inputs of every mat-vec (x, h) to bf16 (relative error
+// <= 2^-9), so they differ from the scalar bf16 reference (which multiplies float inputs) by
+// far more than float rounding. Tolerance 1e-2 absolute on outputs of magnitude <= 1 (tanh/
+// sigmoid/h) after 300 frames with weights U(-0.15, 0.15); measured values are printed.
+// What the parity means for this policy is checked against torch in test_parity.cpp.
+TEST_CASE("bf16 dot-product kernels track the scalar bf16 reference (odd sizes)", "[net][simd][bf16dot]") {
+  double e[6];
+  e[0] = compare_kernels_with<net::bf16dot_kernels, net::bf16, net::exact_math, 65, 37, net::lstm<65, 37>>(300, 1e-2);
+  e[1] = compare_kernels_with<net::bf16dot_kernels, net::bf16, net::exact_math, 65, 37, net::gru<65, 37>>(300, 1e-2);
+  e[2] = compare_kernels_with<net::bf16dot_kernels, net::bf16, net::exact_math, 65, 5, net::dense<65, 37, net::relu>,
+                              net::dense<37, 5, net::sigmoid>>(300, 1e-2);
+  e[3] = compare_kernels_with<net::bf16dot_kernels, net::bf16, net::exact_math, 13, 74,
+                              net::bidirectional<net::gru<13, 37>, 3>>(300, 1e-2);
+  e[4] = compare_kernels_with<net::bf16dot_kernels, net::bf16, net::exact_math, 37, 3, net::attention<37, 9, 1, 2>,
+                              net::dense<37, 3>>(300, 1e-2);
+  e[5] = compare_kernels_with<net::bf16dot_kernels, net::bf16, net::exact_math, 65, 1, net::lstm<65, 64>,
+                              net::dense<64, 1, net::sigmoid>>(300, 1e-2);
+  WARN("bf16dot vs scalar bf16 max abs difference: lstm(65,37) " << e[0] << ", gru " << e[1] << ", dense " << e[2]
+       << ", bigru " << e[3] << ", attention " << e[4] << ", lstm(65,64)+dense " << e[5]);
+  for (double v : e) CHECK(v > 1e-6);  // the inputs really are rounded (not the widening path)
+}
+#endif
 
 TEST_CASE("16-bit conversions: exact widening, round-to-nearest-even narrowing", "[net][storage]") {
   rng g(5);

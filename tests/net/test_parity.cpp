@@ -328,6 +328,47 @@ TEST_CASE("16-bit weight storage stays within its stated tolerance of torch", "[
   check(static_cast<models::test_lstm_h64_bf16*>(nullptr), 5e-4);
 }
 
+#if S3GAZE_NET_HAS_BF16DOT
+TEST_CASE("bf16 dot-product kernels stay within their stated tolerance of torch", "[net][bf16dot][parity]") {
+  // bf16dot_kernels (AVX-512 BF16) read the same bf16 tables and also round every mat-vec
+  // input (x and the recurrent h) to bf16, relative error <= 2^-9. Tolerance on the sigmoid
+  // output (values in (0, 1)): 1e-3, 4x what this test measured on Zen 4 (2.46e-4; the bf16
+  // tables with float inputs: 1.55e-4; printed as a warning). Embedded header and run-time tables, streaming and offline; both tables are the
+  // same bits, so both paths give identical outputs.
+  const reference r = load("lstm_h64.json");
+  using W = models::test_lstm_h64_bf16;
+  using M = net::basic_model<net::options<net::bf16, net::exact_math, net::bf16dot_kernels>, 65, 1,
+                             net::lstm<65, 64>, net::dense<64, 1, net::sigmoid>>;
+  require_ref<M>(r);
+  auto emb = std::make_unique<M>();
+  emb->bind<W>();
+  auto run = std::make_unique<M>();
+  std::vector<float> buf(M::weight_buffer_floats());
+  auto t = io::load_net_weights<M>(net_test::data_path("lstm_h64.json"), buf);
+  REQUIRE(t);
+  REQUIRE(run->bind(*t) == status::ok);
+  std::size_t n1 = 0, n2 = 0;
+  const double e_emb_stream = stream_error(*emb, r, r.output, r.frames, n1);
+  const double e_run_stream = stream_error(*run, r, r.output, r.frames, n2);
+  const double e_emb_off = offline_error(*emb, r);
+  const double e_run_off = offline_error(*run, r);
+  // the same model with the widening bf16 kernels: the extra error is the input rounding
+  auto wide = std::make_unique<W::model>();
+  wide->bind<W>();
+  const double e_wide = offline_error(*wide, r);
+  WARN("bf16dot kernels, max abs error vs fp32 torch: embedded stream " << e_emb_stream << ", run-time stream "
+       << e_run_stream << ", embedded offline " << e_emb_off << ", run-time offline " << e_run_off
+       << " (bf16 tables with float inputs: " << e_wide << ")");
+  CHECK(n1 == r.frames);
+  CHECK(n2 == r.frames);
+  CHECK(e_emb_stream <= 1e-3);
+  CHECK(e_emb_off <= 1e-3);
+  CHECK(e_run_stream == e_emb_stream);
+  CHECK(e_run_off == e_emb_off);
+  CHECK(e_emb_off > 1e-7);
+}
+#endif
+
 TEST_CASE("run-time loader reports bad input with file and place", "[net][io]") {
   using M = models::test_lstm_h64::model;
   std::vector<float> buf(M::weight_buffer_floats());

@@ -7,7 +7,10 @@
 //   value_type  float (the only supported arithmetic type)
 //   storage     fp32 | fp16 | bf16: how weight matrices are stored (biases are always fp32)
 //   math        exact_math | fast_math (activations/sigmoid/tanh in cells)
-//   kernels     simd_kernels (the compile-time architecture) | scalar_kernels (reference)
+//   kernels     simd_kernels (the compile-time architecture) | scalar_kernels (reference) |
+//               bf16dot_kernels (only where S3GAZE_NET_HAS_BF16DOT, i.e. compiled for AVX-512
+//               BF16: bf16 tables through vdpbf16ps, inputs rounded to bf16 too; ~2x faster
+//               offline, own tolerance, see simd/kernels.hpp)
 //   k_chunk     frames per block in offline forward_sequence (input projections are computed
 //               for a block at once; the buffers live in the layer objects)
 //

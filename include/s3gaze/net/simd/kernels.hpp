@@ -250,6 +250,193 @@ struct simd_kernels {
       net::activate<A, M>(batch::load_aligned(y + k)).store_aligned(y + k);
   }
 };
+
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__) && defined(__AVX512BF16__)
+#define S3GAZE_NET_HAS_BF16DOT 1
+/// bf16 tables through AVX-512 BF16 dot products (vdpbf16ps): the inputs of each mat-vec are
+/// rounded to bf16 too, and one instruction does 32 multiply-adds (two inputs per lane) instead
+/// of 16. The weight layout is the ordinary bf16 one (columns j, j+1 are interleaved in
+/// registers with one unpack each, so the same generated headers and run-time tables work);
+/// rows come out in a fixed lane order that is undone once per mat-vec. Only bf16 storage
+/// takes this path (fp32/fp16 fall back to simd_kernels); the cells and activations are
+/// simd_kernels' (float). Numerics: products of bf16 x bf16 summed in float (the instruction
+/// flushes denormals), so the error against torch is larger than with bf16 storage alone:
+/// tests/net/test_parity.cpp states and checks the tolerance.
+struct bf16dot_kernels : simd_kernels {
+  static constexpr const char* k_name = "simd-bf16dot";
+  /// Mat-vecs with more inputs than this use simd_kernels (the rounded inputs live on the stack).
+  static constexpr std::size_t k_max_in = 1024;
+
+ private:
+  static constexpr std::size_t k_pstride = k_max_in / 2 + 8;  // u32 pairs per frame buffer
+
+  // p[k] = bf16(x[2k]) | bf16(x[2k+1]) << 16 (round to nearest even), zero-padded to a
+  // multiple of 8 pairs.
+  static S3GAZE_FORCE_INLINE void to_pairs(const float* x, std::size_t n, std::uint32_t* p) noexcept {
+    for (std::size_t j = 0; j < n; j += 16) {
+      const std::size_t m = n - j < 16 ? n - j : 16;
+      const __mmask16 k = static_cast<__mmask16>((1u << m) - 1u);
+      const __m256bh b = _mm512_cvtneps_pbh(_mm512_maskz_loadu_ps(k, x + j));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(p + j / 2), reinterpret_cast<const __m256i&>(b));
+    }
+  }
+
+  // F frames x (CB chunks of 32 rows + HALF a chunk of 16 rows) starting at row r0. The pair
+  // (W[j][r], W[j+1][r]) of chunk c is lane r of unpack{lo,hi}(col j, col j+1): lane l of the
+  // "lo" accumulator holds rows 8l + 0..3, of "hi" rows 8l + 4..7 (undone in the store).
+  template <std::size_t Rows, std::size_t F, std::size_t CB, bool HALF>
+  static S3GAZE_FORCE_INLINE void dot_block(std::size_t r0, float* y, std::size_t ys,
+                                            const float* init, const std::uint16_t* w1,
+                                            const std::uint32_t* p1, std::size_t n1,
+                                            const std::uint16_t* w2, const std::uint32_t* p2,
+                                            std::size_t n2) noexcept {
+    constexpr std::size_t C = CB > 0 ? CB : 1;
+    __m512 lo[F][C], hi[F][C];
+    __m256 hlo[F], hhi[F];
+#pragma GCC unroll 8
+    for (std::size_t f = 0; f < F; ++f) {
+#pragma GCC unroll 16
+      for (std::size_t c = 0; c < C; ++c) lo[f][c] = hi[f][c] = _mm512_setzero_ps();
+      hlo[f] = hhi[f] = _mm256_setzero_ps();
+    }
+    auto pass = [&](const std::uint16_t* w, const std::uint32_t* p, std::size_t n) {
+      const std::uint16_t* col = w + r0;
+      auto pair = [&](std::size_t j, const std::uint16_t* a, const std::uint16_t* b) {
+        __m512i ul[C], uh[C];
+        __m256i vl = _mm256_setzero_si256(), vh = _mm256_setzero_si256();
+        if constexpr (CB > 0) {
+#pragma GCC unroll 16
+          for (std::size_t c = 0; c < CB; ++c) {
+            const __m512i A = _mm512_loadu_si512(a + 32 * c);
+            const __m512i B = b ? _mm512_loadu_si512(b + 32 * c) : _mm512_setzero_si512();
+            ul[c] = _mm512_unpacklo_epi16(A, B);
+            uh[c] = _mm512_unpackhi_epi16(A, B);
+          }
+        }
+        if constexpr (HALF) {
+          const __m256i A = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + 32 * CB));
+          const __m256i B = b ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + 32 * CB))
+                              : _mm256_setzero_si256();
+          vl = _mm256_unpacklo_epi16(A, B);
+          vh = _mm256_unpackhi_epi16(A, B);
+        }
+#pragma GCC unroll 8
+        for (std::size_t f = 0; f < F; ++f) {
+          const __m512i xb = _mm512_set1_epi32(static_cast<int>(p[f * k_pstride + j / 2]));
+          if constexpr (CB > 0) {
+#pragma GCC unroll 16
+            for (std::size_t c = 0; c < CB; ++c) {
+              lo[f][c] = _mm512_dpbf16_ps(lo[f][c], reinterpret_cast<const __m512bh&>(ul[c]),
+                                          reinterpret_cast<const __m512bh&>(xb));
+              hi[f][c] = _mm512_dpbf16_ps(hi[f][c], reinterpret_cast<const __m512bh&>(uh[c]),
+                                          reinterpret_cast<const __m512bh&>(xb));
+            }
+          }
+          if constexpr (HALF) {
+            const __m256i xh = _mm512_castsi512_si256(xb);
+            hlo[f] = _mm256_dpbf16_ps(hlo[f], reinterpret_cast<const __m256bh&>(vl),
+                                      reinterpret_cast<const __m256bh&>(xh));
+            hhi[f] = _mm256_dpbf16_ps(hhi[f], reinterpret_cast<const __m256bh&>(vh),
+                                      reinterpret_cast<const __m256bh&>(xh));
+          }
+        }
+      };
+      std::size_t j = 0;
+      for (; j + 2 <= n; j += 2, col += 2 * Rows) pair(j, col, col + Rows);
+      if (j < n) pair(j, col, nullptr);  // odd last column: its partner is zero
+    };
+    pass(w1, p1, n1);
+    if (n2) pass(w2, p2, n2);
+    const __m512i idx0 = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 4, 5, 6, 7, 20, 21, 22, 23);
+    const __m512i idx1 = _mm512_setr_epi32(8, 9, 10, 11, 24, 25, 26, 27, 12, 13, 14, 15, 28, 29, 30, 31);
+#pragma GCC unroll 8
+    for (std::size_t f = 0; f < F; ++f) {
+      float* yf = y + f * ys + r0;
+      if constexpr (CB > 0) {
+#pragma GCC unroll 16
+        for (std::size_t c = 0; c < CB; ++c) {
+          __m512 o0 = _mm512_permutex2var_ps(lo[f][c], idx0, hi[f][c]);
+          __m512 o1 = _mm512_permutex2var_ps(lo[f][c], idx1, hi[f][c]);
+          if (init) {
+            o0 = _mm512_add_ps(o0, _mm512_load_ps(init + r0 + 32 * c));
+            o1 = _mm512_add_ps(o1, _mm512_load_ps(init + r0 + 32 * c + 16));
+          }
+          _mm512_store_ps(yf + 32 * c, o0);
+          _mm512_store_ps(yf + 32 * c + 16, o1);
+        }
+      }
+      if constexpr (HALF) {
+        __m256 o0 = _mm256_permute2f128_ps(hlo[f], hhi[f], 0x20);
+        __m256 o1 = _mm256_permute2f128_ps(hlo[f], hhi[f], 0x31);
+        if (init) {
+          o0 = _mm256_add_ps(o0, _mm256_load_ps(init + r0 + 32 * CB));
+          o1 = _mm256_add_ps(o1, _mm256_load_ps(init + r0 + 32 * CB + 8));
+        }
+        _mm256_store_ps(yf + 32 * CB, o0);
+        _mm256_store_ps(yf + 32 * CB + 8, o1);
+      }
+    }
+  }
+
+  // All rows for F frames, CB chunks per block (accumulators: 2 F CB + 2 F).
+  template <std::size_t Rows, std::size_t F, std::size_t CB>
+  static S3GAZE_FORCE_INLINE void dot_rows(float* y, std::size_t ys, const float* init,
+                                           const std::uint16_t* w1, const std::uint32_t* p1,
+                                           std::size_t n1, const std::uint16_t* w2,
+                                           const std::uint32_t* p2, std::size_t n2) noexcept {
+    constexpr std::size_t C = Rows / 32, R = C % CB;
+    constexpr bool H = (Rows % 32) != 0;
+    std::size_t c0 = 0;
+    for (; c0 + CB <= C; c0 += CB)
+      dot_block<Rows, F, CB, false>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+    if constexpr (R > 0 || H) dot_block<Rows, F, R, H>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+  }
+
+ public:
+  template <class S, std::size_t Rows>
+  static void gemv2(float* y, const float* init, const typename S::type* w1, const float* x1,
+                    std::size_t n1, const typename S::type* w2, const float* x2,
+                    std::size_t n2) noexcept {
+    static_assert(Rows % 16 == 0, "rows must be padded to 16");
+    if constexpr (S::k_kind != storage_kind::bf16) {
+      simd_kernels::gemv2<S, Rows>(y, init, w1, x1, n1, w2, x2, n2);
+    } else {
+      if (n1 > k_max_in || n2 > k_max_in) {
+        simd_kernels::gemv2<S, Rows>(y, init, w1, x1, n1, w2, x2, n2);
+        return;
+      }
+      alignas(64) std::uint32_t p1[k_pstride], p2[k_pstride];
+      to_pairs(x1, n1, p1);
+      if (n2) to_pairs(x2, n2, p2);
+      dot_rows<Rows, 1, 8>(y, Rows, init, w1, p1, n1, w2, p2, n2);
+    }
+  }
+
+  template <class S, std::size_t Rows>
+  static void gemm(float* y, const float* b, const typename S::type* w, const float* x,
+                   std::size_t xs, std::size_t in, std::size_t frames) noexcept {
+    if constexpr (S::k_kind != storage_kind::bf16) {
+      simd_kernels::gemm<S, Rows>(y, b, w, x, xs, in, frames);
+    } else {
+      if (in > k_max_in) {
+        simd_kernels::gemm<S, Rows>(y, b, w, x, xs, in, frames);
+        return;
+      }
+      constexpr std::size_t F = 4;
+      alignas(64) std::uint32_t p[F * k_pstride];
+      std::size_t f = 0;
+      for (; f + F <= frames; f += F) {
+        for (std::size_t q = 0; q < F; ++q) to_pairs(x + (f + q) * xs, in, p + q * k_pstride);
+        dot_rows<Rows, F, 2>(y + f * Rows, Rows, b, w, p, in, nullptr, nullptr, 0);
+      }
+      for (; f < frames; ++f) {
+        to_pairs(x + f * xs, in, p);
+        dot_rows<Rows, 1, 8>(y + f * Rows, Rows, b, w, p, in, nullptr, nullptr, 0);
+      }
+    }
+  }
+};
+#endif
 using default_kernels = simd_kernels;
 #else
 using default_kernels = scalar_kernels;
