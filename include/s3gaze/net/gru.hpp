@@ -57,14 +57,20 @@ struct gru {
     }
     void reset() noexcept {
       for (std::size_t k = 0; k < k_hp; ++k) m_h.v[k] = 0.0f;
+      m_flip = false;
     }
     const float* hidden() const noexcept { return m_h.v; }
 
     void project(const float* x, std::size_t xs, std::size_t frames, float* proj) const noexcept {
       kernels::template gemm<storage, k_rows>(proj, m_bx, m_wx, x, xs, In, frames);
     }
+    // Every other step runs the recurrent mat-vec backwards (cache reuse, see lstm.hpp).
     void step_projected(const float* proj) noexcept {
-      kernels::template gemv2<storage, k_rows>(m_gh.v, nullptr, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
+      if (m_flip)
+        kernels::template gemv2<storage, k_rows, true>(m_gh.v, nullptr, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
+      else
+        kernels::template gemv2<storage, k_rows, false>(m_gh.v, nullptr, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
+      m_flip = !m_flip;
       kernels::template gru_cell<math, k_hp>(proj, m_gh.v, m_bhn, m_h.v);
     }
     /// No lookahead: nothing is ever held back (drain() is part of the layer protocol).
@@ -99,6 +105,7 @@ struct gru {
     const wtype* m_wh = nullptr;
     const float* m_bx = nullptr;
     const float* m_bhn = nullptr;
+    bool m_flip = false;
     detail::fbuf<k_hp> m_h;
     detail::fbuf<k_rows> m_gx, m_gh;
     detail::fbuf<k_chunk * k_rows> m_proj;

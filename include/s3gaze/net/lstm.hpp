@@ -13,6 +13,10 @@
 // Streaming: one fused pass b + W_x x + W_h h per frame. Offline: W_x X + b for a block of
 // k_chunk frames at once (each weight loaded once per 4 frames), then the recurrence W_h h.
 // Both give the same numbers within float rounding (the sums are associated differently).
+// Every other recurrent step runs its mat-vec over the columns in the opposite order, so the
+// weights the previous step read last (still in L1) are read first: W_hh of a 64-unit LSTM
+// (64 KB in fp32) then mostly comes from L1 instead of L2. The order depends only on the
+// number of steps since reset(), so results stay deterministic.
 #pragma once
 
 #include <cstddef>
@@ -58,6 +62,7 @@ struct lstm {
     }
     void reset() noexcept {
       for (std::size_t k = 0; k < k_hp; ++k) m_h.v[k] = m_c.v[k] = 0.0f;
+      m_flip = false;
     }
     const float* hidden() const noexcept { return m_h.v; }
     const float* cell() const noexcept { return m_c.v; }
@@ -68,14 +73,22 @@ struct lstm {
     }
     /// One recurrent step from a precomputed projection.
     void step_projected(const float* proj) noexcept {
-      kernels::template gemv2<storage, k_rows>(m_g.v, proj, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
+      if (m_flip)
+        kernels::template gemv2<storage, k_rows, true>(m_g.v, proj, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
+      else
+        kernels::template gemv2<storage, k_rows, false>(m_g.v, proj, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
+      m_flip = !m_flip;
       kernels::template lstm_cell<math, k_hp>(m_g.v, m_c.v, m_h.v);
     }
 
     /// No lookahead: nothing is ever held back (drain() is part of the layer protocol).
     bool drain(float*) noexcept { return false; }
     bool step(const float* x, float* y) noexcept {
-      kernels::template gemv2<storage, k_rows>(m_g.v, m_b, m_wx, x, In, m_wh, m_h.v, Hidden);
+      if (m_flip)
+        kernels::template gemv2<storage, k_rows, true>(m_g.v, m_b, m_wx, x, In, m_wh, m_h.v, Hidden);
+      else
+        kernels::template gemv2<storage, k_rows, false>(m_g.v, m_b, m_wx, x, In, m_wh, m_h.v, Hidden);
+      m_flip = !m_flip;
       kernels::template lstm_cell<math, k_hp>(m_g.v, m_c.v, m_h.v);
       for (std::size_t k = 0; k < Hidden; ++k) y[k] = m_h.v[k];
       return true;
@@ -105,6 +118,7 @@ struct lstm {
     const wtype* m_wx = nullptr;
     const wtype* m_wh = nullptr;
     const float* m_b = nullptr;
+    bool m_flip = false;  // this step's mat-vec runs the columns backwards
     detail::fbuf<k_hp> m_h, m_c;
     detail::fbuf<k_rows> m_g;
     detail::fbuf<k_chunk * k_rows> m_proj;

@@ -39,7 +39,9 @@ struct scalar_kernels {
 
   /// y[r] = init[r] + sum_j W1[j*Rows + r] x1[j] + sum_j W2[j*Rows + r] x2[j] for r < Rows.
   /// init may be null (zeros); n2 may be 0.
-  template <class S, std::size_t Rows>
+  /// Rev: the SIMD kernels run the columns in the opposite order (a cache-friendlier order on
+  /// alternate frames); the reference sums in one order always (the difference is rounding).
+  template <class S, std::size_t Rows, bool Rev = false>
   static void gemv2(float* y, const float* init, const typename S::type* w1, const float* x1,
                     std::size_t n1, const typename S::type* w2, const float* x2,
                     std::size_t n2) noexcept {
@@ -108,7 +110,7 @@ struct simd_kernels {
   // for the whole pass over the inputs. Narrow blocks (NB <= 4, e.g. a dense layer with one
   // output) would be one dependent FMA chain per register, bound by FMA latency; they keep P
   // partial sums over interleaved inputs instead and add them at the end.
-  template <class S, std::size_t Rows, std::size_t NB>
+  template <class S, std::size_t Rows, std::size_t NB, bool Rev>
   static S3GAZE_FORCE_INLINE void gemv_block(std::size_t v0, float* y, const float* init,
                                              const typename S::type* w1, const float* x1,
                                              std::size_t n1, const typename S::type* w2,
@@ -139,8 +141,34 @@ struct simd_kernels {
         for (std::size_t k = 0; k < NB; ++k) acc[0][k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
       }
     };
-    pass(w1, x1, n1);
-    if (n2) pass(w2, x2, n2);
+    // The same sums with the columns in the opposite order (last input first).
+    auto pass_rev = [&](const typename S::type* w, const float* x, std::size_t n) {
+      std::size_t j = n;
+      for (; j >= P; j -= P) {
+        const typename S::type* col = w + v0 * W + (j - P) * Rows;
+#pragma GCC unroll 4
+        for (std::size_t q = 0; q < P; ++q) {
+          const std::size_t p = P - 1 - q;
+          const batch xj(x[j - P + p]);
+#pragma GCC unroll 16
+          for (std::size_t k = 0; k < NB; ++k)
+            acc[p][k] = xsimd::fma(simd::load<S>(col + p * Rows + k * W), xj, acc[p][k]);
+        }
+      }
+      for (; j > 0; --j) {
+        const typename S::type* col = w + v0 * W + (j - 1) * Rows;
+        const batch xj(x[j - 1]);
+#pragma GCC unroll 16
+        for (std::size_t k = 0; k < NB; ++k) acc[0][k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
+      }
+    };
+    if constexpr (Rev) {
+      if (n2) pass_rev(w2, x2, n2);
+      pass_rev(w1, x1, n1);
+    } else {
+      pass(w1, x1, n1);
+      if (n2) pass(w2, x2, n2);
+    }
 #pragma GCC unroll 16
     for (std::size_t k = 0; k < NB; ++k) {
       batch r = acc[0][k];
@@ -194,17 +222,24 @@ struct simd_kernels {
   }
 
  public:
-  template <class S, std::size_t Rows>
+  template <class S, std::size_t Rows, bool Rev = false>
   static void gemv2(float* y, const float* init, const typename S::type* w1, const float* x1,
                     std::size_t n1, const typename S::type* w2, const float* x2,
                     std::size_t n2) noexcept {
     static_assert(Rows % W == 0, "rows must be padded to the vector width");
     constexpr std::size_t V = Rows / W;
     constexpr std::size_t NB = simd::k_max_acc < V ? simd::k_max_acc : V;
-    std::size_t v0 = 0;
-    for (; v0 + NB <= V; v0 += NB) gemv_block<S, Rows, NB>(v0, y, init, w1, x1, n1, w2, x2, n2);
-    constexpr std::size_t R = V % NB;
-    if constexpr (R != 0) gemv_block<S, Rows, R>(v0, y, init, w1, x1, n1, w2, x2, n2);
+    constexpr std::size_t R = V % NB, VF = V - R;
+    if constexpr (Rev) {
+      // exactly the reverse access order: tail block first, then the blocks backwards
+      if constexpr (R != 0) gemv_block<S, Rows, R, true>(VF, y, init, w1, x1, n1, w2, x2, n2);
+      for (std::size_t v0 = VF; v0 >= NB; v0 -= NB)
+        gemv_block<S, Rows, NB, true>(v0 - NB, y, init, w1, x1, n1, w2, x2, n2);
+    } else {
+      std::size_t v0 = 0;
+      for (; v0 + NB <= V; v0 += NB) gemv_block<S, Rows, NB, false>(v0, y, init, w1, x1, n1, w2, x2, n2);
+      if constexpr (R != 0) gemv_block<S, Rows, R, false>(v0, y, init, w1, x1, n1, w2, x2, n2);
+    }
   }
 
   template <class S, std::size_t Rows>
@@ -393,16 +428,16 @@ struct bf16dot_kernels : simd_kernels {
   }
 
  public:
-  template <class S, std::size_t Rows>
+  template <class S, std::size_t Rows, bool Rev = false>
   static void gemv2(float* y, const float* init, const typename S::type* w1, const float* x1,
                     std::size_t n1, const typename S::type* w2, const float* x2,
                     std::size_t n2) noexcept {
     static_assert(Rows % 16 == 0, "rows must be padded to 16");
     if constexpr (S::k_kind != storage_kind::bf16) {
-      simd_kernels::gemv2<S, Rows>(y, init, w1, x1, n1, w2, x2, n2);
+      simd_kernels::gemv2<S, Rows, Rev>(y, init, w1, x1, n1, w2, x2, n2);
     } else {
       if (n1 > k_max_in || n2 > k_max_in) {
-        simd_kernels::gemv2<S, Rows>(y, init, w1, x1, n1, w2, x2, n2);
+        simd_kernels::gemv2<S, Rows, Rev>(y, init, w1, x1, n1, w2, x2, n2);
         return;
       }
       alignas(64) std::uint32_t p1[k_pstride], p2[k_pstride];
