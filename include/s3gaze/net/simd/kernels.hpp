@@ -319,7 +319,7 @@ struct bf16dot_kernels : simd_kernels {
   // F frames x (CB chunks of 32 rows + HALF a chunk of 16 rows) starting at row r0. The pair
   // (W[j][r], W[j+1][r]) of chunk c is lane r of unpack{lo,hi}(col j, col j+1): lane l of the
   // "lo" accumulator holds rows 8l + 0..3, of "hi" rows 8l + 4..7 (undone in the store).
-  template <std::size_t Rows, std::size_t F, std::size_t CB, bool HALF>
+  template <std::size_t Rows, std::size_t F, std::size_t CB, bool HALF, bool Rev = false>
   static S3GAZE_FORCE_INLINE void dot_block(std::size_t r0, float* y, std::size_t ys,
                                             const float* init, const std::uint16_t* w1,
                                             const std::uint32_t* p1, std::size_t n1,
@@ -376,12 +376,23 @@ struct bf16dot_kernels : simd_kernels {
           }
         }
       };
-      std::size_t j = 0;
-      for (; j + 2 <= n; j += 2, col += 2 * Rows) pair(j, col, col + Rows);
-      if (j < n) pair(j, col, nullptr);  // odd last column: its partner is zero
+      if constexpr (Rev) {  // the same pairs, last first
+        std::size_t j = n & ~std::size_t{1};
+        if (j < n) pair(j, col + j * Rows, nullptr);
+        for (; j >= 2; j -= 2) pair(j - 2, col + (j - 2) * Rows, col + (j - 1) * Rows);
+      } else {
+        std::size_t j = 0;
+        for (; j + 2 <= n; j += 2, col += 2 * Rows) pair(j, col, col + Rows);
+        if (j < n) pair(j, col, nullptr);  // odd last column: its partner is zero
+      }
     };
-    pass(w1, p1, n1);
-    if (n2) pass(w2, p2, n2);
+    if constexpr (Rev) {
+      if (n2) pass(w2, p2, n2);
+      pass(w1, p1, n1);
+    } else {
+      pass(w1, p1, n1);
+      if (n2) pass(w2, p2, n2);
+    }
     const __m512i idx0 = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 4, 5, 6, 7, 20, 21, 22, 23);
     const __m512i idx1 = _mm512_setr_epi32(8, 9, 10, 11, 24, 25, 26, 27, 12, 13, 14, 15, 28, 29, 30, 31);
 #pragma GCC unroll 8
@@ -414,17 +425,24 @@ struct bf16dot_kernels : simd_kernels {
   }
 
   // All rows for F frames, CB chunks per block (accumulators: 2 F CB + 2 F).
-  template <std::size_t Rows, std::size_t F, std::size_t CB>
+  template <std::size_t Rows, std::size_t F, std::size_t CB, bool Rev = false>
   static S3GAZE_FORCE_INLINE void dot_rows(float* y, std::size_t ys, const float* init,
                                            const std::uint16_t* w1, const std::uint32_t* p1,
                                            std::size_t n1, const std::uint16_t* w2,
                                            const std::uint32_t* p2, std::size_t n2) noexcept {
     constexpr std::size_t C = Rows / 32, R = C % CB;
     constexpr bool H = (Rows % 32) != 0;
-    std::size_t c0 = 0;
-    for (; c0 + CB <= C; c0 += CB)
-      dot_block<Rows, F, CB, false>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
-    if constexpr (R > 0 || H) dot_block<Rows, F, R, H>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+    constexpr std::size_t CF = C - R;
+    if constexpr (Rev) {
+      if constexpr (R > 0 || H) dot_block<Rows, F, R, H, true>(32 * CF, y, ys, init, w1, p1, n1, w2, p2, n2);
+      for (std::size_t c0 = CF; c0 >= CB; c0 -= CB)
+        dot_block<Rows, F, CB, false, true>(32 * (c0 - CB), y, ys, init, w1, p1, n1, w2, p2, n2);
+    } else {
+      std::size_t c0 = 0;
+      for (; c0 + CB <= C; c0 += CB)
+        dot_block<Rows, F, CB, false>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+      if constexpr (R > 0 || H) dot_block<Rows, F, R, H>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+    }
   }
 
  public:
@@ -443,7 +461,7 @@ struct bf16dot_kernels : simd_kernels {
       alignas(64) std::uint32_t p1[k_pstride], p2[k_pstride];
       to_pairs(x1, n1, p1);
       if (n2) to_pairs(x2, n2, p2);
-      dot_rows<Rows, 1, 8>(y, Rows, init, w1, p1, n1, w2, p2, n2);
+      dot_rows<Rows, 1, 8, Rev>(y, Rows, init, w1, p1, n1, w2, p2, n2);
     }
   }
 
