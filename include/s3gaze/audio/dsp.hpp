@@ -53,15 +53,105 @@ inline float det_logf(float x) noexcept {
   return r;
 }
 
+namespace detail {
+// f8: eight floats operated on lane by lane: one AVX register (GCC/Clang vector extension)
+// when AVX is enabled, two SSE/NEON registers otherwise, a plain array on targets without a
+// vector unit (or other compilers). Every lane does the same IEEE operations in the same
+// order on every target, so results are bit-identical across platforms (the build has
+// -ffp-contract=off). Only operator+, -, * (with f8 or a float) and read-only [] are used.
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+typedef float f8 __attribute__((vector_size(32)));
+S3GAZE_FORCE_INLINE f8 f8_max(f8 a, f8 b) noexcept { return a > b ? a : b; }
+#elif (defined(__GNUC__) || defined(__clang__)) && \
+    (defined(__SSE2__) || defined(__ARM_NEON) || defined(__aarch64__))
+typedef float f4_ __attribute__((vector_size(16)));
+struct f8 {
+  f4_ lo, hi;
+  float operator[](int i) const noexcept { return i < 4 ? lo[i] : hi[i - 4]; }
+  friend S3GAZE_FORCE_INLINE f8 operator+(f8 a, f8 b) noexcept { return {a.lo + b.lo, a.hi + b.hi}; }
+  friend S3GAZE_FORCE_INLINE f8 operator-(f8 a, f8 b) noexcept { return {a.lo - b.lo, a.hi - b.hi}; }
+  friend S3GAZE_FORCE_INLINE f8 operator*(f8 a, f8 b) noexcept { return {a.lo * b.lo, a.hi * b.hi}; }
+  friend S3GAZE_FORCE_INLINE f8 operator-(f8 a, float b) noexcept { return {a.lo - b, a.hi - b}; }
+  friend S3GAZE_FORCE_INLINE f8 operator*(f8 a, float b) noexcept { return {a.lo * b, a.hi * b}; }
+  friend S3GAZE_FORCE_INLINE f8 operator*(float b, f8 a) noexcept { return {b * a.lo, b * a.hi}; }
+};
+S3GAZE_FORCE_INLINE f8 f8_max(f8 a, f8 b) noexcept {
+  return {a.lo > b.lo ? a.lo : b.lo, a.hi > b.hi ? a.hi : b.hi};
+}
+#else
+struct f8 {
+  float v[8];
+  float operator[](int i) const noexcept { return v[i]; }
+  friend f8 operator+(f8 a, const f8& b) noexcept { for (int i = 0; i < 8; ++i) a.v[i] += b.v[i]; return a; }
+  friend f8 operator-(f8 a, const f8& b) noexcept { for (int i = 0; i < 8; ++i) a.v[i] -= b.v[i]; return a; }
+  friend f8 operator*(f8 a, const f8& b) noexcept { for (int i = 0; i < 8; ++i) a.v[i] *= b.v[i]; return a; }
+  friend f8 operator-(f8 a, float b) noexcept { for (int i = 0; i < 8; ++i) a.v[i] -= b; return a; }
+  friend f8 operator*(f8 a, float b) noexcept { for (int i = 0; i < 8; ++i) a.v[i] *= b; return a; }
+  friend f8 operator*(float b, f8 a) noexcept { for (int i = 0; i < 8; ++i) a.v[i] = b * a.v[i]; return a; }
+};
+inline f8 f8_max(f8 a, const f8& b) noexcept {
+  for (int i = 0; i < 8; ++i) a.v[i] = a.v[i] > b.v[i] ? a.v[i] : b.v[i];
+  return a;
+}
+#endif
+S3GAZE_FORCE_INLINE f8 f8_load(const float* p) noexcept {
+  f8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+S3GAZE_FORCE_INLINE void f8_store(float* p, const f8& v) noexcept { std::memcpy(p, &v, sizeof v); }
+S3GAZE_FORCE_INLINE f8 f8_zero() noexcept {
+  f8 v;
+  std::memset(&v, 0, sizeof v);
+  return v;
+}
+/// Sum of the 8 lanes in a fixed tree order.
+S3GAZE_FORCE_INLINE float hsum8(const f8& a) noexcept {
+  return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+}
+}  // namespace detail
+
+/// sum_i x[i] over n floats, accumulated in 8 interleaved lanes (lane l takes i = l mod 8)
+/// then summed by hsum8: vectorised without -ffast-math, deterministic.
+inline float sum8(const float* S3GAZE_RESTRICT x, int n) noexcept {
+  detail::f8 acc = detail::f8_zero();
+  int i = 0;
+  for (; i + 8 <= n; i += 8) acc = acc + detail::f8_load(x + i);
+  if (i < n) {
+    float t[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int l = 0; i + l < n; ++l) t[l] = x[i + l];
+    acc = acc + detail::f8_load(t);
+  }
+  return detail::hsum8(acc);
+}
+
+/// sum_i a[i] b[i] over n floats, the same lane order as sum8.
+inline float dot8(const float* S3GAZE_RESTRICT a, const float* S3GAZE_RESTRICT b, int n) noexcept {
+  detail::f8 acc = detail::f8_zero();
+  int i = 0;
+  for (; i + 8 <= n; i += 8) acc = acc + detail::f8_load(a + i) * detail::f8_load(b + i);
+  if (i < n) {
+    float t[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int l = 0; i + l < n; ++l) t[l] = a[i + l] * b[i + l];
+    acc = acc + detail::f8_load(t);
+  }
+  return detail::hsum8(acc);
+}
+
 /// NF triangular filters over NB bins, stored sparsely. apply(): out[j] = sum_k w_jk p[k].
+/// Each filter's run of weights is padded with zero weights to a multiple of 8 bins (extended
+/// downwards when it would pass bin NB - 1), so the sums run in whole 8-lane blocks: lane l
+/// of filter j accumulates the bins first_j + l + 8i, and the lanes are summed by hsum8.
+/// Zero weights add exact zeros: the result depends only on the order, which is fixed.
 template <int NF, int NB>
 struct sparse_filterbank {
+  static_assert(NB >= 8, "sparse_filterbank needs at least 8 bins");
   static constexpr int k_filters = NF;
   static constexpr int k_bins = NB;
   int first[NF] = {};
-  int count[NF] = {};
+  int count[NF] = {};   ///< padded run length (multiple of 8)
   int offset[NF] = {};
-  float weight[2 * NB] = {};  // each bin lies in at most two adjacent triangles
+  alignas(32) float weight[2 * NB + 8 * NF] = {};  // each bin lies in at most two adjacent triangles
   int n_weights = 0;
 
   /// Builds the runs from a dense weight function w(j, k).
@@ -77,19 +167,44 @@ struct sparse_filterbank {
         }
       }
       if (lo < 0) lo = hi = 0;
+      int n = (hi - lo + 1 + 7) / 8 * 8;
+      if (n > NB) n = NB / 8 * 8;
+      if (lo + n > NB) lo = NB - n;
       first[j] = lo;
-      count[j] = hi - lo + 1;
+      count[j] = n;
       offset[j] = n_weights;
-      for (int k = lo; k <= hi && n_weights < 2 * NB; ++k) weight[n_weights++] = static_cast<float>(w(j, k));
+      for (int k = lo; k < lo + n && n_weights < 2 * NB + 8 * NF; ++k) {
+        const double v = w(j, k);
+        weight[n_weights++] = static_cast<float>(v > 0.0 || v < 0.0 ? v : 0.0);
+      }
     }
   }
   void apply(const float* S3GAZE_RESTRICT p, float* S3GAZE_RESTRICT out) const noexcept {
     for (int j = 0; j < NF; ++j) {
       const float* S3GAZE_RESTRICT wj = weight + offset[j];
       const float* S3GAZE_RESTRICT pj = p + first[j];
-      float s = 0.0f;
-      for (int k = 0; k < count[j]; ++k) s += wj[k] * pj[k];
-      out[j] = s;
+      detail::f8 acc = detail::f8_zero();
+      for (int k = 0; k < count[j]; k += 8) acc = acc + detail::f8_load(wj + k) * detail::f8_load(pj + k);
+      out[j] = detail::hsum8(acc);
+    }
+  }
+  /// Three filterbank sums over the same weights in one pass (same order as apply()).
+  void apply3(const float* S3GAZE_RESTRICT p, const float* S3GAZE_RESTRICT q,
+              const float* S3GAZE_RESTRICT r, float* S3GAZE_RESTRICT op,
+              float* S3GAZE_RESTRICT oq, float* S3GAZE_RESTRICT orr) const noexcept {
+    for (int j = 0; j < NF; ++j) {
+      const float* S3GAZE_RESTRICT wj = weight + offset[j];
+      const int f = first[j];
+      detail::f8 a = detail::f8_zero(), b = a, c = a;
+      for (int k = 0; k < count[j]; k += 8) {
+        const detail::f8 w = detail::f8_load(wj + k);
+        a = a + w * detail::f8_load(p + f + k);
+        b = b + w * detail::f8_load(q + f + k);
+        c = c + w * detail::f8_load(r + f + k);
+      }
+      op[j] = detail::hsum8(a);
+      oq[j] = detail::hsum8(b);
+      orr[j] = detail::hsum8(c);
     }
   }
 };

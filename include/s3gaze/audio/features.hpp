@@ -144,7 +144,7 @@ class feature_extractor {
       const double lift = 1.0 + (Policy::ceplifter / 2.0) *
                                     std::sin(3.14159265358979323846 * n / Policy::ceplifter);
       for (int m = 0; m < 26; ++m)
-        m_dct[n][m] = static_cast<float>(
+        m_dct_t[m][n] = static_cast<float>(
             s * lift * std::cos(3.14159265358979323846 * n * (2 * m + 1) / (2.0 * 26)));
     }
     double wsum = 0;
@@ -261,12 +261,15 @@ class feature_extractor {
   static constexpr float k_eps = 2.220446049250313e-16f;
   static constexpr int k_L = k_lookahead;
   static constexpr std::size_t k_dec_ring = 1024;
+  static constexpr int k_dec_batch = 16;  // decimated samples per vectorised FIR batch
+  static_assert(k_dec_taps % 2 == 1, "odd FIR length");
   static constexpr std::size_t k_flag_ring = 128;
   static_assert(k_flag_ring >= 2 * 60 + 4, "flag ring");
 
   std::int64_t oldest_needed() const noexcept {
     const std::int64_t a = m_next * 160 - 1;
-    const std::int64_t b = 2 * m_n_dec - k_dec_half;
+    // Without pitch the decimated signal is never computed and holds nothing back.
+    const std::int64_t b = Policy::pitch ? 2 * m_n_dec - k_dec_half : a;
     const std::int64_t o = a < b ? a : b;
     return o < 0 ? 0 : (o > m_n_in ? m_n_in : o);
   }
@@ -281,6 +284,41 @@ class feature_extractor {
   void ensure_dec(std::int64_t upto) noexcept {  // decimated samples [0, upto)
     while (m_n_dec < upto) {
       const std::int64_t c = 2 * m_n_dec;
+      constexpr int B = k_dec_batch;
+      if (upto - m_n_dec >= B && c - k_dec_half >= 0 && c + 2 * (B - 1) + k_dec_half < m_n_in) {
+        // B outputs at once, vectorised across outputs on the even/odd phases of the input:
+        // output l = sum_i h_i x[2l + i], tap i = 2q reads even[l + q], i = 2q + 1 odd[l + q].
+        // Each output sums its taps in the same order as the scalar path below, so the
+        // result is bit-identical to it.
+        const float* S3GAZE_RESTRICT x = m_raw + (static_cast<std::size_t>(c - k_dec_half) & (k_ring - 1));
+        alignas(32) float ev[B + k_dec_half], od[B + k_dec_half];  // x[0..2B+28]
+        for (int j = 0; j < B + k_dec_half - 1; ++j) {
+          ev[j] = x[2 * j];
+          od[j] = x[2 * j + 1];
+        }
+        ev[B + k_dec_half - 1] = x[2 * (B + k_dec_half - 1)];
+        od[B + k_dec_half - 1] = 0.0f;  // never read
+        detail::f8 acc[B / 8];
+        for (int v = 0; v < B / 8; ++v) acc[v] = detail::f8_zero();
+        for (int q = 0; q <= k_dec_half; ++q) {
+          const float he = m_dec_h[2 * q];
+          for (int v = 0; v < B / 8; ++v) acc[v] = acc[v] + he * detail::f8_load(ev + q + 8 * v);
+          if (2 * q + 1 < k_dec_taps) {
+            const float ho = m_dec_h[2 * q + 1];
+            for (int v = 0; v < B / 8; ++v) acc[v] = acc[v] + ho * detail::f8_load(od + q + 8 * v);
+          }
+        }
+        const std::size_t at = static_cast<std::size_t>(m_n_dec) & (k_dec_ring - 1);
+        for (int v = 0; v < B / 8; ++v) {
+          for (int l = 0; l < 8; ++l) {
+            const std::size_t o = (at + 8 * v + l) & (k_dec_ring - 1);
+            m_dec[o] = acc[v][l];
+            m_dec[o + k_dec_ring] = acc[v][l];
+          }
+        }
+        m_n_dec += B;
+        continue;
+      }
       float s = 0.0f;
       if (c - k_dec_half >= 0 && c + k_dec_half < m_n_in) {
         const float* S3GAZE_RESTRICT x = m_raw + (static_cast<std::size_t>(c - k_dec_half) & (k_ring - 1));
@@ -288,7 +326,9 @@ class feature_extractor {
       } else {
         for (int i = 0; i < k_dec_taps; ++i) s += m_dec_h[i] * raw(c - k_dec_half + i);
       }
-      m_dec[static_cast<std::size_t>(m_n_dec) & (k_dec_ring - 1)] = s;
+      const std::size_t at = static_cast<std::size_t>(m_n_dec) & (k_dec_ring - 1);
+      m_dec[at] = s;
+      m_dec[at + k_dec_ring] = s;  // mirror: any window of <= k_dec_ring samples is contiguous
       ++m_n_dec;
     }
   }
@@ -302,13 +342,11 @@ class feature_extractor {
     // Frame, pre-emphasised and scaled; samples past the end (after finish) are zero in
     // the emphasised domain, as psf pads the emphasised signal.
     const std::int64_t end = m_n_total >= 0 ? m_n_total : m_n_in;
-    float xm = 0.0f;
     if (base >= 1 && base + 400 <= end) {  // the common case: contiguous, no edges
       const float* S3GAZE_RESTRICT x = m_raw + (static_cast<std::size_t>(base - 1) & (k_ring - 1));
       for (int i = 0; i < 400; ++i) {
         const float x0 = x[i + 1];
         m_x[i] = x0;
-        xm += x0;
         m_frame[i] = sc * x0 - a * (sc * x[i]);
       }
     } else {
@@ -316,42 +354,43 @@ class feature_extractor {
         const std::int64_t n = base + i;
         const float x0 = raw(n);
         m_x[i] = x0;
-        xm += x0;
         m_frame[i] = n < end ? (n == 0 ? sc * x0 : sc * x0 - a * (sc * raw(n - 1))) : 0.0f;
       }
     }
     for (int i = 400; i < 512; ++i) m_frame[i] = 0.0f;
     // Intensity.
-    xm *= 1.0f / 400.0f;
-    float ms = 0.0f;
-    for (int i = 0; i < 400; ++i) {
-      const float v = m_x[i] - xm;
-      ms += m_hann[i] * v * v;
+    const float xm = sum8(m_x, 400) * (1.0f / 400.0f);
+    for (int i = 0; i < 400; i += 8) {
+      const detail::f8 v = detail::f8_load(m_x + i) - xm;
+      detail::f8_store(m_x + i, v * v);
     }
-    ms *= m_inv_wsum;
+    float ms = dot8(m_hann, m_x, 400) * m_inv_wsum;
     if (!(ms > 1e-10f)) ms = 1e-10f;
     f.energy_db = 4.342944819f * det_logf(ms) + 93.979400087f;
     // Spectrum and the psf features.
     m_fft.power(m_frame, m_p, 1.0f / 512.0f);
-    float e = 0.0f;
-    for (int i = 0; i < 257; ++i) e += m_p[i];
-    float fb[26];
-    m_fb.apply(m_p, fb);
-    for (int j = 0; j < 26; ++j) f.logfbank[j] = det_logf(fb[j] > 0.0f ? fb[j] : k_eps);
-    for (int n = 0; n < 13; ++n) {
-      float s = 0.0f;
-      for (int m = 0; m < 26; ++m) s += m_dct[n][m] * f.logfbank[m];
-      f.mfcc[n] = s;
-    }
-    f.mfcc[0] = det_logf(e > 0.0f ? e : k_eps);
+    const float e = sum8(m_p, 257);
     for (int i = 0; i < 257; ++i) {
       const float p = m_p[i] == 0.0f ? k_eps : m_p[i];
       m_pe[i] = p;
       m_pr[i] = p * m_ssc_f[i];
     }
-    float num[26], den[26];
-    m_fb.apply(m_pr, num);
-    m_fb.apply(m_pe, den);
+    // One pass over the psf weights gives fb P (logfbank), fb P' (ssc denominator) and
+    // fb (P' f) (ssc numerator).
+    float fb[26], num[26], den[26];
+    m_fb.apply3(m_p, m_pe, m_pr, fb, den, num);
+    for (int j = 0; j < 26; ++j) f.logfbank[j] = det_logf(fb[j] > 0.0f ? fb[j] : k_eps);
+    {  // DCT across the 13 outputs (each output sums over m in order)
+      detail::f8 a0 = detail::f8_zero(), a1 = a0;
+      for (int m = 0; m < 26; ++m) {
+        const float v = f.logfbank[m];
+        a0 = a0 + detail::f8_load(m_dct_t[m]) * v;
+        a1 = a1 + detail::f8_load(m_dct_t[m] + 8) * v;
+      }
+      for (int n = 0; n < 8; ++n) f.mfcc[n] = a0[n];
+      for (int n = 8; n < 13; ++n) f.mfcc[n] = a1[n - 8];
+    }
+    f.mfcc[0] = det_logf(e > 0.0f ? e : k_eps);
     for (int j = 0; j < 26; ++j) f.ssc[j] = num[j] / den[j];
     float mel[64];
     m_mel.apply(m_p, mel);
@@ -361,11 +400,15 @@ class feature_extractor {
     if constexpr (Policy::pitch) {
       const std::int64_t d0 = 80 * k - 60;
       ensure_dec(d0 + pitch_analyzer::k_window);
-      for (int i = 0; i < pitch_analyzer::k_window; ++i) {
-        const std::int64_t j = d0 + i;
-        m_seg[i] = j < 0 ? 0.0f : m_dec[static_cast<std::size_t>(j) & (k_dec_ring - 1)];
+      if (d0 >= 0) {  // contiguous thanks to the mirrored ring
+        m_pitch.analyse(m_dec + (static_cast<std::size_t>(d0) & (k_dec_ring - 1)), m_global_peak, pc);
+      } else {
+        for (int i = 0; i < pitch_analyzer::k_window; ++i) {
+          const std::int64_t j = d0 + i;
+          m_seg[i] = j < 0 ? 0.0f : m_dec[static_cast<std::size_t>(j) & (k_dec_ring - 1)];
+        }
+        m_pitch.analyse(m_seg, m_global_peak, pc);
       }
-      m_pitch.analyse(m_seg, m_global_peak, pc);
       m_track.push(pc);
     }
     f.periodicity = pc.periodicity;
@@ -426,7 +469,7 @@ class feature_extractor {
   // tables
   sparse_filterbank<26, 257> m_fb;
   sparse_filterbank<64, 257> m_mel;
-  float m_dct[13][26] = {};
+  alignas(64) float m_dct_t[26][16] = {};  // [m][n], n = 13..15 unused (zero)
   alignas(64) float m_ssc_f[257] = {};
   alignas(64) float m_hann[400] = {};
   float m_inv_wsum = 0.0f;
@@ -444,7 +487,7 @@ class feature_extractor {
   alignas(64) float m_seg[pitch_analyzer::k_window] = {};
   // stream state
   alignas(64) float m_raw[2 * k_ring] = {};
-  alignas(64) float m_dec[k_dec_ring] = {};
+  alignas(64) float m_dec[2 * k_dec_ring] = {};
   feature_frame m_pending[k_L + 1] = {};
   bool m_raw_flag[k_flag_ring] = {};
   bool m_ext_flag[k_flag_ring] = {};

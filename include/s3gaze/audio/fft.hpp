@@ -60,17 +60,17 @@ class real_fft {
                float* S3GAZE_RESTRICT im) noexcept {
     float* S3GAZE_RESTRICT zr = m_zr;
     float* S3GAZE_RESTRICT zi = m_zi;
-    for (int n = 0; n < k_half; ++n) {
-      const int r = m_rev[n];
-      zr[r] = x[2 * n];
-      zi[r] = x[2 * n + 1];
-    }
-    // Stages m = 1 and 2 fused as radix-4 (exact: twiddles are 1 and -i).
+    // Bit-reversed load (z[m] = x[2 rev(m)] + i x[2 rev(m) + 1]; rev is an involution)
+    // fused with stages m = 1 and 2 as radix-4 (exact: twiddles are 1 and -i).
     for (int g = 0; g < k_half; g += 4) {
-      const float a0r = zr[g] + zr[g + 1], a0i = zi[g] + zi[g + 1];
-      const float a1r = zr[g] - zr[g + 1], a1i = zi[g] - zi[g + 1];
-      const float b0r = zr[g + 2] + zr[g + 3], b0i = zi[g + 2] + zi[g + 3];
-      const float b1r = zr[g + 2] - zr[g + 3], b1i = zi[g + 2] - zi[g + 3];
+      const float* S3GAZE_RESTRICT x0 = x + 2 * m_rev[g];
+      const float* S3GAZE_RESTRICT x1 = x + 2 * m_rev[g + 1];
+      const float* S3GAZE_RESTRICT x2 = x + 2 * m_rev[g + 2];
+      const float* S3GAZE_RESTRICT x3 = x + 2 * m_rev[g + 3];
+      const float a0r = x0[0] + x1[0], a0i = x0[1] + x1[1];
+      const float a1r = x0[0] - x1[0], a1i = x0[1] - x1[1];
+      const float b0r = x2[0] + x3[0], b0i = x2[1] + x3[1];
+      const float b1r = x2[0] - x3[0], b1i = x2[1] - x3[1];
       zr[g] = a0r + b0r;
       zi[g] = a0i + b0i;
       zr[g + 2] = a0r - b0r;

@@ -77,16 +77,16 @@ class pitch_analyzer {
 
   /// seg: k_window decimated samples; global_peak is updated (running peak).
   void analyse(const float* seg, float& global_peak, pitch_candidates& out) noexcept {
-    float mean = 0.0f;
-    for (int i = 0; i < k_window; ++i) mean += seg[i];
-    mean *= 1.0f / k_window;
-    float lp = 0.0f;
-    for (int i = 0; i < k_window; ++i) {
-      const float v = seg[i] - mean;
-      const float a = v < 0 ? -v : v;
-      lp = a > lp ? a : lp;
-      m_buf[i] = v * m_win[i];
+    static_assert(k_window % 8 == 0, "window in 8-lane blocks");
+    const float mean = sum8(seg, k_window) * (1.0f / k_window);
+    detail::f8 mx = detail::f8_zero();
+    for (int i = 0; i < k_window; i += 8) {
+      const detail::f8 v = detail::f8_load(seg + i) - mean;
+      mx = detail::f8_max(mx, detail::f8_max(v, detail::f8_zero() - v));
+      detail::f8_store(m_buf + i, v * detail::f8_load(m_win + i));
     }
+    float lp = 0.0f;  // max is exact in any order
+    for (int l = 0; l < 8; ++l) lp = mx[l] > lp ? mx[l] : lp;
     for (int i = k_window; i < k_nfft; ++i) m_buf[i] = 0.0f;
     global_peak *= 0.99977f;  // half-life 3000 frames = 30 s
     if (lp > global_peak) global_peak = lp;
