@@ -222,3 +222,30 @@ TEST_CASE("non-finite input samples are zeroed and counted", "[audio][streaming]
   while (fx.pull(f))
     for (float v : f.mfcc) CHECK(std::isfinite(v));
 }
+
+namespace {
+struct no_pitch_policy : audio::features_defaults {
+  static constexpr bool pitch = false;
+  static constexpr bool vad = false;
+};
+}  // namespace
+
+// Regression: with pitch = false the decimator never advanced and held back the ring, so
+// run() stopped taking samples once the ring was full and looped for ever.
+TEST_CASE("a policy without pitch runs through a long signal", "[audio][streaming]") {
+  const auto x = audio_test::load_wav("utt_tomorrow_en_f3.wav");
+  REQUIRE(!x.empty());
+  std::vector<float> y;
+  while (y.size() < 4 * audio::feature_extractor<no_pitch_policy>::k_ring) y.insert(y.end(), x.begin(), x.end());
+  static audio::feature_extractor<no_pitch_policy> fx;
+  std::vector<feature_frame> out(fx.frame_count(y.size()));
+  REQUIRE(fx.run(span<const float>(y), span<feature_frame>(out)) == out.size());
+  // The psf features do not depend on the pitch switch.
+  const auto ref = audio_test::extract<>(y);
+  REQUIRE(ref.size() == out.size());
+  for (std::size_t k = 0; k < out.size(); k += 97) {
+    CHECK(std::memcmp(out[k].mfcc, ref[k].mfcc, sizeof out[k].mfcc) == 0);
+    CHECK(std::memcmp(out[k].mel, ref[k].mel, sizeof out[k].mel) == 0);
+    CHECK_FALSE(out[k].voiced);
+  }
+}

@@ -22,6 +22,10 @@
 
 #include "../config.hpp"
 
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 namespace s3gaze::audio {
 
 inline float det_logf(float x) noexcept {
@@ -105,9 +109,59 @@ S3GAZE_FORCE_INLINE f8 f8_zero() noexcept {
   std::memset(&v, 0, sizeof v);
   return v;
 }
-/// Sum of the 8 lanes in a fixed tree order.
+/// Lanes p[7], p[6], ..., p[0].
+S3GAZE_FORCE_INLINE f8 f8_load_rev(const float* p) noexcept {
+  f8 v;
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+  __m256 x = _mm256_permute_ps(_mm256_loadu_ps(p), 0x1B);  // reverse within 128-bit halves
+  x = _mm256_permute2f128_ps(x, x, 0x01);                  // swap the halves
+  std::memcpy(&v, &x, sizeof v);
+#else
+  float t[8];
+  for (int l = 0; l < 8; ++l) t[l] = p[7 - l];
+  std::memcpy(&v, t, sizeof v);
+#endif
+  return v;
+}
+
+/// Sum of the 8 lanes in a fixed tree order: ((a0 + a4) + (a2 + a6)) + ((a1 + a5) + (a3 + a7)).
 S3GAZE_FORCE_INLINE float hsum8(const f8& a) noexcept {
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+  __m256 v;
+  std::memcpy(&v, &a, sizeof v);
+  const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));  // a_i + a_{i+4}
+  const __m128 t = _mm_add_ps(s, _mm_movehl_ps(s, s));  // (s0 + s2, s1 + s3)
+  return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 1)));
+#else
   return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+#endif
+}
+
+/// Transposes 8 rows of 8 floats: out[l][j] = in[j][l] (rows of out written to out + l * stride).
+S3GAZE_FORCE_INLINE void transpose8_store(const f8* in, float* out0, const int* offsets) noexcept {
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+  __m256 r[8];
+  std::memcpy(r, in, sizeof r);
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  _mm256_storeu_ps(out0 + offsets[0], _mm256_permute2f128_ps(u0, u4, 0x20));
+  _mm256_storeu_ps(out0 + offsets[1], _mm256_permute2f128_ps(u1, u5, 0x20));
+  _mm256_storeu_ps(out0 + offsets[2], _mm256_permute2f128_ps(u2, u6, 0x20));
+  _mm256_storeu_ps(out0 + offsets[3], _mm256_permute2f128_ps(u3, u7, 0x20));
+  _mm256_storeu_ps(out0 + offsets[4], _mm256_permute2f128_ps(u0, u4, 0x31));
+  _mm256_storeu_ps(out0 + offsets[5], _mm256_permute2f128_ps(u1, u5, 0x31));
+  _mm256_storeu_ps(out0 + offsets[6], _mm256_permute2f128_ps(u2, u6, 0x31));
+  _mm256_storeu_ps(out0 + offsets[7], _mm256_permute2f128_ps(u3, u7, 0x31));
+#else
+  for (int l = 0; l < 8; ++l)
+    for (int j = 0; j < 8; ++j) out0[offsets[l] + j] = in[j][l];
+#endif
 }
 }  // namespace detail
 

@@ -197,16 +197,25 @@ class feature_extractor {
     std::size_t n = x.size();
     if (room <= 0) return 0;
     if (static_cast<std::int64_t>(n) > room) n = static_cast<std::size_t>(room);
-    for (std::size_t i = 0; i < n; ++i) {
-      float v = x.data()[i];
-      if (!(v - v == 0.0f)) {  // NaN or infinity
-        v = 0.0f;
-        ++m_non_finite;
-      }
+    for (std::size_t i = 0; i < n;) {  // in runs that do not wrap the ring
       const std::size_t at = static_cast<std::size_t>(m_n_in) & (k_ring - 1);
-      m_raw[at] = v;
-      m_raw[at + k_ring] = v;  // mirror: any window of <= k_ring samples is contiguous
-      ++m_n_in;
+      std::size_t c = k_ring - at;
+      if (c > n - i) c = n - i;
+      const float* S3GAZE_RESTRICT src = x.data() + i;
+      float* S3GAZE_RESTRICT d0 = m_raw + at;
+      float* S3GAZE_RESTRICT d1 = m_raw + at + k_ring;  // mirror: any window of <= k_ring samples is contiguous
+      int bad = 0;
+      for (std::size_t j = 0; j < c; ++j) {
+        const float v = src[j];
+        const bool fin = v - v == 0.0f;  // false for NaN or infinity
+        bad += fin ? 0 : 1;
+        const float w = fin ? v : 0.0f;
+        d0[j] = w;
+        d1[j] = w;
+      }
+      m_non_finite += bad;
+      m_n_in += static_cast<std::int64_t>(c);
+      i += c;
     }
     return n;
   }
@@ -344,20 +353,22 @@ class feature_extractor {
     const std::int64_t end = m_n_total >= 0 ? m_n_total : m_n_in;
     if (base >= 1 && base + 400 <= end) {  // the common case: contiguous, no edges
       const float* S3GAZE_RESTRICT x = m_raw + (static_cast<std::size_t>(base - 1) & (k_ring - 1));
-      for (int i = 0; i < 400; ++i) {
-        const float x0 = x[i + 1];
-        m_x[i] = x0;
-        m_frame[i] = sc * x0 - a * (sc * x[i]);
+      for (int i = 0; i < 400; ++i) m_x[i] = x[i + 1];
+      // Written as even/odd samples for the FFT (real_fft::forward_eo).
+      for (int i = 0; i < 200; ++i) {
+        m_fe[i] = sc * x[2 * i + 1] - a * (sc * x[2 * i]);
+        m_fo[i] = sc * x[2 * i + 2] - a * (sc * x[2 * i + 1]);
       }
     } else {
       for (int i = 0; i < 400; ++i) {
         const std::int64_t n = base + i;
         const float x0 = raw(n);
         m_x[i] = x0;
-        m_frame[i] = n < end ? (n == 0 ? sc * x0 : sc * x0 - a * (sc * raw(n - 1))) : 0.0f;
+        const float y = n < end ? (n == 0 ? sc * x0 : sc * x0 - a * (sc * raw(n - 1))) : 0.0f;
+        (i % 2 == 0 ? m_fe : m_fo)[i / 2] = y;
       }
     }
-    for (int i = 400; i < 512; ++i) m_frame[i] = 0.0f;
+    for (int i = 200; i < 256; ++i) m_fe[i] = m_fo[i] = 0.0f;
     // Intensity.
     const float xm = sum8(m_x, 400) * (1.0f / 400.0f);
     for (int i = 0; i < 400; i += 8) {
@@ -368,7 +379,7 @@ class feature_extractor {
     if (!(ms > 1e-10f)) ms = 1e-10f;
     f.energy_db = 4.342944819f * det_logf(ms) + 93.979400087f;
     // Spectrum and the psf features.
-    m_fft.power(m_frame, m_p, 1.0f / 512.0f);
+    m_fft.power_eo(m_fe, m_fo, m_p, 1.0f / 512.0f);
     const float e = sum8(m_p, 257);
     for (int i = 0; i < 257; ++i) {
       const float p = m_p[i] == 0.0f ? k_eps : m_p[i];
@@ -479,7 +490,8 @@ class feature_extractor {
   pitch_tracker<k_L> m_track;
   vad_state m_vad;
   // scratch
-  alignas(64) float m_frame[512] = {};
+  alignas(64) float m_fe[256] = {};  // pre-emphasised frame, even samples
+  alignas(64) float m_fo[256] = {};  // odd samples
   alignas(64) float m_x[400] = {};
   alignas(64) float m_p[257] = {};
   alignas(64) float m_pe[257] = {};

@@ -18,12 +18,13 @@
 #include <cstdint>
 
 #include "../core/span.hpp"
+#include "dsp.hpp"
 
 namespace s3gaze::audio {
 
 template <int N>
 class real_fft {
-  static_assert(N >= 16 && (N & (N - 1)) == 0, "real_fft size must be a power of two >= 16");
+  static_assert(N >= 128 && (N & (N - 1)) == 0, "real_fft size must be a power of two >= 128");
 
  public:
   static constexpr int k_size = N;
@@ -58,30 +59,78 @@ class real_fft {
   /// x: N real samples; re, im: N/2 + 1 outputs each.
   void forward(const float* S3GAZE_RESTRICT x, float* S3GAZE_RESTRICT re,
                float* S3GAZE_RESTRICT im) noexcept {
+    for (int n = 0; n < k_half; ++n) {
+      m_xe[n] = x[2 * n];
+      m_xo[n] = x[2 * n + 1];
+    }
+    forward_eo(m_xe, m_xo, re, im);
+  }
+
+  /// The same transform with the input given as its even and odd samples:
+  /// xe[n] = x[2n], xo[n] = x[2n + 1], n = 0..N/2 - 1 (N/2 floats each; xe, xo may be the
+  /// object's own buffers only through forward()).
+  void forward_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
+                  float* S3GAZE_RESTRICT re, float* S3GAZE_RESTRICT im) noexcept {
     float* S3GAZE_RESTRICT zr = m_zr;
     float* S3GAZE_RESTRICT zi = m_zi;
-    // Bit-reversed load (z[m] = x[2 rev(m)] + i x[2 rev(m) + 1]; rev is an involution)
-    // fused with stages m = 1 and 2 as radix-4 (exact: twiddles are 1 and -i).
-    for (int g = 0; g < k_half; g += 4) {
-      const float* S3GAZE_RESTRICT x0 = x + 2 * m_rev[g];
-      const float* S3GAZE_RESTRICT x1 = x + 2 * m_rev[g + 1];
-      const float* S3GAZE_RESTRICT x2 = x + 2 * m_rev[g + 2];
-      const float* S3GAZE_RESTRICT x3 = x + 2 * m_rev[g + 3];
-      const float a0r = x0[0] + x1[0], a0i = x0[1] + x1[1];
-      const float a1r = x0[0] - x1[0], a1i = x0[1] - x1[1];
-      const float b0r = x2[0] + x3[0], b0i = x2[1] + x3[1];
-      const float b1r = x2[0] - x3[0], b1i = x2[1] - x3[1];
-      zr[g] = a0r + b0r;
-      zi[g] = a0i + b0i;
-      zr[g + 2] = a0r - b0r;
-      zi[g + 2] = a0i - b0i;
-      // b1 * (-i) = (b1i, -b1r)
-      zr[g + 1] = a1r + b1i;
-      zi[g + 1] = a1i - b1r;
-      zr[g + 3] = a1r - b1i;
-      zi[g + 3] = a1i + b1r;
+    // Bit-reversed load (z[m] = xe[rev(m)] + i xo[rev(m)]) fused with the first three
+    // stages (m = 1, 2: radix-4 with twiddles 1 and -i; m = 4: twiddles e^{-2 pi i j/8}).
+    // With M = N/2 complex points, group G = 8 q of the first radix-8 pass reads z at
+    // rev(G + r) = n0 + rev(r) M/8 for n0 = rev(G) = 0..M/8 - 1, r = 0..7; n0 runs
+    // contiguously, so the arithmetic is vectorised over n0 and the results are scattered
+    // to G = rev(n0) (rev is an involution). Per element the operations are exactly those
+    // of the scalar radix-2 stages (same order, same twiddles), so the bits are unchanged.
+    using detail::f8;
+    using detail::f8_load;
+    using detail::f8_store;
+    constexpr int q8 = k_half / 8;  // M/8
+    const float w1r = m_tw_re[5], w1i = m_tw_im[5];  // e^{-i pi/4}
+    const float w2r = m_tw_re[6], w2i = m_tw_im[6];  // e^{-i pi/2} (cos rounds to ~-4e-8)
+    const float w3r = m_tw_re[7], w3i = m_tw_im[7];  // e^{-3i pi/4}
+    for (int n0 = 0; n0 < q8; n0 += 8) {
+      // Radix-4 on the quadruple at offsets (0, 4 q8, 2 q8, 6 q8) -> a0..a3 (z[G..G+3]) and at
+      // (q8, 5 q8, 3 q8, 7 q8) -> b0..b3 (z[G+4..G+7]).
+      f8 r[2][4][2];  // [quad][output j][re, im]
+      for (int h = 0; h < 2; ++h) {
+        const int o = h * q8 + n0;
+        const f8 Ar = f8_load(xe + o), Ai = f8_load(xo + o);
+        const f8 Br = f8_load(xe + o + 4 * q8), Bi = f8_load(xo + o + 4 * q8);
+        const f8 Cr = f8_load(xe + o + 2 * q8), Ci = f8_load(xo + o + 2 * q8);
+        const f8 Dr = f8_load(xe + o + 6 * q8), Di = f8_load(xo + o + 6 * q8);
+        const f8 a0r = Ar + Br, a0i = Ai + Bi;
+        const f8 a1r = Ar - Br, a1i = Ai - Bi;
+        const f8 b0r = Cr + Dr, b0i = Ci + Di;
+        const f8 b1r = Cr - Dr, b1i = Ci - Di;
+        r[h][0][0] = a0r + b0r;
+        r[h][0][1] = a0i + b0i;
+        r[h][2][0] = a0r - b0r;
+        r[h][2][1] = a0i - b0i;
+        // b1 * (-i) = (b1i, -b1r)
+        r[h][1][0] = a1r + b1i;
+        r[h][1][1] = a1i - b1r;
+        r[h][3][0] = a1r - b1i;
+        r[h][3][1] = a1i + b1r;
+      }
+      // Stage m = 4: z[G + j] = a_j + w_j b_j, z[G + 4 + j] = a_j - w_j b_j.
+      f8 tre[8], tim[8];  // [j][lane = n0 offset]
+      const float wr_[4] = {m_tw_re[4], w1r, w2r, w3r};
+      const float wi_[4] = {m_tw_im[4], w1i, w2i, w3i};
+      for (int j = 0; j < 4; ++j) {
+        const f8 br = r[1][j][0], bi = r[1][j][1];
+        const f8 tr = br * wr_[j] - bi * wi_[j];
+        const f8 ti = br * wi_[j] + bi * wr_[j];
+        const f8 xr = r[0][j][0], xi = r[0][j][1];
+        tre[j] = xr + tr;
+        tim[j] = xi + ti;
+        tre[4 + j] = xr - tr;
+        tim[4 + j] = xi - ti;
+      }
+      int g[8];
+      for (int l = 0; l < 8; ++l) g[l] = m_rev[n0 + l];
+      detail::transpose8_store(tre, zr, g);  // zr[g_l + j] = tre[j][l]
+      detail::transpose8_store(tim, zi, g);
     }
-    for (int m = 4; m < k_half; m *= 2) {
+    for (int m = 8; m < k_half; m *= 2) {
       const float* S3GAZE_RESTRICT wr = m_tw_re + m;
       const float* S3GAZE_RESTRICT wi = m_tw_im + m;
       for (int g = 0; g < k_half; g += 2 * m) {
@@ -89,20 +138,16 @@ class real_fft {
         float* S3GAZE_RESTRICT ai = zi + g;
         float* S3GAZE_RESTRICT br = zr + g + m;
         float* S3GAZE_RESTRICT bi = zi + g + m;
-        // The four halves never overlap; GCC 12 does not vectorise this loop on its own
-        // (too many run-time alias checks), and the pragma changes no result bits: each
-        // element's operations stay the same and in the same order.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC ivdep
-#endif
-        for (int j = 0; j < m; ++j) {
-          const float tr = br[j] * wr[j] - bi[j] * wi[j];
-          const float ti = br[j] * wi[j] + bi[j] * wr[j];
-          const float xr = ar[j], xi = ai[j];
-          ar[j] = xr + tr;
-          ai[j] = xi + ti;
-          br[j] = xr - tr;
-          bi[j] = xi - ti;
+        for (int j = 0; j < m; j += 8) {
+          const f8 bR = f8_load(br + j), bI = f8_load(bi + j);
+          const f8 wR = f8_load(wr + j), wI = f8_load(wi + j);
+          const f8 tr = bR * wR - bI * wI;
+          const f8 ti = bR * wI + bI * wR;
+          const f8 xr = f8_load(ar + j), xi = f8_load(ai + j);
+          f8_store(ar + j, xr + tr);
+          f8_store(ai + j, xi + ti);
+          f8_store(br + j, xr - tr);
+          f8_store(bi + j, xi - ti);
         }
       }
     }
@@ -111,7 +156,20 @@ class real_fft {
     im[0] = 0.0f;
     re[k_half] = zr[0] - zi[0];
     im[k_half] = 0.0f;
-    for (int k = 1; k < k_half; ++k) {
+    int k = 1;
+    for (; k + 8 <= k_half; k += 8) {  // the loop below, 8 bins at once (same operations)
+      const f8 pr = f8_load(zr + k), pi = f8_load(zi + k);
+      const f8 qr = detail::f8_load_rev(zr + k_half - k - 7);
+      const f8 qi = detail::f8_load_rev(zi + k_half - k - 7) * -1.0f;  // exact negation
+      const f8 er = 0.5f * (pr + qr), ei = 0.5f * (pi + qi);
+      const f8 dr = 0.5f * (pr - qr), di = 0.5f * (pi - qi);
+      const f8 sr = f8_load(m_sp_re + k), si = f8_load(m_sp_im + k);
+      const f8 wdr = sr * dr - si * di;
+      const f8 wdi = sr * di + si * dr;
+      f8_store(re + k, er + wdi);
+      f8_store(im + k, ei - wdr);
+    }
+    for (; k < k_half; ++k) {
       const float pr = zr[k], pi = zi[k];
       const float qr = zr[k_half - k], qi = -zi[k_half - k];  // conj(Z[N/2-k])
       const float er = 0.5f * (pr + qr), ei = 0.5f * (pi + qi);
@@ -129,8 +187,16 @@ class real_fft {
     forward(x, m_re, m_im);
     for (int k = 0; k < k_bins; ++k) out[k] = (m_re[k] * m_re[k] + m_im[k] * m_im[k]) * scale;
   }
+  /// power() with the input as even/odd samples (see forward_eo).
+  void power_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
+                float* S3GAZE_RESTRICT out, float scale) noexcept {
+    forward_eo(xe, xo, m_re, m_im);
+    for (int k = 0; k < k_bins; ++k) out[k] = (m_re[k] * m_re[k] + m_im[k] * m_im[k]) * scale;
+  }
 
  private:
+  alignas(64) float m_xe[k_half];
+  alignas(64) float m_xo[k_half];
   alignas(64) float m_zr[k_half];
   alignas(64) float m_zi[k_half];
   alignas(64) float m_re[k_bins];

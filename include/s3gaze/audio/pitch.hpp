@@ -72,7 +72,8 @@ class pitch_analyzer {
       for (int i = 0; i + t < k_window; ++i) s += double(m_win[i]) * m_win[i + t];
       m_inv_rw[t] = static_cast<float>(r0 / s);
     }
-    for (int i = 0; i < k_nfft; ++i) m_buf[i] = 0.0f;
+    for (int i = 0; i < k_window; ++i) m_buf[i] = 0.0f;
+    for (int i = 0; i < k_nfft / 2; ++i) m_be[i] = m_bo[i] = 0.0f;
   }
 
   /// seg: k_window decimated samples; global_peak is updated (running peak).
@@ -85,9 +86,13 @@ class pitch_analyzer {
       mx = detail::f8_max(mx, detail::f8_max(v, detail::f8_zero() - v));
       detail::f8_store(m_buf + i, v * detail::f8_load(m_win + i));
     }
+    for (int i = 0; i < k_window / 2; ++i) {  // even/odd samples for the FFT
+      m_be[i] = m_buf[2 * i];
+      m_bo[i] = m_buf[2 * i + 1];
+    }
     float lp = 0.0f;  // max is exact in any order
     for (int l = 0; l < 8; ++l) lp = mx[l] > lp ? mx[l] : lp;
-    for (int i = k_window; i < k_nfft; ++i) m_buf[i] = 0.0f;
+
     global_peak *= 0.99977f;  // half-life 3000 frames = 30 s
     if (lp > global_peak) global_peak = lp;
     const float vt = m_p.voicing_threshold;
@@ -98,14 +103,18 @@ class pitch_analyzer {
     float us = 2.0f - rel / (m_p.silence_threshold / (1.0f + vt));
     out.strength[0] = vt + (us > 0.0f ? us : 0.0f);
     if (!(lp > 0.0f)) return;
-    m_fft.power(m_buf, m_pow, 1.0f);
-    // Autocorrelation = DFT of the (even) power spectrum: r_a(t) = (1/N) sum_k P_k cos(..).
-    m_ac_in[0] = m_pow[0];
-    for (int k = 1; k < k_bins; ++k) {
-      m_ac_in[k] = m_pow[k];
-      m_ac_in[k_nfft - k] = m_pow[k];
+    m_fft.power_eo(m_be, m_bo, m_pow, 1.0f);
+    // Autocorrelation = DFT of the (even) power spectrum: r_a(t) = (1/N) sum_k P_k cos(..),
+    // input a[n] = P[n] for n <= N/2, P[N - n] above, given as even/odd samples.
+    for (int n = 0; n < k_nfft / 4; ++n) {
+      m_ae[n] = m_pow[2 * n];
+      m_ao[n] = m_pow[2 * n + 1];
     }
-    m_fft.forward(m_ac_in, m_ac_re, m_ac_im);
+    for (int n = k_nfft / 4; n < k_nfft / 2; ++n) {
+      m_ae[n] = m_pow[k_nfft - 2 * n];
+      m_ao[n] = m_pow[k_nfft - 2 * n - 1];
+    }
+    m_fft.forward_eo(m_ae, m_ao, m_ac_re, m_ac_im);
     const float r0 = m_ac_re[0];
     if (!(r0 > 0.0f)) return;
     const float inv_r0 = 1.0f / r0;
@@ -144,9 +153,12 @@ class pitch_analyzer {
   real_fft<k_nfft> m_fft;
   int m_min_lag = 13, m_max_lag = 107;
   alignas(64) float m_win[k_window] = {};
-  alignas(64) float m_buf[k_nfft] = {};
+  alignas(64) float m_buf[k_window] = {};
+  alignas(64) float m_be[k_nfft / 2] = {};  // windowed segment, even samples (zero padded)
+  alignas(64) float m_bo[k_nfft / 2] = {};  // odd samples
+  alignas(64) float m_ae[k_nfft / 2] = {};  // autocorrelation input, even samples
+  alignas(64) float m_ao[k_nfft / 2] = {};
   alignas(64) float m_pow[k_bins] = {};
-  alignas(64) float m_ac_in[k_nfft] = {};
   alignas(64) float m_ac_re[k_bins] = {};
   alignas(64) float m_ac_im[k_bins] = {};
   float m_inv_rw[k_window / 2 + 2] = {};
