@@ -105,21 +105,21 @@ struct fast_math {
     using b = simd::batch;
     const b x = xsimd::min(xsimd::max(a, b(-k_tanh_clamp)), b(k_tanh_clamp));
     const b x2 = x * x;
-    b p = xsimd::fma(x2, b(k_ta13), b(k_ta11));
-    p = xsimd::fma(x2, p, b(k_ta9));
-    p = xsimd::fma(x2, p, b(k_ta7));
-    p = xsimd::fma(x2, p, b(k_ta5));
-    p = xsimd::fma(x2, p, b(k_ta3));
-    p = xsimd::fma(x2, p, b(k_ta1));
+    b p = simd::fma(x2, b(k_ta13), b(k_ta11));
+    p = simd::fma(x2, p, b(k_ta9));
+    p = simd::fma(x2, p, b(k_ta7));
+    p = simd::fma(x2, p, b(k_ta5));
+    p = simd::fma(x2, p, b(k_ta3));
+    p = simd::fma(x2, p, b(k_ta1));
     p = x * p;
-    b q = xsimd::fma(x2, b(k_tb6), b(k_tb4));
-    q = xsimd::fma(x2, q, b(k_tb2));
-    q = xsimd::fma(x2, q, b(k_tb0));
+    b q = simd::fma(x2, b(k_tb6), b(k_tb4));
+    q = simd::fma(x2, q, b(k_tb2));
+    q = simd::fma(x2, q, b(k_tb0));
     return p / q;
   }
   static S3GAZE_FORCE_INLINE simd::batch sigmoid(simd::batch x) noexcept {
     const simd::batch h(0.5f);
-    return xsimd::fma(h, tanh(h * x), h);
+    return simd::fma(h, tanh(h * x), h);
   }
 #endif
 };

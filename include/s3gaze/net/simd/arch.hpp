@@ -181,6 +181,17 @@ inline constexpr std::size_t k_max_acc = 8;  // 16 registers
 
 inline const char* arch_name() noexcept { return arch::name(); }
 
+/// a * b + c with one rounding. xsimd 8.1 has fused multiply-adds for FMA3/FMA4/NEON but not
+/// for AVX-512 (its generic fallback computes a * b, then + c, which -ffp-contract=off keeps
+/// as two instructions), so the AVX-512 path calls the intrinsic itself.
+S3GAZE_FORCE_INLINE batch fma(const batch& a, const batch& b, const batch& c) noexcept {
+#if XSIMD_WITH_AVX512F
+  return batch(_mm512_fmadd_ps(a, b, c));
+#else
+  return xsimd::fma(a, b, c);
+#endif
+}
+
 /// Loads k_width weights from 64-byte-aligned (vector-aligned) storage and widens them.
 template <class S>
 S3GAZE_FORCE_INLINE batch load(const typename S::type* p) noexcept {

@@ -132,13 +132,13 @@ struct simd_kernels {
           const batch xj(x[j + p]);
 #pragma GCC unroll 16
           for (std::size_t k = 0; k < NB; ++k)
-            acc[p][k] = xsimd::fma(simd::load<S>(col + p * Rows + k * W), xj, acc[p][k]);
+            acc[p][k] = simd::fma(simd::load<S>(col + p * Rows + k * W), xj, acc[p][k]);
         }
       }
       for (; j < n; ++j, col += Rows) {
         const batch xj(x[j]);
 #pragma GCC unroll 16
-        for (std::size_t k = 0; k < NB; ++k) acc[0][k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
+        for (std::size_t k = 0; k < NB; ++k) acc[0][k] = simd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
       }
     };
     // The same sums with the columns in the opposite order (last input first).
@@ -152,14 +152,14 @@ struct simd_kernels {
           const batch xj(x[j - P + p]);
 #pragma GCC unroll 16
           for (std::size_t k = 0; k < NB; ++k)
-            acc[p][k] = xsimd::fma(simd::load<S>(col + p * Rows + k * W), xj, acc[p][k]);
+            acc[p][k] = simd::fma(simd::load<S>(col + p * Rows + k * W), xj, acc[p][k]);
         }
       }
       for (; j > 0; --j) {
         const typename S::type* col = w + v0 * W + (j - 1) * Rows;
         const batch xj(x[j - 1]);
 #pragma GCC unroll 16
-        for (std::size_t k = 0; k < NB; ++k) acc[0][k] = xsimd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
+        for (std::size_t k = 0; k < NB; ++k) acc[0][k] = simd::fma(simd::load<S>(col + k * W), xj, acc[0][k]);
       }
     };
     if constexpr (Rev) {
@@ -199,26 +199,13 @@ struct simd_kernels {
       for (std::size_t f = 0; f < F; ++f) {
         const batch xf(x[f * xs + j]);
 #pragma GCC unroll 16
-        for (std::size_t k = 0; k < NB; ++k) acc[f][k] = xsimd::fma(wk[k], xf, acc[f][k]);
+        for (std::size_t k = 0; k < NB; ++k) acc[f][k] = simd::fma(wk[k], xf, acc[f][k]);
       }
     }
 #pragma GCC unroll 8
     for (std::size_t f = 0; f < F; ++f)
 #pragma GCC unroll 16
       for (std::size_t k = 0; k < NB; ++k) acc[f][k].store_aligned(y + f * Rows + (v0 + k) * W);
-  }
-
-  template <class S, std::size_t Rows, std::size_t F>
-  static S3GAZE_FORCE_INLINE void gemm_frames(float* y, const float* b, const typename S::type* w,
-                                              const float* x, std::size_t xs,
-                                              std::size_t in) noexcept {
-    constexpr std::size_t V = Rows / W;
-    constexpr std::size_t NB0 = simd::k_max_acc / F;
-    constexpr std::size_t NB = NB0 < V ? NB0 : V;
-    std::size_t v0 = 0;
-    for (; v0 + NB <= V; v0 += NB) gemm_block<S, Rows, F, NB>(v0, y, b, w, x, xs, in);
-    constexpr std::size_t R = V % NB;
-    if constexpr (R != 0) gemm_block<S, Rows, F, R>(v0, y, b, w, x, xs, in);
   }
 
  public:
@@ -245,10 +232,26 @@ struct simd_kernels {
   template <class S, std::size_t Rows>
   static void gemm(float* y, const float* b, const typename S::type* w, const float* x,
                    std::size_t xs, std::size_t in, std::size_t frames) noexcept {
+    // Row blocks outside, frames inside: one block of NB output vectors (NB * W * in weights,
+    // 16.6 KB for LSTM(65, 64) in fp32) stays in L1 while it is applied to every frame, so the
+    // weights come from L2 once per call instead of once per F frames. Each output is the same
+    // sum in the same order as with the loops the other way round.
     constexpr std::size_t F = 4;
-    std::size_t f = 0;
-    for (; f + F <= frames; f += F) gemm_frames<S, Rows, F>(y + f * Rows, b, w, x + f * xs, xs, in);
-    for (; f < frames; ++f) gemm_frames<S, Rows, 1>(y + f * Rows, b, w, x + f * xs, xs, in);
+    constexpr std::size_t V = Rows / W;
+    constexpr std::size_t NB0 = simd::k_max_acc / F;
+    constexpr std::size_t NB = NB0 < V ? NB0 : V;
+    constexpr std::size_t R = V % NB;
+    std::size_t v0 = 0;
+    for (; v0 + NB <= V; v0 += NB) {
+      std::size_t f = 0;
+      for (; f + F <= frames; f += F) gemm_block<S, Rows, F, NB>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f < frames; ++f) gemm_block<S, Rows, 1, NB>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
+    }
+    if constexpr (R != 0) {
+      std::size_t f = 0;
+      for (; f + F <= frames; f += F) gemm_block<S, Rows, F, R>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f < frames; ++f) gemm_block<S, Rows, 1, R>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
+    }
   }
 
   template <class M, std::size_t Hp>
@@ -258,7 +261,7 @@ struct simd_kernels {
       const batch f = M::sigmoid(batch::load_aligned(g + Hp + k));
       const batch gg = M::tanh(batch::load_aligned(g + 2 * Hp + k));
       const batch o = M::sigmoid(batch::load_aligned(g + 3 * Hp + k));
-      const batch cn = xsimd::fma(f, batch::load_aligned(c + k), i * gg);
+      const batch cn = simd::fma(f, batch::load_aligned(c + k), i * gg);
       cn.store_aligned(c + k);
       (o * M::tanh(cn)).store_aligned(h + k);
     }
@@ -271,11 +274,11 @@ struct simd_kernels {
       const batch r = M::sigmoid(batch::load_aligned(gx + k) + batch::load_aligned(gh + k));
       const batch z =
           M::sigmoid(batch::load_aligned(gx + Hp + k) + batch::load_aligned(gh + Hp + k));
-      const batch n = M::tanh(xsimd::fma(
+      const batch n = M::tanh(simd::fma(
           r, batch::load_aligned(gh + 2 * Hp + k) + batch::load_aligned(bhn + k),
           batch::load_aligned(gx + 2 * Hp + k)));
       const batch hk = batch::load_aligned(h + k);
-      xsimd::fma(one - z, n, z * hk).store_aligned(h + k);
+      simd::fma(one - z, n, z * hk).store_aligned(h + k);
     }
   }
 
