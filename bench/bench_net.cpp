@@ -3,6 +3,10 @@
 // "ns_per_frame" counter shows it directly).
 //   cmake ... -DS3GAZE_BUILD_BENCH=ON -DS3GAZE_NATIVE=ON && cmake --build B --target bench_net
 //   B/bin/bench_net
+// The label names the kernels, the storage and the instruction set (xsimd's arch name, e.g.
+// avx512bw). bf16dot entries (only when compiled for AVX-512 BF16, e.g. -march=native on Zen 4/5)
+// run the bf16 tables through vdpbf16ps with the inputs rounded to bf16 (own tolerance,
+// tests/net/test_parity.cpp).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>

@@ -4,7 +4,14 @@
 //                   -ffp-contract=off, so nothing is fused). The reference every SIMD path is
 //                   tested against.
 //   simd_kernels    hand-written xsimd 8.1 code for the compile-time architecture
-//                   (simd::arch: AVX-512, AVX2+FMA, NEON, or SSE), explicit fused multiply-adds.
+//                   (simd::arch: AVX-512, AVX2+FMA, NEON, or SSE), explicit fused multiply-adds
+//                   (simd::fma: the intrinsic on AVX-512, where xsimd 8.1 has none).
+//   bf16dot_kernels AVX-512 BF16 only (S3GAZE_NET_HAS_BF16DOT): bf16 tables through vdpbf16ps,
+//                   the mat-vec inputs rounded to bf16 as well (see its comment).
+//
+// gemv2<S, Rows, Rev>: Rev = true runs the columns (and row blocks) in exactly the opposite
+// order. The recurrent layers alternate it every step, so a step starts with the weights the
+// previous step read last, which are still in L1 (a 64 KB W_hh then mostly hits L1).
 //
 // Weight layout (what export_weights.py writes and io::load_net_weights packs): a matrix with
 // Rows outputs (Rows a multiple of k_pad, gate blocks each padded) and N inputs is stored
