@@ -227,15 +227,15 @@ class pitch_tracker {
   /// F0 (0 = unvoiced) of frame count() - 1 - lag, lag in [0, min(Lag, count() - 1)],
   /// traced back from the best state of the newest frame.
   float decide(int lag) const noexcept {
-    std::int64_t t = m_count - 1;
-    const column* c = &m_cols[t % k_cols];
+    int col = static_cast<int>((m_count - 1) % k_cols);
+    const column* c = &m_cols[col];
     int best = 0;
     for (int i = 1; i < c->c.n; ++i)
       if (c->delta[i] > c->delta[best]) best = i;
     for (int l = 0; l < lag; ++l) {
       best = c->back[best];
-      --t;
-      c = &m_cols[t % k_cols];
+      col = col == 0 ? k_cols - 1 : col - 1;  // the previous frame's column
+      c = &m_cols[col];
     }
     return c->c.f_hz[best];
   }
