@@ -4,8 +4,13 @@
 //   x = m 2^e with m in [sqrt(1/2), sqrt(2)), ln x = e ln 2 + ln(1 + f) by a degree-9
 //   polynomial. Max error ~2 ulp for normal positive x; the same bits on every platform
 //   (no libm call), and it vectorises over arrays. Not defined for x <= 0, NaN or denormals.
+// - detail::f8, sum8(), dot8(): eight-lane float arithmetic (GCC/Clang vector extensions,
+//   one AVX or two SSE/NEON registers, plain arrays elsewhere) for reductions that vectorise
+//   without -ffast-math: lane l accumulates elements l, l + 8, ..., then a fixed tree adds
+//   the lanes. Same bits on every target.
 // - sparse_filterbank<NF, NB>: NF triangular filters over NB spectrum bins stored as
-//   (first bin, weights) runs.
+//   (first bin, weights) runs, padded to whole 8-lane blocks; apply3() sums three spectra
+//   over the same weights in one pass.
 // - psf_filterbank(): python_speech_features' get_filterbanks(26, 512, 16000, 0, 8000):
 //   28 points evenly spaced in mel = 2595 log10(1 + f/700), bin = floor(513 f / 16000);
 //   filter j rises (i - b_j)/(b_{j+1} - b_j) on [b_j, b_{j+1}) and falls
@@ -22,7 +27,13 @@
 
 #include "../config.hpp"
 
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+// S3GAZE_AUDIO_SCALAR forces the plain-array f8 (no vector extensions, no intrinsics).
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(S3GAZE_AUDIO_SCALAR)
+#define S3GAZE_AUDIO_VECTOR_EXT 1
+#else
+#define S3GAZE_AUDIO_VECTOR_EXT 0
+#endif
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX__)
 #include <immintrin.h>
 #endif
 
@@ -63,11 +74,10 @@ namespace detail {
 // vector unit (or other compilers). Every lane does the same IEEE operations in the same
 // order on every target, so results are bit-identical across platforms (the build has
 // -ffp-contract=off). Only operator+, -, * (with f8 or a float) and read-only [] are used.
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX__)
 typedef float f8 __attribute__((vector_size(32)));
 S3GAZE_FORCE_INLINE f8 f8_max(f8 a, f8 b) noexcept { return a > b ? a : b; }
-#elif (defined(__GNUC__) || defined(__clang__)) && \
-    (defined(__SSE2__) || defined(__ARM_NEON) || defined(__aarch64__))
+#elif S3GAZE_AUDIO_VECTOR_EXT && (defined(__SSE2__) || defined(__ARM_NEON) || defined(__aarch64__))
 typedef float f4_ __attribute__((vector_size(16)));
 struct f8 {
   f4_ lo, hi;
@@ -112,7 +122,7 @@ S3GAZE_FORCE_INLINE f8 f8_zero() noexcept {
 /// Lanes p[7], p[6], ..., p[0].
 S3GAZE_FORCE_INLINE f8 f8_load_rev(const float* p) noexcept {
   f8 v;
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX__)
   __m256 x = _mm256_permute_ps(_mm256_loadu_ps(p), 0x1B);  // reverse within 128-bit halves
   x = _mm256_permute2f128_ps(x, x, 0x01);                  // swap the halves
   std::memcpy(&v, &x, sizeof v);
@@ -126,7 +136,7 @@ S3GAZE_FORCE_INLINE f8 f8_load_rev(const float* p) noexcept {
 
 /// Sum of the 8 lanes in a fixed tree order: ((a0 + a4) + (a2 + a6)) + ((a1 + a5) + (a3 + a7)).
 S3GAZE_FORCE_INLINE float hsum8(const f8& a) noexcept {
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX__)
   __m256 v;
   std::memcpy(&v, &a, sizeof v);
   const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));  // a_i + a_{i+4}
@@ -139,7 +149,7 @@ S3GAZE_FORCE_INLINE float hsum8(const f8& a) noexcept {
 
 /// Transposes 8 rows of 8 floats: out[l][j] = in[j][l] (rows of out written to out + l * stride).
 S3GAZE_FORCE_INLINE void transpose8_store(const f8* in, float* out0, const int* offsets) noexcept {
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__AVX__)
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX__)
   __m256 r[8];
   std::memcpy(r, in, sizeof r);
   const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);

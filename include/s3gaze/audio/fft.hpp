@@ -1,10 +1,17 @@
-// audio/fft.hpp: a real-input FFT of compile-time size N (power of two, >= 16).
+// audio/fft.hpp: a real-input FFT of compile-time size N (power of two, >= 128).
 //
 // real_fft<N>::forward(x, re, im) computes X[k] = sum_n x[n] e^{-2 pi i k n / N} for
-// k = 0..N/2 (N/2 + 1 bins). It packs the real input into a complex sequence of N/2 points
-// z[n] = x[2n] + i x[2n+1], runs an iterative radix-2 decimation-in-time complex FFT on
-// split (re[], im[]) arrays whose butterflies over contiguous runs vectorise, then splits
-// the result with X[k] = (Z[k] + Z*[N/2-k])/2 - i/2 e^{-2 pi i k/N} (Z[k] - Z*[N/2-k]).
+// k = 0..N/2 (N/2 + 1 bins). It packs the real input into a complex sequence of M = N/2
+// points z[n] = x[2n] + i x[2n+1] (forward_eo() takes the even and odd samples directly, so
+// callers that build their input can skip the deinterleave), runs an iterative radix-2
+// decimation-in-time complex FFT on split (re[], im[]) arrays, then splits the result with
+// X[k] = (Z[k] + Z*[M-k])/2 - i/2 e^{-2 pi i k/N} (Z[k] - Z*[M-k]).
+// Vectorisation (detail::f8 of dsp.hpp, 8 lanes): the bit-reversed load and the first three
+// stages run as one radix-8 pass vectorised over the bit-reversed index (the scatter back is
+// an 8x8 transpose on AVX, scalar stores elsewhere); the later stages and the split run 8
+// bins at a time. Each output element sees exactly the operations of the scalar radix-2
+// algorithm in the same order, so the bits do not depend on the target (checked: x86
+// AVX-512, SSE2 and aarch64 give identical output).
 // Twiddles and the bit-reversal table are computed once in the constructor (in double,
 // rounded to float) and stored inside the object: no allocation, ever.
 //
