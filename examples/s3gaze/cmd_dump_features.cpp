@@ -4,7 +4,10 @@
 // aversion-feature assembler (gaze/aversion_features.hpp) and rhythm-feature builder
 // (motion/rhythm_features.hpp) over both tracks, so the trainer sees exactly what the
 // pipeline feeds the networks at inference; and runs the statistical teachers
-// (gaze/teacher.hpp on the dialogue's speech timing, motion/head_teacher.hpp on the
+// (gaze/teacher.hpp on the dialogue's speech timing: by default the deterministic
+// cue_gaze_teacher, `--teacher statistical` for statistical_gaze_teacher; on the speech
+// activity the network sees, the extractor's VAD, by default, `--labels-from timing` for the
+// corpus's exact speech times; motion/head_teacher.hpp on the
 // extracted prosody) for the labels. Writes NumPy .npy files per agent (x = a, b):
 //   x_aversion.npy  float32 [N, 134]   aversion-network input per 10 ms frame
 //   x_avert.npy     uint8   [N]        teacher label (1 = averted)
@@ -12,6 +15,8 @@
 //   x_turn.npy      uint8   [N]        1 inside own teacher turn, 2 inside partner's turn
 //   x_rhythm.npy    float32 [N, 71]    rhythmic-head input (un-normalised)
 //   x_head.npy      float32 [N, 3]     head-teacher offsets (pitch, yaw, roll), radians
+//   x_head_events.npy float32 [N, 3]   the same without the teacher's drift layer (the
+//                                      speech-locked nods and phrase-final movements)
 // Input: the corpus layout of models/recipes/make_corpus.py (a.wav, b.wav, timing.json).
 #include <cmath>
 #include <cstdio>
@@ -116,12 +121,19 @@ bool load_track(const nlohmann::json& spk, const std::string& wav, track& t, std
 
 int run_dump(cli::args& a) {
   std::string err;
-  if (!a.parse({"--out", "--seed", "--prefix"}, {"--no-sentences", "--help"}, err)) return cli::bad_input(err);
+  if (!a.parse({"--out", "--seed", "--prefix", "--teacher", "--labels-from"}, {"--no-sentences", "--help"}, err)) return cli::bad_input(err);
   if (a.has("--help") || a.positional().size() != 1 || !a.has("--out"))
-    return cli::bad_input("usage: s3gaze dump-features DIALOGUE_DIR --out DIR [--seed N] [--no-sentences]");
+    return cli::bad_input("usage: s3gaze dump-features DIALOGUE_DIR --out DIR [--seed N] [--teacher cue|statistical] [--labels-from vad|timing] [--no-sentences]");
   const std::string dir = a.positional()[0], out = a.get("--out");
   const std::string prefix = a.get("--prefix", "");
   const std::uint64_t seed = std::strtoull(a.get("--seed", "1").c_str(), nullptr, 10);
+  const std::string teacher_name = a.get("--teacher", "cue");
+  if (teacher_name != "cue" && teacher_name != "statistical")
+    return cli::bad_input("--teacher: expected cue or statistical, got '" + teacher_name + "'");
+  const bool cue_teacher = teacher_name == "cue";
+  const std::string labels_from = a.get("--labels-from", "vad");
+  if (labels_from != "vad" && labels_from != "timing")
+    return cli::bad_input("--labels-from: expected vad or timing, got '" + labels_from + "'");
   auto txt = io::read_file(dir + "/timing.json");
   if (!txt) return cli::bad_input(txt.err().message());
   nlohmann::json meta;
@@ -157,6 +169,24 @@ int run_dump(cli::args& a) {
     vad[s].resize(n);
     for (std::size_t k = 0; k < n; ++k) vad[s][k] = tr[s].frames[k].speech ? 1 : 0;
   }
+  // The same, from the extractor's voice activity: run [k0, k1) of speech frames -> interval
+  // [k0, k1) / fps on the teacher's frame grid (frame k sampled at (k + 0.5) / fps).
+  std::vector<gaze::speech_interval> vad_speech[2], vad_turns[2];
+  for (int s = 0; s < 2; ++s) {
+    for (std::size_t k = 0; k < n;) {
+      if (!vad[s][k]) { ++k; continue; }
+      std::size_t j = k;
+      while (j < n && vad[s][j]) ++j;
+      vad_speech[s].push_back({static_cast<double>(k) / fps, static_cast<double>(j) / fps});
+      k = j;
+    }
+  }
+  for (int s = 0; s < 2; ++s) {
+    vad_turns[s].resize(vad_speech[s].size() + 1);
+    status st;
+    vad_turns[s].resize(gaze::segment_turns(vad_speech[s], vad_speech[1 - s], vad_turns[s], &st));
+    if (st != status::ok) return cli::bad_input("turn segmentation failed");
+  }
   const char* names[2] = {"a", "b"};
   for (int s = 0; s < 2; ++s) {
     const int o = 1 - s;
@@ -181,12 +211,19 @@ int run_dump(cli::args& a) {
       return r;
     };
     auto own_sp = shift(tr[s].speech), par_sp = shift(tr[o].speech), own_t = shift(turns[s]), par_t = shift(turns[o]);
+    if (labels_from == "vad") {  // the speech activity the network sees (the extractor's VAD)
+      own_sp = vad_speech[s];
+      par_sp = vad_speech[o];
+      own_t = vad_turns[s];
+      par_t = vad_turns[o];
+    }
     std::vector<gaze::teacher_input> tin(n);
     gaze::make_teacher_inputs(own_sp, par_sp, own_t, par_t, fps, tin);
     gaze::statistical_gaze_teacher teacher(seed * 2 + static_cast<std::uint64_t>(s));
+    gaze::cue_gaze_teacher cue;
     std::vector<std::uint8_t> avert(n), kind(n), turn(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const gaze::teacher_output to = teacher.step(tin[k], 1.0 / fps);
+      const gaze::teacher_output to = cue_teacher ? cue.step(tin[k], 1.0 / fps) : teacher.step(tin[k], 1.0 / fps);
       avert[k] = to.averted ? 1 : 0;
       kind[k] = static_cast<std::uint8_t>(to.kind);
       turn[k] = tin[k].own_turn ? 1 : (tin[k].partner_turn ? 2 : 0);
@@ -226,11 +263,22 @@ int run_dump(cli::args& a) {
     std::vector<motion::head_offset> head(n);
     if (motion::run_head_teacher(pr, fps, seed * 2 + 1000 + static_cast<std::uint64_t>(s), head) != status::ok)
       return cli::bad_input("head teacher failed");
-    std::vector<float> hv(n * 3);
+    // The speech-locked layers alone (the drift layer off; the event stream of the teacher is
+    // a separate fork of its seed, so these are the same nods and phrase-final movements).
+    motion::head_teacher_params no_drift;
+    for (int ax = 0; ax < 3; ++ax) no_drift.drift_sd_speaking_deg[ax] = no_drift.drift_sd_listening_deg[ax] = 0.0;
+    std::vector<motion::head_offset> events(n);
+    if (motion::run_head_teacher(pr, fps, seed * 2 + 1000 + static_cast<std::uint64_t>(s), events, no_drift) !=
+        status::ok)
+      return cli::bad_input("head teacher failed");
+    std::vector<float> hv(n * 3), he(n * 3);
     for (std::size_t k = 0; k < n; ++k) {
       hv[3 * k] = head[k].pitch;
       hv[3 * k + 1] = head[k].yaw;
       hv[3 * k + 2] = head[k].roll;
+      he[3 * k] = events[k].pitch;
+      he[3 * k + 1] = events[k].yaw;
+      he[3 * k + 2] = events[k].roll;
     }
     const std::string base = out + "/" + prefix + names[s] + "_";
     if (!write_npy(base + "aversion.npy", "<f4", {n, gaze::k_aversion_feature_count}, xa, err) ||
@@ -238,6 +286,7 @@ int run_dump(cli::args& a) {
         !write_npy(base + "kind.npy", "|u1", {n}, kind, err) ||
         !write_npy(base + "turn.npy", "|u1", {n}, turn, err) ||
         !write_npy(base + "rhythm.npy", "<f4", {n, motion::k_rhythm_features}, xr, err) ||
+        !write_npy(base + "head_events.npy", "<f4", {n, 3}, he, err) ||
         !write_npy(base + "head.npy", "<f4", {n, 3}, hv, err)) {
       std::fprintf(stderr, "s3gaze: error: %s\n", err.c_str());
       return cli::k_exit_failure;
@@ -250,5 +299,5 @@ int run_dump(cli::args& a) {
 }  // namespace
 
 S3GAZE_REGISTER_COMMAND(dump_features, "write aversion/rhythm network inputs and teacher labels of a dialogue",
-                        "s3gaze dump-features DIALOGUE_DIR --out DIR [--seed N] [--no-sentences] [--prefix P]",
+                        "s3gaze dump-features DIALOGUE_DIR --out DIR [--seed N] [--teacher cue|statistical] [--labels-from vad|timing] [--no-sentences] [--prefix P]",
                         run_dump);

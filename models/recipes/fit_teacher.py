@@ -8,7 +8,10 @@ dialogue and the §1 targets. Writes models/data/teacher_fit.json (targets, fitt
 achieved statistics) and prints the teacher_params lines to paste into
 include/s3gaze/gaze/teacher.hpp.
 
-Usage: /usr/bin/python3 models/recipes/fit_teacher.py [--hours 8] [--iters 250]
+Usage: /usr/bin/python3 models/recipes/fit_teacher.py [--hours 8] [--iters 250] [--variant cue]
+
+--variant cue fits gaze::cue_gaze_teacher (the deterministic distillation teacher) instead and
+writes models/data/teacher_fit_cue.json; its printed lines go into cue_teacher_params.
 """
 import argparse, json, os, subprocess, sys, time
 import numpy as np
@@ -36,6 +39,23 @@ PARAMS = [
     ("lookback_mean_s", 2.3, 0.5, 4.0),
 ]
 
+# The cue teacher (deterministic): name, start, lower, upper.
+PARAMS_CUE = [
+    ("cognitive_min_turn_s", 2.0, 1.0, 4.0),
+    ("cognitive_offset_s", 0.5, 0.0, 1.2),
+    ("cognitive_fraction", 0.3, 0.05, 1.0),
+    ("cognitive_max_s", 1.0, 0.4, 2.5),
+    ("lookback_s", 1.0, 0.3, 2.5),
+    ("lookback_min_turn_s", 4.0, 1.0, 12.0),
+    ("gap_speaking_s", 1.5, 0.3, 5.0),
+    ("gap_listening_s", 2.5, 0.3, 6.0),
+    ("hold_speaking_s", 0.4, 0.0, 1.5),
+    ("hold_listening_s", 0.4, 0.0, 1.5),
+    ("silence_s", 0.5, 0.0, 3.0),
+    ("hold_silence_s", 0.3, 0.0, 1.5),
+]
+VARIANT = []
+
 
 def build(out):
     cmd = ["g++", "-std=c++17", "-O2", "-ffp-contract=off", "-I" + os.path.join(ROOT, "include"),
@@ -44,7 +64,8 @@ def build(out):
 
 
 def evaluate(exe, values, hours, seed):
-    args = [exe, f"hours={hours}", f"seed={seed}"] + [f"{n}={v:.6f}" for (n, *_), v in zip(PARAMS, values)]
+    params = PARAMS_CUE if VARIANT else PARAMS
+    args = [exe, f"hours={hours}", f"seed={seed}"] + VARIANT + [f"{n}={v:.6f}" for (n, *_), v in zip(params, values)]
     return json.loads(subprocess.check_output(args))
 
 
@@ -92,8 +113,16 @@ def main():
     ap.add_argument("--hours", type=float, default=8.0)
     ap.add_argument("--iters", type=int, default=250)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--out", default=os.path.join(ROOT, "models", "data", "teacher_fit.json"))
+    ap.add_argument("--variant", choices=["statistical", "cue"], default="statistical")
+    ap.add_argument("--out", default=None)
     a = ap.parse_args()
+    global PARAMS
+    if a.variant == "cue":
+        VARIANT.append("variant=cue")
+    params = PARAMS_CUE if VARIANT else PARAMS
+    PARAMS = params
+    if a.out is None:
+        a.out = os.path.join(ROOT, "models", "data", "teacher_fit_cue.json" if VARIANT else "teacher_fit.json")
     exe = "/tmp/s3gaze_teacher_eval_%d" % os.getpid()
     build(exe)
     lo = np.array([p[2] for p in PARAMS]); hi = np.array([p[3] for p in PARAMS])
@@ -106,7 +135,7 @@ def main():
     fitted = evaluate(exe, x, a.hours, a.seed)
     check = evaluate(exe, x, a.hours, a.seed + 100)  # fresh dialogues: not the fitting seed
     os.remove(exe)
-    res = {"targets": TARGET, "params": {p[0]: round(float(v), 3) for p, v in zip(PARAMS, x)},
+    res = {"variant": a.variant, "targets": TARGET, "params": {p[0]: round(float(v), 3) for p, v in zip(PARAMS, x)},
            "loss": fx, "stats_fit_seed": fitted, "stats_fresh_seed": check,
            "hours": a.hours, "seed": a.seed, "seconds": round(time.time() - t0, 1)}
     with open(a.out, "w") as fh:

@@ -1,7 +1,8 @@
 // teacher_eval: runs the statistical gaze teacher over synthetic dialogues (the library's own
 // timing model) and prints the CALIBRATION.md §1 statistics as one JSON line.
 // Built and driven by models/recipes/fit_teacher.py:
-//   teacher_eval hours=H seed=S fps=F key=value ...   (keys: the teacher_params members)
+//   teacher_eval hours=H seed=S fps=F [variant=cue] key=value ...
+// (keys: the teacher_params members, or with variant=cue the cue_teacher_params members)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +17,8 @@ using namespace s3gaze::gaze;
 
 int main(int argc, char** argv) {
   teacher_params p;
+  cue_teacher_params q;
+  bool cue = false;
   double hours = 4.0, fps = 25.0;
   unsigned long long seed = 1;
   for (int i = 1; i < argc; ++i) {
@@ -25,15 +28,21 @@ int main(int argc, char** argv) {
     std::string k = a.substr(0, eq);
     double v = std::atof(a.c_str() + eq + 1);
 #define P(name) else if (k == #name) p.name = v;
+#define Q(name) else if (k == #name) q.name = v;
     if (k == "hours") hours = v;
+    else if (k == "variant") cue = a.substr(eq + 1) == "cue";
     else if (k == "fps") fps = v;
     else if (k == "seed") seed = std::strtoull(a.c_str() + eq + 1, nullptr, 10);
     P(focus_scale_speaking) P(focus_scale_listening) P(avert_scale_speaking) P(avert_scale_listening)
     P(p_cognitive) P(cognitive_offset_mean_s) P(cognitive_offset_sd_s) P(cognitive_duration_mean_s)
     P(cognitive_duration_sd_s) P(min_turn_s) P(p_lookback) P(lookback_mean_s) P(lookback_sd_s)
     P(max_wait_s)
+    Q(cognitive_min_turn_s) Q(cognitive_offset_s) Q(cognitive_fraction) Q(cognitive_min_s) Q(cognitive_max_s)
+    Q(lookback_s) Q(lookback_min_turn_s) Q(gap_speaking_s) Q(gap_listening_s) Q(hold_speaking_s) Q(hold_listening_s)
+    Q(regulating_min_s) Q(regulating_max_s) Q(silence_s) Q(hold_silence_s) Q(max_focus_speaking_s) Q(max_focus_listening_s) Q(fallback_s)
     else { std::fprintf(stderr, "unknown key %s\n", k.c_str()); return 2; }
 #undef P
+#undef Q
   }
   // Accumulate over 10-minute dialogues (the §1 recordings are 10 minutes), both parties.
   const double dialogue_s = 600.0;
@@ -56,8 +65,10 @@ int main(int argc, char** argv) {
       make_teacher_inputs(own, par, span<const speech_interval>(ta.data(), nto),
                           span<const speech_interval>(tb.data(), ntp), fps, in);
       statistical_gaze_teacher t(seed * 7919ull + d * 2 + side, p);
+      cue_gaze_teacher tc(q);
       for (std::size_t k = 0; k < frames; ++k) {
-        all_focus.push_back(t.step(in[k], 1.0 / fps).averted ? 0 : 1);
+        const bool averted = cue ? tc.step(in[k], 1.0 / fps).averted : t.step(in[k], 1.0 / fps).averted;
+        all_focus.push_back(averted ? 0 : 1);
         all_in.push_back(in[k]);
       }
       for (std::size_t i = 0; i < nto; ++i)

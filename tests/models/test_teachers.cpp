@@ -23,7 +23,7 @@ struct labelled {
 };
 
 // n_dialogues 10-minute dialogues (both parties labelled), concatenated.
-labelled label_dialogues(int n_dialogues, std::uint64_t seed, double fps = 25.0) {
+labelled label_dialogues(int n_dialogues, std::uint64_t seed, double fps = 25.0, bool cue = false) {
   labelled L;
   const double secs = 600.0;
   std::vector<speech_interval> a(4000), b(4000), ta(4000), tb(4000);
@@ -42,8 +42,10 @@ labelled label_dialogues(int n_dialogues, std::uint64_t seed, double fps = 25.0)
       REQUIRE(make_teacher_inputs(own, par, span<const speech_interval>(ta.data(), nto),
                                   span<const speech_interval>(tb.data(), ntp), fps, in) == status::ok);
       statistical_gaze_teacher t(seed * 77 + d * 2 + side);
+      cue_gaze_teacher c;
       for (std::size_t k = 0; k < frames; ++k) {
-        L.focus.push_back(t.step(in[k], 1.0 / fps).averted ? 0 : 1);
+        const bool averted = cue ? c.step(in[k], 1.0 / fps).averted : t.step(in[k], 1.0 / fps).averted;
+        L.focus.push_back(averted ? 0 : 1);
         L.in.push_back(in[k]);
       }
       for (std::size_t i = 0; i < nto; ++i) L.turns.push_back({ta[i].start_s + offset, ta[i].end_s + offset});
@@ -129,6 +131,30 @@ TEST_CASE("gaze teacher reproduces CALIBRATION §1 over long dialogues", "[model
   INFO("end " << s.end[0] << " " << s.end[2] << " " << s.end[3]);
   REQUIRE(s.end[2] - s.end[0] > 0.04);
   REQUIRE(s.end[2] == Approx(0.755).margin(0.06));
+}
+
+TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 over long dialogues", "[models][teacher]") {
+  // The deterministic variant (fit: models/data/teacher_fit_cue.json, on seed 1): 4 h of fresh
+  // dialogues. It has fewer free parameters than the statistical teacher and no randomness,
+  // so the tolerances are wider: shares +-0.04, bout medians within 25%, and the profile
+  // features (onset dip below the early pre-onset bins, rise before the end) at least 0.03.
+  const labelled L = label_dialogues(12, 515151, 25.0, true);
+  const gaze_stats s = stats_of(L);
+  INFO("focus " << s.focus_share << " speaking " << s.focus_share_speaking << " listening "
+                << s.focus_share_listening << " focus median " << s.focus_median_s << " aversion median "
+                << s.aversion_median_s << " onset " << s.onset[0] << " " << s.onset[1] << " " << s.onset[2] << " "
+                << s.onset[3] << " " << s.onset[4] << " end " << s.end[0] << " " << s.end[2]);
+  REQUIRE(s.n_focus_bouts > 1000);
+  REQUIRE(s.focus_share == Approx(0.723).margin(0.04));
+  REQUIRE(s.focus_share_speaking == Approx(0.69).margin(0.04));
+  REQUIRE(s.focus_share_listening == Approx(0.76).margin(0.04));
+  REQUIRE(s.focus_median_s == Approx(2.04).epsilon(0.25));
+  REQUIRE(s.aversion_median_s == Approx(0.96).epsilon(0.25));
+  REQUIRE((s.onset[0] + s.onset[1]) / 2.0 - (s.onset[3] + s.onset[4]) / 2.0 > 0.03);
+  REQUIRE(s.end[2] - s.end[0] > 0.03);
+  // Deterministic: no seed, the same inputs give the same labels.
+  const labelled L2 = label_dialogues(1, 515151, 25.0, true);
+  REQUIRE(std::equal(L2.focus.begin(), L2.focus.end(), L.focus.begin()));
 }
 
 TEST_CASE("gaze teacher: deterministic, allocation-free, any frame rate", "[models][teacher]") {

@@ -16,6 +16,8 @@ using namespace s3gaze;
 using namespace s3gaze::motion;
 
 namespace {
+constexpr std::size_t L = rhythmic_head<>::k_latency_frames;  // frames of streaming latency
+
 // Random fp32 weights for every tensor of the model, each 64-byte aligned.
 struct random_weights {
   std::vector<float> buf;
@@ -96,7 +98,7 @@ TEST_CASE("rhythm feature vector layout", "[motion][rhythm]") {
 }
 
 TEST_CASE("rhythmic head streams with the stated latency; output finite and bounded", "[motion][rhythm]") {
-  STATIC_REQUIRE(rhythmic_head<>::k_latency_frames == 28);
+  STATIC_REQUIRE(rhythmic_head<>::k_latency_frames == 16);
   STATIC_REQUIRE(rhythmic_head<>::k_latency_s <= 0.3);
   const random_weights w(0.15, 1);
   rhythmic_head<> h;
@@ -114,11 +116,11 @@ TEST_CASE("rhythmic head streams with the stated latency; output finite and boun
       streamed.push_back(d);
     }
   }
-  // the output of frame t arrives with frame t + 28 (280 ms at 100 frames/s), then every frame
-  CHECK(first_out == 28);
-  REQUIRE(streamed.size() == frames - 28);
-  std::vector<ik::head_angles> tail(28);
-  REQUIRE(h.flush(span<ik::head_angles>(tail)) == 28);
+  // the output of frame t arrives with frame t + 16 (160 ms at 100 frames/s), then every frame
+  CHECK(first_out == L);
+  REQUIRE(streamed.size() == frames - L);
+  std::vector<ik::head_angles> tail(L);
+  REQUIRE(h.flush(span<ik::head_angles>(tail)) == L);
   double spread = 0.0;
   for (const auto& d : streamed) {
     REQUIRE(std::isfinite(d.pitch));
@@ -139,7 +141,7 @@ TEST_CASE("rhythmic head streams with the stated latency; output finite and boun
     REQUIRE(off[t].yaw == streamed[t].yaw);
     REQUIRE(off[t].roll == streamed[t].roll);
   }
-  for (std::size_t k = 0; k < 28; ++k) REQUIRE(off[frames - 28 + k].yaw == tail[k].yaw);
+  for (std::size_t k = 0; k < L; ++k) REQUIRE(off[frames - L + k].yaw == tail[k].yaw);
 }
 
 TEST_CASE("rhythmic head: bounded lookahead, safe with wild weights and inputs, no allocation",
@@ -156,14 +158,14 @@ TEST_CASE("rhythmic head: bounded lookahead, safe with wild weights and inputs, 
   std::vector<ik::head_angles> oa(frames), ob(frames);
   REQUIRE(ha.process_offline(span<const float>(a), span<ik::head_angles>(oa)) == status::ok);
   REQUIRE(hb.process_offline(span<const float>(b), span<ik::head_angles>(ob)) == status::ok);
-  // frame t depends only on inputs up to t + 28: frames before cut - 28 are untouched
-  for (std::size_t t = 0; t + 28 < cut; ++t) {
+  // frame t depends only on inputs up to t + L: frames before cut - L are untouched
+  for (std::size_t t = 0; t + L < cut; ++t) {
     REQUIRE(oa[t].pitch == ob[t].pitch);
     REQUIRE(oa[t].yaw == ob[t].yaw);
     REQUIRE(oa[t].roll == ob[t].roll);
   }
   bool differs = false;
-  for (std::size_t t = cut - 28; t < frames; ++t) differs = differs || (oa[t].yaw != ob[t].yaw);
+  for (std::size_t t = cut - L; t < frames; ++t) differs = differs || (oa[t].yaw != ob[t].yaw);
   CHECK(differs);
 
   // large weights and NaN / huge inputs: still finite and within the bounds

@@ -545,6 +545,151 @@ inline status compute_gaze_stats(span<const std::uint8_t> focus, span<const teac
 }
 
 // ---------------------------------------------------------------------------------------
+// The cue teacher: a deterministic variant for distillation.
+// ---------------------------------------------------------------------------------------
+
+/// Parameters of cue_gaze_teacher (fitted by models/recipes/fit_teacher.py --variant cue;
+/// the defaults are the fit, see models/data/teacher_fit_cue.json).
+struct cue_teacher_params {
+  // Cognitive aversion at own turn onsets (turns of at least cognitive_min_turn_s).
+  double cognitive_min_turn_s = 2.367;
+  double cognitive_offset_s = 0.729;       ///< start after the onset
+  double cognitive_fraction = 0.377;       ///< duration = fraction x turn length, clamped:
+  double cognitive_min_s = 0.4, cognitive_max_s = 0.554;
+  // Look-back: no aversion in the last lookback_s of own turns of at least
+  // lookback_min_turn_s (a running aversion ends there).
+  double lookback_s = 1.111;
+  double lookback_min_turn_s = 5.513;
+  // Regulating aversions at pauses: own pauses while speaking, the partner's pauses while
+  // listening; only when the last aversion ended at least gap_*_s ago. The aversion lasts
+  // until the watched speech resumes plus hold_*_s, within [regulating_min_s, regulating_max_s].
+  double gap_speaking_s = 0.487, gap_listening_s = 2.053;
+  double hold_speaking_s = 0.522, hold_listening_s = 0.759;
+  double regulating_min_s = 0.5, regulating_max_s = 2.0;
+  // Shared silence (neither party in a turn) of at least silence_s: avert until someone
+  // speaks + hold_silence_s (within the regulating clamp).
+  double silence_s = 0.596, hold_silence_s = 0.209;
+  // Fallback when no cue comes: an aversion of fallback_s after max_focus_*_s of focus.
+  // Off by default (a pure timer is the least predictable rule for a network).
+  double max_focus_speaking_s = 1e9, max_focus_listening_s = 1e9;
+  double fallback_s = 1.0;
+};
+
+/// A deterministic gaze teacher whose every decision is keyed to cues a network can see in
+/// its inputs (speech activity of both parties, turn position, pauses), so that the
+/// labels it gives are predictable from speech — unlike statistical_gaze_teacher, whose
+/// regulating aversions fall at random times (two seeds of it agree on only ~61% of the
+/// frames of a dialogue). It is the label source the default aversion network is distilled
+/// from. Rules, per frame (all times from teacher_input, seconds):
+///   - cognitive: an own turn of at least cognitive_min_turn_s (known offline; a network sees
+///     it through the "until sentence end" input) averts from onset + cognitive_offset_s for
+///     clamp(cognitive_fraction x turn length, cognitive_min_s, cognitive_max_s);
+///   - look-back: inside the last lookback_s of an own turn (of at least lookback_min_turn_s) the agent
+///     looks at the partner; a running aversion ends there;
+///   - regulating while speaking: at the start of an own pause (teacher_input::boundary), if
+///     the last aversion ended at least gap_speaking_s ago, avert until the own speech resumes
+///     + hold_speaking_s (duration clamped to [regulating_min_s, regulating_max_s]);
+///   - regulating while listening: the same at the start of a pause of the partner inside the
+///     partner's turn, with gap_listening_s and hold_listening_s;
+///   - shared silence: when neither party has been in a turn for silence_s, avert until
+///     either speaks + hold_silence_s (clamped the same way);
+///   - fallback (off by default): after max_focus_*_s of uninterrupted focus, an aversion of
+///     fallback_s.
+/// noexcept, allocation-free, no randomness: the same inputs give the same labels.
+class cue_gaze_teacher {
+ public:
+  cue_gaze_teacher() = default;
+  explicit cue_gaze_teacher(const cue_teacher_params& p) noexcept : m_p(p) {}
+  const cue_teacher_params& params() const noexcept { return m_p; }
+  void set_params(const cue_teacher_params& p) noexcept { m_p = p; }
+
+  void reset() noexcept { *this = cue_gaze_teacher(m_p); }
+
+  /// One frame of dt_s seconds.
+  teacher_output step(const teacher_input& in, double dt_s) noexcept {
+    m_t += dt_s;
+    const bool turn_start = in.own_turn && !m_prev_turn;
+    const bool partner_pause = in.partner_turn && !in.own_turn && m_prev_partner_speaking && !in.partner_speaking;
+    m_prev_turn = in.own_turn;
+    m_prev_partner_speaking = in.partner_speaking;
+    if (in.own_turn || in.partner_turn) m_last_turn_t = m_t;
+    if (turn_start) {
+      m_cog_start = m_cog_end = -1.0;
+      if (in.turn_length_s >= 0.f && in.turn_length_s >= m_p.cognitive_min_turn_s) {
+        m_cog_start = m_t + m_p.cognitive_offset_s;
+        m_cog_end = m_cog_start + clamp(m_p.cognitive_fraction * in.turn_length_s, m_p.cognitive_min_s,
+                                        m_p.cognitive_max_s);
+      }
+    }
+    const bool lookback = in.own_turn && in.s_until_turn_end >= 0.f && in.s_until_turn_end < m_p.lookback_s &&
+                          in.turn_length_s >= m_p.lookback_min_turn_s;
+    if (m_averted) {
+      bool end = lookback;
+      if (m_kind == teacher_kind::cognitive) {
+        end = end || m_t >= m_cog_end;
+      } else if (m_watch >= 0) {
+        const bool speech = m_watch == 0 ? in.own_speaking
+                            : m_watch == 1 ? in.partner_speaking
+                                           : (in.own_speaking || in.partner_speaking);
+        if (speech && m_resume < 0.0) m_resume = m_t;
+        const double since = m_t - m_start;
+        if (since >= m_p.regulating_max_s) end = true;
+        const double hold = m_watch == 0 ? m_p.hold_speaking_s
+                            : m_watch == 1 ? m_p.hold_listening_s
+                                           : m_p.hold_silence_s;
+        if (m_resume >= 0.0 && m_t >= m_resume + hold && since >= m_p.regulating_min_s)
+          end = true;
+        // The context changed under a listening aversion (the agent takes the turn): end it
+        // unless a cognitive aversion takes over.
+        if (m_watch == 1 && in.own_turn) end = true;
+      } else {
+        end = end || m_t - m_start >= m_p.fallback_s;
+      }
+      if (end) {
+        m_averted = false;
+        m_kind = teacher_kind::focus;
+        m_last_end = m_t;
+      }
+    }
+    if (!m_averted && !lookback) {
+      const double since_end = m_t - m_last_end;
+      if (m_cog_start >= 0.0 && in.own_turn && m_t >= m_cog_start && m_t < m_cog_end) {
+        begin(teacher_kind::cognitive, -1);
+      } else if (in.own_turn && in.boundary && since_end >= m_p.gap_speaking_s) {
+        begin(teacher_kind::regulating, 0);
+      } else if (partner_pause && since_end >= m_p.gap_listening_s) {
+        begin(teacher_kind::regulating, 1);
+      } else if (!in.own_turn && !in.partner_turn && m_t - m_last_turn_t >= m_p.silence_s) {
+        begin(teacher_kind::regulating, 2);
+      } else if (since_end >= (in.own_turn ? m_p.max_focus_speaking_s : m_p.max_focus_listening_s)) {
+        begin(teacher_kind::regulating, -1);
+      }
+    }
+    teacher_output o;
+    o.averted = m_averted;
+    o.p_avert = m_averted ? 1.f : 0.f;
+    o.kind = m_kind;
+    return o;
+  }
+
+ private:
+  void begin(teacher_kind k, int watch) noexcept {
+    m_averted = true;
+    m_kind = k;
+    m_watch = watch;
+    m_start = m_t;
+    m_resume = -1.0;
+  }
+
+  cue_teacher_params m_p{};
+  double m_t = 0.0, m_last_end = 0.0, m_start = 0.0, m_resume = -1.0, m_last_turn_t = 0.0;
+  double m_cog_start = -1.0, m_cog_end = -1.0;
+  bool m_averted = false, m_prev_turn = false, m_prev_partner_speaking = false;
+  teacher_kind m_kind = teacher_kind::focus;
+  int m_watch = -1;  ///< 0 own speech, 1 partner speech, 2 either, -1 a timed aversion
+};
+
+// ---------------------------------------------------------------------------------------
 // The teacher as an aversion policy of the planner (gaze/aversion_policy.hpp interface):
 // reads only the turn-timing inputs [130..133] of the 134-value feature vector.
 // ---------------------------------------------------------------------------------------

@@ -7,13 +7,15 @@
 // gaze_controller::step, resampled to the animation frame rate).
 //
 // The default network, rhythm_net, is the paper's Bi-LSTM -> attention -> linear:
-//   net::bidirectional<net::lstm<71, 32>, 20>    Bi-LSTM, 32 per direction, backward pass over
-//                                                 a 20-frame (200 ms) lookahead
-//   net::attention<64, 48, 4, 8>                  4-head self-attention over 48 frames: 39 past,
+//   net::bidirectional<net::lstm<71, 16>, 8>     Bi-LSTM, 16 per direction, backward pass over
+//                                                 an 8-frame (80 ms) lookahead
+//   net::attention<32, 32, 2, 8>                  2-head self-attention over 32 frames: 23 past,
 //                                                 the current one and 8 (80 ms) ahead
-//   net::dense<64, 3>                             linear output, radians
-// Streaming latency = the sum of the lookaheads = 28 frames = 280 ms (<= 300 ms): the output for
-// feature frame t is available once frame t + 28 has been pushed. The network is always run in
+//   net::dense<32, 3>                             linear output, radians
+// (sized so the network costs about a microsecond per frame; models/recipes/train_rhythm.py
+// trains exactly this form.) Streaming latency = the sum of the lookaheads = 16 frames =
+// 160 ms (<= 300 ms): the output for feature frame t is available once frame t + 16 has been
+// pushed. The network is always run in
 // this streaming form, offline too (process_offline() pushes the sequence and then repeats the
 // last frame to drain it), so offline and streamed outputs are the same bits and a trained
 // model must be trained on the same truncated context (the net runtime's streaming form; see
@@ -56,10 +58,10 @@
 namespace s3gaze {
 namespace motion {
 
-inline constexpr std::size_t k_rhythm_hidden = 32;
-inline constexpr std::size_t k_rhythm_bilstm_lookahead = 20;
-inline constexpr std::size_t k_rhythm_attention_window = 48;
-inline constexpr std::size_t k_rhythm_attention_heads = 4;
+inline constexpr std::size_t k_rhythm_hidden = 16;
+inline constexpr std::size_t k_rhythm_bilstm_lookahead = 8;
+inline constexpr std::size_t k_rhythm_attention_window = 32;
+inline constexpr std::size_t k_rhythm_attention_heads = 2;
 inline constexpr std::size_t k_rhythm_attention_lookahead = 8;
 
 /// The default rhythmic-head network (see the file comment).
@@ -72,7 +74,7 @@ using rhythm_net =
 
 inline constexpr std::size_t k_rhythm_latency_frames = rhythm_net::k_latency;
 inline constexpr double k_rhythm_latency_s = static_cast<double>(rhythm_net::k_latency) / k_rhythm_frame_rate;
-static_assert(k_rhythm_latency_frames == 28, "rhythm_net latency is documented as 28 frames (280 ms)");
+static_assert(k_rhythm_latency_frames == 16, "rhythm_net latency is documented as 16 frames (160 ms)");
 static_assert(k_rhythm_latency_s <= 0.3, "streaming latency must stay within 300 ms");
 
 struct rhythmic_head_params {
