@@ -1,11 +1,16 @@
 // Audio front-end benchmarks: all features (psf mfcc/logfbank/ssc, mel, intensity, pitch,
 // voice activity) of one track; the FFT; the resampler. Counter x_realtime = audio seconds
-// per wall-clock second.
+// per second of CPU time.
+//   bm_features<P>      the reference dialogue track (speaker A) repeated to 60 s. Its pauses
+//                       are digital silence, where the pitch analysis stops early (no FFTs).
+//   bm_features_noisy   the same track plus white noise at -70 dB re full scale (rms 3e-4),
+//                       so every frame runs the full pitch analysis: the worst case.
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
 #include <s3gaze/audio/audio.hpp>
+#include <s3gaze/core/rng.hpp>
 #include <s3gaze/io/wav.hpp>
 
 using namespace s3gaze;
@@ -22,9 +27,16 @@ std::vector<float> one_minute() {
   return x;
 }
 
+std::vector<float> one_minute_noisy() {
+  std::vector<float> x = one_minute();
+  rng r(3);
+  const double a = 3e-4 * 1.7320508075688772;  // uniform on [-a, a]: rms 3e-4
+  for (float& v : x) v += static_cast<float>(r.uniform(-a, a));
+  return x;
+}
+
 template <class P>
-void bm_features(benchmark::State& st) {
-  static const std::vector<float> x = one_minute();
+void run_features(benchmark::State& st, const std::vector<float>& x) {
   if (x.empty()) {
     st.SkipWithError("tests/data/audio/dialogue_speakerA.wav missing");
     return;
@@ -38,6 +50,17 @@ void bm_features(benchmark::State& st) {
   }
   st.counters["x_realtime"] = benchmark::Counter(60.0 * double(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["frames"] = double(out.size());
+}
+
+template <class P>
+void bm_features(benchmark::State& st) {
+  static const std::vector<float> x = one_minute();
+  run_features<P>(st, x);
+}
+
+void bm_features_noisy(benchmark::State& st) {
+  static const std::vector<float> x = one_minute_noisy();
+  run_features<audio::default_features>(st, x);
 }
 
 struct no_pitch_no_vad : audio::features_defaults {
@@ -75,6 +98,7 @@ void bm_resample(benchmark::State& st) {
 
 BENCHMARK_TEMPLATE(bm_features, audio::default_features)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(bm_features, no_pitch_no_vad)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_features_noisy)->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_fft512);
 BENCHMARK(bm_resample)->Arg(8000)->Arg(44100)->Arg(48000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
