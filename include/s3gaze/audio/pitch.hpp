@@ -5,7 +5,8 @@
 // Per 10 ms frame (pitch_analyzer, on the signal decimated to 8 kHz):
 //   1. a window of 3 periods of the pitch floor (40 ms at 75 Hz) centred on the frame centre;
 //      the local mean is subtracted and localPeak = max |s - mean| is kept;
-//   2. Hann window, autocorrelation r_a by FFT (|FFT_512|^2 then a second real FFT), and the
+//   2. Hann window, autocorrelation r_a by FFT (|FFT_512|^2, then its cosine transform by one
+//      256-point real FFT), and the
 //      normalised r(tau) = r_a(tau) / r_a(0) / r_w(tau), r_w the window's own autocorrelation;
 //   3. voiced candidates: local maxima of r over lags 1/ceiling .. 1/floor with r > vt/2,
 //      refined by parabolic interpolation; strength R + octave_cost log2(F / floor);
@@ -73,6 +74,10 @@ class pitch_analyzer {
       m_inv_rw[t] = static_cast<float>(r0 / s);
     }
     for (int i = 0; i < k_window; ++i) m_buf[i] = 0.0f;
+    for (int j = 0; j < k_nfft / 4; ++j) {
+      m_cs_sin[j] = static_cast<float>(std::sin(3.14159265358979323846 * j / (k_nfft / 2)));
+      m_cs_cos[j] = j == 0 ? 0.0f : static_cast<float>(std::cos(3.14159265358979323846 * j / (k_nfft / 2)));
+    }
     for (int i = 0; i < k_nfft / 2; ++i) m_be[i] = m_bo[i] = 0.0f;
   }
 
@@ -104,22 +109,40 @@ class pitch_analyzer {
     out.strength[0] = vt + (us > 0.0f ? us : 0.0f);
     if (!(lp > 0.0f)) return;
     m_fft.power_eo(m_be, m_bo, m_pow, 1.0f);
-    // Autocorrelation = DFT of the (even) power spectrum: r_a(t) = (1/N) sum_k P_k cos(..),
-    // input a[n] = P[n] for n <= N/2, P[N - n] above, given as even/odd samples.
-    for (int n = 0; n < k_nfft / 4; ++n) {
-      m_ae[n] = m_pow[2 * n];
-      m_ao[n] = m_pow[2 * n + 1];
+    // Autocorrelation = DFT of the (even) power spectrum, a cosine transform of P:
+    //   r_a(t) ~ c_t = (P_0 + (-1)^t P_M)/2 + sum_{j=1}^{M-1} P_j cos(pi j t / M),  M = N/2,
+    // computed with one real FFT of M points (Numerical Recipes' cosft1): u_0 = (P_0 + P_M)/2,
+    // u_j = y1 - sin(pi j/M) y2, u_{M-j} = y1 + sin(pi j/M) y2 with y1 = (P_j + P_{M-j})/2,
+    // y2 = P_j - P_{M-j} (j = 1..M/2 - 1), u_{M/2} = P_{M/2}; then c_{2k} = Re U_k and
+    // c_{2k+1} = c_{2k-1} - Im U_k (our FFT's sign), c_1 = (P_0 - P_M)/2 + sum_j cos(pi j/M) y2.
+    // The scale (2/N) cancels in the normalisation by r_a(0).
+    constexpr int M = k_nfft / 2, H = M / 2;
+    float y2[H];
+    y2[0] = 0.0f;
+    m_u[0] = 0.5f * (m_pow[0] + m_pow[M]);
+    m_u[H] = m_pow[H];
+    for (int j = 1; j < H; ++j) {
+      const float a = m_pow[j], b = m_pow[M - j];
+      const float p = 0.5f * (a + b), q = a - b;
+      y2[j] = q;
+      m_u[j] = p - m_cs_sin[j] * q;
+      m_u[M - j] = p + m_cs_sin[j] * q;
     }
-    for (int n = k_nfft / 4; n < k_nfft / 2; ++n) {
-      m_ae[n] = m_pow[k_nfft - 2 * n];
-      m_ao[n] = m_pow[k_nfft - 2 * n - 1];
+    for (int n = 0; n < H; ++n) {
+      m_ae[n] = m_u[2 * n];
+      m_ao[n] = m_u[2 * n + 1];
     }
-    m_fft.forward_eo(m_ae, m_ao, m_ac_re, m_ac_im);
+    m_fft_half.forward_eo(m_ae, m_ao, m_ac_re, m_ac_im);
     const float r0 = m_ac_re[0];
     if (!(r0 > 0.0f)) return;
     const float inv_r0 = 1.0f / r0;
     float r[k_window / 2 + 2];
-    for (int t = 0; t <= m_max_lag + 1; ++t) r[t] = m_ac_re[t] * inv_r0 * m_inv_rw[t];
+    float odd = 0.5f * (m_pow[0] - m_pow[M]) + dot8(m_cs_cos, y2, H);  // c_1
+    for (int t = 0; t <= m_max_lag + 1; t += 2) {
+      r[t] = m_ac_re[t / 2] * inv_r0 * m_inv_rw[t];
+      if (t > 0) odd -= m_ac_im[t / 2];  // c_{t+1} = c_{t-1} - Im U_{t/2}
+      if (t + 1 <= m_max_lag + 1) r[t + 1] = odd * inv_r0 * m_inv_rw[t + 1];
+    }
     const float log2_floor = std::log2(m_p.floor_hz);
     for (int t = m_min_lag; t <= m_max_lag; ++t) {
       if (!(r[t] > r[t - 1] && r[t] >= r[t + 1] && r[t] > 0.5f * vt)) continue;
@@ -151,13 +174,17 @@ class pitch_analyzer {
  private:
   pitch_params m_p{};
   real_fft<k_nfft> m_fft;
+  real_fft<k_nfft / 2> m_fft_half;  // the cosine transform of the power spectrum
   int m_min_lag = 13, m_max_lag = 107;
   alignas(64) float m_win[k_window] = {};
   alignas(64) float m_buf[k_window] = {};
   alignas(64) float m_be[k_nfft / 2] = {};  // windowed segment, even samples (zero padded)
   alignas(64) float m_bo[k_nfft / 2] = {};  // odd samples
-  alignas(64) float m_ae[k_nfft / 2] = {};  // autocorrelation input, even samples
-  alignas(64) float m_ao[k_nfft / 2] = {};
+  alignas(64) float m_u[k_nfft / 2] = {};   // cosine-transform input (see analyse)
+  alignas(64) float m_ae[k_nfft / 4] = {};  // its even samples
+  alignas(64) float m_ao[k_nfft / 4] = {};  // odd samples
+  alignas(64) float m_cs_sin[k_nfft / 4] = {};  // sin(pi j / M)
+  alignas(64) float m_cs_cos[k_nfft / 4] = {};  // cos(pi j / M), j >= 1 (0 at j = 0)
   alignas(64) float m_pow[k_bins] = {};
   alignas(64) float m_ac_re[k_bins] = {};
   alignas(64) float m_ac_im[k_bins] = {};
