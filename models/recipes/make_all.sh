@@ -5,21 +5,27 @@
 #
 # Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=/work/corpus-build)
 # Environment: BUILD (cmake build dir with the s3gaze tool; default /work/build-models),
-#   DIALOGUES (36 x 300 s = 3 h), TRAIN_BUDGET_MIN (per model, default 20), THREADS (2),
-#   FIT_TEACHER=1 to re-fit the gaze teacher first (prints new defaults for teacher.hpp).
+#   DIALOGUES (36 x 300 s = 3 h), AVERSION_BUDGET_MIN (45), RHYTHM_BUDGET_MIN (30 + 22),
+#   THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers first (prints new defaults for
+#   teacher.hpp: statistical and cue variants).
+# The shipped weights (models/data/*.json) came from exactly these commands on this machine
+# (2 vCPUs shared with other work); training is time-budgeted, so a re-run gives a comparable
+# model, not the same bits. The headers are a pure function of models/data/ (export_models.sh).
 # Needs: espeak-ng, Debian's /usr/bin/python3 with python3-torch and python3-numpy, cmake, ninja.
 set -eu
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 WORK=${1:-/work/corpus-build}
 BUILD=${BUILD:-/work/build-models}
 DIALOGUES=${DIALOGUES:-36}
-BUDGET=${TRAIN_BUDGET_MIN:-20}
+AV_BUDGET=${AVERSION_BUDGET_MIN:-45}
+RH_BUDGET=${RHYTHM_BUDGET_MIN:-30}
 THREADS=${THREADS:-2}
 PY=/usr/bin/python3
 mkdir -p "$WORK/corpus" "$WORK/dump"
 
 if [ "${FIT_TEACHER:-0}" = 1 ]; then
   $PY "$ROOT/models/recipes/fit_teacher.py" --hours 6 --iters 200
+  $PY "$ROOT/models/recipes/fit_teacher.py" --variant cue --hours 4 --iters 300
 fi
 
 [ -f "$BUILD/build.ninja" ] || cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DS3GAZE_TEST_AREAS=models
@@ -36,7 +42,13 @@ for d in "$WORK"/corpus/d*; do
 done
 
 $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/aversion_v1.json" \
-  --metrics "$ROOT/models/data/aversion_v1_metrics.json" --budget-min "$BUDGET" --threads "$THREADS"
+  --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 \
+  --budget-min "$AV_BUDGET" --threads "$THREADS"
+# Rhythm: a first run, then a continuation at a lower learning rate (as the shipped model).
+$PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$WORK/rhythm_stage1.json" \
+  --metrics "$WORK/rhythm_stage1_metrics.json" --epochs 6 --budget-min "$RH_BUDGET" --threads 1
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/rhythm_v1.json" \
-  --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --budget-min "$BUDGET" --threads "$THREADS"
+  --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --init "$WORK/rhythm_stage1.json" --epochs 3 --lr 0.002 \
+  --budget-min 22 --threads "$THREADS"
+$PY "$ROOT/models/recipes/make_check.py" --dumps "$WORK/dump"
 "$ROOT/models/recipes/export_models.sh"

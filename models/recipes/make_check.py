@@ -22,10 +22,14 @@ import train_aversion  # noqa: E402
 import train_rhythm  # noqa: E402
 
 
-def load_model(cls, path):
+def load_model(kind, path):
     doc = json.load(open(path))
-    m = cls()
-    m.load_state_dict({k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()})
+    sd = {k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()}
+    if kind == "aversion":
+        m = train_aversion.AversionNet(sd["lstm.weight_hh_l0"].shape[1])
+        m.load_state_dict(sd)
+    else:
+        m = train_rhythm.load_streaming(sd)  # the truncated streaming form the C++ runs
     m.eval()
     return m, np.array(doc["input_mean"], np.float32), np.array(doc["input_std"], np.float32)
 
@@ -51,7 +55,7 @@ def main():
     xs = x[s0:s0 + a.frames].astype(np.float32).round(4)  # 4 decimals: exact in the JSON text
     src = os.path.join(ROOT, "models", "data", "aversion_v1.json")
     if os.path.exists(src):
-        m, mu, sd = load_model(train_aversion.AversionNet, src)
+        m, mu, sd = load_model("aversion", src)
         with torch.no_grad():
             p = torch.sigmoid(m(torch.from_numpy((xs - mu) / sd)[None]))[0].numpy()
         json.dump({"dialogue": os.path.basename(d), "start_frame": s0, "input": q4(xs),
@@ -60,7 +64,7 @@ def main():
     xr = common.load(d, "a", "rhythm")[s0:s0 + a.frames].astype(np.float32).round(4)
     src = os.path.join(ROOT, "models", "data", "rhythm_v1.json")
     if os.path.exists(src):
-        m, mu, sd = load_model(train_rhythm.RhythmNet, src)
+        m, mu, sd = load_model("rhythm", src)
         with torch.no_grad():
             p = m(torch.from_numpy((xr - mu) / sd)[None])[0].numpy()
         json.dump({"dialogue": os.path.basename(d), "start_frame": s0, "input": q4(xr),

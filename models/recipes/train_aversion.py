@@ -32,10 +32,10 @@ SEG, HOP = 1000, 500
 
 
 class AversionNet(nn.Module):
-    def __init__(self):
+    def __init__(self, hidden=64):
         super().__init__()
-        self.lstm = nn.LSTM(134, 64, batch_first=True)
-        self.head = nn.Linear(64, 1)
+        self.lstm = nn.LSTM(134, hidden, batch_first=True)
+        self.head = nn.Linear(hidden, 1)
 
     def forward(self, x):
         h, _ = self.lstm(x)
@@ -60,6 +60,7 @@ def main():
     ap.add_argument("--budget-min", type=float, default=20.0)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--hidden", type=int, default=64)
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--max-train-dialogues", type=int, default=0)
@@ -90,7 +91,7 @@ def main():
             segs.append((i, s))
     xtr_n = [torch.from_numpy(norm(x)) for x in xtr]
     ytr_t = [torch.from_numpy(y) for y in ytr]
-    model = AversionNet()
+    model = AversionNet(a.hidden)
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=a.epochs)
     lossf = nn.BCEWithLogitsLoss()
@@ -152,12 +153,12 @@ def main():
         "train_hours_agent_tracks": round(hours, 3),
         "train_dialogues": len(train_dirs), "heldout_dialogues": len(held_dirs),
         "segments": len(segs), "segment_frames": SEG, "hop_frames": HOP,
-        "epochs_run": epochs_done, "batch": a.batch, "lr": a.lr, "seed": a.seed, "threads": a.threads,
+        "epochs_run": epochs_done, "batch": a.batch, "hidden": a.hidden, "lr": a.lr, "seed": a.seed, "threads": a.threads,
         "wall_minutes": round((time.time() - t0) / 60, 2), "history": history,
         "torch": torch.__version__,
     }
     sha = common.state_dict_json(model, a.out_json, {"input_mean": mean32.tolist(), "input_std": std32.tolist(),
-                                                      "arch": "lstm:lstm(134,64) | head:dense(64,1,sigmoid)"})
+                                                      "arch": f"lstm:lstm(134,{a.hidden}) | head:dense({a.hidden},1,sigmoid)"})
     metrics["source_sha256"] = sha
     with open(a.metrics, "w") as fh:
         json.dump(metrics, fh, indent=1)

@@ -46,17 +46,58 @@ def band_mask(T, past, ahead):
 
 
 class RhythmNet(nn.Module):
+    """The streaming form of the C++ network, trained as it runs: the forward LSTM over the whole
+    segment; the backward half of frame t from a zero state over frames t+LB, ..., t only (the
+    truncation of net::bidirectional's streaming form, frames past the end repeat the last one
+    as rhythmic_head::flush does); attention with net::attention's band mask."""
+
     def __init__(self):
         super().__init__()
-        self.rnn = nn.LSTM(71, H, batch_first=True, bidirectional=True)
+        self.fwd = nn.LSTM(71, H, batch_first=True)
+        self.bwd = nn.LSTM(71, H, batch_first=True)
         self.attn = nn.MultiheadAttention(D, HEADS, batch_first=True)
         self.head = nn.Linear(D, 3)
 
     def forward(self, x):
-        z, _ = self.rnn(x)
-        m = band_mask(x.shape[1], W - 1 - AHEAD, AHEAD)
+        B, T, F = x.shape
+        zf, _ = self.fwd(x)
+        xp = torch.cat([x, x[:, -1:].expand(B, LB, F)], 1)          # B, T+LB, F
+        win = xp.unfold(1, LB + 1, 1).permute(0, 1, 3, 2)            # B, T, LB+1, F (t .. t+LB)
+        win = win.flip(2).reshape(B * T, LB + 1, F)                  # t+LB .. t
+        zb, _ = self.bwd(win)
+        zb = zb[:, -1].reshape(B, T, H)
+        z = torch.cat([zf, zb], 2)
+        m = band_mask(T, W - 1 - AHEAD, AHEAD)
         a, _ = self.attn(z, z, z, attn_mask=m, need_weights=False)
         return self.head(a)
+
+
+def load_streaming(state_dict):
+    """RhythmNet from a state_dict in the exported (ExportNet / bidirectional) layout."""
+    m = RhythmNet()
+    sd = {}
+    for k, v in state_dict.items():
+        if k.startswith("rnn."):
+            n = k[4:]
+            sd[("bwd." + n[:-len("_reverse")]) if n.endswith("_reverse") else ("fwd." + n)] = v
+        else:
+            sd[k] = v
+    m.load_state_dict(sd)
+    return m
+
+
+class ExportNet(nn.Module):
+    """The same weights in torch's bidirectional layout (the generator's "rnn" = bilstm)."""
+
+    def __init__(self, net):
+        super().__init__()
+        self.rnn = nn.LSTM(71, H, batch_first=True, bidirectional=True)
+        self.attn = net.attn
+        self.head = net.head
+        with torch.no_grad():
+            for n in ("weight_ih_l0", "weight_hh_l0", "bias_ih_l0", "bias_hh_l0"):
+                getattr(self.rnn, n).copy_(getattr(net.fwd, n))
+                getattr(self.rnn, n + "_reverse").copy_(getattr(net.bwd, n))
 
 
 def stats(y, fps=100.0):
@@ -85,6 +126,15 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--heldout-every", type=int, default=10)
     ap.add_argument("--max-train-dialogues", type=int, default=0)
+    ap.add_argument("--target", choices=["head_events", "head"], default="head_events",
+                    help="head_events (default): the teacher's speech-locked layers, the part predictable from "
+                         "speech (the pipeline's rhythm slot adds the teacher's drift layer as a seeded random "
+                         "process); head: the teacher's full output")
+    ap.add_argument("--init", default="", help="start from this exported model JSON (continue training)")
+    ap.add_argument("--word-cues", action="store_true",
+                    help="keep inputs 68..70 (word onset, sentence position, speaking rate); by default "
+                         "they are zeroed so the model is trained for audio-only input, the pipeline's case "
+                         "without a transcript")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     torch.manual_seed(a.seed)
@@ -96,8 +146,11 @@ def main():
     if not train_dirs or not held_dirs:
         sys.exit("need training and held-out dialogues")
     load = lambda dirs, n: [common.load(d, s, n).astype(np.float32) for d in dirs for s in ("a", "b")]  # noqa
-    xtr, ytr = load(train_dirs, "rhythm"), load(train_dirs, "head")
-    xte, yte = load(held_dirs, "rhythm"), load(held_dirs, "head")
+    xtr, ytr = load(train_dirs, "rhythm"), load(train_dirs, a.target)
+    xte, yte = load(held_dirs, "rhythm"), load(held_dirs, a.target)
+    if not a.word_cues:
+        for x in xtr + xte:
+            x[:, 68:71] = 0.0
     allx = np.concatenate(xtr)
     mean, std = allx.mean(0), allx.std(0)
     std[std < 1e-6] = 1.0
@@ -109,6 +162,14 @@ def main():
     ytr_d = [torch.from_numpy(np.degrees(y).astype(np.float32)) for y in ytr]
     segs = [(i, s) for i, x in enumerate(xtr) for s in common.segments(len(x), SEG, HOP)]
     model = RhythmNet()
+    if a.init:
+        doc = json.load(open(a.init))
+        model = load_streaming({k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()})
+        with torch.no_grad():  # the export is in radians; training is in degrees
+            model.head.weight.mul_(180 / math.pi)
+            model.head.bias.mul_(180 / math.pi)
+        mean, std = np.array(doc["input_mean"], np.float32), np.array(doc["input_std"], np.float32)
+        xtr_n = [torch.from_numpy((x - mean) / std) for x in xtr]
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     ym, ys = torch.tensor(ymean, dtype=torch.float32), torch.tensor(ystd, dtype=torch.float32)
 
@@ -190,11 +251,12 @@ def main():
     with torch.no_grad():  # degrees -> radians in the last layer
         model.head.weight.mul_(math.pi / 180)
         model.head.bias.mul_(math.pi / 180)
-    sha = common.state_dict_json(model, a.out_json, {"input_mean": mean.tolist(), "input_std": std.tolist(), "arch": ARCH})
+    sha = common.state_dict_json(ExportNet(model), a.out_json, {"input_mean": mean.tolist(), "input_std": std.tolist(), "arch": ARCH})
     summary = {"heldout": best, "train_dialogues": len(train_dirs), "heldout_dialogues": len(held_dirs),
                "train_hours_agent_tracks": round(sum(len(x) for x in xtr) / 360000, 3),
-               "segment_frames": SEG, "hop_frames": HOP, "epochs_run": len(history), "seed": a.seed,
-               "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__}
+               "segment_frames": SEG, "hop_frames": HOP, "word_cues": bool(a.word_cues), "target": a.target, "epochs_run": len(history), "seed": a.seed,
+               "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
+               "init": os.path.basename(a.init) if a.init else None}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:

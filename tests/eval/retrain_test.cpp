@@ -73,7 +73,7 @@ TEST_CASE("retraining walk-through runs end to end on a tiny synthetic set", "[e
   step("train aversion", py + " " + src + "/models/recipes/train_aversion.py --dumps " + dir + "/dump --out-json " + dir +
                              "/av.json --metrics " + dir + "/avm.json --epochs 1 --budget-min 0.2 --threads 1");
   step("train rhythm", py + " " + src + "/models/recipes/train_rhythm.py --dumps " + dir + "/dump --out-json " + dir +
-                           "/rh.json --metrics " + dir + "/rhm.json --epochs 1 --budget-min 0.2 --threads 1");
+                           "/rh.json --metrics " + dir + "/rhm.json --target head --epochs 1 --budget-min 0.2 --threads 1");
   // 6. weight headers
   step("export aversion", py + " " + src + "/models/tools/export_weights.py --state-dict " + dir + "/av.json --arch "
                               "\"lstm:lstm(134,64) | head:dense(64,1,sigmoid)\" --name aversion_mine --storage fp32 --out " +

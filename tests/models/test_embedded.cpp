@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
@@ -74,31 +75,65 @@ TEST_CASE("aversion_v1 header reproduces the trained PyTorch network", "[models]
 #endif
 
 #ifdef S3GAZE_HAVE_RHYTHM_V1
-TEST_CASE("rhythm_v1 header reproduces the trained PyTorch network (offline)", "[models][embedded]") {
+TEST_CASE("rhythm_v1 header reproduces the trained PyTorch network (streaming form)", "[models][embedded]") {
+  // The network runs in its streaming form (backward pass over 8 frames of lookahead,
+  // attention window 23 back / 8 ahead), which is what train_rhythm.py trains and make_check.py
+  // evaluates. Frames whose context reaches past the end of the check sequence (the last
+  // k_latency) are handled differently at the very end (torch: the sequence ends; C++: the
+  // stream is still open) and are not compared.
   using W = s3gaze::models::rhythm_v1;
   using M = W::model;
   const nlohmann::json j = load_check("rhythm_v1_check.json");
   const std::size_t n = j["input"].size();
-  std::vector<float> x;
-  for (auto& row : j["input"]) {
-    REQUIRE(row.size() == 71);
-    for (auto& v : row) x.push_back(v.get<float>());
-  }
+  REQUIRE(n > M::k_latency + 100);
   auto m = std::make_unique<M>();
   m->bind<W>();
-  aligned_floats ws(M::workspace_floats(n));
-  std::vector<float> y(n * 3);
-  REQUIRE(m->forward_sequence(x.data(), n, y.data(), s3gaze::span<float>(ws.p, M::workspace_floats(n))) ==
-          s3gaze::status::ok);
+  std::vector<float> y;
+  float out[3];
+  for (auto& row : j["input"]) {
+    REQUIRE(row.size() == 71);
+    float x[71];
+    for (std::size_t i = 0; i < 71; ++i) x[i] = row[i].get<float>();
+    if (m->forward(x, out)) y.insert(y.end(), out, out + 3);
+  }
+  REQUIRE(y.size() == 3 * (n - M::k_latency));
   double max_err = 0, max_ref = 0;
-  for (std::size_t t = 0; t < n; ++t)
+  for (std::size_t t = 0; t + M::k_latency < n; ++t)
     for (int a = 0; a < 3; ++a) {
       const double ref = j["output"][t][a].get<double>();
       max_err = std::max(max_err, std::abs(double(y[t * 3 + a]) - ref));
       max_ref = std::max(max_ref, std::abs(ref));
     }
   INFO("max |C++ - torch| = " << max_err << " rad, max |output| " << max_ref);
-  REQUIRE(max_ref > 1e-3);      // the reference is not all zeros (about 0.06 deg)
+  REQUIRE(max_ref > 1e-3);      // the reference is not all zeros
   REQUIRE(max_err < 1e-5);      // radians: 1e-5 rad = 0.0006 deg
+}
+#endif
+
+#if defined(S3GAZE_HAVE_AVERSION_V1) && defined(S3GAZE_HAVE_RHYTHM_V1)
+TEST_CASE("the default model headers are a regeneration of the committed sources", "[models][embedded]") {
+  // models/recipes/export_models.sh (export_weights.py on models/data/*.json) into the build
+  // tree, byte-compared with models/s3gaze/models/{aversion_v1,rhythm_v1}.hpp.
+  namespace fs = std::filesystem;
+  const std::string out = fs::absolute("regenerated_models").string();
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::string cmd = "OUT_DIR='" + out + "' sh " + std::string(S3GAZE_SOURCE_DIR) +
+                          "/models/recipes/export_models.sh > regenerated_models.log 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  for (const char* name : {"aversion_v1.hpp", "rhythm_v1.hpp"}) {
+    auto slurp = [](const std::string& p) {
+      std::ifstream f(p, std::ios::binary);
+      REQUIRE(f.good());
+      std::stringstream ss;
+      ss << f.rdbuf();
+      return ss.str();
+    };
+    const std::string a = slurp(out + "/" + name);
+    const std::string b = slurp(std::string(S3GAZE_SOURCE_DIR) + "/models/s3gaze/models/" + name);
+    INFO(name);
+    REQUIRE(a.size() > 10000);
+    REQUIRE(a == b);
+  }
 }
 #endif

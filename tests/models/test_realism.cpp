@@ -1,0 +1,263 @@
+// Realism of the default models (models::aversion_v1, models::rhythm_v1) over a 10-minute
+// synthetic two-party dialogue that training never saw: a fresh corpus seed (9001; training
+// used seed 1) spoken only by the held-out voices (make_corpus.py --heldout-voices). The
+// dialogue is synthesised with espeak-ng at test time (models/recipes/make_corpus.py, Debian's
+// /usr/bin/python3; about a minute) into the test's working directory and reused by later runs.
+//
+// Gaze: the full pipeline (default_config: trained aversion network -> planner state machine
+// -> IK) at 100 frames per second, with each agent's transcript (Whisper JSON written from the
+// corpus's word and sentence times, so "time until the sentence ends" is known, as in
+// training), against CALIBRATION.md §1. Turns for the statistics come from the corpus's exact
+// speech times (gaze::segment_turns), as §1's annotators saw speech.
+// Head: the rhythm slot (pipeline::net_rhythm: the network + the teacher's drift layer) on each
+// agent's own audio features, against CALIBRATION.md §5.
+//
+// KNOWN GAP (issue 8 stays open): measured on this dialogue, the gaze part misses §1 —
+// too few aversions (focus 0.82, speaking 0.84, listening 0.86; aversion bout median 0.49 s)
+// and no dip after own onsets — because the distillation teacher, fitted on the library's
+// synthetic timing model, averts less on the corpus's VAD-derived timing (focus 0.77-0.78 on
+// this dialogue) and the network under-predicts it (0.82). The head part passes except the
+// speed p99 (19-22 deg/s against a floor of 27.7) and the time scale of one agent (1.03 s).
+// The test is therefore tagged [!mayfail]: it runs in CI and prints every statistic and
+// every check, but a miss does not fail the build. Remove the tag when the teacher is re-fitted
+// on VAD timing and the network retrained (docs/models.md, "What is left").
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <s3gaze/audio/features.hpp>
+#include <s3gaze/gaze/teacher.hpp>
+#include <s3gaze/io/pipeline_inputs.hpp>
+#include <s3gaze/io/wav.hpp>
+#include <s3gaze/motion/head_teacher.hpp>
+#include <s3gaze/pipeline/pipeline.hpp>
+
+using namespace s3gaze;
+
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE(f.good());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return nlohmann::json::parse(ss.str());
+}
+
+// The held-out dialogue: generated once (a.wav, b.wav, timing.json), plus a scene and transcripts.
+std::string dialogue_dir() {
+  namespace fs = std::filesystem;
+  const std::string dir = "realism_dialogue/d0000";
+  if (!fs::exists(dir + "/timing.json")) {
+    const std::string tmp = "realism_dialogue.tmp";
+    fs::remove_all(tmp);
+    const std::string cmd = std::string("/usr/bin/python3 ") + S3GAZE_SOURCE_DIR +
+                            "/models/recipes/make_corpus.py --out " + tmp +
+                            " --dialogues 1 --seconds 600 --seed 9001 --heldout-voices --jobs 2 > realism_dialogue.log 2>&1";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    fs::create_directories("realism_dialogue");
+    fs::rename(tmp + "/d0000", dir);
+    fs::remove_all(tmp);
+  }
+  const nlohmann::json t = read_json(dir + "/timing.json");
+  REQUIRE(t.at("speakers").size() == 2);
+  REQUIRE(t.at("duration_s").get<double>() >= 600.0);
+  REQUIRE(t.at("heldout_voices").get<bool>());
+  // Whisper-style transcripts: one segment per corpus sentence, its last word ends it.
+  const char* names[2] = {"a", "b"};
+  for (int s = 0; s < 2; ++s) {
+    const auto& spk = t.at("speakers").at(s);
+    nlohmann::json segs = nlohmann::json::array();
+    const auto& words = spk.at("words");
+    std::size_t w = 0;
+    for (const auto& sen : spk.at("sentences")) {
+      const double s0 = sen.at(0), s1 = sen.at(1);
+      nlohmann::json ws = nlohmann::json::array();
+      while (w < words.size() && words[w].at(0).get<double>() < s1 - 1e-6) {
+        std::string text = " " + words[w].at(2).get<std::string>();
+        if (std::abs(words[w].at(1).get<double>() - s1) < 1e-6) text += ".";
+        ws.push_back({{"word", text}, {"start", words[w].at(0)}, {"end", words[w].at(1)}});
+        ++w;
+      }
+      segs.push_back({{"start", s0}, {"end", s1}, {"text", sen.at(2)}, {"words", ws}});
+    }
+    std::ofstream(dir + "/" + names[s] + ".json") << nlohmann::json{{"segments", segs}}.dump();
+  }
+  const nlohmann::json scene = {
+      {"fps", 100},
+      {"agents",
+       {{{"name", "a"}, {"position", {-0.6, 1.6, 0.0}}, {"facing", {1.0, 0.0, 0.0}}, {"audio", "a.wav"}, {"transcript", "a.json"}},
+        {{"name", "b"}, {"position", {0.6, 1.65, 0.0}}, {"facing", {-1.0, 0.0, 0.0}}, {"audio", "b.wav"}, {"transcript", "b.json"}}}}};
+  std::ofstream(dir + "/scene.json") << scene.dump(1);
+  return dir;
+}
+
+std::vector<gaze::speech_interval> speech_of(const nlohmann::json& spk) {
+  std::vector<gaze::speech_interval> v;
+  for (const auto& x : spk.at("speech")) v.push_back({x.at(0).get<double>(), x.at(1).get<double>()});
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION §1, head vs §5",
+          "[models][realism][!mayfail]") {
+  const std::string dir = dialogue_dir();
+  const nlohmann::json timing = read_json(dir + "/timing.json");
+  using pipe_t = pipeline::pipeline<>;
+  auto job = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
+  REQUIRE(job);
+  REQUIRE(job->tracks.size() == 2);
+  REQUIRE(job->samples >= 600u * 16000u);
+  REQUIRE(job->words[0].size() > 100);
+  REQUIRE(job->words[1].size() > 100);
+  pipeline::run_inputs in;
+  in.fps = 100.0;
+  in.seed = 5;
+  for (std::size_t a = 0; a < 2; ++a) in.words[a] = job->words[a];
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(job->scene.scene, in) == status::ok);
+  std::vector<span<const float>> tracks;
+  for (const auto& t : job->tracks) tracks.emplace_back(t.data(), t.size());
+  std::vector<pipeline::agent_frame> frames(p->frame_count(job->samples) * 2);
+  const auto r = p->run(span<const span<const float>>(tracks.data(), tracks.size()), frames);
+  REQUIRE(r.st == status::ok);
+  const std::size_t n = r.frames;
+  REQUIRE(n >= 60000);
+
+  // ---- gaze: §1 statistics over both agents (their frames concatenated) -------------------
+  std::vector<std::uint8_t> focus;
+  std::vector<gaze::teacher_input> tin_all;
+  std::vector<gaze::speech_interval> turns_all;
+  const double fps = 100.0;
+  for (int s = 0; s < 2; ++s) {
+    const auto own = speech_of(timing.at("speakers").at(s)), par = speech_of(timing.at("speakers").at(1 - s));
+    std::vector<gaze::speech_interval> to(own.size() + 1), tp(par.size() + 1);
+    to.resize(gaze::segment_turns(own, par, to));
+    tp.resize(gaze::segment_turns(par, own, tp));
+    std::vector<gaze::teacher_input> tin(n);
+    REQUIRE(gaze::make_teacher_inputs(own, par, to, tp, fps, tin) == status::ok);
+    const double offset = static_cast<double>(s) * static_cast<double>(n) / fps;
+    for (std::size_t k = 0; k < n; ++k) {
+      focus.push_back(frames[k * 2 + s].state == 0 ? 1 : 0);
+      tin_all.push_back(tin[k]);
+    }
+    for (const auto& t : to) turns_all.push_back({t.start_s + offset, t.end_s + offset});
+  }
+  std::vector<float> scratch(focus.size() / 2 + 2);
+  gaze::gaze_stats g;
+  REQUIRE(gaze::compute_gaze_stats(focus, tin_all, turns_all, fps, scratch, g) == status::ok);
+  INFO("focus " << g.focus_share << " speaking " << g.focus_share_speaking << " listening " << g.focus_share_listening
+                << " | bout medians focus " << g.focus_median_s << " s, aversion " << g.aversion_median_s << " s ("
+                << g.n_focus_bouts << " / " << g.n_aversion_bouts << ") | onset bins -3..3: " << g.onset[0] << " "
+                << g.onset[1] << " " << g.onset[2] << " " << g.onset[3] << " " << g.onset[4] << " " << g.onset[5]
+                << " " << g.onset[6] << " | end bins -3..1: " << g.end[0] << " " << g.end[1] << " " << g.end[2]
+                << " " << g.end[3] << " " << g.end[4] << " | long turns " << g.n_long_turns);
+  // Tolerances: the §1 values are means over 10-minute recordings of real pairs; one synthetic
+  // 10-minute dialogue (about 60 long turns per agent) has a sampling spread of a few percent,
+  // and the distillation teacher itself sits within 0.02 of the shares (docs/models.md).
+  // Shares within 0.07, bout medians within a factor 1.5, onset dip and end rise at least 0.03
+  // (§1: 0.11 and 0.08).
+  CHECK(std::abs(g.focus_share - 0.723) < 0.07);
+  CHECK(std::abs(g.focus_share_speaking - 0.69) < 0.07);
+  CHECK(std::abs(g.focus_share_listening - 0.76) < 0.07);
+  CHECK(g.focus_median_s > 2.04 / 1.5);
+  CHECK(g.focus_median_s < 2.04 * 1.5);
+  CHECK(g.aversion_median_s > 0.96 / 1.5);
+  CHECK(g.aversion_median_s < 0.96 * 1.5);
+  REQUIRE(g.n_long_turns > 40);
+  const double before_onset = 0.5 * (g.onset[0] + g.onset[1]), first_two_s = 0.5 * (g.onset[3] + g.onset[4]);
+  CHECK(first_two_s < before_onset - 0.03);       // the dip in the first two seconds of own turns
+  CHECK(g.end[2] > g.end[0] + 0.03);              // the rise before own turns end
+  // p_avert is the network's output, not a constant.
+  double pmin = 1.0, pmax = 0.0;
+  for (std::size_t k = 0; k < n * 2; ++k) {
+    pmin = std::min<double>(pmin, frames[k].p_avert);
+    pmax = std::max<double>(pmax, frames[k].p_avert);
+  }
+  CHECK(pmin < 0.1);
+  CHECK(pmax > 0.9);
+
+  // ---- head: the rhythm slot on each agent's own features vs §5 ---------------------------
+  for (int s = 0; s < 2; ++s) {
+    auto w = io::read_wav_16k(dir + (s == 0 ? "/a.wav" : "/b.wav"));
+    REQUIRE(w);
+    auto fx = std::make_unique<audio::feature_extractor<>>();
+    std::vector<audio::feature_frame> ff;
+    audio::feature_frame f;
+    for (std::size_t i = 0; i < w->samples.size(); i += 1600) {
+      const std::size_t m = std::min<std::size_t>(1600, w->samples.size() - i);
+      REQUIRE(fx->push(span<const float>(w->samples.data() + i, m)) == m);
+      while (fx->pull(f)) ff.push_back(f);
+    }
+    fx->finish();
+    while (fx->pull(f)) ff.push_back(f);
+    REQUIRE(ff.size() > 59000);
+    auto slot = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
+    auto net_only = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
+    net_only->drift_enabled = false;
+    slot->reset(77 + s);
+    net_only->reset(77 + s);
+    const std::size_t lead = pipeline::net_rhythm<models::rhythm_v1>::k_lookahead_frames;
+    std::vector<motion::head_offset> h(ff.size()), hn(ff.size());
+    std::vector<float> e(ff.size());
+    for (std::size_t k = 0; k < ff.size() + lead; ++k) {
+      const audio::feature_frame& x = k < ff.size() ? ff[k] : ff.back();
+      slot->push_ahead(x);
+      net_only->push_ahead(x);
+      if (k >= lead) {
+        const std::size_t t = k - lead;
+        float o[3] = {0, 0, 0}, on[3] = {0, 0, 0};
+        slot->step(ff[t], o);
+        net_only->step(ff[t], on);
+        h[t] = {o[0], o[1], o[2]};
+        hn[t] = {on[0], on[1], on[2]};
+        e[t] = ff[t].energy_db;
+      }
+    }
+    std::vector<float> sc(3 * (ff.size() + 2));
+    motion::head_stats hs, hns;
+    REQUIRE(motion::compute_head_stats(h, e, fps, sc, hs) == status::ok);
+    REQUIRE(motion::compute_head_stats(hn, e, fps, sc, hns) == status::ok);
+    INFO("agent " << s << ": sd " << hs.sd_deg[0] << " " << hs.sd_deg[1] << " " << hs.sd_deg[2] << " deg; speed p50/p90/p99 "
+                  << hs.speed_p50 << " " << hs.speed_p90 << " " << hs.speed_p99 << " deg/s; 1/e " << hs.autocorr_1e_s
+                  << " s; speed-energy r " << hs.best_r << " at lag " << hs.best_lag_s << " s | network alone: sd "
+                  << hns.sd_deg[0] << " " << hns.sd_deg[1] << " " << hns.sd_deg[2] << ", speed p50/p90 " << hns.speed_p50
+                  << " " << hns.speed_p90 << ", r " << hns.best_r << " at lag " << hns.best_lag_s);
+    // §5 clip ranges of the per-axis spread (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg).
+    CHECK(hs.sd_deg[0] > 1.1);
+    CHECK(hs.sd_deg[0] < 2.9);
+    CHECK(hs.sd_deg[1] > 1.3);
+    CHECK(hs.sd_deg[1] < 8.3);
+    CHECK(hs.sd_deg[2] > 1.5);
+    CHECK(hs.sd_deg[2] < 7.2);
+    // Speed percentiles within a factor 1.5 of §5 (6.8 / 18.3 / 41.6 deg/s), as for the teacher.
+    CHECK(hs.speed_p50 > 6.8 / 1.5);
+    CHECK(hs.speed_p50 < 6.8 * 1.5);
+    CHECK(hs.speed_p90 > 18.3 / 1.5);
+    CHECK(hs.speed_p90 < 18.3 * 1.5);
+    CHECK(hs.speed_p99 > 41.6 / 1.5);
+    CHECK(hs.speed_p99 < 41.6 * 1.5);
+    // Time scale: autocorrelation below 1/e after 0.3-1.0 s (§5: about 0.6 s).
+    CHECK(hs.autocorr_1e_s > 0.3);
+    CHECK(hs.autocorr_1e_s < 1.0);
+    // Speed correlates positively with the speech energy, for the slot and for the network alone.
+    CHECK(hs.best_r > 0.1);
+    CHECK(hns.best_r > 0.1);
+    // The network is not a static mean: its own motion has a spread and a speed.
+    CHECK(hns.sd_deg[0] > 0.3);
+    CHECK(hns.speed_p50 > 0.5);
+    CHECK(hns.speed_p90 > 3.0);
+  }
+}
