@@ -18,6 +18,13 @@
 #include <s3gaze/models/test_lstm_h64_bf16.hpp>
 #include <s3gaze/net/net.hpp>
 
+// The pipeline's default networks (generated headers); skipped when they are not present.
+#if __has_include(<s3gaze/models/rhythm_v1.hpp>) && __has_include(<s3gaze/models/aversion_v1.hpp>)
+#include <s3gaze/models/aversion_v1.hpp>
+#include <s3gaze/models/rhythm_v1.hpp>
+#define S3GAZE_BENCH_DEFAULT_MODELS 1
+#endif
+
 using namespace s3gaze;
 
 namespace {
@@ -131,6 +138,30 @@ void bm_stream_embedded(benchmark::State& st) {
   report<M>(st);
 }
 
+#if S3GAZE_BENCH_DEFAULT_MODELS
+// The pipeline's default networks as the pipeline streams them: one forward() per 10 ms frame,
+// 6000 frames. Plausible input: each feature drawn as mean + std * N(0, 1) from the model's
+// own normalisation statistics (so the normalised input the layers see is ~N(0, 1)).
+template <class W>
+void bm_stream_default(benchmark::State& st) {
+  using M = typename W::model;
+  auto m = std::make_unique<M>();
+  m->template bind<W>();
+  auto x = input(k_frames * M::k_in);
+  for (std::size_t t = 0; t < k_frames; ++t)
+    for (std::size_t k = 0; k < M::k_in; ++k)
+      x[t * M::k_in + k] = W::input_mean[k] + W::input_std[k] * x[t * M::k_in + k];
+  float y[M::k_out] = {};
+  for (auto _ : st) {
+    m->reset();
+    for (std::size_t t = 0; t < k_frames; ++t) m->forward(x.data() + t * M::k_in, y);
+    benchmark::DoNotOptimize(y);
+    benchmark::ClobberMemory();
+  }
+  report<M>(st);
+}
+#endif
+
 using small_simd = small_t<opts<net::fp32, net::default_kernels>>;
 using small_scalar = small_t<opts<net::fp32, net::scalar_kernels>>;
 using small_bf16 = small_t<opts<net::bf16, net::default_kernels>>;
@@ -162,6 +193,13 @@ BENCHMARK_TEMPLATE(bm_stream, big_scalar)->Name("lstm134x128/stream/scalar/fp32"
 BENCHMARK_TEMPLATE(bm_offline, big_scalar)->Name("lstm134x128/offline/scalar/fp32")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(bm_stream, big_bf16)->Name("lstm134x128/stream/simd/bf16")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(bm_offline, big_bf16)->Name("lstm134x128/offline/simd/bf16")->Unit(benchmark::kMicrosecond);
+
+#if S3GAZE_BENCH_DEFAULT_MODELS
+// models::rhythm_v1 (Bi-LSTM(71,16,L8) -> attention(32,32,2,8) -> dense(32,3)) and
+// models::aversion_v1 (LSTM(134,32) -> dense(32,1,sigmoid)), fp32, normalisation baked in.
+BENCHMARK_TEMPLATE(bm_stream_default, models::rhythm_v1)->Name("rhythm_v1/stream")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(bm_stream_default, models::aversion_v1)->Name("aversion_v1/stream")->Unit(benchmark::kMicrosecond);
+#endif
 
 #if S3GAZE_NET_HAS_BF16DOT
 // bf16 tables through AVX-512 BF16 dot products (inputs rounded to bf16 too; own tolerance).

@@ -120,6 +120,12 @@ TEST_CASE("simd kernels match the scalar reference (fp32, odd sizes)", "[net][si
   compare_kernels<net::fp32, net::exact_math, 37, 3, net::attention<37, 9, 1, 2>, net::dense<37, 3>>(300, 2e-6);
   compare_kernels<net::fp32, net::exact_math, 9, 3, net::bidirectional<net::lstm<9, 18>, 2>,
                   net::attention<36, 7, 3, 1>, net::dense<36, 3>>(300, 2e-6);
+  // Head widths that are a multiple of the vector width take the vectorised streaming
+  // attention (transposed key ring): models::rhythm_v1's shape, and a window that is not a
+  // multiple of 16 (padded, masked slots).
+  compare_kernels<net::fp32, net::exact_math, 71, 3, net::bidirectional<net::lstm<71, 16>, 8>,
+                  net::attention<32, 32, 2, 8>, net::dense<32, 3>>(300, 2e-6);
+  compare_kernels<net::fp32, net::exact_math, 32, 3, net::attention<32, 21, 2, 3>, net::dense<32, 3>>(300, 2e-6);
 }
 
 TEST_CASE("simd kernels match the scalar reference (16-bit storage, fast math)", "[net][simd][storage]") {

@@ -28,9 +28,18 @@
 
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 
 #include "../config.hpp"
 #include "options.hpp"
+
+// GCC 12 reports -Wuninitialized inside xsimd's AVX-512 exp intrinsics (the
+// _mm512_undefined_ps idiom) once they are inlined here; the values are fully defined.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 namespace s3gaze::net {
 
@@ -72,8 +81,11 @@ struct attention {
     std::size_t pending() const noexcept { return m_t - m_out; }
 
     bool step(const float* x, float* y) noexcept {
-      kernels::template gemv2<storage, k_rows>(m_ring.v + (m_t % Window) * k_rows, m_bqkv, m_wqkv,
-                                               x, Dim, nullptr, nullptr, 0);
+      const std::size_t slot = m_t % Window;
+      float* row = m_ring.v + slot * k_rows;
+      kernels::template gemv2<storage, k_rows>(row, m_bqkv, m_wqkv, x, Dim, nullptr, nullptr, 0);
+      if constexpr (k_vec)
+        for (std::size_t d = 0; d < Dim; ++d) m_kt.v[d * k_wp + slot] = row[k_dp + d];
       ++m_t;
       if (m_t <= Lookahead) return false;
       const std::size_t tau = m_t - 1 - Lookahead;
@@ -111,8 +123,69 @@ struct attention {
     }
     void attend_ring(std::size_t tau, std::size_t lo, std::size_t hi) noexcept {
       const float* q = m_ring.v + (tau % Window) * k_rows;
-      attend_impl(q, [&](std::size_t s) { return m_ring.v + (s % Window) * k_rows; }, lo, hi);
+      if constexpr (k_vec) {
+        attend_vec(q, lo, hi);
+      } else {
+        attend_impl(q, [&](std::size_t s) { return m_ring.v + (s % Window) * k_rows; }, lo, hi);
+      }
     }
+#if S3GAZE_NET_HAS_SIMD
+    // Streaming attention over the ring, vectorised over the window: the keys are also kept
+    // transposed (m_kt[d][slot]), so the scores of all slots are k_wp / W vectors of FMAs,
+    // the softmax runs on those vectors (xsimd::exp, ~1 ulp like std::exp), and the values
+    // are accumulated W lanes at a time. Slots that hold no frame of [lo, hi] are masked out.
+    // The sums run in slot order (a fixed function of m_t): deterministic, and within float
+    // rounding of the offline pass.
+    void attend_vec(const float* q, std::size_t lo, std::size_t hi) noexcept {
+      using b = simd::batch;
+      constexpr std::size_t W = simd::k_width, NV = k_wp / W, NH = k_hd / W;
+      const float scale = 1.0f / std::sqrt(static_cast<float>(k_hd));
+      alignas(64) float valid[k_wp];
+      for (std::size_t j = 0; j < k_wp; ++j) valid[j] = 0.0f;
+      for (std::size_t s = lo; s <= hi; ++s) valid[s % Window] = 1.0f;
+      for (std::size_t h = 0; h < Heads; ++h) {
+        const std::size_t d0 = h * k_hd;
+        b sc[NV];
+        for (std::size_t v = 0; v < NV; ++v) sc[v] = b(0.0f);
+        for (std::size_t d = 0; d < k_hd; ++d) {
+          const b qd(q[d0 + d] * scale);
+          const float* kd = m_kt.v + (d0 + d) * k_wp;
+          for (std::size_t v = 0; v < NV; ++v) sc[v] = simd::fma(qd, b::load_aligned(kd + v * W), sc[v]);
+        }
+        b mxv(-3.0e38f);
+        for (std::size_t v = 0; v < NV; ++v) {
+          const auto ok = b::load_aligned(valid + v * W) != b(0.0f);
+          sc[v] = xsimd::select(ok, sc[v], b(-3.0e38f));
+          mxv = xsimd::max(mxv, sc[v]);
+        }
+        alignas(64) float mxa[W];
+        mxv.store_aligned(mxa);
+        float mxs = mxa[0];
+        for (std::size_t l = 1; l < W; ++l) mxs = mxa[l] > mxs ? mxa[l] : mxs;
+        const b mx(mxs);
+        b sumv(0.0f);
+        for (std::size_t v = 0; v < NV; ++v) {
+          const b e = xsimd::exp(sc[v] - mx) * b::load_aligned(valid + v * W);
+          e.store_aligned(m_sc + v * W);
+          sumv += e;
+        }
+        const float inv = 1.0f / xsimd::hadd(sumv);
+        b acc[2][NH > 0 ? NH : 1];
+        for (std::size_t c = 0; c < NH; ++c) acc[0][c] = acc[1][c] = b(0.0f);
+        std::size_t par = 0;
+        for (std::size_t j = 0; j < Window; ++j) {
+          if (valid[j] == 0.0f) continue;
+          const b a(m_sc[j] * inv);
+          const float* vs = m_ring.v + j * k_rows + 2 * k_dp + d0;
+          for (std::size_t c = 0; c < NH; ++c) acc[par][c] = simd::fma(a, b::load_unaligned(vs + c * W), acc[par][c]);
+          par ^= 1;
+        }
+        for (std::size_t c = 0; c < NH; ++c) (acc[0][c] + acc[1][c]).store_unaligned(m_o.v + d0 + c * W);
+      }
+    }
+#else
+    void attend_vec(const float*, std::size_t, std::size_t) noexcept {}
+#endif
     template <class Row>
     void attend_impl(const float* q, Row row, std::size_t lo, std::size_t hi) noexcept {
       const float scale = 1.0f / std::sqrt(static_cast<float>(k_hd));
@@ -146,15 +219,26 @@ struct attention {
       for (std::size_t k = 0; k < Dim; ++k) y[k] = m_y.v[k];
     }
 
+#if S3GAZE_NET_HAS_SIMD
+    static constexpr bool k_vec = !std::is_same_v<kernels, scalar_kernels> && k_hd % simd::k_width == 0;
+#else
+    static constexpr bool k_vec = false;
+#endif
+    static constexpr std::size_t k_wp = pad_to(Window);
     const wtype* m_wqkv = nullptr;
     const float* m_bqkv = nullptr;
     const wtype* m_wo = nullptr;
     const float* m_bo = nullptr;
     std::size_t m_t = 0, m_out = 0;
-    float m_sc[Window];
+    alignas(64) float m_sc[k_wp];
+    detail::fbuf<k_vec ? Dim * k_wp : 1> m_kt;  // keys, transposed: m_kt[d * k_wp + slot]
     detail::fbuf<Window * k_rows> m_ring;
     detail::fbuf<k_dp> m_o, m_y;
   };
 };
 
 }  // namespace s3gaze::net
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
