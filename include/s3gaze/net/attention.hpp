@@ -136,7 +136,7 @@ struct attention {
     // are accumulated W lanes at a time. Slots that hold no frame of [lo, hi] are masked out.
     // The sums run in slot order (a fixed function of m_t): deterministic, and within float
     // rounding of the offline pass.
-    void attend_vec(const float* q, std::size_t lo, std::size_t hi) noexcept {
+    S3GAZE_FORCE_INLINE void attend_vec(const float* q, std::size_t lo, std::size_t hi) noexcept {
       using b = simd::batch;
       constexpr std::size_t W = simd::k_width, NV = k_wp / W, NH = k_hd / W;
       const float scale = 1.0f / std::sqrt(static_cast<float>(k_hd));

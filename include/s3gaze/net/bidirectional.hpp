@@ -80,11 +80,16 @@ struct bidirectional {
 
     bool step(const float* x, float* y) noexcept {
       const std::size_t slot = m_t % k_ring;
-      m_fwd.step(x, m_hf.v + slot * H);
       m_bwd.project(x, k_in, 1, m_pb.v + slot * k_rows);
       ++m_t;
-      if (m_t < k_ring) return false;
-      emit(m_t - k_ring, y);  // frame t - L, backward over t .. t - L
+      if (m_t < k_ring) {
+        m_fwd.step(x, m_hf.v + slot * H);
+        return false;
+      }
+      // frame t - L, backward over t .. t - L. The forward step (independent of the backward
+      // chain, and writing another ring slot than frame t - L's) is issued after the first
+      // backward step, so the CPU overlaps it with the latency-bound backward recurrence.
+      emit(m_t - k_ring, y, x, m_hf.v + slot * H);
       return true;
     }
 
@@ -104,10 +109,18 @@ struct bidirectional {
    private:
     // Output of frame tau (m_t - k_ring <= tau < m_t): forward half from the ring, backward
     // half from a zero state over frames m_t - 1, ..., tau (their projections are in the ring).
-    void emit(std::size_t tau, float* y) noexcept {
-      m_bwd.reset();
-      for (std::size_t frame = m_t; frame-- > tau;)
+    // fx, fy: when not null, the forward direction's step for the newest frame runs after the
+    // first backward step (see step()).
+    void emit(std::size_t tau, float* y, const float* fx = nullptr, float* fy = nullptr) noexcept {
+      std::size_t frame = m_t - 1;  // >= tau
+      if constexpr (Rnn::k_kind == layer_kind::lstm) {
+        m_bwd.start_projected(m_pb.v + (frame % k_ring) * k_rows);
+      } else {
+        m_bwd.reset();
         m_bwd.step_projected(m_pb.v + (frame % k_ring) * k_rows);
+      }
+      if (fx) m_fwd.step(fx, fy);
+      while (frame-- > tau) m_bwd.step_projected(m_pb.v + (frame % k_ring) * k_rows);
       const float* hf = m_hf.v + (tau % k_ring) * H;
       const float* hb = m_bwd.hidden();
       for (std::size_t k = 0; k < H; ++k) {

@@ -68,8 +68,13 @@ struct lstm {
     const float* cell() const noexcept { return m_c.v; }
 
     /// proj (k_rows floats, aligned) = b + W_x x for `frames` frames (stride In), row stride k_rows.
+    /// One frame takes the mat-vec kernel (partial sums over interleaved inputs: a shorter
+    /// dependency chain than the block kernel's one accumulator per row vector).
     void project(const float* x, std::size_t xs, std::size_t frames, float* proj) const noexcept {
-      kernels::template gemm<storage, k_rows>(proj, m_b, m_wx, x, xs, In, frames);
+      if (frames == 1)
+        kernels::template gemv2<storage, k_rows>(proj, m_b, m_wx, x, In, nullptr, nullptr, 0);
+      else
+        kernels::template gemm<storage, k_rows>(proj, m_b, m_wx, x, xs, In, frames);
     }
     /// One recurrent step from a precomputed projection.
     void step_projected(const float* proj) noexcept {
@@ -79,6 +84,16 @@ struct lstm {
         kernels::template gemv2<storage, k_rows, false>(m_g.v, proj, m_wh, m_h.v, Hidden, nullptr, nullptr, 0);
       m_flip = !m_flip;
       kernels::template lstm_cell<math, k_hp>(m_g.v, m_c.v, m_h.v);
+    }
+
+    /// reset() followed by step_projected(proj), without the mat-vec: from the zero state
+    /// W_h h is exactly zero, so the pre-activations are proj itself and c' = i g (the same
+    /// numbers up to the sign of zero sums). Used by the streaming bidirectional layer, which
+    /// restarts its backward pass from zero every frame.
+    void start_projected(const float* proj) noexcept {
+      for (std::size_t k = 0; k < k_hp; ++k) m_c.v[k] = 0.0f;
+      kernels::template lstm_cell<math, k_hp>(proj, m_c.v, m_h.v);
+      m_flip = true;  // as after reset() and one step
     }
 
     /// No lookahead: nothing is ever held back (drain() is part of the layer protocol).

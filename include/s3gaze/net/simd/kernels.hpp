@@ -114,15 +114,17 @@ struct simd_kernels {
 
  private:
   // One block of NB output vectors starting at vector v0: the accumulators live in registers
-  // for the whole pass over the inputs. Narrow blocks (NB <= 4, e.g. a dense layer with one
-  // output) would be one dependent FMA chain per register, bound by FMA latency; they keep P
-  // partial sums over interleaved inputs instead and add them at the end.
+  // for the whole pass over the inputs. Narrow blocks (e.g. a dense layer with one output, or
+  // the 4 gate vectors of a 16-unit LSTM) would be one dependent FMA chain per register, bound
+  // by FMA latency; they keep P partial sums over interleaved inputs instead (as many as the
+  // accumulator budget k_max_acc allows, at most 4) and add them at the end.
   template <class S, std::size_t Rows, std::size_t NB, bool Rev>
   static S3GAZE_FORCE_INLINE void gemv_block(std::size_t v0, float* y, const float* init,
                                              const typename S::type* w1, const float* x1,
                                              std::size_t n1, const typename S::type* w2,
                                              const float* x2, std::size_t n2) noexcept {
-    constexpr std::size_t P = NB <= 2 ? 4 : (NB <= 4 ? 2 : 1);
+    constexpr std::size_t P0 = simd::k_max_acc / NB;
+    constexpr std::size_t P = P0 < 1 ? 1 : (P0 > 4 ? 4 : P0);
     batch acc[P][NB];
 #pragma GCC unroll 16
     for (std::size_t k = 0; k < NB; ++k) {
