@@ -100,6 +100,47 @@ inline double semitones(double f0, double ref) noexcept {
 }
 }  // namespace detail
 
+/// The teacher's layer 1 as a causal process, one step per frame: critically damped filtered
+/// noise per axis whose sd follows a smoothed speaking flag. run_head_teacher uses it, and so
+/// does pipeline::net_rhythm (which adds it to the network's speech-locked output).
+class drift_process {
+ public:
+  /// Constants for `fps` frames per second from p (drift_tau_s, gain_smoothing_s, the sds).
+  void reset(const head_teacher_params& p, double fps) noexcept {
+    m_phi = det_exp(-1.0 / (fps * p.drift_tau_s));
+    m_innov = std::sqrt((1.0 - m_phi * m_phi) * (1.0 - m_phi * m_phi) * (1.0 - m_phi * m_phi) /
+                        (1.0 + m_phi * m_phi));
+    m_ga = 1.0 - det_exp(-1.0 / (fps * p.gain_smoothing_s));
+    for (int a = 0; a < 3; ++a) {
+      m_sd_speaking[a] = p.drift_sd_speaking_deg[a];
+      m_sd_listening[a] = p.drift_sd_listening_deg[a];
+      m_y1[a] = m_y2[a] = 0.0;
+    }
+    m_gain = 0.0;
+  }
+  /// One frame: three normal draws from r (pitch, yaw, roll), radians out.
+  head_offset step(bool speaking, rng& r) noexcept {
+    m_gain += m_ga * ((speaking ? 1.0 : 0.0) - m_gain);
+    double v[3];
+    for (int a = 0; a < 3; ++a) {
+      m_y1[a] = m_phi * m_y1[a] + m_innov * r.normal();
+      m_y2[a] = m_phi * m_y2[a] + m_y1[a];
+      const double sd = m_gain * m_sd_speaking[a] + (1.0 - m_gain) * m_sd_listening[a];
+      v[a] = deg2rad(sd) * m_y2[a];
+    }
+    head_offset o;
+    o.pitch = static_cast<float>(v[0]);
+    o.yaw = static_cast<float>(v[1]);
+    o.roll = static_cast<float>(v[2]);
+    return o;
+  }
+
+ private:
+  double m_phi = 0.0, m_innov = 0.0, m_ga = 0.0, m_gain = 0.0;
+  double m_sd_speaking[3] = {0, 0, 0}, m_sd_listening[3] = {0, 0, 0};
+  double m_y1[3] = {0, 0, 0}, m_y2[3] = {0, 0, 0};
+};
+
 /// Runs the head teacher over a whole prosody track sampled at `fps`; writes one offset per
 /// frame into out (out.size() == in.size()).
 inline status run_head_teacher(span<const prosody_frame> in, double fps, std::uint64_t seed,
@@ -108,25 +149,9 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
   const std::size_t n = in.size();
   rng r_drift(seed), r_event = rng(seed).fork(1);
   // ---- 1. drift --------------------------------------------------------------------
-  const double phi = det_exp(-1.0 / (fps * p.drift_tau_s));
-  const double innov = std::sqrt((1.0 - phi * phi) * (1.0 - phi * phi) * (1.0 - phi * phi) /
-                                 (1.0 + phi * phi));
-  double y1[3] = {0, 0, 0}, y2[3] = {0, 0, 0};
-  double gain = 0.0;
-  const double ga = 1.0 - det_exp(-1.0 / (fps * p.gain_smoothing_s));
-  for (std::size_t k = 0; k < n; ++k) {
-    gain += ga * ((in[k].speaking ? 1.0 : 0.0) - gain);
-    double v[3];
-    for (int a = 0; a < 3; ++a) {
-      y1[a] = phi * y1[a] + innov * r_drift.normal();
-      y2[a] = phi * y2[a] + y1[a];
-      const double sd = gain * p.drift_sd_speaking_deg[a] + (1.0 - gain) * p.drift_sd_listening_deg[a];
-      v[a] = deg2rad(sd) * y2[a];
-    }
-    out[k].pitch = static_cast<float>(v[0]);
-    out[k].yaw = static_cast<float>(v[1]);
-    out[k].roll = static_cast<float>(v[2]);
-  }
+  drift_process drift;
+  drift.reset(p, fps);
+  for (std::size_t k = 0; k < n; ++k) out[k] = drift.step(in[k].speaking, r_drift);
   // ---- 2. energy-peak nods and phrase-final movements ------------------------------
   const long half = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
   const long sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));

@@ -51,13 +51,7 @@ class net_rhythm {
     m_head.reset();
     m_out.clear();
     m_rng.reseed(seed);
-    for (int a = 0; a < 3; ++a) m_y1[a] = m_y2[a] = 0.0;
-    m_gain = 0.0;
-    // motion::run_head_teacher's drift constants at 100 Hz (set `drift` before reset()).
-    const double fps = motion::k_rhythm_frame_rate;
-    m_phi = det_exp(-1.0 / (fps * drift.drift_tau_s));
-    m_innov = std::sqrt((1.0 - m_phi * m_phi) * (1.0 - m_phi * m_phi) * (1.0 - m_phi * m_phi) / (1.0 + m_phi * m_phi));
-    m_ga = 1.0 - det_exp(-1.0 / (fps * drift.gain_smoothing_s));
+    m_drift.reset(drift, motion::k_rhythm_frame_rate);  // set `drift` before reset()
   }
 
   /// Stage 1: the agent's feature frame as soon as it exists.
@@ -77,23 +71,17 @@ class net_rhythm {
       head_offset[2] += static_cast<float>(h.roll);
     }
     if (!drift_enabled) return;
-    // motion::run_head_teacher, layer 1, one frame at 100 Hz.
-    m_gain += m_ga * ((f.speech ? 1.0 : 0.0) - m_gain);
-    for (int a = 0; a < 3; ++a) {
-      m_y1[a] = m_phi * m_y1[a] + m_innov * m_rng.normal();
-      m_y2[a] = m_phi * m_y2[a] + m_y1[a];
-      const double sd = m_gain * drift.drift_sd_speaking_deg[a] + (1.0 - m_gain) * drift.drift_sd_listening_deg[a];
-      head_offset[a] += static_cast<float>(deg2rad(sd) * m_y2[a]);
-    }
+    const motion::head_offset d = m_drift.step(f.speech, m_rng);  // the teacher's layer 1
+    head_offset[0] += d.pitch;
+    head_offset[1] += d.yaw;
+    head_offset[2] += d.roll;
   }
 
  private:
   head_type m_head;
   ring_buffer<ik::head_angles, k_queue_frames> m_out;
   rng m_rng{};
-  double m_y1[3] = {0, 0, 0}, m_y2[3] = {0, 0, 0};
-  double m_gain = 0.0;
-  double m_phi = 0.0, m_innov = 0.0, m_ga = 0.0;
+  motion::drift_process m_drift;
 };
 
 }  // namespace s3gaze::pipeline
