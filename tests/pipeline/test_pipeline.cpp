@@ -221,6 +221,7 @@ TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeli
   in.words[0] = words;
   in.tags = tags;
   in.stream_word_capacity = 32;
+  in.stream_tag_capacity = 64;
   REQUIRE(p->init(sc, in) == s3gaze::status::ok);
   // Room for one block's frames, or for finish()'s (the frames within the latency).
   std::vector<sp::agent_frame> buf(2 * std::max(p->max_frames(160), p->frame_count(pipe_t::k_latency_samples + 480)));
@@ -235,6 +236,12 @@ TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeli
         frames += r.frames;
       }
       REQUIRE(p->push_word(1, {loop * 30.0 + 29.0, loop * 30.0 + 29.5, true}) == s3gaze::status::ok);
+      // Tags for the next 30 s, pushed while streaming: they reach the planner and the
+      // animators (gestures) without allocating.
+      const double t0 = (loop + 1) * 30.0;
+      REQUIRE(p->push_tag(tag(0, sp::tag_kind::avert_down, t0 + 2.0, t0 + 6.0)) == s3gaze::status::ok);
+      REQUIRE(p->push_tag(tag(1, sp::tag_kind::nod, t0 + 3.0, t0 + 3.0)) == s3gaze::status::ok);
+      REQUIRE(p->push_tag(tag(0, sp::tag_kind::look_at, t0 + 10.0, t0 + 11.0, 1)) == s3gaze::status::ok);
     }
     auto r = p->finish(buf);
     frames += r.frames;
@@ -355,4 +362,176 @@ TEST_CASE("the seed changes the animation, the same seed repeats it", "[pipeline
   }
   CHECK(same_xy == x.size());
   CHECK(same_xz < x.size() / 2);
+}
+
+namespace {
+
+// Streams like streamed(), pushing each of `late_tags` (sorted by start) at the last moment the
+// documented bound allows: before the process() call that would take samples() past
+// 16000 * start_s + k_latency_samples - 320. Every push must be accepted.
+std::vector<sp::agent_frame> streamed_with_tags(const scene_t& sc, const sp::run_inputs& in, const std::vector<float>& a,
+                                                const std::vector<float>& b, std::size_t block,
+                                                const std::vector<sp::tag_span>& late_tags) {
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> all, buf;
+  std::size_t off = 0, next_tag = 0;
+  const double lat = static_cast<double>(pipe_t::k_latency_samples);
+  while (off < a.size()) {
+    const std::size_t n = std::min(block, a.size() - off);
+    while (next_tag < late_tags.size() &&
+           static_cast<double>(p->samples() + n) > 16000.0 * late_tags[next_tag].start_s + lat - 320.0) {
+      CAPTURE(next_tag, p->samples(), p->next_tag_time_s());
+      REQUIRE(p->push_tag(late_tags[next_tag]) == s3gaze::status::ok);
+      ++next_tag;
+    }
+    s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, n),
+                                       s3gaze::span<const float>(b.data() + off, n)};
+    buf.resize(p->max_frames(n) * 2);
+    auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+    REQUIRE(r.st == s3gaze::status::ok);
+    all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+    off += n;
+    // The documented bound between the decided ticks and the audio.
+    if (p->samples() > pipe_t::k_latency_samples)
+      REQUIRE(16000.0 * p->next_tag_time_s() <= static_cast<double>(p->samples()) - lat + 320.0 + 1e-6);
+  }
+  while (next_tag < late_tags.size()) REQUIRE(p->push_tag(late_tags[next_tag++]) == s3gaze::status::ok);
+  buf.resize(p->frames_left() * 2);
+  auto r = p->finish(buf);
+  REQUIRE(r.st == s3gaze::status::ok);
+  all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+  CHECK(p->push_tag(tag(0, sp::tag_kind::nod, 100.0, 100.0)) == s3gaze::status::invalid_argument);  // after finish
+  return all;
+}
+
+std::size_t mismatches(const std::vector<sp::agent_frame>& x, const std::vector<sp::agent_frame>& y) {
+  REQUIRE(x.size() == y.size());
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) m += same_bits(x[i], y[i]) ? 0 : 1;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("tags pushed mid-stream act exactly as if given to init", "[pipeline][stream][tags]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(14.0, a, b);
+  const sp::tag_span init_tags[] = {tag(1, sp::tag_kind::nod, 1.5, 1.5), tag(0, sp::tag_kind::avert_left, 0.5, 2.0),
+                                    tag(0, sp::tag_kind::nod, 12.0, 12.0)};
+  // Sorted by start. Gaze tags of every kind, and overlapping nods of alice (plus a shake and
+  // a tilt) so the order in which the controller sums them matters: offline its queue holds
+  // them all from the start (the nod at 12 s last, pushed at init here too), streamed they
+  // arrive one by one; when the short nod at 9.0 s ends, three nods are still running.
+  // 6.07 is not a multiple of 0.01 in binary (the 5 ms slack), 11.0 starts exactly on a tick.
+  std::vector<sp::tag_span> late = {tag(1, sp::tag_kind::no_aversion, 3.0, 6.0),
+                                    tag(1, sp::tag_kind::nod, 5.0, 5.0),
+                                    tag(0, sp::tag_kind::avert_up, 6.07, 7.5),
+                                    tag(0, sp::tag_kind::look_at, 8.0, 9.5, 0),
+                                    tag(0, sp::tag_kind::nod, 9.0, 9.4),
+                                    tag(0, sp::tag_kind::shake, 9.05, 9.05),
+                                    tag(0, sp::tag_kind::nod, 9.1, 10.6),
+                                    tag(0, sp::tag_kind::tilt, 9.15, 10.5),
+                                    tag(0, sp::tag_kind::nod, 9.2, 10.5),
+                                    tag(0, sp::tag_kind::nod, 9.3, 10.4),
+                                    tag(1, sp::tag_kind::aversion, 10.0, 12.0),
+                                    tag(0, sp::tag_kind::avert_down, 11.0, 13.0)};
+  late[8].attributes.push_back({s3gaze::gaze::fixed_name("amp"), 8.0f});
+  late[9].attributes.push_back({s3gaze::gaze::fixed_name("amp"), 3.3f});
+  std::vector<sp::tag_span> every(std::begin(init_tags), std::end(init_tags));
+  every.insert(every.end(), late.begin(), late.end());
+  for (double fps : {30.0, 100.0}) {
+    sp::run_inputs in;
+    in.fps = fps;
+    in.seed = 11;
+    in.tags = every;
+    const auto ref = offline(sc, in, a, b);  // all tags known at init
+    REQUIRE(!ref.empty());
+    in.tags = init_tags;
+    const auto without = offline(sc, in, a, b);
+    // The late tags matter: a good share of the frames change.
+    CHECK(mismatches(ref, without) > ref.size() / 10);
+    in.stream_tag_capacity = late.size();
+    for (std::size_t block : {std::size_t(160), std::size_t(480), std::size_t(1024), std::size_t(7)}) {
+      CAPTURE(fps, block);
+      const auto got = streamed_with_tags(sc, in, a, b, block, late);
+      REQUIRE(mismatches(ref, got) == 0);
+    }
+  }
+}
+
+TEST_CASE("a tag pushed too late is refused; its clipped copy acts as if given to init", "[pipeline][stream][tags]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(12.0, a, b);
+  sp::run_inputs in;
+  in.fps = 30;
+  in.stream_tag_capacity = 4;
+  const sp::tag_span look = tag(0, sp::tag_kind::look_at, 4.0, 9.0, 0);  // alice looks at the poster
+  const sp::tag_span nod = tag(1, sp::tag_kind::nod, 4.5, 4.5);
+  auto run = [&](bool push_clipped, double& clip_s) {
+    auto p = std::make_unique<pipe_t>();
+    REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+    std::vector<sp::agent_frame> all, buf(p->max_frames(160) * 2);
+    bool tried = false;
+    for (std::size_t off = 0; off < a.size(); off += 160) {
+      if (!tried && p->next_tag_time_s() > 5.0) {
+        tried = true;
+        CHECK(p->push_tag(look) == s3gaze::status::out_of_range);  // frames from 4 s are decided
+        CHECK(p->push_tag(nod) == s3gaze::status::out_of_range);
+        if (push_clipped) {
+          sp::tag_span c = look;
+          c.start_s = clip_s = p->next_tag_time_s();
+          REQUIRE(p->push_tag(c) == s3gaze::status::ok);
+        }
+      }
+      s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, 160),
+                                         s3gaze::span<const float>(b.data() + off, 160)};
+      auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+      REQUIRE(r.st == s3gaze::status::ok);
+      all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+    }
+    REQUIRE(tried);
+    buf.resize(p->frames_left() * 2);
+    auto r = p->finish(buf);
+    REQUIRE(r.st == s3gaze::status::ok);
+    all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+    return all;
+  };
+  double clip_s = -1.0;
+  const auto refused = run(false, clip_s);
+  const auto ref_plain = offline(sc, in, a, b);
+  CHECK(mismatches(ref_plain, refused) == 0);  // the refused tags changed nothing
+  const auto clipped = run(true, clip_s);
+  REQUIRE(clip_s > 5.0);
+  sp::tag_span c = look;
+  c.start_s = clip_s;
+  const sp::tag_span with[] = {c};
+  in.tags = with;
+  const auto ref_clipped = offline(sc, in, a, b);
+  CHECK(mismatches(ref_clipped, clipped) == 0);
+  // ... and the clipped tag did act: alice looks at the poster (target 2) from about clip_s on.
+  const std::size_t k0 = static_cast<std::size_t>(std::ceil(clip_s * 30.0)) + 1;
+  for (std::size_t k = k0; k < 265; ++k) {
+    CAPTURE(k);
+    REQUIRE(clipped[2 * k].target == 2);
+  }
+  CHECK(mismatches(refused, clipped) > 100);
+}
+
+TEST_CASE("push_tag checks its input and its capacity", "[pipeline][tags][errors]") {
+  const scene_t sc = two_agent_scene();
+  auto p = std::make_unique<pipe_t>();
+  sp::run_inputs in;
+  in.stream_tag_capacity = 2;
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  CHECK(p->next_tag_time_s() == 0.0);
+  CHECK(p->push_tag(tag(2, sp::tag_kind::aversion, 1.0, 2.0)) == s3gaze::status::invalid_argument);  // agent 2 of 2
+  CHECK(p->push_tag(tag(0, sp::tag_kind::look_at, 1.0, 2.0, 7)) == s3gaze::status::out_of_range);  // hotspot 7 of 2
+  CHECK(p->push_tag(tag(0, sp::tag_kind::aversion, 2.0, 1.0)) == s3gaze::status::out_of_range);    // ends before it starts
+  CHECK(p->push_tag(tag(0, sp::tag_kind::aversion, std::nan(""), 1.0)) == s3gaze::status::non_finite);
+  CHECK(p->push_tag(tag(0, sp::tag_kind::aversion, 1.0, 2.0)) == s3gaze::status::ok);
+  CHECK(p->push_tag(tag(1, sp::tag_kind::nod, 1.0, 1.0)) == s3gaze::status::ok);
+  CHECK(p->push_tag(tag(1, sp::tag_kind::nod, 3.0, 3.0)) == s3gaze::status::capacity_exceeded);
 }

@@ -193,12 +193,23 @@ class gaze_controller {
     return m_targets.push(q);
   }
   /// Queues a gesture; false when full or when t0_s / amplitude_deg are not finite (or the
-  /// amplitude exceeds 180°). Gestures may overlap and come in any order.
+  /// amplitude exceeds 180°). Gestures may overlap and come in any order; the queue is kept in
+  /// start order (equal starts: push order) and overlapping gestures are summed in that order,
+  /// so the frames do not depend on when a gesture was pushed as long as it is pushed before
+  /// the step at its start time (streaming tags: pipeline::push_tag). Finished gestures leave
+  /// the queue, so the capacity bounds the gestures pending at once.
   bool push_gesture(const gesture_span& g) noexcept {
     if (!std::isfinite(g.t0_s) || !std::isfinite(g.amplitude_deg) || std::fabs(g.amplitude_deg) > 180.0f)
       return false;
-    return m_gestures.push_back(gesture_curve::from(g));
+    const gesture_curve c = gesture_curve::from(g);
+    if (!m_gestures.push_back(c)) return false;
+    std::size_t i = m_gestures.size() - 1;
+    for (; i > 0 && m_gestures[i - 1].t0_s > c.t0_s; --i) m_gestures[i] = m_gestures[i - 1];
+    m_gestures[i] = c;
+    return true;
   }
+  /// Gestures queued and not finished yet (at most Settings::max_gestures).
+  std::size_t gestures_pending() const noexcept { return m_gestures.size(); }
   /// Updates the point of the command in force (a moving partner) without a new command.
   void update_target_point(const vec3d& p) noexcept {
     if (finite3(p)) m_target_point = p;
@@ -492,8 +503,7 @@ class gaze_controller {
     gesture_offset go;
     for (std::size_t i = 0; i < m_gestures.size();) {
       if (m_gestures[i].end_s() <= t) {  // finished: contributes exactly 0 from now on
-        m_gestures[i] = m_gestures[m_gestures.size() - 1];
-        m_gestures.pop_back();
+        m_gestures.erase(i);             // (order kept: the sum order stays start order)
         continue;
       }
       go += m_gestures[i].at(t);

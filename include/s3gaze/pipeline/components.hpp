@@ -58,6 +58,14 @@ class s3_planner {
     m_n = scene.agents.size();
     return m_planner.init(scene, tags, seed);
   }
+  /// Streaming tags (pipeline::push_tag): `all` is the whole list (init's tags first, the
+  /// same storage grown in place), all[first_new..] are new. The planner reads the tags in
+  /// force at each frame's time only, so a tag starting after the frames decided so far acts
+  /// exactly as if it had been given to reset().
+  status append_tags(span<const tag_span> all, std::size_t first_new) noexcept {
+    (void)first_new;
+    return m_planner.set_tags(all);
+  }
   void step(const planner_input<k_max_agents>& in, gaze_decision* out) noexcept {
     typename planner_type::input pin;
     for (std::size_t a = 0; a < m_n; ++a) {
@@ -104,30 +112,29 @@ class s3_animator {
     const motion::agent_rig rig =
         motion::agent_rig::from_eyes(agent.eye_midpoint().template cast<double>(), agent.facing.template cast<double>(), eyes);
     if (status s = m_ctl.init(params, rig, seed); !ok(s)) return s;
-    // Gestures of this agent, in time order (the controller wants them sorted).
-    const tag_span* picked[Settings::max_gestures];
+    // Gestures of this agent, in time order (the controller keeps them sorted by start, equal
+    // starts in list order).
+    m_index = static_cast<int>(index);
     std::size_t n = 0;
     for (const tag_span& t : tags) {
-      if (t.agent != static_cast<int>(index) || !is_gesture(t.kind)) continue;
-      if (n == Settings::max_gestures) return status::capacity_exceeded;
-      std::size_t j = n++;
-      for (; j > 0 && picked[j - 1]->start_s > t.start_s; --j) picked[j] = picked[j - 1];
-      picked[j] = &t;
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const tag_span& t = *picked[i];
-      motion::gesture_span g;
-      g.t0_s = t.start_s;
-      g.t1_s = t.end_s;
-      g.kind = gesture_of(t.kind);
-      for (const auto& at : t.attributes) {
-        if (at.key == gaze::fixed_name("amp")) g.amplitude_deg = at.value;
-        else if (at.key == gaze::fixed_name("dur")) g.duration_s = at.value;
-        else if (at.key == gaze::fixed_name("cycles")) g.cycles = static_cast<int>(at.value);
-      }
-      if (!m_ctl.push_gesture(g)) return status::invalid_argument;
+      if (t.agent != m_index || !is_gesture(t.kind)) continue;
+      if (n++ == Settings::max_gestures) return status::capacity_exceeded;
+      if (!m_ctl.push_gesture(gesture_from(t))) return status::invalid_argument;
     }
     m_first = true;
+    return status::ok;
+  }
+  /// Streaming tags (pipeline::push_tag): all[first_new..] are new; this agent's gestures
+  /// among them join the controller's queue in start order, as at reset(), so a gesture that
+  /// starts after the last step's time gives the frames it would have given from reset().
+  /// capacity_exceeded (nothing queued) when the queue of pending gestures is full.
+  status append_tags(span<const tag_span> all, std::size_t first_new) noexcept {
+    for (std::size_t i = first_new; i < all.size(); ++i) {
+      const tag_span& t = all[i];
+      if (t.agent != m_index || !is_gesture(t.kind)) continue;
+      if (m_ctl.gestures_pending() >= Settings::max_gestures) return status::capacity_exceeded;
+      if (!m_ctl.push_gesture(gesture_from(t))) return status::invalid_argument;
+    }
     return status::ok;
   }
 
@@ -164,6 +171,18 @@ class s3_animator {
     return k == tag_kind::nod || k == tag_kind::shake || k == tag_kind::tilt || k == tag_kind::eye_roll ||
            k == tag_kind::look_up;
   }
+  static motion::gesture_span gesture_from(const tag_span& t) noexcept {
+    motion::gesture_span g;
+    g.t0_s = t.start_s;
+    g.t1_s = t.end_s;
+    g.kind = gesture_of(t.kind);
+    for (const auto& at : t.attributes) {
+      if (at.key == gaze::fixed_name("amp")) g.amplitude_deg = at.value;
+      else if (at.key == gaze::fixed_name("dur")) g.duration_s = at.value;
+      else if (at.key == gaze::fixed_name("cycles")) g.cycles = static_cast<int>(at.value);
+    }
+    return g;
+  }
   static motion::gesture_kind gesture_of(tag_kind k) noexcept {
     switch (k) {
       case tag_kind::shake: return motion::gesture_kind::shake;
@@ -174,6 +193,7 @@ class s3_animator {
     }
   }
   controller_type m_ctl;
+  int m_index = 0;
   bool m_first = true;
 };
 

@@ -3,9 +3,10 @@
 //
 // Times are seconds from the start of the audio. The offline run gets everything at init();
 // the streaming pipeline also accepts words and tags later, as they become known (a TTS
-// engine knows its text before its audio): they must arrive before the pipeline reaches
-// their start time minus its latency, otherwise they only affect later frames (documented
-// on pipeline::push_word / push_tag).
+// engine knows its text before its audio). A word affects the ticks decided after it
+// arrives (pipeline::push_word); a tag is accepted only if none of its frames is decided
+// yet, and then acts exactly as if given at init, else it is refused with a status
+// (pipeline::push_tag, pipeline::next_tag_time_s).
 #pragma once
 
 #include <cstddef>

@@ -29,6 +29,8 @@
 //                       + 160 * (turn-timing lookahead + planner lookahead)
 //   (about 1.3 s with default_config: the audio front end's ~0.29 s plus the 1 s lookahead;
 //   the constant is exact, the tests check frames against it).
+// Words and tags may also be pushed while streaming (push_word, push_tag); a tag pushed
+// before its start tick is decided (next_tag_time_s()) acts exactly as if given to init().
 // At the end of the stream, finish() pads with silence internally and returns the remaining
 // frames; the stream has frame_count(n) = ceil(n * fps / 16000) frames.
 //
@@ -48,6 +50,9 @@
 //                 step(const planner_input<max_agents>&, gaze_decision*)
 //   animator      per agent: status reset(agent, index, tags, seed),
 //                 step(const animator_input&, agent_pose&)   (IK + motion: head, eyes, blinks)
+//   (planner and animator, for push_tag: status append_tags(span<const tag_span> all,
+//    size_t first_new) - the tag list grew in place, all[first_new..] are new; without it
+//    push_tag returns status::unsupported)
 //   rhythm        per agent: reset(), step(const frame_type&, head_offset); or, for a slot
 //                 with a lookahead (static k_lookahead_frames, e.g. pipeline::net_rhythm),
 //                 reset(seed), push_ahead(const frame_type&) as each feature frame arrives
@@ -64,6 +69,7 @@
 #include <cstring>
 #include <new>
 #include <type_traits>
+#include <utility>
 
 #include "../config.hpp"
 #include "../core/allocator.hpp"
@@ -94,6 +100,12 @@ template <class R, class = void>
 struct rhythm_feeds_ahead : std::false_type {};
 template <class R>
 struct rhythm_feeds_ahead<R, std::void_t<decltype(R::k_lookahead_frames)>> : std::true_type {};
+// Slots that take tags pushed while streaming: status append_tags(span<const tag_span>, size_t).
+template <class S, class = void>
+struct takes_stream_tags : std::false_type {};
+template <class S>
+struct takes_stream_tags<S, std::void_t<decltype(std::declval<S&>().append_tags(
+                                std::declval<span<const tag_span>>(), std::size_t{}))>> : std::true_type {};
 }  // namespace detail
 
 /// The default slots: the audio front end, the trained default models (models::aversion_v1
@@ -265,14 +277,62 @@ class pipeline {
     m_tracker[a].set_sentences(m_sentences[a].view());
     return status::ok;
   }
-  /// Adds a script tag while streaming (same timing rule as push_word). Such tags reach the
-  /// motion slot (gestures); the planner slot sees the tags given to init() (gaze::planner
-  /// references its tag list from init on).
+  /// Adds a script tag while streaming (a TTS engine that knows its text before its audio).
+  /// It reaches the planner (gaze tags: avert-*, no-aversion, aversion, look-at) and the
+  /// animator (gestures) of every agent.
+  ///
+  /// Rule: a tag is accepted iff t.start_s >= next_tag_time_s(), the time of the first tick
+  /// not decided yet (with 5 ms of slack for rounding, so a start written as a decimal is
+  /// never refused over its last bit: precisely, iff start_s >= next_tag_time_s() - 0.005,
+  /// which is still after the last decided tick). An accepted tag takes effect exactly as if
+  /// it had been given to init() after init's tags, in push order: the stream's frames are
+  /// bit-identical to an offline run whose run_inputs::tags are init's tags followed by the
+  /// pushed ones. A tag that starts earlier (some of its frames are already decided) is
+  /// REJECTED with status::out_of_range and changes nothing; to apply the rest of it, push a
+  /// copy with start_s = next_tag_time_s(). The decided ticks trail the audio by the latency
+  /// (16000 * next_tag_time_s() <= samples() - k_latency_samples + 2 * 160), so a tag is
+  /// always on time when pushed while
+  ///   samples() <= 16000 * start_s + k_latency_samples - 2 * 160
+  /// i.e. up to about 1.28 s of audio after its start with default_config, and in
+  /// particular whenever it is pushed before the audio reaches its start (tests/pipeline
+  /// pushes tags at that last moment and compares with the offline run).
+  /// Other statuses (nothing changed): not_initialized; invalid_argument after finish() or
+  /// for a bad agent/target; out_of_range for end_s < start_s or a bad hotspot; non_finite;
+  /// capacity_exceeded when run_inputs::stream_tag_capacity tags have been pushed, or when
+  /// the agent's animator queue of pending gestures is full (64 with s3_animator);
+  /// unsupported when the planner or animator slot has no append_tags() hook. noexcept, no
+  /// allocation (the store is sized at init()).
   status push_tag(const tag_span& t) noexcept {
     if (!m_ready) return status::not_initialized;
+    if (m_finished) return status::invalid_argument;
     if (status s = check_tag(t); !ok(s)) return s;
-    return m_tags.push(t) ? status::ok : status::capacity_exceeded;
+    // What the planner's set_tags() checks for every kind, so the planner cannot refuse it.
+    if (t.end_s < t.start_s) return status::out_of_range;
+    if (t.target_hotspot >= static_cast<int>(m_scene.hotspots.size()) || t.target_agent >= static_cast<int>(m_n))
+      return status::out_of_range;
+    if (!(t.start_s >= (static_cast<double>(m_ticks) - 0.5) * k_tick_s)) return status::out_of_range;
+    if constexpr (!detail::takes_stream_tags<planner_type>::value || !detail::takes_stream_tags<animator_type>::value) {
+      return status::unsupported;
+    } else {
+      if (!m_tags.push(t)) return status::capacity_exceeded;
+      const span<const tag_span> all = m_tags.view();
+      const std::size_t first = all.size() - 1;
+      // The tag's own agent first: the only slot allowed to refuse (e.g. its gesture queue is
+      // full); then nothing else has seen the tag and it is dropped.
+      const std::size_t own = static_cast<std::size_t>(t.agent);
+      if (status s = m_animator[own].append_tags(all, first); !ok(s)) {
+        --m_tags.size;
+        return s;
+      }
+      for (std::size_t a = 0; a < m_n; ++a)
+        if (a != own) (void)m_animator[a].append_tags(all, first);
+      (void)m_planner.append_tags(all, first);
+      return status::ok;
+    }
   }
+  /// Earliest start time push_tag() accepts: the time of the first undecided tick,
+  /// (decided ticks) * 10 ms. Grows as the audio is consumed.
+  double next_tag_time_s() const noexcept { return static_cast<double>(m_ticks) * k_tick_s; }
 
   /// Streaming: consumes n samples of every track (blocks[a] has n samples; mixed mode: one
   /// block) and writes the frames that became final into `out` (frame-major,

@@ -239,6 +239,12 @@ class simple_animator_t {
     m_last = vec3::Zero();
     return status::ok;
   }
+  /// Streaming tags (pipeline::push_tag): the list grew in place; gestures are read from it
+  /// at each step's time, so the new tags act as if given to reset().
+  status append_tags(span<const tag_span> all, std::size_t /*first_new*/) noexcept {
+    m_tags = all;
+    return status::ok;
+  }
   void step(const animator_input& in, agent_pose& out) noexcept {
     float offset[3] = {in.head_offset[0], in.head_offset[1], in.head_offset[2]};
     const vec3 eye = m_agent->eye_midpoint();
