@@ -181,7 +181,17 @@ struct stats_acc {
     const double v[9] = {s.sd_deg[0], s.sd_deg[1], s.sd_deg[2], s.speed_p50, s.speed_p90, s.speed_p99,
                          s.autocorr_1e_s, s.best_r, s.best_lag_s};
     for (int i = 0; i < 9; ++i) col[i].push_back(v[i]);
+    const bool ok = v[0] > 1.1 && v[0] < 2.9 && v[1] > 1.3 && v[1] < 8.3 && v[2] > 1.5 && v[2] < 7.2 &&
+                    v[3] > 6.8 / 1.5 && v[3] < 6.8 * 1.5 && v[4] > 18.3 / 1.5 && v[4] < 18.3 * 1.5 &&
+                    v[5] > 41.6 / 1.5 && v[5] < 41.6 * 1.5 && v[6] > 0.3 && v[6] < 1.0 && v[7] > 0.1;
+    pass_flags.push_back(ok ? 1 : 0);
+    const bool each[8] = {v[0] > 1.1 && v[0] < 2.9, v[1] > 1.3 && v[1] < 8.3, v[2] > 1.5 && v[2] < 7.2,
+                          v[3] > 6.8 / 1.5 && v[3] < 6.8 * 1.5, v[4] > 18.3 / 1.5 && v[4] < 18.3 * 1.5,
+                          v[5] > 41.6 / 1.5 && v[5] < 41.6 * 1.5, v[6] > 0.3 && v[6] < 1.0, v[7] > 0.1};
+    for (int i = 0; i < 8; ++i) misses[i] += each[i] ? 0 : 1;
   }
+  std::vector<int> pass_flags;
+  int misses[8] = {0, 0, 0, 0, 0, 0, 0, 0};  ///< tracks outside each range: sd p/y/r, p50, p90, p99, 1/e, r
   void print() {
     double med[9] = {}, lo[9] = {}, hi[9] = {}, mean[9] = {};
     for (int i = 0; i < 9; ++i) {
@@ -193,7 +203,14 @@ struct stats_acc {
       lo[i] = c[c.size() / 10];
       hi[i] = c[c.size() * 9 / 10];
     }
-    std::printf("{\"tracks\": %zu, \"sd\": [%.4f, %.4f, %.4f], \"p50\": %.4f, \"p90\": %.4f, \"p99\": %.4f, "
+    // Share of tracks inside the ranges tests/models/test_realism.cpp checks (§5 clip ranges of
+    // the sd; speeds within a factor 1.5; 1/e in 0.3-1.0 s; speed-energy r > 0.1), all at once.
+    std::size_t pass = 0;
+    for (std::size_t t = 0; t < col[0].size(); ++t) pass += pass_flags[t];
+    std::printf("{\"pass_share\": %.4f, \"misses\": [%d, %d, %d, %d, %d, %d, %d, %d], ",
+                col[0].empty() ? 0.0 : static_cast<double>(pass) / col[0].size(), misses[0], misses[1], misses[2],
+                misses[3], misses[4], misses[5], misses[6], misses[7]);
+    std::printf("\"tracks\": %zu, \"sd\": [%.4f, %.4f, %.4f], \"p50\": %.4f, \"p90\": %.4f, \"p99\": %.4f, "
                 "\"t1e\": %.4f, \"r\": %.4f, \"lag\": %.4f, \"p10\": [%.3f, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f], "
                 "\"p90_of_tracks\": [%.3f, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f], "
                 "\"mean\": [%.4f, %.4f, %.4f, %.4f, %.4f, %.4f, %.4f, %.4f]}\n",

@@ -174,7 +174,9 @@ def summary(st):
             "autocorr_1e_s": round(m[6], 3), "speed_energy_r": round(m[7], 3),
             "median_over_tracks": {"sd_deg": st["sd"], "speed_p50_p90_p99": [st["p50"], st["p90"], st["p99"]],
                                    "autocorr_1e_s": st["t1e"], "speed_energy_r": st["r"], "lag_s": st["lag"]},
-            "tracks": st["tracks"]}
+            "tracks": st["tracks"],
+            "share_of_tracks_passing_every_realism_check": st["pass_share"],
+            "tracks_missing_each_check_sd_pyr_p50_p90_p99_1e_r": st["misses"]}
 
 
 def main():
