@@ -68,6 +68,50 @@ inline float det_logf(float x) noexcept {
   return r;
 }
 
+/// out[i] = det_logf(x[i] > lo ? x[i] : floor) for i < n: the same operations as det_logf
+/// lane by lane (8 at a time with GCC/Clang vector extensions), so the same bits.
+inline void det_logf_clamped(const float* S3GAZE_RESTRICT x, float lo, float floor, float* S3GAZE_RESTRICT out,
+                             int n) noexcept {
+  int i = 0;
+#if S3GAZE_AUDIO_VECTOR_EXT
+  typedef float v8f __attribute__((vector_size(32)));
+  typedef std::int32_t v8i __attribute__((vector_size(32)));
+  for (; i + 8 <= n; i += 8) {
+    v8f v;
+    std::memcpy(&v, x + i, sizeof v);
+    const v8f fl = v8f{} + floor;
+    v = v > lo ? v : fl;
+    v8i bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    v8i e = ((bits >> 23) & 0xff) - 126;
+    bits = (bits & 0x007fffff) | 0x3f000000;  // mantissa in [0.5, 1)
+    v8f m;
+    std::memcpy(&m, &bits, sizeof m);
+    const v8i small = m < 0.707106781186547524f;  // -1 where true
+    e = e + small;
+    m = small ? (m + m - 1.0f) : (m - 1.0f);
+    const v8f z = m * m;
+    v8f y = v8f{} + 7.0376836292e-2f;
+    y = y * m - 1.1514610310e-1f;
+    y = y * m + 1.1676998740e-1f;
+    y = y * m - 1.2420140846e-1f;
+    y = y * m + 1.4249322787e-1f;
+    y = y * m - 1.6668057665e-1f;
+    y = y * m + 2.0000714765e-1f;
+    y = y * m - 2.4999993993e-1f;
+    y = y * m + 3.3333331174e-1f;
+    y = y * m * z;
+    const v8f fe = __builtin_convertvector(e, v8f);
+    y += -2.12194440e-4f * fe;
+    y += -0.5f * z;
+    v8f r = m + y;
+    r += 0.693359375f * fe;
+    std::memcpy(out + i, &r, sizeof r);
+  }
+#endif
+  for (; i < n; ++i) out[i] = det_logf(x[i] > lo ? x[i] : floor);
+}
+
 namespace detail {
 // f8: eight floats operated on lane by lane: one AVX register (GCC/Clang vector extension)
 // when AVX is enabled, two SSE/NEON registers otherwise, a plain array on targets without a

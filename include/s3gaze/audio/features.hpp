@@ -390,7 +390,7 @@ class feature_extractor {
     // fb (P' f) (ssc numerator).
     float fb[26], num[26], den[26];
     m_fb.apply3(m_p, m_pe, m_pr, fb, den, num);
-    for (int j = 0; j < 26; ++j) f.logfbank[j] = det_logf(fb[j] > 0.0f ? fb[j] : k_eps);
+    det_logf_clamped(fb, 0.0f, k_eps, f.logfbank, 26);  // ln(fb > 0 ? fb : eps)
     {  // DCT across the 13 outputs (each output sums over m in order)
       detail::f8 a0 = detail::f8_zero(), a1 = a0;
       for (int m = 0; m < 26; ++m) {
@@ -405,7 +405,7 @@ class feature_extractor {
     for (int j = 0; j < 26; ++j) f.ssc[j] = num[j] / den[j];
     float mel[64];
     m_mel.apply(m_p, mel);
-    for (int j = 0; j < 64; ++j) f.mel[j] = det_logf(mel[j] > k_eps ? mel[j] : k_eps);
+    det_logf_clamped(mel, k_eps, k_eps, f.mel, 64);  // ln(max(mel, eps))
     // Pitch candidates on the 8 kHz signal: 320 samples centred on 80k + 100.
     pitch_candidates pc;
     if constexpr (Policy::pitch) {

@@ -8,8 +8,9 @@
 // X[k] = (Z[k] + Z*[M-k])/2 - i/2 e^{-2 pi i k/N} (Z[k] - Z*[M-k]).
 // Vectorisation (detail::f8 of dsp.hpp, 8 lanes): the bit-reversed load and the first three
 // stages run as one radix-8 pass vectorised over the bit-reversed index (the scatter back is
-// an 8x8 transpose on AVX, scalar stores elsewhere); the later stages and the split run 8
-// bins at a time. Each output element sees exactly the operations of the scalar radix-2
+// an 8x8 transpose on AVX, scalar stores elsewhere); the later stages run two per pass
+// over the data (stage m then 2m on each group of 4m points) and, like the split, 8 bins at
+// a time; power() squares straight out of the split. Each output element sees exactly the operations of the scalar radix-2
 // algorithm in the same order, so the bits do not depend on the target (checked: x86
 // AVX-512, SSE2 and aarch64 give identical output).
 // Twiddles and the bit-reversal table are computed once in the constructor (in double,
@@ -78,6 +79,14 @@ class real_fft {
   /// object's own buffers only through forward()).
   void forward_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
                   float* S3GAZE_RESTRICT re, float* S3GAZE_RESTRICT im) noexcept {
+    first_stages(xe, xo);
+    stages<8>(m_zr, m_zi);
+    split<false>(re, im, 1.0f);
+  }
+
+ private:
+  // Bit-reversed load fused with the first three radix-2 stages, into m_zr/m_zi.
+  S3GAZE_FORCE_INLINE void first_stages(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo) noexcept {
     float* S3GAZE_RESTRICT zr = m_zr;
     float* S3GAZE_RESTRICT zi = m_zi;
     // Bit-reversed load (z[m] = xe[rev(m)] + i xo[rev(m)]) fused with the first three
@@ -137,15 +146,96 @@ class real_fft {
       detail::transpose8_store(tre, zr, g);  // zr[g_l + j] = tre[j][l]
       detail::transpose8_store(tim, zi, g);
     }
-    for (int m = 8; m < k_half; m *= 2) {
-      const float* S3GAZE_RESTRICT wr = m_tw_re + m;
-      const float* S3GAZE_RESTRICT wi = m_tw_im + m;
-      for (int g = 0; g < k_half; g += 2 * m) {
+  }
+
+ public:
+  /// Power spectrum: out[k] = (re^2 + im^2) * scale for k = 0..N/2.
+  void power(const float* S3GAZE_RESTRICT x, float* S3GAZE_RESTRICT out, float scale) noexcept {
+    for (int n = 0; n < k_half; ++n) {
+      m_xe[n] = x[2 * n];
+      m_xo[n] = x[2 * n + 1];
+    }
+    power_eo(m_xe, m_xo, out, scale);
+  }
+  /// power() with the input as even/odd samples (see forward_eo).
+  void power_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
+                float* S3GAZE_RESTRICT out, float scale) noexcept {
+    first_stages(xe, xo);
+    stages<8>(m_zr, m_zi);
+    split<true>(out, nullptr, scale);  // (re^2 + im^2) * scale straight from the split
+  }
+
+ private:
+  // The radix-2 stages m = M, 2M, ... < N/2, two at a time: one pass over each group of 4M
+  // points does stage M on its two halves and then stage 2M on the results (the operations
+  // of the two separate passes, per element, in the same order; half the loads and stores).
+  template <int M>
+  S3GAZE_FORCE_INLINE void stages(float* S3GAZE_RESTRICT zr, float* S3GAZE_RESTRICT zi) noexcept {
+    using detail::f8;
+    using detail::f8_load;
+    using detail::f8_store;
+    if constexpr (2 * M < k_half) {
+      const float* S3GAZE_RESTRICT w1r = m_tw_re + M;
+      const float* S3GAZE_RESTRICT w1i = m_tw_im + M;
+      const float* S3GAZE_RESTRICT w2r = m_tw_re + 2 * M;
+      const float* S3GAZE_RESTRICT w2i = m_tw_im + 2 * M;
+      for (int g = 0; g < k_half; g += 4 * M) {
+        for (int j = 0; j < M; j += 8) {
+          const int a = g + j, b = a + M, c = a + 2 * M, d = a + 3 * M;
+          const f8 wR = f8_load(w1r + j), wI = f8_load(w1i + j);
+          // stage M: (a, b) and (c, d) with twiddle w1[j]
+          f8 Ar, Ai, Br, Bi, Cr, Ci, Dr, Di;
+          {
+            const f8 bR = f8_load(zr + b), bI = f8_load(zi + b);
+            const f8 tr = bR * wR - bI * wI;
+            const f8 ti = bR * wI + bI * wR;
+            const f8 xr = f8_load(zr + a), xi = f8_load(zi + a);
+            Ar = xr + tr;
+            Ai = xi + ti;
+            Br = xr - tr;
+            Bi = xi - ti;
+          }
+          {
+            const f8 bR = f8_load(zr + d), bI = f8_load(zi + d);
+            const f8 tr = bR * wR - bI * wI;
+            const f8 ti = bR * wI + bI * wR;
+            const f8 xr = f8_load(zr + c), xi = f8_load(zi + c);
+            Cr = xr + tr;
+            Ci = xi + ti;
+            Dr = xr - tr;
+            Di = xi - ti;
+          }
+          // stage 2M: (a, c) with twiddle w2[j], (b, d) with w2[M + j]
+          {
+            const f8 vR = f8_load(w2r + j), vI = f8_load(w2i + j);
+            const f8 tr = Cr * vR - Ci * vI;
+            const f8 ti = Cr * vI + Ci * vR;
+            f8_store(zr + a, Ar + tr);
+            f8_store(zi + a, Ai + ti);
+            f8_store(zr + c, Ar - tr);
+            f8_store(zi + c, Ai - ti);
+          }
+          {
+            const f8 vR = f8_load(w2r + M + j), vI = f8_load(w2i + M + j);
+            const f8 tr = Dr * vR - Di * vI;
+            const f8 ti = Dr * vI + Di * vR;
+            f8_store(zr + b, Br + tr);
+            f8_store(zi + b, Bi + ti);
+            f8_store(zr + d, Br - tr);
+            f8_store(zi + d, Bi - ti);
+          }
+        }
+      }
+      stages<4 * M>(zr, zi);
+    } else if constexpr (M < k_half) {
+      const float* S3GAZE_RESTRICT wr = m_tw_re + M;
+      const float* S3GAZE_RESTRICT wi = m_tw_im + M;
+      for (int g = 0; g < k_half; g += 2 * M) {
         float* S3GAZE_RESTRICT ar = zr + g;
         float* S3GAZE_RESTRICT ai = zi + g;
-        float* S3GAZE_RESTRICT br = zr + g + m;
-        float* S3GAZE_RESTRICT bi = zi + g + m;
-        for (int j = 0; j < m; j += 8) {
+        float* S3GAZE_RESTRICT br = zr + g + M;
+        float* S3GAZE_RESTRICT bi = zi + g + M;
+        for (int j = 0; j < M; j += 8) {
           const f8 bR = f8_load(br + j), bI = f8_load(bi + j);
           const f8 wR = f8_load(wr + j), wI = f8_load(wi + j);
           const f8 tr = bR * wR - bI * wI;
@@ -158,11 +248,27 @@ class real_fft {
         }
       }
     }
-    // Split into the spectrum of the real sequence.
-    re[0] = zr[0] + zi[0];
-    im[0] = 0.0f;
-    re[k_half] = zr[0] - zi[0];
-    im[k_half] = 0.0f;
+  }
+
+  // Split into the spectrum of the real sequence: re/im (o0, o1), or with Power the power
+  // spectrum (re^2 + im^2) * scale into o0.
+  template <bool Power>
+  S3GAZE_FORCE_INLINE void split(float* S3GAZE_RESTRICT o0, float* S3GAZE_RESTRICT o1, float scale) noexcept {
+    using detail::f8;
+    using detail::f8_load;
+    using detail::f8_store;
+    const float* S3GAZE_RESTRICT zr = m_zr;
+    const float* S3GAZE_RESTRICT zi = m_zi;
+    auto put = [&](int k, float re, float im) {
+      if constexpr (Power) {
+        o0[k] = (re * re + im * im) * scale;
+      } else {
+        o0[k] = re;
+        o1[k] = im;
+      }
+    };
+    put(0, zr[0] + zi[0], 0.0f);
+    put(k_half, zr[0] - zi[0], 0.0f);
     int k = 1;
     for (; k + 8 <= k_half; k += 8) {  // the loop below, 8 bins at once (same operations)
       const f8 pr = f8_load(zr + k), pi = f8_load(zi + k);
@@ -173,8 +279,13 @@ class real_fft {
       const f8 sr = f8_load(m_sp_re + k), si = f8_load(m_sp_im + k);
       const f8 wdr = sr * dr - si * di;
       const f8 wdi = sr * di + si * dr;
-      f8_store(re + k, er + wdi);
-      f8_store(im + k, ei - wdr);
+      const f8 re = er + wdi, im = ei - wdr;
+      if constexpr (Power) {
+        f8_store(o0 + k, (re * re + im * im) * scale);
+      } else {
+        f8_store(o0 + k, re);
+        f8_store(o1 + k, im);
+      }
     }
     for (; k < k_half; ++k) {
       const float pr = zr[k], pi = zi[k];
@@ -184,30 +295,14 @@ class real_fft {
       // odd part: -i * w * d
       const float wdr = m_sp_re[k] * dr - m_sp_im[k] * di;
       const float wdi = m_sp_re[k] * di + m_sp_im[k] * dr;
-      re[k] = er + wdi;
-      im[k] = ei - wdr;
+      put(k, er + wdi, ei - wdr);
     }
   }
 
-  /// Power spectrum: out[k] = (re^2 + im^2) * scale for k = 0..N/2.
-  void power(const float* S3GAZE_RESTRICT x, float* S3GAZE_RESTRICT out, float scale) noexcept {
-    forward(x, m_re, m_im);
-    for (int k = 0; k < k_bins; ++k) out[k] = (m_re[k] * m_re[k] + m_im[k] * m_im[k]) * scale;
-  }
-  /// power() with the input as even/odd samples (see forward_eo).
-  void power_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
-                float* S3GAZE_RESTRICT out, float scale) noexcept {
-    forward_eo(xe, xo, m_re, m_im);
-    for (int k = 0; k < k_bins; ++k) out[k] = (m_re[k] * m_re[k] + m_im[k] * m_im[k]) * scale;
-  }
-
- private:
   alignas(64) float m_xe[k_half];
   alignas(64) float m_xo[k_half];
   alignas(64) float m_zr[k_half];
   alignas(64) float m_zi[k_half];
-  alignas(64) float m_re[k_bins];
-  alignas(64) float m_im[k_bins];
   alignas(64) float m_tw_re[k_half];
   alignas(64) float m_tw_im[k_half];
   float m_sp_re[k_half + 1];
