@@ -8,21 +8,28 @@
 //     movements of motion/head_teacher.hpp, layers 2 and 3). Trained with an MSE loss it
 //     shrinks them (its pitch spread is below the teacher's) and it learned almost no yaw or
 //     roll (the teacher draws their signs at random, so they are unpredictable from audio).
-//     Its output is scaled per axis by output_gain (variance matching on the training corpus:
-//     sd(teacher) / sd(network) where the network predicts the axis, 1 elsewhere);
+//     Its output is scaled per axis by k_rhythm_slot_gain (head().params.output_scale):
+//     variance matching on the training corpus, sd(teacher) / sd(network) where the network
+//     predicts the axis (pitch: r 0.71, gain 1.0656), 1 elsewhere (yaw, roll: r < 0.01);
 //   * speech events (rhythm_events): the teacher's cue law for nods and phrase-final
 //     movements (prominent energy peaks of own speech, f0 accents, ends of speech runs) run
-//     causally on the same audio features, contributing the yaw and roll components with
-//     random signs that the network cannot learn. Each movement starts as soon as the slot's
-//     lookahead lets it see its cue (a peak needs 0.15 s of audio after it), i.e. at the
-//     peak rather than 0.29 s before it as in the teacher (the network keeps the lead in
-//     pitch);
+//     causally on the same audio features, adding what the network cannot learn: the yaw and
+//     roll components with random signs, and in pitch the residual of the teacher's down nods
+//     around their expectation (zero mean; the network predicts the expectation). Each
+//     movement starts as soon as the slot's lookahead lets it see its cue (a peak needs 0.15 s
+//     of audio after it), i.e. at the peak rather than 0.29 s before it as in the teacher: the
+//     network's pitch leads the energy (by about 0.2 s), these movements follow it (their
+//     fastest point about 0.1 s after the peak);
 //   * the slow drift (the teacher's layer 1, motion::drift_process: critically damped
 //     filtered noise, sd per axis larger while speaking), from the slot's seed (s3gaze::rng),
 //     causally, one step per frame.
-// The defaults (rhythm_slot_drift(), rhythm_slot_events(), k_rhythm_slot_gain) are fitted by
+// drift_enabled = false leaves the network alone (both seeded layers off).
+// The defaults (k_rhythm_slot_gain, rhythm_slot_drift(), rhythm_slot_events()) are fitted by
 // models/recipes/calibrate_rhythm_slot.py on the training corpus (never on held-out speech) to
-// CALIBRATION.md §5; the result is models/data/rhythm_slot_fit.json.
+// CALIBRATION.md §5; the result is models/data/rhythm_slot_fit.json (tests/models/
+// test_rhythm_slot.cpp checks that the two agree). The fit leaves pitch without drift (the
+// network and the pitch residual already exceed §5's pitch spread), so while the agent
+// listens its pitch is the network's near-constant output.
 // Feeding: the pipeline pushes every feature frame as it arrives (push_ahead, stage 1, which
 // runs k_turn_lookahead_ticks ahead of the decisions) and calls step() when it decides that
 // frame; the network's latency (k_lookahead_frames = 16 frames) is hidden inside the turn
