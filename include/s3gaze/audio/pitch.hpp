@@ -25,6 +25,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "dsp.hpp"
 #include "fft.hpp"
@@ -136,16 +137,34 @@ class pitch_analyzer {
     const float r0 = m_ac_re[0];
     if (!(r0 > 0.0f)) return;
     const float inv_r0 = 1.0f / r0;
-    float r[k_window / 2 + 2];
+    // r(t) for t = 0..m_max_lag + 1 (one more odd lag may be written: the arrays have room).
+    float r[k_window / 2 + 4];
     float odd = 0.5f * (m_pow[0] - m_pow[M]) + dot8(m_cs_cos, y2, H);  // c_1
-    for (int t = 0; t <= m_max_lag + 1; t += 2) {
-      r[t] = m_ac_re[t / 2] * inv_r0 * m_inv_rw[t];
-      if (t > 0) odd -= m_ac_im[t / 2];  // c_{t+1} = c_{t-1} - Im U_{t/2}
-      if (t + 1 <= m_max_lag + 1) r[t + 1] = odd * inv_r0 * m_inv_rw[t + 1];
+    const int last = m_max_lag + 1;
+    r[0] = m_ac_re[0] * inv_r0 * m_inv_rw[0];
+    r[1] = odd * inv_r0 * m_inv_rw[1];
+    for (int i = 1; 2 * i <= last; ++i) {
+      r[2 * i] = m_ac_re[i] * inv_r0 * m_inv_rw[2 * i];
+      odd -= m_ac_im[i];  // c_{2i+1} = c_{2i-1} - Im U_i
+      r[2 * i + 1] = odd * inv_r0 * m_inv_rw[2 * i + 1];
     }
+    // Local maxima above vt/2, flagged in one branch-free (vectorisable) pass.
+    const float half_vt = 0.5f * vt;
+    unsigned char peak[k_window / 2 + 12];
+    for (int t = m_min_lag; t <= m_max_lag; ++t)
+      peak[t] = static_cast<unsigned char>((r[t] > r[t - 1]) & (r[t] >= r[t + 1]) & (r[t] > half_vt));
+    std::memset(peak + m_max_lag + 1, 0, 8);
     const float log2_floor = std::log2(m_p.floor_hz);
     for (int t = m_min_lag; t <= m_max_lag; ++t) {
-      if (!(r[t] > r[t - 1] && r[t] >= r[t + 1] && r[t] > 0.5f * vt)) continue;
+      if ((t - m_min_lag) % 8 == 0) {  // skip 8 lags without a peak at once (peaks are few)
+        std::uint64_t any;
+        std::memcpy(&any, peak + t, 8);
+        if (!any) {
+          t += 7;
+          continue;
+        }
+      }
+      if (!peak[t]) continue;
       const float a = r[t - 1], b = r[t], c = r[t + 1];
       const float den = a - 2.0f * b + c;
       float d = den < 0.0f ? 0.5f * (a - c) / den : 0.0f;
@@ -188,7 +207,7 @@ class pitch_analyzer {
   alignas(64) float m_pow[k_bins] = {};
   alignas(64) float m_ac_re[k_bins] = {};
   alignas(64) float m_ac_im[k_bins] = {};
-  float m_inv_rw[k_window / 2 + 2] = {};
+  float m_inv_rw[k_window / 2 + 4] = {};
 };
 
 /// Fixed-lag Viterbi over pitch candidates (Praat's path costs). Lag frames of look-ahead.

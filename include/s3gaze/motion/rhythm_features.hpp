@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstddef>
+#include <type_traits>
 
 #include "../core/math.hpp"
 
@@ -65,7 +66,16 @@ template <class Frame>
 inline void build_rhythm_features(const Frame& f, const transcript_cues& cues, const rhythm_norm& norm,
                                   float* out) noexcept {
   auto fin = [](double v) -> float { return (v == v && v < 1e30 && v > -1e30) ? static_cast<float>(v) : 0.0f; };
-  for (std::size_t i = 0; i < k_rhythm_mels; ++i) out[rhythm_index::mel + i] = fin(f.mel[i]);
+  if constexpr (std::is_same<std::remove_cv_t<std::remove_reference_t<decltype(f.mel[0])>>, float>::value) {
+    // The same test on the float itself (no float lies in [1e30, 1e30f), nor in
+    // (-1e30f, -1e30]), so the same outputs; this form vectorises.
+    for (std::size_t i = 0; i < k_rhythm_mels; ++i) {
+      const float v = f.mel[i];
+      out[rhythm_index::mel + i] = (v == v && v < 1e30f && v > -1e30f) ? v : 0.0f;
+    }
+  } else {
+    for (std::size_t i = 0; i < k_rhythm_mels; ++i) out[rhythm_index::mel + i] = fin(f.mel[i]);
+  }
   out[rhythm_index::energy_db] = fin(f.energy_db);
   const bool voiced = static_cast<bool>(f.voiced);
   const double f0 = static_cast<double>(f.f0_hz);
