@@ -9,9 +9,17 @@ achieved statistics) and prints the teacher_params lines to paste into
 include/s3gaze/gaze/teacher.hpp.
 
 Usage: /usr/bin/python3 models/recipes/fit_teacher.py [--hours 8] [--iters 250] [--variant cue]
+                            [--corpus CORPUS_DIR --dump DUMP_DIR]
 
 --variant cue fits gaze::cue_gaze_teacher (the deterministic distillation teacher) instead and
 writes models/data/teacher_fit_cue.json; its printed lines go into cue_teacher_params.
+
+--corpus/--dump fit on recorded dialogues instead of the synthetic timing model: the teacher
+labels each agent from the extractor's voice activity (column 130 of DUMP_DIR/dXXXX/x_aversion.npy,
+as `s3gaze dump-features --labels-from vad` labels the training data) and the statistics are
+measured against the exact speech times of CORPUS_DIR/dXXXX/timing.json (as the realism test
+measures the pipeline). The fit uses the training dialogues of common.split(); the held-out
+tenth is evaluated once at the end ("stats_fresh_seed" is then the held-out dialogues).
 """
 import argparse, json, os, subprocess, sys, time
 import numpy as np
@@ -39,22 +47,21 @@ PARAMS = [
     ("lookback_mean_s", 2.3, 0.5, 4.0),
 ]
 
-# The cue teacher (deterministic): name, start, lower, upper.
+# The cue teacher (deterministic): name, start (the synthetic-timing fit), lower, upper.
 PARAMS_CUE = [
-    ("cognitive_min_turn_s", 2.0, 1.0, 4.0),
-    ("cognitive_offset_s", 0.5, 0.0, 1.2),
-    ("cognitive_fraction", 0.3, 0.05, 1.0),
-    ("cognitive_max_s", 1.0, 0.4, 2.5),
-    ("lookback_s", 1.0, 0.3, 2.5),
-    ("lookback_min_turn_s", 4.0, 1.0, 12.0),
-    ("gap_speaking_s", 1.5, 0.3, 5.0),
-    ("gap_listening_s", 2.5, 0.3, 6.0),
-    ("hold_speaking_s", 0.4, 0.0, 1.5),
-    ("hold_listening_s", 0.4, 0.0, 1.5),
-    ("silence_s", 0.5, 0.0, 3.0),
-    ("hold_silence_s", 0.3, 0.0, 1.5),
+    ("cognitive_min_turn_s", 2.367, 1.0, 4.0),
+    ("cognitive_offset_s", 0.729, 0.0, 1.2),
+    ("cognitive_fraction", 0.377, 0.05, 1.0),
+    ("cognitive_max_s", 0.554, 0.4, 2.5),
+    ("lookback_s", 1.111, 0.3, 2.5),
+    ("lookback_min_turn_s", 5.513, 1.0, 12.0),
+    ("gap_speaking_s", 0.487, 0.3, 5.0),
+    ("gap_listening_s", 2.053, 0.3, 6.0),
+    ("hold_speaking_s", 0.522, 0.0, 1.5),
+    ("hold_listening_s", 0.759, 0.0, 1.5),
+    ("silence_s", 0.596, 0.0, 3.0),
+    ("hold_silence_s", 0.209, 0.0, 1.5),
 ]
-VARIANT = []
 
 
 def build(out):
@@ -63,10 +70,32 @@ def build(out):
     subprocess.check_call(cmd)
 
 
-def evaluate(exe, values, hours, seed):
-    params = PARAMS_CUE if VARIANT else PARAMS
-    args = [exe, f"hours={hours}", f"seed={seed}"] + VARIANT + [f"{n}={v:.6f}" for (n, *_), v in zip(params, values)]
+def evaluate(exe, variant, values, hours, seed, corpus=None):
+    params = PARAMS_CUE if variant == "cue" else PARAMS
+    args = [exe, f"hours={hours}", f"seed={seed}", f"variant={variant}"]
+    if corpus:
+        args.append(f"corpus={corpus}")
+    args += [f"{n}={v:.6f}" for (n, *_), v in zip(params, values)]
     return json.loads(subprocess.check_output(args))
+
+
+def write_corpus_file(corpus_dir, dump_dir, dialogues, path):
+    """The teacher_eval corpus file of `dialogues` (dump directories): VAD and exact intervals."""
+    fps, centre0 = 100.0, 0.0125  # dump-features: frame k centred at 0.0125 + 0.01 k
+    with open(path, "w") as out:
+        for d in dialogues:
+            name = os.path.basename(d)
+            t = json.load(open(os.path.join(corpus_dir, name, "timing.json")))
+            vads = [np.load(os.path.join(d, f"{s}_aversion.npy"), mmap_mode="r")[:, 130] > 0.5 for s in "ab"]
+            n = len(vads[0])
+            out.write(f"dialogue {n} {fps:g}\n")
+            for s, v in enumerate(vads):
+                edges = np.flatnonzero(np.diff(np.concatenate([[0], v.astype(np.int8), [0]])))
+                out.write(f"vad{s} " + " ".join(f"{a / fps:.4f} {b / fps:.4f}" for a, b in zip(edges[0::2], edges[1::2])) + "\n")
+            shift = centre0 - 0.5 / fps  # the same shift as dump-features applies to exact times
+            for s in range(2):
+                sp = t["speakers"][s]["speech"]
+                out.write(f"exact{s} " + " ".join(f"{a - shift:.4f} {b - shift:.4f}" for a, b in sp) + "\n")
 
 
 def loss(stats):
@@ -115,29 +144,42 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--variant", choices=["statistical", "cue"], default="statistical")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--corpus", default=None, help="corpus directory (make_corpus.py output)")
+    ap.add_argument("--dump", default=None, help="its dump-features directory")
     a = ap.parse_args()
-    global PARAMS
-    if a.variant == "cue":
-        VARIANT.append("variant=cue")
-    params = PARAMS_CUE if VARIANT else PARAMS
-    PARAMS = params
+    params = PARAMS_CUE if a.variant == "cue" else PARAMS
     if a.out is None:
-        a.out = os.path.join(ROOT, "models", "data", "teacher_fit_cue.json" if VARIANT else "teacher_fit.json")
+        a.out = os.path.join(ROOT, "models", "data", "teacher_fit_cue.json" if a.variant == "cue" else "teacher_fit.json")
     exe = "/tmp/s3gaze_teacher_eval_%d" % os.getpid()
     build(exe)
-    lo = np.array([p[2] for p in PARAMS]); hi = np.array([p[3] for p in PARAMS])
+    fit_file = check_file = None
+    if a.corpus:
+        sys.path.insert(0, HERE)
+        import common
+        train, held = common.split(common.list_dumps(a.dump))
+        if not train or not held:
+            sys.exit(f"{a.dump}: no dialogue dumps found")
+        fit_file, check_file = exe + ".fit.txt", exe + ".held.txt"
+        write_corpus_file(a.corpus, a.dump, train, fit_file)
+        write_corpus_file(a.corpus, a.dump, held, check_file)
+    lo = np.array([p[2] for p in params]); hi = np.array([p[3] for p in params])
     def f(x):
         x = np.clip(x, lo, hi)
-        return loss(evaluate(exe, x, a.hours, a.seed))
+        return loss(evaluate(exe, a.variant, x, a.hours, a.seed, fit_file))
     t0 = time.time()
-    x, fx = nelder_mead(f, [p[1] for p in PARAMS], 0.15 * (hi - lo), a.iters)
+    x, fx = nelder_mead(f, [p[1] for p in params], 0.15 * (hi - lo), a.iters)
     x = np.clip(x, lo, hi)
-    fitted = evaluate(exe, x, a.hours, a.seed)
-    check = evaluate(exe, x, a.hours, a.seed + 100)  # fresh dialogues: not the fitting seed
-    os.remove(exe)
-    res = {"variant": a.variant, "targets": TARGET, "params": {p[0]: round(float(v), 3) for p, v in zip(PARAMS, x)},
+    fitted = evaluate(exe, a.variant, x, a.hours, a.seed, fit_file)
+    # fresh dialogues: not the fitting seed (synthetic), or the held-out tenth (corpus)
+    check = evaluate(exe, a.variant, x, a.hours, a.seed + 100, check_file)
+    for tmp in (exe, fit_file, check_file):
+        if tmp:
+            os.remove(tmp)
+    res = {"variant": a.variant, "targets": TARGET, "params": {p[0]: round(float(v), 3) for p, v in zip(params, x)},
            "loss": fx, "stats_fit_seed": fitted, "stats_fresh_seed": check,
-           "hours": a.hours, "seed": a.seed, "seconds": round(time.time() - t0, 1)}
+           "source": "corpus VAD labels, exact-timing statistics" if a.corpus else "synthetic timing model",
+           "hours": fitted["hours"], "seed": a.seed,
+           "seconds": round(time.time() - t0, 1)}
     with open(a.out, "w") as fh:
         json.dump(res, fh, indent=1)
     for k, v in res["params"].items():

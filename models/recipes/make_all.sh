@@ -6,8 +6,9 @@
 # Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=/work/corpus-build)
 # Environment: BUILD (cmake build dir with the s3gaze tool; default /work/build-models),
 #   DIALOGUES (36 x 300 s = 3 h), AVERSION_BUDGET_MIN (45), RHYTHM_BUDGET_MIN (30 + 22),
-#   THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers first (prints new defaults for
-#   teacher.hpp: statistical and cue variants).
+#   THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers (prints new defaults for
+#   teacher.hpp: the statistical variant on synthetic timing, then the cue variant on the
+#   corpus's voice activity, and stops there).
 # The shipped weights (models/data/*.json) came from exactly these commands on this machine
 # (2 vCPUs shared with other work); training is time-budgeted, so a re-run gives a comparable
 # model, not the same bits. The headers are a pure function of models/data/ (export_models.sh).
@@ -25,7 +26,6 @@ mkdir -p "$WORK/corpus" "$WORK/dump"
 
 if [ "${FIT_TEACHER:-0}" = 1 ]; then
   $PY "$ROOT/models/recipes/fit_teacher.py" --hours 6 --iters 200
-  $PY "$ROOT/models/recipes/fit_teacher.py" --variant cue --hours 4 --iters 300
 fi
 
 [ -f "$BUILD/build.ninja" ] || cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DS3GAZE_TEST_AREAS=models
@@ -40,6 +40,16 @@ for d in "$WORK"/corpus/d*; do
   mkdir -p "$WORK/dump/$b"
   "$TOOL" dump_features "$d" --out "$WORK/dump/$b" --seed $((i + 1)) >/dev/null
 done
+
+if [ "${FIT_TEACHER:-0}" = 1 ]; then
+  # The cue teacher (the labels) is fitted on this corpus: on the extractor's voice activity
+  # of the dumps, statistics against the exact speech times (3 min on 2 cores). Its values are
+  # compiled into the tool (cue_teacher_params in include/s3gaze/gaze/teacher.hpp), so paste
+  # the printed lines there and re-run this script without FIT_TEACHER.
+  $PY "$ROOT/models/recipes/fit_teacher.py" --variant cue --iters 300 --corpus "$WORK/corpus" --dump "$WORK/dump"
+  echo "paste the printed cue_teacher_params into include/s3gaze/gaze/teacher.hpp and re-run without FIT_TEACHER" >&2
+  exit 0
+fi
 
 $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/aversion_v1.json" \
   --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 \

@@ -1,12 +1,20 @@
 // teacher_eval: runs the statistical gaze teacher over synthetic dialogues (the library's own
 // timing model) and prints the CALIBRATION.md §1 statistics as one JSON line.
 // Built and driven by models/recipes/fit_teacher.py:
-//   teacher_eval hours=H seed=S fps=F [variant=cue] key=value ...
+//   teacher_eval hours=H seed=S fps=F [variant=cue] [corpus=FILE] key=value ...
 // (keys: the teacher_params members, or with variant=cue the cue_teacher_params members)
+// corpus=FILE replaces the synthetic timing by recorded dialogues (fit_teacher.py --corpus
+// writes FILE): per dialogue a line "dialogue N_FRAMES FPS", then four lines of interval
+// pairs "vad0 s e s e ...", "vad1 ...", "exact0 ...", "exact1 ...". The teacher then labels
+// each agent from the extractor's voice activity (what dump-features --labels-from vad does)
+// and the statistics are taken against the exact speech times (what tests/models/
+// test_realism.cpp does), so the fit targets the labels the network is trained on.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +29,7 @@ int main(int argc, char** argv) {
   bool cue = false;
   double hours = 4.0, fps = 25.0;
   unsigned long long seed = 1;
+  std::string corpus;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto eq = a.find('=');
@@ -32,6 +41,7 @@ int main(int argc, char** argv) {
     if (k == "hours") hours = v;
     else if (k == "variant") cue = a.substr(eq + 1) == "cue";
     else if (k == "fps") fps = v;
+    else if (k == "corpus") corpus = a.substr(eq + 1);
     else if (k == "seed") seed = std::strtoull(a.c_str() + eq + 1, nullptr, 10);
     P(focus_scale_speaking) P(focus_scale_listening) P(avert_scale_speaking) P(avert_scale_listening)
     P(p_cognitive) P(cognitive_offset_mean_s) P(cognitive_offset_sd_s) P(cognitive_duration_mean_s)
@@ -44,12 +54,66 @@ int main(int argc, char** argv) {
 #undef P
 #undef Q
   }
-  // Accumulate over 10-minute dialogues (the §1 recordings are 10 minutes), both parties.
-  const double dialogue_s = 600.0;
-  const int n_dialogues = static_cast<int>(hours * 3600.0 / dialogue_s / 2.0 + 0.5);
   std::vector<std::uint8_t> all_focus;
   std::vector<teacher_input> all_in;
   std::vector<speech_interval> all_turns;
+  if (!corpus.empty()) {
+    std::ifstream f(corpus);
+    if (!f) { std::fprintf(stderr, "%s: cannot open\n", corpus.c_str()); return 2; }
+    std::string line;
+    double offset_s = 0.0;
+    auto read_pairs = [&](const char* tag, std::vector<speech_interval>& out) {
+      out.clear();
+      if (!std::getline(f, line)) return false;
+      std::istringstream is(line);
+      std::string t;
+      is >> t;
+      if (t != tag) return false;
+      double a0, a1;
+      while (is >> a0 >> a1) out.push_back({a0, a1});
+      return true;
+    };
+    std::vector<speech_interval> sp[4];
+    while (std::getline(f, line)) {
+      if (line.empty()) continue;
+      std::istringstream is(line);
+      std::string t;
+      std::size_t n = 0;
+      double dfps = 0.0;
+      is >> t >> n >> dfps;
+      if (t != "dialogue" || n == 0 || !(dfps > 0.0) ||
+          !read_pairs("vad0", sp[0]) || !read_pairs("vad1", sp[1]) || !read_pairs("exact0", sp[2]) || !read_pairs("exact1", sp[3])) {
+        std::fprintf(stderr, "%s: malformed dialogue block\n", corpus.c_str());
+        return 2;
+      }
+      fps = dfps;
+      std::vector<teacher_input> lab(n), ex(n);
+      for (int side = 0; side < 2; ++side) {
+        const int o = 1 - side;
+        std::vector<speech_interval> tv(sp[side].size() + 1), tvp(sp[o].size() + 1);
+        tv.resize(segment_turns(sp[side], sp[o], tv));
+        tvp.resize(segment_turns(sp[o], sp[side], tvp));
+        make_teacher_inputs(sp[side], sp[o], tv, tvp, fps, lab);
+        std::vector<speech_interval> te(sp[2 + side].size() + 1), tep(sp[2 + o].size() + 1);
+        te.resize(segment_turns(sp[2 + side], sp[2 + o], te));
+        tep.resize(segment_turns(sp[2 + o], sp[2 + side], tep));
+        make_teacher_inputs(sp[2 + side], sp[2 + o], te, tep, fps, ex);
+        cue_gaze_teacher tc(q);
+        statistical_gaze_teacher ts(seed * 7919ull + all_turns.size() * 2 + side, p);
+        for (std::size_t k = 0; k < n; ++k) {
+          const bool averted = cue ? tc.step(lab[k], 1.0 / fps).averted : ts.step(lab[k], 1.0 / fps).averted;
+          all_focus.push_back(averted ? 0 : 1);
+          all_in.push_back(ex[k]);
+        }
+        for (const auto& x : te) all_turns.push_back(speech_interval{x.start_s + offset_s, x.end_s + offset_s});
+        offset_s += static_cast<double>(n) / fps;
+      }
+    }
+    hours = offset_s / 3600.0;
+  }
+  // Accumulate over 10-minute dialogues (the §1 recordings are 10 minutes), both parties.
+  const double dialogue_s = 600.0;
+  const int n_dialogues = corpus.empty() ? static_cast<int>(hours * 3600.0 / dialogue_s / 2.0 + 0.5) : 0;
   std::vector<speech_interval> a(4000), b(4000), ta(4000), tb(4000);
   const std::size_t frames = static_cast<std::size_t>(dialogue_s * fps);
   std::vector<teacher_input> in(frames);
@@ -81,9 +145,10 @@ int main(int argc, char** argv) {
   if (compute_gaze_stats(all_focus, all_in, all_turns, fps, scratch, s) != status::ok) return 1;
   std::printf("{\"focus_share\": %.4f, \"focus_share_speaking\": %.4f, \"focus_share_listening\": %.4f, "
               "\"focus_median_s\": %.3f, \"aversion_median_s\": %.3f, \"n_focus\": %zu, \"n_aversion\": %zu, "
-              "\"n_long_turns\": %zu, \"onset\": [",
+              "\"n_long_turns\": %zu, \"hours\": %.3f, \"onset\": [",
               s.focus_share, s.focus_share_speaking, s.focus_share_listening, s.focus_median_s,
-              s.aversion_median_s, s.n_focus_bouts, s.n_aversion_bouts, s.n_long_turns);
+              s.aversion_median_s, s.n_focus_bouts, s.n_aversion_bouts, s.n_long_turns,
+              corpus.empty() ? hours : static_cast<double>(all_focus.size()) / fps / 3600.0);
   for (int i = 0; i < 7; ++i) std::printf("%s%.4f", i ? ", " : "", s.onset[i]);
   std::printf("], \"end\": [");
   for (int i = 0; i < 5; ++i) std::printf("%s%.4f", i ? ", " : "", s.end[i]);

@@ -9,11 +9,12 @@ with the training set's mean / sd (baked into the exported header).
 
 Writes: OUT_JSON (state_dict + input_mean/input_std, the source of the generated header) and
 METRICS_JSON (held-out metrics, training settings). Deterministic for a seed on one thread
-count (torch CPU kernels).
+count (torch CPU kernels). The last epoch's model is shipped, with its output logit calibrated
+on the training tracks (see "calibration" in the metrics).
 
 Usage: /usr/bin/python3 models/recipes/train_aversion.py --dumps /work/dump --out-json
        models/data/aversion_v1.json --metrics models/data/aversion_v1_metrics.json
-       [--epochs 12] [--budget-min 20] [--threads 2] [--max-train-dialogues N]
+       [--epochs 12] [--budget-min 20] [--threads 2] [--max-train-dialogues N] [--init MODEL_JSON]
 """
 import argparse
 import json
@@ -64,6 +65,7 @@ def main():
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--max-train-dialogues", type=int, default=0)
+    ap.add_argument("--init", default="", help="continue from this exported model JSON (its normalisation is kept)")
     ap.add_argument("--heldout-every", type=int, default=10, help="every Nth dialogue is held out (9:1)")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
@@ -84,6 +86,9 @@ def main():
     std[std < 1e-6] = 1.0
     del allx
     mean32, std32 = mean.astype(np.float32), std.astype(np.float32)
+    init = json.load(open(a.init)) if a.init else None
+    if init:
+        mean32, std32 = np.array(init["input_mean"], np.float32), np.array(init["input_std"], np.float32)
     norm = lambda x: (x - mean32) / std32  # noqa: E731
     segs = []
     for i, x in enumerate(xtr):
@@ -92,6 +97,8 @@ def main():
     xtr_n = [torch.from_numpy(norm(x)) for x in xtr]
     ytr_t = [torch.from_numpy(y) for y in ytr]
     model = AversionNet(a.hidden)
+    if init:
+        model.load_state_dict({k: torch.tensor(np.array(v, np.float32)) for k, v in init["state_dict"].items()})
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=a.epochs)
     lossf = nn.BCEWithLogitsLoss()
@@ -113,8 +120,6 @@ def main():
         return m
 
     history = []
-    best = None
-    best_state = None
     epochs_done = 0
     for ep in range(a.epochs):
         order = rng.permutation(len(segs))
@@ -140,20 +145,37 @@ def main():
         m["minutes"] = round((time.time() - t0) / 60, 2)
         history.append(m)
         print(json.dumps(m), flush=True)
-        if best is None or m["frame_accuracy"] > best["frame_accuracy"]:
-            best = m
-            best_state = {k: v.clone() for k, v in model.state_dict().items()}
         if (time.time() - t0) / 60 > a.budget_min:
             print("time budget reached", flush=True)
             break
-    model.load_state_dict(best_state)
+    # Ship the model of the last epoch (no selection on the held-out dialogues, which are only
+    # measured). Then calibrate its decision point on the TRAINING tracks: shift the output
+    # logit so that the share of frames with p > 0.5 equals the teacher's aversion share there
+    # (a network trained with BCE on imbalanced, partly unpredictable labels under-predicts the
+    # minority class; the planner thresholds p at 0.5). The shift is added to the dense bias,
+    # so the exported header is the calibrated network and the PyTorch parity test covers it.
+    uncalibrated = history[-1]
+    model.eval()
+    with torch.no_grad():
+        logits = np.concatenate([model(x[None])[0].numpy() for x in xtr_n])
+    share = float(np.mean(np.concatenate(ytr)))
+    offset = float(-np.quantile(logits, 1.0 - share))
+    with torch.no_grad():
+        model.head.bias += offset
+    model.train()
+    best = evaluate()
+    best["epoch"] = epochs_done
+    print(json.dumps({"calibration_logit_offset": offset, "teacher_share_train": share}), flush=True)
     hours = sum(len(x) for x in xtr) / 100 / 3600
     metrics = {
         "heldout": best,
+        "heldout_uncalibrated": uncalibrated,
+        "calibration": {"logit_offset": round(offset, 5), "teacher_aversion_share_train": round(share, 4),
+                        "rule": "dense bias += offset so that share(p > 0.5) = teacher share on the training tracks"},
         "train_hours_agent_tracks": round(hours, 3),
         "train_dialogues": len(train_dirs), "heldout_dialogues": len(held_dirs),
         "segments": len(segs), "segment_frames": SEG, "hop_frames": HOP,
-        "epochs_run": epochs_done, "batch": a.batch, "hidden": a.hidden, "lr": a.lr, "seed": a.seed, "threads": a.threads,
+        "epochs_run": epochs_done, "init": os.path.basename(a.init) if a.init else None, "batch": a.batch, "hidden": a.hidden, "lr": a.lr, "seed": a.seed, "threads": a.threads,
         "wall_minutes": round((time.time() - t0) / 60, 2), "history": history,
         "torch": torch.__version__,
     }

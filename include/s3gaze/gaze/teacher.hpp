@@ -552,23 +552,23 @@ inline status compute_gaze_stats(span<const std::uint8_t> focus, span<const teac
 /// the defaults are the fit, see models/data/teacher_fit_cue.json).
 struct cue_teacher_params {
   // Cognitive aversion at own turn onsets (turns of at least cognitive_min_turn_s).
-  double cognitive_min_turn_s = 2.367;
-  double cognitive_offset_s = 0.729;       ///< start after the onset
-  double cognitive_fraction = 0.377;       ///< duration = fraction x turn length, clamped:
-  double cognitive_min_s = 0.4, cognitive_max_s = 0.554;
+  double cognitive_min_turn_s = 2.475;
+  double cognitive_offset_s = 0.753;       ///< start after the onset
+  double cognitive_fraction = 0.562;       ///< duration = fraction x turn length, clamped:
+  double cognitive_min_s = 0.4, cognitive_max_s = 0.583;
   // Look-back: no aversion in the last lookback_s of own turns of at least
   // lookback_min_turn_s (a running aversion ends there).
-  double lookback_s = 1.111;
-  double lookback_min_turn_s = 5.513;
+  double lookback_s = 0.3;
+  double lookback_min_turn_s = 6.592;
   // Regulating aversions at pauses: own pauses while speaking, the partner's pauses while
   // listening; only when the last aversion ended at least gap_*_s ago. The aversion lasts
   // until the watched speech resumes plus hold_*_s, within [regulating_min_s, regulating_max_s].
-  double gap_speaking_s = 0.487, gap_listening_s = 2.053;
-  double hold_speaking_s = 0.522, hold_listening_s = 0.759;
+  double gap_speaking_s = 0.3, gap_listening_s = 1.662;
+  double hold_speaking_s = 0.885, hold_listening_s = 0.846;
   double regulating_min_s = 0.5, regulating_max_s = 2.0;
   // Shared silence (neither party in a turn) of at least silence_s: avert until someone
   // speaks + hold_silence_s (within the regulating clamp).
-  double silence_s = 0.596, hold_silence_s = 0.209;
+  double silence_s = 0.58, hold_silence_s = 0.148;
   // Fallback when no cue comes: an aversion of fallback_s after max_focus_*_s of focus.
   // Off by default (a pure timer is the least predictable rule for a network).
   double max_focus_speaking_s = 1e9, max_focus_listening_s = 1e9;
