@@ -166,40 +166,72 @@ class real_fft {
   }
 
  private:
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX512F__)
+  typedef float f16 __attribute__((vector_size(64)));
+  static constexpr int k_wide = 16;
+#else
+  typedef detail::f8 f16;  // unused
+  static constexpr int k_wide = 8;
+#endif
+  template <int L, int = 0>
+  struct lanes {
+    using type = detail::f8;
+  };
+  template <int D>
+  struct lanes<16, D> {
+    using type = f16;
+  };
+  // Lanes p[L-1], ..., p[0].
+  template <class V>
+  static S3GAZE_FORCE_INLINE V load_rev(const float* p) noexcept {
+#if S3GAZE_AUDIO_VECTOR_EXT && defined(__AVX512F__)
+    if constexpr (sizeof(V) == 64) {
+      V v;
+      std::memcpy(&v, p, sizeof v);
+      return __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    } else
+#endif
+    {
+      return detail::f8_load_rev(p);
+    }
+  }
   // The radix-2 stages m = M, 2M, ... < N/2, two at a time: one pass over each group of 4M
   // points does stage M on its two halves and then stage 2M on the results (the operations
   // of the two separate passes, per element, in the same order; half the loads and stores).
   template <int M>
   S3GAZE_FORCE_INLINE void stages(float* S3GAZE_RESTRICT zr, float* S3GAZE_RESTRICT zi) noexcept {
-    using detail::f8;
-    using detail::f8_load;
-    using detail::f8_store;
+    // Lanes per operation: 16 on AVX-512 where the stage allows it (the same operations
+    // per element, so the same bits as 8 lanes), else 8.
+    constexpr int L = (M % k_wide == 0) ? k_wide : 8;
+    using V = typename lanes<L>::type;
+    auto ld = [](const float* p) noexcept { V v; std::memcpy(&v, p, sizeof v); return v; };
+    auto st = [](float* p, const V& v) noexcept { std::memcpy(p, &v, sizeof v); };
     if constexpr (2 * M < k_half) {
       const float* S3GAZE_RESTRICT w1r = m_tw_re + M;
       const float* S3GAZE_RESTRICT w1i = m_tw_im + M;
       const float* S3GAZE_RESTRICT w2r = m_tw_re + 2 * M;
       const float* S3GAZE_RESTRICT w2i = m_tw_im + 2 * M;
       for (int g = 0; g < k_half; g += 4 * M) {
-        for (int j = 0; j < M; j += 8) {
+        for (int j = 0; j < M; j += L) {
           const int a = g + j, b = a + M, c = a + 2 * M, d = a + 3 * M;
-          const f8 wR = f8_load(w1r + j), wI = f8_load(w1i + j);
+          const V wR = ld(w1r + j), wI = ld(w1i + j);
           // stage M: (a, b) and (c, d) with twiddle w1[j]
-          f8 Ar, Ai, Br, Bi, Cr, Ci, Dr, Di;
+          V Ar, Ai, Br, Bi, Cr, Ci, Dr, Di;
           {
-            const f8 bR = f8_load(zr + b), bI = f8_load(zi + b);
-            const f8 tr = bR * wR - bI * wI;
-            const f8 ti = bR * wI + bI * wR;
-            const f8 xr = f8_load(zr + a), xi = f8_load(zi + a);
+            const V bR = ld(zr + b), bI = ld(zi + b);
+            const V tr = bR * wR - bI * wI;
+            const V ti = bR * wI + bI * wR;
+            const V xr = ld(zr + a), xi = ld(zi + a);
             Ar = xr + tr;
             Ai = xi + ti;
             Br = xr - tr;
             Bi = xi - ti;
           }
           {
-            const f8 bR = f8_load(zr + d), bI = f8_load(zi + d);
-            const f8 tr = bR * wR - bI * wI;
-            const f8 ti = bR * wI + bI * wR;
-            const f8 xr = f8_load(zr + c), xi = f8_load(zi + c);
+            const V bR = ld(zr + d), bI = ld(zi + d);
+            const V tr = bR * wR - bI * wI;
+            const V ti = bR * wI + bI * wR;
+            const V xr = ld(zr + c), xi = ld(zi + c);
             Cr = xr + tr;
             Ci = xi + ti;
             Dr = xr - tr;
@@ -207,22 +239,22 @@ class real_fft {
           }
           // stage 2M: (a, c) with twiddle w2[j], (b, d) with w2[M + j]
           {
-            const f8 vR = f8_load(w2r + j), vI = f8_load(w2i + j);
-            const f8 tr = Cr * vR - Ci * vI;
-            const f8 ti = Cr * vI + Ci * vR;
-            f8_store(zr + a, Ar + tr);
-            f8_store(zi + a, Ai + ti);
-            f8_store(zr + c, Ar - tr);
-            f8_store(zi + c, Ai - ti);
+            const V vR = ld(w2r + j), vI = ld(w2i + j);
+            const V tr = Cr * vR - Ci * vI;
+            const V ti = Cr * vI + Ci * vR;
+            st(zr + a, Ar + tr);
+            st(zi + a, Ai + ti);
+            st(zr + c, Ar - tr);
+            st(zi + c, Ai - ti);
           }
           {
-            const f8 vR = f8_load(w2r + M + j), vI = f8_load(w2i + M + j);
-            const f8 tr = Dr * vR - Di * vI;
-            const f8 ti = Dr * vI + Di * vR;
-            f8_store(zr + b, Br + tr);
-            f8_store(zi + b, Bi + ti);
-            f8_store(zr + d, Br - tr);
-            f8_store(zi + d, Bi - ti);
+            const V vR = ld(w2r + M + j), vI = ld(w2i + M + j);
+            const V tr = Dr * vR - Di * vI;
+            const V ti = Dr * vI + Di * vR;
+            st(zr + b, Br + tr);
+            st(zi + b, Bi + ti);
+            st(zr + d, Br - tr);
+            st(zi + d, Bi - ti);
           }
         }
       }
@@ -235,16 +267,16 @@ class real_fft {
         float* S3GAZE_RESTRICT ai = zi + g;
         float* S3GAZE_RESTRICT br = zr + g + M;
         float* S3GAZE_RESTRICT bi = zi + g + M;
-        for (int j = 0; j < M; j += 8) {
-          const f8 bR = f8_load(br + j), bI = f8_load(bi + j);
-          const f8 wR = f8_load(wr + j), wI = f8_load(wi + j);
-          const f8 tr = bR * wR - bI * wI;
-          const f8 ti = bR * wI + bI * wR;
-          const f8 xr = f8_load(ar + j), xi = f8_load(ai + j);
-          f8_store(ar + j, xr + tr);
-          f8_store(ai + j, xi + ti);
-          f8_store(br + j, xr - tr);
-          f8_store(bi + j, xi - ti);
+        for (int j = 0; j < M; j += L) {
+          const V bR = ld(br + j), bI = ld(bi + j);
+          const V wR = ld(wr + j), wI = ld(wi + j);
+          const V tr = bR * wR - bI * wI;
+          const V ti = bR * wI + bI * wR;
+          const V xr = ld(ar + j), xi = ld(ai + j);
+          st(ar + j, xr + tr);
+          st(ai + j, xi + ti);
+          st(br + j, xr - tr);
+          st(bi + j, xi - ti);
         }
       }
     }
@@ -270,23 +302,31 @@ class real_fft {
     put(0, zr[0] + zi[0], 0.0f);
     put(k_half, zr[0] - zi[0], 0.0f);
     int k = 1;
-    for (; k + 8 <= k_half; k += 8) {  // the loop below, 8 bins at once (same operations)
-      const f8 pr = f8_load(zr + k), pi = f8_load(zi + k);
-      const f8 qr = detail::f8_load_rev(zr + k_half - k - 7);
-      const f8 qi = detail::f8_load_rev(zi + k_half - k - 7) * -1.0f;  // exact negation
-      const f8 er = 0.5f * (pr + qr), ei = 0.5f * (pi + qi);
-      const f8 dr = 0.5f * (pr - qr), di = 0.5f * (pi - qi);
-      const f8 sr = f8_load(m_sp_re + k), si = f8_load(m_sp_im + k);
-      const f8 wdr = sr * dr - si * di;
-      const f8 wdi = sr * di + si * dr;
-      const f8 re = er + wdi, im = ei - wdr;
+    // The scalar loop below, L bins at once (same operations): 16 on AVX-512, then 8.
+    auto block = [&](auto lanes_tag, int k0) {
+      using V = typename decltype(lanes_tag)::type;
+      constexpr int L = sizeof(V) / sizeof(float);
+      auto ld = [](const float* p) noexcept { V v; std::memcpy(&v, p, sizeof v); return v; };
+      auto st = [](float* p, const V& v) noexcept { std::memcpy(p, &v, sizeof v); };
+      const V pr = ld(zr + k0), pi = ld(zi + k0);
+      const V qr = load_rev<V>(zr + k_half - k0 - (L - 1));
+      const V qi = load_rev<V>(zi + k_half - k0 - (L - 1)) * -1.0f;  // exact negation
+      const V er = 0.5f * (pr + qr), ei = 0.5f * (pi + qi);
+      const V dr = 0.5f * (pr - qr), di = 0.5f * (pi - qi);
+      const V sr = ld(m_sp_re + k0), si = ld(m_sp_im + k0);
+      const V wdr = sr * dr - si * di;
+      const V wdi = sr * di + si * dr;
+      const V re = er + wdi, im = ei - wdr;
       if constexpr (Power) {
-        f8_store(o0 + k, (re * re + im * im) * scale);
+        st(o0 + k0, (re * re + im * im) * scale);
       } else {
-        f8_store(o0 + k, re);
-        f8_store(o1 + k, im);
+        st(o0 + k0, re);
+        st(o1 + k0, im);
       }
-    }
+    };
+    if constexpr (k_wide == 16)
+      for (; k + 16 <= k_half; k += 16) block(lanes<16>{}, k);
+    for (; k + 8 <= k_half; k += 8) block(lanes<8>{}, k);
     for (; k < k_half; ++k) {
       const float pr = zr[k], pi = zi[k];
       const float qr = zr[k_half - k], qi = -zi[k_half - k];  // conj(Z[N/2-k])
