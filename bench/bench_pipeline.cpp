@@ -5,7 +5,11 @@
 //                           block over the 60 s stream; counters p50_us, p99_us, max_us
 //   BM_pipeline_features_only the audio front end alone (the pipeline's features slot, two
 //                           agents, 160-sample pushes as the pipeline does, 60 s): its share of
-//                           BM_pipeline_offline is the part the other stages cannot reduce
+//                           BM_pipeline_offline is the part the other stages cannot reduce. It
+//                           costs about twice bench_audio's bm_features<default_features> per
+//                           track because the demo's pauses are low-level noise, not digital
+//                           silence, so every frame runs the full pitch analysis (the
+//                           bm_features_noisy case); each agent's features are computed once.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
