@@ -54,11 +54,18 @@ fi
 $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/aversion_v1.json" \
   --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 \
   --budget-min "$AV_BUDGET" --threads "$THREADS"
+# The planner's minimum bout durations for this network (paste the printed pair into
+# default_config in include/s3gaze/pipeline/pipeline.hpp if it changed).
+$PY "$ROOT/models/recipes/calibrate_dwell.py" --dumps "$WORK/dump"
 # Rhythm: a first run, then a continuation at a lower learning rate (as the shipped model).
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$WORK/rhythm_stage1.json" \
   --metrics "$WORK/rhythm_stage1_metrics.json" --epochs 6 --budget-min "$RH_BUDGET" --threads 1
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/rhythm_v1.json" \
   --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --init "$WORK/rhythm_stage1.json" --epochs 3 --lr 0.002 \
   --budget-min 22 --threads "$THREADS"
+# The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training
+# tracks; paste its printed defaults into include/s3gaze/pipeline/rhythm_slot.hpp if they changed
+# (tests/models/test_rhythm_slot.cpp checks that header and models/data/rhythm_slot_fit.json agree).
+$PY "$ROOT/models/recipes/calibrate_rhythm_slot.py" --corpus "$WORK/corpus" --dumps "$WORK/dump" --work "$WORK/rhythm-slot-fit"
 $PY "$ROOT/models/recipes/make_check.py" --dumps "$WORK/dump"
 "$ROOT/models/recipes/export_models.sh"

@@ -94,6 +94,54 @@ TEST_CASE("state machine: thresholds and what delta-p is measured against", "[ga
   REQUIRE_FALSE(sm.step(0.95f));
 }
 
+TEST_CASE("dwell state machine: minimum bout durations, otherwise the S3 rules", "[gaze][state]") {
+  // With both minima 0 it is s3_state_machine, frame for frame, on a random p sequence.
+  rng r(4711);
+  std::vector<float> p(20000);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const float prev = k ? p[k - 1] : 0.f;
+    p[k] = std::min(1.f, std::max(0.f, prev + static_cast<float>(r.normal(0.0, 0.12))));
+  }
+  s3_state_machine a;
+  dwell_state_machine<0, 0> b;
+  a.reset();
+  b.reset();
+  std::size_t changes = 0;
+  bool last = false;
+  for (float x : p) {
+    const bool sa = a.step(x);
+    REQUIRE(sa == b.step(x));
+    changes += sa != last;
+    last = sa;
+  }
+  REQUIRE(changes > 200);  // the sequence exercises the machine
+  // With minima, no bout entered by step() is shorter than its minimum (the last one may be cut).
+  dwell_state_machine<40, 25> c;
+  c.reset();
+  std::vector<int> runs;
+  bool s = false;
+  int len = 0;
+  for (float x : p) {
+    const bool v = c.step(x);
+    if (v != s) {
+      runs.push_back(s ? -len : len);
+      s = v;
+      len = 0;
+    }
+    ++len;
+  }
+  REQUIRE(runs.size() > 50);
+  for (int x : runs) {
+    if (x > 0) REQUIRE(x >= 40);   // focus runs (the first starts at reset: also held)
+    if (x < 0) REQUIRE(-x >= 25);  // averted runs
+  }
+  // force() starts a new bout: a forced focus is held for the minimum too.
+  c.reset();
+  c.force(true, 0.9f);
+  for (int k = 0; k < 24; ++k) REQUIRE(c.step(0.0f));  // must stay averted 25 frames
+  REQUIRE_FALSE(c.step(0.0f));
+}
+
 TEST_CASE("aversion features: fixed order, clamps, symmetry", "[gaze][features]") {
   struct frame {
     float mfcc[13], logfbank[26], ssc[26];

@@ -5,22 +5,23 @@
 // /usr/bin/python3; about a minute) into the test's working directory and reused by later runs.
 //
 // Gaze: the full pipeline (default_config: trained aversion network -> planner state machine
-// -> IK) at 100 frames per second, with each agent's transcript (Whisper JSON written from the
-// corpus's word and sentence times, so "time until the sentence ends" is known, as in
-// training), against CALIBRATION.md §1. Turns for the statistics come from the corpus's exact
-// speech times (gaze::segment_turns), as §1's annotators saw speech.
-// Head: the rhythm slot (pipeline::net_rhythm: the network + the teacher's drift layer) on each
-// agent's own audio features, against CALIBRATION.md §5.
+// with the calibrated minimum bout durations -> IK) at 100 frames per second, with each
+// agent's transcript (Whisper JSON written from the corpus's word and sentence times, so "time
+// until the sentence ends" is known, as in training), against CALIBRATION.md §1. Turns for the
+// statistics come from the corpus's exact speech times (gaze::segment_turns), as §1's
+// annotators saw speech.
+// Head: the rhythm slot (pipeline::net_rhythm: the network x its calibrated gain + the speech
+// event layer + the drift layer; models/data/rhythm_slot_fit.json) on each agent's own audio
+// features, against CALIBRATION.md §5.
 //
-// KNOWN GAP (issue 8 stays open): measured on this dialogue, the gaze part misses §1 —
-// too few aversions (focus 0.82, speaking 0.84, listening 0.86; aversion bout median 0.49 s)
-// and no dip after own onsets — because the distillation teacher, fitted on the library's
-// synthetic timing model, averts less on the corpus's VAD-derived timing (focus 0.77-0.78 on
-// this dialogue) and the network under-predicts it (0.82). The head part passes except the
-// speed p99 (19-22 deg/s against a floor of 27.7) and the time scale of one agent (1.03 s).
+// KNOWN GAP (issue 8 stays open): measured on this dialogue, two checks miss — the dip in
+// focus in the first two seconds of own turns is 0.021 (0.03 asked; the network catches only
+// ~22 % of the teacher's cognitive aversion frames on the held-out corpus dialogues), and the network alone's
+// median head speed for agent b is 0.47 deg/s (0.5 asked). Everything else (shares, bout
+// medians, end rise, the slot's spread, speeds, time scale, speed-energy coupling) passes.
 // The test is therefore tagged [!mayfail]: it runs in CI and prints every statistic and
-// every check, but a miss does not fail the build. Remove the tag when the teacher is re-fitted
-// on VAD timing and the network retrained (docs/models.md, "What is left").
+// every check, but a miss does not fail the build. Remove the tag when both pass
+// (docs/models.md, "What is left").
 #include <catch2/catch.hpp>
 
 #include <algorithm>

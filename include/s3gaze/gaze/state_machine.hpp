@@ -55,4 +55,57 @@ struct s3_state_machine {
   float m_extreme = 0.0f;
 };
 
+/// s3_state_machine with minimum bout durations: a state entered by step() (or force(), or
+/// reset(): the initial focus) is kept for at least MinFocusFrames / MinAvertedFrames planner
+/// frames (100 Hz) before step() may leave it; the Δp / threshold rules are otherwise the same.
+/// A network trained frame by frame fragments the bouts it was taught (a flicker of p across
+/// 0.5 is a clear Δp swing); the pipeline's default config uses this with the pair calibrated
+/// for its aversion network on the training corpus (models/recipes/calibrate_dwell.py,
+/// models/data/dwell_fit.json). With both at 0 it is s3_state_machine.
+template <int MinFocusFrames, int MinAvertedFrames>
+struct dwell_state_machine {
+  static_assert(MinFocusFrames >= 0 && MinAvertedFrames >= 0, "minimum bout durations are frame counts");
+  static constexpr int k_min_focus_frames = MinFocusFrames;
+  static constexpr int k_min_averted_frames = MinAvertedFrames;
+  float delta = 0.2f;      ///< |Δp| threshold
+  float threshold = 0.5f;  ///< p threshold
+
+  void reset() noexcept {
+    m_averted = false;
+    m_extreme = 0.0f;
+    m_dwell = 0;
+  }
+  bool step(float p) noexcept {
+    if (m_dwell < 1000000) ++m_dwell;
+    if (!m_averted) {
+      if (p < m_extreme) m_extreme = p;
+      if (m_dwell >= MinFocusFrames && p - m_extreme > delta && p > threshold) {
+        m_averted = true;
+        m_extreme = p;
+        m_dwell = 0;
+      }
+    } else {
+      if (p > m_extreme) m_extreme = p;
+      if (m_dwell >= MinAvertedFrames && m_extreme - p > delta && p < threshold) {
+        m_averted = false;
+        m_extreme = p;
+        m_dwell = 0;
+      }
+    }
+    return m_averted;
+  }
+  void force(bool averted, float p) noexcept {
+    if (averted != m_averted) m_dwell = 0;
+    m_averted = averted;
+    m_extreme = p;
+  }
+  bool averted() const noexcept { return m_averted; }
+  float reference() const noexcept { return m_extreme; }
+
+ private:
+  bool m_averted = false;
+  float m_extreme = 0.0f;
+  int m_dwell = 0;
+};
+
 }  // namespace s3gaze::gaze

@@ -40,14 +40,16 @@ class audio_features {
   extractor_type m_fx;
 };
 
-/// gaze::planner as the planner slot.
-template <class Scene>
+/// gaze::planner as the planner slot; StateMachine is its focus/aversion state machine
+/// (gaze/state_machine.hpp; the paper's by default).
+template <class Scene, class StateMachine = gaze::s3_state_machine>
 class s3_planner {
  public:
   struct planner_config : gaze::planner_defaults {
     static constexpr std::size_t max_agents = Scene::k_max_agents;
     static constexpr std::size_t max_hotspots = Scene::k_max_hotspots;
     static constexpr std::size_t max_keys = Scene::k_max_keys;
+    using state_machine = StateMachine;
   };
   using planner_type = gaze::planner<planner_config>;
   static_assert(std::is_same<typename planner_type::scene_type, Scene>::value, "scene types must match");
