@@ -109,8 +109,9 @@ struct takes_stream_tags<S, std::void_t<decltype(std::declval<S&>().append_tags(
 }  // namespace detail
 
 /// The default slots: the audio front end, the trained default models (models::aversion_v1
-/// through gaze::net_aversion_policy; models::rhythm_v1 plus the head teacher's drift through
-/// pipeline::net_rhythm; docs/models.md), the S3 planner and the gaze controller.
+/// through gaze::net_aversion_policy; models::rhythm_v1 with its calibrated gain, speech events
+/// and drift through pipeline::net_rhythm; docs/models.md), the S3 planner with the minimum
+/// bout durations calibrated for aversion_v1 (gaze::dwell_state_machine) and the gaze controller.
 /// pipeline/placeholders.hpp keeps small stand-ins for custom configs.
 struct default_config {
   static constexpr std::size_t max_agents = 4;
