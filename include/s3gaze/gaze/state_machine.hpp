@@ -27,16 +27,17 @@ struct s3_state_machine {
     m_extreme = 0.0f;
   }
   /// Advances one frame with probability p; returns the new state (true = averted).
-  bool step(float p) noexcept {
+  /// may_change = false tracks the extreme but keeps the state (dwell_state_machine's hold).
+  bool step(float p, bool may_change = true) noexcept {
     if (!m_averted) {
       if (p < m_extreme) m_extreme = p;
-      if (p - m_extreme > delta && p > threshold) {
+      if (may_change && p - m_extreme > delta && p > threshold) {
         m_averted = true;
         m_extreme = p;
       }
     } else {
       if (p > m_extreme) m_extreme = p;
-      if (m_extreme - p > delta && p < threshold) {
+      if (may_change && m_extreme - p > delta && p < threshold) {
         m_averted = false;
         m_extreme = p;
       }
@@ -63,48 +64,28 @@ struct s3_state_machine {
 /// for its aversion network on the training corpus (models/recipes/calibrate_dwell.py,
 /// models/data/dwell_fit.json). With both at 0 it is s3_state_machine.
 template <int MinFocusFrames, int MinAvertedFrames>
-struct dwell_state_machine {
+struct dwell_state_machine : s3_state_machine {
   static_assert(MinFocusFrames >= 0 && MinAvertedFrames >= 0, "minimum bout durations are frame counts");
   static constexpr int k_min_focus_frames = MinFocusFrames;
   static constexpr int k_min_averted_frames = MinAvertedFrames;
-  float delta = 0.2f;      ///< |Δp| threshold
-  float threshold = 0.5f;  ///< p threshold
 
   void reset() noexcept {
-    m_averted = false;
-    m_extreme = 0.0f;
+    s3_state_machine::reset();
     m_dwell = 0;
   }
   bool step(float p) noexcept {
     if (m_dwell < 1000000) ++m_dwell;
-    if (!m_averted) {
-      if (p < m_extreme) m_extreme = p;
-      if (m_dwell >= MinFocusFrames && p - m_extreme > delta && p > threshold) {
-        m_averted = true;
-        m_extreme = p;
-        m_dwell = 0;
-      }
-    } else {
-      if (p > m_extreme) m_extreme = p;
-      if (m_dwell >= MinAvertedFrames && m_extreme - p > delta && p < threshold) {
-        m_averted = false;
-        m_extreme = p;
-        m_dwell = 0;
-      }
-    }
-    return m_averted;
+    const bool was = averted();
+    const bool now = s3_state_machine::step(p, m_dwell >= (was ? MinAvertedFrames : MinFocusFrames));
+    if (now != was) m_dwell = 0;
+    return now;
   }
-  void force(bool averted, float p) noexcept {
-    if (averted != m_averted) m_dwell = 0;
-    m_averted = averted;
-    m_extreme = p;
+  void force(bool averted_state, float p) noexcept {
+    if (averted_state != averted()) m_dwell = 0;
+    s3_state_machine::force(averted_state, p);
   }
-  bool averted() const noexcept { return m_averted; }
-  float reference() const noexcept { return m_extreme; }
 
  private:
-  bool m_averted = false;
-  float m_extreme = 0.0f;
   int m_dwell = 0;
 };
 
