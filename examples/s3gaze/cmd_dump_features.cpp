@@ -219,6 +219,7 @@ int run_dump(cli::args& a) {
     }
     std::vector<gaze::teacher_input> tin(n);
     gaze::make_teacher_inputs(own_sp, par_sp, own_t, par_t, fps, tin);
+    gaze::add_network_timing(tt, tin);  // the cue teacher's cognitive rule reads the network's [133]
     gaze::statistical_gaze_teacher teacher(seed * 2 + static_cast<std::uint64_t>(s));
     gaze::cue_gaze_teacher cue;
     std::vector<std::uint8_t> avert(n), kind(n), turn(n);

@@ -49,18 +49,21 @@ PARAMS = [
 
 # The cue teacher (deterministic): name, start (the synthetic-timing fit), lower, upper.
 PARAMS_CUE = [
-    ("cognitive_min_turn_s", 2.367, 1.0, 4.0),
-    ("cognitive_offset_s", 0.729, 0.0, 1.2),
-    ("cognitive_fraction", 0.377, 0.05, 1.0),
-    ("cognitive_max_s", 0.554, 0.4, 2.5),
-    ("lookback_s", 1.111, 0.3, 2.5),
-    ("lookback_min_turn_s", 5.513, 1.0, 12.0),
-    ("gap_speaking_s", 0.487, 0.3, 5.0),
-    ("gap_listening_s", 2.053, 0.3, 6.0),
-    ("hold_speaking_s", 0.522, 0.0, 1.5),
-    ("hold_listening_s", 0.759, 0.0, 1.5),
-    ("silence_s", 0.596, 0.0, 3.0),
-    ("hold_silence_s", 0.209, 0.0, 1.5),
+    ("cognitive_min_rest_s", 0.6, 0.0, 4.0),
+    ("cognitive_offset_s", 0.532, 0.0, 1.2),
+    ("cognitive_fraction", 0.55, 0.05, 1.0),
+    ("cognitive_max_s", 0.976, 0.4, 2.5),
+    ("lookback_s", 0.3, 0.3, 2.5),
+    ("lookback_min_turn_s", 6.387, 1.0, 12.0),
+    ("boundary_min_rest_s", 0.048, 0.0, 1.5),
+    ("pause_delay_s", 0.428, 0.0, 1.5),
+    ("gap_speaking_s", 0.3, 0.3, 5.0),
+    ("gap_listening_s", 1.406, 0.3, 6.0),
+    ("hold_speaking_s", 1.928, 0.0, 2.0),
+    ("hold_listening_s", 1.5, 0.0, 1.5),
+    ("yield_s", 0.44, 0.0, 1.5),
+    ("silence_s", 0.629, 0.0, 3.0),
+    ("hold_silence_s", 0.067, 0.0, 1.5),
 ]
 
 
@@ -96,6 +99,9 @@ def write_corpus_file(corpus_dir, dump_dir, dialogues, path):
             for s in range(2):
                 sp = t["speakers"][s]["speech"]
                 out.write(f"exact{s} " + " ".join(f"{a - shift:.4f} {b - shift:.4f}" for a, b in sp) + "\n")
+            for s in range(2):  # transcript sentences, as dump-features gives them to the turn tracker
+                se = t["speakers"][s]["sentences"]
+                out.write(f"sent{s} " + " ".join(f"{x[0]:.4f} {x[1]:.4f}" for x in se) + "\n")
 
 
 def loss(stats):
@@ -106,6 +112,12 @@ def loss(stats):
         e += ((np.log(stats[k]) - np.log(TARGET[k])) / 0.05) ** 2
     e += np.sum(((np.array(stats["onset"]) - TARGET["onset"]) / 0.03) ** 2)
     e += np.sum(((np.array(stats["end"]) - TARGET["end"]) / 0.03) ** 2)
+    # The two aggregates the realism test checks: the dip in the first two seconds of own
+    # turns (against the two seconds before) and the rise before turn ends.
+    dip = lambda o: (o[0] + o[1]) / 2 - (o[3] + o[4]) / 2  # noqa: E731
+    e += ((dip(stats["onset"]) - dip(TARGET["onset"])) / 0.02) ** 2
+    rise = lambda v: v[2] - v[0]  # noqa: E731
+    e += ((rise(stats["end"]) - rise(TARGET["end"])) / 0.02) ** 2
     return float(e)
 
 

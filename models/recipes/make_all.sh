@@ -43,16 +43,16 @@ done
 
 if [ "${FIT_TEACHER:-0}" = 1 ]; then
   # The cue teacher (the labels) is fitted on this corpus: on the extractor's voice activity
-  # of the dumps, statistics against the exact speech times (3 min on 2 cores). Its values are
+  # of the dumps and the transcript sentences, statistics against the exact speech times (9 min). Its values are
   # compiled into the tool (cue_teacher_params in include/s3gaze/gaze/teacher.hpp), so paste
   # the printed lines there and re-run this script without FIT_TEACHER.
-  $PY "$ROOT/models/recipes/fit_teacher.py" --variant cue --iters 300 --corpus "$WORK/corpus" --dump "$WORK/dump"
+  $PY "$ROOT/models/recipes/fit_teacher.py" --variant cue --iters 200 --corpus "$WORK/corpus" --dump "$WORK/dump"
   echo "paste the printed cue_teacher_params into include/s3gaze/gaze/teacher.hpp and re-run without FIT_TEACHER" >&2
   exit 0
 fi
 
 $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/aversion_v1.json" \
-  --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 \
+  --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 --audio-noise 0.5 --audio-offset 0.5 \
   --budget-min "$AV_BUDGET" --threads "$THREADS"
 # The planner's minimum bout durations for this network (paste the printed pair into
 # default_config in include/s3gaze/pipeline/pipeline.hpp if it changed).

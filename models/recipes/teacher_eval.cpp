@@ -10,6 +10,7 @@
 // and the statistics are taken against the exact speech times (what tests/models/
 // test_realism.cpp does), so the fit targets the labels the network is trained on.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -47,8 +48,8 @@ int main(int argc, char** argv) {
     P(p_cognitive) P(cognitive_offset_mean_s) P(cognitive_offset_sd_s) P(cognitive_duration_mean_s)
     P(cognitive_duration_sd_s) P(min_turn_s) P(p_lookback) P(lookback_mean_s) P(lookback_sd_s)
     P(max_wait_s)
-    Q(cognitive_min_turn_s) Q(cognitive_offset_s) Q(cognitive_fraction) Q(cognitive_min_s) Q(cognitive_max_s)
-    Q(lookback_s) Q(lookback_min_turn_s) Q(gap_speaking_s) Q(gap_listening_s) Q(hold_speaking_s) Q(hold_listening_s)
+    Q(cognitive_min_rest_s) Q(cognitive_min_turn_s) Q(cognitive_offset_s) Q(cognitive_fraction) Q(cognitive_min_s) Q(cognitive_max_s)
+    Q(lookback_s) Q(lookback_min_turn_s) Q(boundary_min_rest_s) Q(pause_delay_s) Q(gap_speaking_s) Q(gap_listening_s) Q(hold_speaking_s) Q(hold_listening_s) Q(yield_s)
     Q(regulating_min_s) Q(regulating_max_s) Q(silence_s) Q(hold_silence_s) Q(max_focus_speaking_s) Q(max_focus_listening_s) Q(fallback_s)
     else { std::fprintf(stderr, "unknown key %s\n", k.c_str()); return 2; }
 #undef P
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
       while (is >> a0 >> a1) out.push_back({a0, a1});
       return true;
     };
-    std::vector<speech_interval> sp[4];
+    std::vector<speech_interval> sp[4], sent[2];
     while (std::getline(f, line)) {
       if (line.empty()) continue;
       std::istringstream is(line);
@@ -82,18 +83,33 @@ int main(int argc, char** argv) {
       double dfps = 0.0;
       is >> t >> n >> dfps;
       if (t != "dialogue" || n == 0 || !(dfps > 0.0) ||
-          !read_pairs("vad0", sp[0]) || !read_pairs("vad1", sp[1]) || !read_pairs("exact0", sp[2]) || !read_pairs("exact1", sp[3])) {
+          !read_pairs("vad0", sp[0]) || !read_pairs("vad1", sp[1]) || !read_pairs("exact0", sp[2]) || !read_pairs("exact1", sp[3]) ||
+          !read_pairs("sent0", sent[0]) || !read_pairs("sent1", sent[1])) {
         std::fprintf(stderr, "%s: malformed dialogue block\n", corpus.c_str());
         return 2;
       }
       fps = dfps;
       std::vector<teacher_input> lab(n), ex(n);
+      // The network's turn timing from the same voice activity and the transcript sentences
+      // (as dump-features computes its input [133]).
+      std::vector<std::uint8_t> flags[2];
+      for (int side = 0; side < 2; ++side) {
+        flags[side].resize(n);
+        flags_from_intervals(sp[side], fps, flags[side]);
+      }
       for (int side = 0; side < 2; ++side) {
         const int o = 1 - side;
+        std::vector<interval> sents;
+        for (const auto& x : sent[side]) sents.push_back({x.start_s, x.end_s});
+        std::vector<turn_timing> tt(n);
+        if (compute_turn_timing(span<const std::uint8_t>(flags[side]), span<const std::uint8_t>(flags[o]),
+                                span<const interval>(sents), span<turn_timing>(tt)) != status::ok)
+          return 1;
         std::vector<speech_interval> tv(sp[side].size() + 1), tvp(sp[o].size() + 1);
         tv.resize(segment_turns(sp[side], sp[o], tv));
         tvp.resize(segment_turns(sp[o], sp[side], tvp));
         make_teacher_inputs(sp[side], sp[o], tv, tvp, fps, lab);
+        add_network_timing(tt, lab);
         std::vector<speech_interval> te(sp[2 + side].size() + 1), tep(sp[2 + o].size() + 1);
         te.resize(segment_turns(sp[2 + side], sp[2 + o], te));
         tep.resize(segment_turns(sp[2 + o], sp[2 + side], tep));

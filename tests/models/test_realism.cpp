@@ -14,14 +14,12 @@
 // event layer + the drift layer; models/data/rhythm_slot_fit.json) on each agent's own audio
 // features, against CALIBRATION.md §5.
 //
-// KNOWN GAP (issue 8 stays open): measured on this dialogue, two checks miss — the dip in
-// focus in the first two seconds of own turns is 0.021 (0.03 asked; the network catches only
-// ~22 % of the teacher's cognitive aversion frames on the held-out corpus dialogues), and the network alone's
-// median head speed for agent b is 0.47 deg/s (0.5 asked). Everything else (shares, bout
-// medians, end rise, the slot's spread, speeds, time scale, speed-energy coupling) passes.
-// The test is therefore tagged [!mayfail]: it runs in CI and prints every statistic and
-// every check, but a miss does not fail the build. Remove the tag when both pass
-// (docs/models.md, "What is left").
+// Three test cases: gaze vs §1 and the slot's head motion vs §5 must pass (measured on this
+// dialogue: focus 0.671, speaking 0.657, listening 0.726, bout medians 1.67 / 0.96 s, onset dip
+// 0.153, end rise 0.146; every §5 check of the slot). KNOWN GAP: the third, the rhythm network
+// alone, is tagged [!mayfail]: agent b's median head speed is 0.47 deg/s (0.5 asked). It runs
+// in CI and prints every check, but its miss does not fail the build (docs/models.md, "What is
+// left").
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -34,6 +32,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -56,26 +56,10 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(ss.str());
 }
 
-// The held-out dialogue: generated once (a.wav, b.wav, timing.json), plus a scene and transcripts.
-std::string dialogue_dir() {
-  namespace fs = std::filesystem;
-  const std::string dir = "realism_dialogue/d0000";
-  if (!fs::exists(dir + "/timing.json")) {
-    const std::string tmp = "realism_dialogue.tmp";
-    fs::remove_all(tmp);
-    const std::string cmd = std::string("/usr/bin/python3 ") + S3GAZE_SOURCE_DIR +
-                            "/models/recipes/make_corpus.py --out " + tmp +
-                            " --dialogues 1 --seconds 600 --seed 9001 --heldout-voices --jobs 2 > realism_dialogue.log 2>&1";
-    REQUIRE(std::system(cmd.c_str()) == 0);
-    fs::create_directories("realism_dialogue");
-    fs::rename(tmp + "/d0000", dir);
-    fs::remove_all(tmp);
-  }
-  const nlohmann::json t = read_json(dir + "/timing.json");
-  REQUIRE(t.at("speakers").size() == 2);
-  REQUIRE(t.at("duration_s").get<double>() >= 600.0);
-  REQUIRE(t.at("heldout_voices").get<bool>());
-  // Whisper-style transcripts: one segment per corpus sentence, its last word ends it.
+// Whisper-style transcripts (one segment per corpus sentence, its last word ends it) and the
+// scene, next to the dialogue's a.wav, b.wav and timing.json in `d`.
+void write_job_files(const std::string& d) {
+  const nlohmann::json t = read_json(d + "/timing.json");
   const char* names[2] = {"a", "b"};
   for (int s = 0; s < 2; ++s) {
     const auto& spk = t.at("speakers").at(s);
@@ -93,14 +77,42 @@ std::string dialogue_dir() {
       }
       segs.push_back({{"start", s0}, {"end", s1}, {"text", sen.at(2)}, {"words", ws}});
     }
-    std::ofstream(dir + "/" + names[s] + ".json") << nlohmann::json{{"segments", segs}}.dump();
+    std::ofstream(d + "/" + names[s] + ".json") << nlohmann::json{{"segments", segs}}.dump();
   }
   const nlohmann::json scene = {
       {"fps", 100},
       {"agents",
        {{{"name", "a"}, {"position", {-0.6, 1.6, 0.0}}, {"facing", {1.0, 0.0, 0.0}}, {"audio", "a.wav"}, {"transcript", "a.json"}},
         {{"name", "b"}, {"position", {0.6, 1.65, 0.0}}, {"facing", {-1.0, 0.0, 0.0}}, {"audio", "b.wav"}, {"transcript", "b.json"}}}}};
-  std::ofstream(dir + "/scene.json") << scene.dump(1);
+  std::ofstream(d + "/scene.json") << scene.dump(1);
+}
+
+// The held-out dialogue with its transcripts and scene: generated once into a directory of
+// this process, then renamed into place in one step, so that the test cases of this file may
+// run in parallel processes (CTest -j): a process that finds the dialogue in place uses it, one
+// that loses the race to rename drops its copy.
+std::string dialogue_dir() {
+  namespace fs = std::filesystem;
+  const std::string dir = "realism_dialogue/d0000";
+  if (!fs::exists(dir + "/scene.json")) {
+    const std::string tmp = "realism_dialogue.tmp." + std::to_string(static_cast<long>(::getpid()));
+    fs::remove_all(tmp);
+    const std::string cmd = std::string("/usr/bin/python3 ") + S3GAZE_SOURCE_DIR +
+                            "/models/recipes/make_corpus.py --out " + tmp +
+                            " --dialogues 1 --seconds 600 --seed 9001 --heldout-voices --jobs 2 > " + tmp + ".log 2>&1";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    write_job_files(tmp + "/d0000");
+    fs::create_directories("realism_dialogue");
+    std::error_code ec;
+    fs::rename(tmp + "/d0000", dir, ec);  // fails harmlessly if another process was first
+    fs::remove_all(tmp);
+    fs::remove(tmp + ".log");
+  }
+  REQUIRE(fs::exists(dir + "/scene.json"));
+  const nlohmann::json t = read_json(dir + "/timing.json");
+  REQUIRE(t.at("speakers").size() == 2);
+  REQUIRE(t.at("duration_s").get<double>() >= 600.0);
+  REQUIRE(t.at("heldout_voices").get<bool>());
   return dir;
 }
 
@@ -110,10 +122,58 @@ std::vector<gaze::speech_interval> speech_of(const nlohmann::json& spk) {
   return v;
 }
 
+// The rhythm slot (pipeline::net_rhythm with its calibrated layers) and the network alone
+// (drift_enabled = false) on agent s's own audio features of the dialogue.
+struct head_run {
+  motion::head_stats slot, net;
+};
+head_run run_heads(const std::string& dir, int s) {
+  const double fps = 100.0;
+  auto w = io::read_wav_16k(dir + (s == 0 ? "/a.wav" : "/b.wav"));
+  REQUIRE(w);
+  auto fx = std::make_unique<audio::feature_extractor<>>();
+  std::vector<audio::feature_frame> ff;
+  audio::feature_frame f;
+  for (std::size_t i = 0; i < w->samples.size(); i += 1600) {
+    const std::size_t m = std::min<std::size_t>(1600, w->samples.size() - i);
+    REQUIRE(fx->push(span<const float>(w->samples.data() + i, m)) == m);
+    while (fx->pull(f)) ff.push_back(f);
+  }
+  fx->finish();
+  while (fx->pull(f)) ff.push_back(f);
+  REQUIRE(ff.size() > 59000);
+  auto slot = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
+  auto net_only = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
+  net_only->drift_enabled = false;
+  slot->reset(77 + s);
+  net_only->reset(77 + s);
+  const std::size_t lead = pipeline::net_rhythm<models::rhythm_v1>::k_lookahead_frames;
+  std::vector<motion::head_offset> h(ff.size()), hn(ff.size());
+  std::vector<float> e(ff.size());
+  for (std::size_t k = 0; k < ff.size() + lead; ++k) {
+    const audio::feature_frame& x = k < ff.size() ? ff[k] : ff.back();
+    slot->push_ahead(x);
+    net_only->push_ahead(x);
+    if (k >= lead) {
+      const std::size_t t = k - lead;
+      float o[3] = {0, 0, 0}, on[3] = {0, 0, 0};
+      slot->step(ff[t], o);
+      net_only->step(ff[t], on);
+      h[t] = {o[0], o[1], o[2]};
+      hn[t] = {on[0], on[1], on[2]};
+      e[t] = ff[t].energy_db;
+    }
+  }
+  std::vector<float> sc(3 * (ff.size() + 2));
+  head_run out;
+  REQUIRE(motion::compute_head_stats(h, e, fps, sc, out.slot) == status::ok);
+  REQUIRE(motion::compute_head_stats(hn, e, fps, sc, out.net) == status::ok);
+  return out;
+}
+
 }  // namespace
 
-TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION §1, head vs §5",
-          "[models][realism][!mayfail]") {
+TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION §1", "[models][realism]") {
   const std::string dir = dialogue_dir();
   const nlohmann::json timing = read_json(dir + "/timing.json");
   using pipe_t = pipeline::pipeline<>;
@@ -189,76 +249,56 @@ TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION 
   }
   CHECK(pmin < 0.1);
   CHECK(pmax > 0.9);
+}
 
-  // ---- head: the rhythm slot on each agent's own features vs §5 ---------------------------
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot's head motion vs CALIBRATION §5",
+          "[models][realism]") {
+  const std::string dir = dialogue_dir();
   for (int s = 0; s < 2; ++s) {
-    auto w = io::read_wav_16k(dir + (s == 0 ? "/a.wav" : "/b.wav"));
-    REQUIRE(w);
-    auto fx = std::make_unique<audio::feature_extractor<>>();
-    std::vector<audio::feature_frame> ff;
-    audio::feature_frame f;
-    for (std::size_t i = 0; i < w->samples.size(); i += 1600) {
-      const std::size_t m = std::min<std::size_t>(1600, w->samples.size() - i);
-      REQUIRE(fx->push(span<const float>(w->samples.data() + i, m)) == m);
-      while (fx->pull(f)) ff.push_back(f);
-    }
-    fx->finish();
-    while (fx->pull(f)) ff.push_back(f);
-    REQUIRE(ff.size() > 59000);
-    auto slot = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
-    auto net_only = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
-    net_only->drift_enabled = false;
-    slot->reset(77 + s);
-    net_only->reset(77 + s);
-    const std::size_t lead = pipeline::net_rhythm<models::rhythm_v1>::k_lookahead_frames;
-    std::vector<motion::head_offset> h(ff.size()), hn(ff.size());
-    std::vector<float> e(ff.size());
-    for (std::size_t k = 0; k < ff.size() + lead; ++k) {
-      const audio::feature_frame& x = k < ff.size() ? ff[k] : ff.back();
-      slot->push_ahead(x);
-      net_only->push_ahead(x);
-      if (k >= lead) {
-        const std::size_t t = k - lead;
-        float o[3] = {0, 0, 0}, on[3] = {0, 0, 0};
-        slot->step(ff[t], o);
-        net_only->step(ff[t], on);
-        h[t] = {o[0], o[1], o[2]};
-        hn[t] = {on[0], on[1], on[2]};
-        e[t] = ff[t].energy_db;
-      }
-    }
-    std::vector<float> sc(3 * (ff.size() + 2));
-    motion::head_stats hs, hns;
-    REQUIRE(motion::compute_head_stats(h, e, fps, sc, hs) == status::ok);
-    REQUIRE(motion::compute_head_stats(hn, e, fps, sc, hns) == status::ok);
-    INFO("agent " << s << ": sd " << hs.sd_deg[0] << " " << hs.sd_deg[1] << " " << hs.sd_deg[2] << " deg; speed p50/p90/p99 "
-                  << hs.speed_p50 << " " << hs.speed_p90 << " " << hs.speed_p99 << " deg/s; 1/e " << hs.autocorr_1e_s
-                  << " s; speed-energy r " << hs.best_r << " at lag " << hs.best_lag_s << " s | network alone: sd "
-                  << hns.sd_deg[0] << " " << hns.sd_deg[1] << " " << hns.sd_deg[2] << ", speed p50/p90 " << hns.speed_p50
-                  << " " << hns.speed_p90 << ", r " << hns.best_r << " at lag " << hns.best_lag_s);
+    const head_run H = run_heads(dir, s);
+    INFO("agent " << s << ": sd " << H.slot.sd_deg[0] << " " << H.slot.sd_deg[1] << " " << H.slot.sd_deg[2] << " deg; speed p50/p90/p99 "
+                  << H.slot.speed_p50 << " " << H.slot.speed_p90 << " " << H.slot.speed_p99 << " deg/s; 1/e " << H.slot.autocorr_1e_s
+                  << " s; speed-energy r " << H.slot.best_r << " at lag " << H.slot.best_lag_s << " s | network alone: sd "
+                  << H.net.sd_deg[0] << " " << H.net.sd_deg[1] << " " << H.net.sd_deg[2] << ", speed p50/p90 " << H.net.speed_p50
+                  << " " << H.net.speed_p90 << ", r " << H.net.best_r << " at lag " << H.net.best_lag_s);
     // §5 clip ranges of the per-axis spread (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg).
-    CHECK(hs.sd_deg[0] > 1.1);
-    CHECK(hs.sd_deg[0] < 2.9);
-    CHECK(hs.sd_deg[1] > 1.3);
-    CHECK(hs.sd_deg[1] < 8.3);
-    CHECK(hs.sd_deg[2] > 1.5);
-    CHECK(hs.sd_deg[2] < 7.2);
+    CHECK(H.slot.sd_deg[0] > 1.1);
+    CHECK(H.slot.sd_deg[0] < 2.9);
+    CHECK(H.slot.sd_deg[1] > 1.3);
+    CHECK(H.slot.sd_deg[1] < 8.3);
+    CHECK(H.slot.sd_deg[2] > 1.5);
+    CHECK(H.slot.sd_deg[2] < 7.2);
     // Speed percentiles within a factor 1.5 of §5 (6.8 / 18.3 / 41.6 deg/s), as for the teacher.
-    CHECK(hs.speed_p50 > 6.8 / 1.5);
-    CHECK(hs.speed_p50 < 6.8 * 1.5);
-    CHECK(hs.speed_p90 > 18.3 / 1.5);
-    CHECK(hs.speed_p90 < 18.3 * 1.5);
-    CHECK(hs.speed_p99 > 41.6 / 1.5);
-    CHECK(hs.speed_p99 < 41.6 * 1.5);
+    CHECK(H.slot.speed_p50 > 6.8 / 1.5);
+    CHECK(H.slot.speed_p50 < 6.8 * 1.5);
+    CHECK(H.slot.speed_p90 > 18.3 / 1.5);
+    CHECK(H.slot.speed_p90 < 18.3 * 1.5);
+    CHECK(H.slot.speed_p99 > 41.6 / 1.5);
+    CHECK(H.slot.speed_p99 < 41.6 * 1.5);
     // Time scale: autocorrelation below 1/e after 0.3-1.0 s (§5: about 0.6 s).
-    CHECK(hs.autocorr_1e_s > 0.3);
-    CHECK(hs.autocorr_1e_s < 1.0);
-    // Speed correlates positively with the speech energy, for the slot and for the network alone.
-    CHECK(hs.best_r > 0.1);
-    CHECK(hns.best_r > 0.1);
-    // The network is not a static mean: its own motion has a spread and a speed.
-    CHECK(hns.sd_deg[0] > 0.3);
-    CHECK(hns.speed_p50 > 0.5);
-    CHECK(hns.speed_p90 > 3.0);
+    CHECK(H.slot.autocorr_1e_s > 0.3);
+    CHECK(H.slot.autocorr_1e_s < 1.0);
+    CHECK(H.slot.best_r > 0.1);  // speed correlates positively with the speech energy
   }
 }
+
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone is not static",
+          "[models][realism][!mayfail]") {
+  // KNOWN GAP: agent b's median speed is 0.47 deg/s (0.5 asked): the network learns the
+  // teacher's pitch (r 0.71) but hardly its random-sign yaw and roll, so it is nearly still
+  // while the agent is silent. The slot (previous test) adds the calibrated event and drift
+  // layers and meets every §5 check.
+  const std::string dir = dialogue_dir();
+  for (int s = 0; s < 2; ++s) {
+    const head_run H = run_heads(dir, s);
+    INFO("agent " << s << " network alone: sd " << H.net.sd_deg[0] << " " << H.net.sd_deg[1] << " " << H.net.sd_deg[2]
+                  << ", speed p50/p90 " << H.net.speed_p50 << " " << H.net.speed_p90 << ", r " << H.net.best_r
+                  << " at lag " << H.net.best_lag_s);
+    CHECK(H.net.best_r > 0.1);  // its speed correlates positively with the speech energy
+    // The network is not a static mean: its own motion has a spread and a speed.
+    CHECK(H.net.sd_deg[0] > 0.3);
+    CHECK(H.net.speed_p50 > 0.5);
+    CHECK(H.net.speed_p90 > 3.0);
+  }
+}
+

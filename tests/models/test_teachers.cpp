@@ -143,6 +143,7 @@ struct corpus_dialogue {
   std::size_t frames = 0;
   double fps = 100.0;
   std::vector<speech_interval> sp[4];  // vad0, vad1, exact0, exact1
+  std::vector<interval> sentences[2];  // sent0, sent1 (transcript sentences, for the network's [133])
 };
 std::vector<corpus_dialogue> read_corpus_file(const std::string& path) {
   std::ifstream f(path);
@@ -165,6 +166,15 @@ std::vector<corpus_dialogue> read_corpus_file(const std::string& path) {
       double a0, a1;
       while (js >> a0 >> a1) d.sp[i].push_back({a0, a1});
       REQUIRE(!d.sp[i].empty());
+    }
+    for (int i = 0; i < 2; ++i) {
+      REQUIRE(std::getline(f, line));
+      std::istringstream js(line);
+      js >> tag;
+      REQUIRE(tag == (i == 0 ? "sent0" : "sent1"));
+      double a0, a1;
+      while (js >> a0 >> a1) d.sentences[i].push_back({a0, a1});
+      REQUIRE(!d.sentences[i].empty());
     }
     out.push_back(std::move(d));
   }
@@ -190,8 +200,17 @@ TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out co
   for (const auto& d : dialogues) {
     REQUIRE(d.frames > 20000);
     std::vector<teacher_input> lab(d.frames), ex(d.frames);
+    // The network's turn timing from the same voice activity and sentences (as dump-features).
+    std::vector<std::uint8_t> flags[2];
+    for (int side = 0; side < 2; ++side) {
+      flags[side].resize(d.frames);
+      REQUIRE(flags_from_intervals(d.sp[side], d.fps, flags[side]) == status::ok);
+    }
     for (int side = 0; side < 2; ++side) {
       const int o = 1 - side;
+      std::vector<turn_timing> tt(d.frames);
+      REQUIRE(compute_turn_timing(span<const std::uint8_t>(flags[side]), span<const std::uint8_t>(flags[o]),
+                                  span<const interval>(d.sentences[side]), span<turn_timing>(tt)) == status::ok);
       auto turns_of = [](const std::vector<speech_interval>& own, const std::vector<speech_interval>& par) {
         std::vector<speech_interval> t(own.size() + 1);
         t.resize(segment_turns(own, par, t));
@@ -200,6 +219,7 @@ TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out co
       const auto tv = turns_of(d.sp[side], d.sp[o]), tvp = turns_of(d.sp[o], d.sp[side]);
       const auto te = turns_of(d.sp[2 + side], d.sp[2 + o]), tep = turns_of(d.sp[2 + o], d.sp[2 + side]);
       REQUIRE(make_teacher_inputs(d.sp[side], d.sp[o], tv, tvp, d.fps, lab) == status::ok);
+      REQUIRE(add_network_timing(tt, lab) == status::ok);
       REQUIRE(make_teacher_inputs(d.sp[2 + side], d.sp[2 + o], te, tep, d.fps, ex) == status::ok);
       cue_gaze_teacher t;
       for (std::size_t k = 0; k < d.frames; ++k) {
@@ -225,6 +245,61 @@ TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out co
   REQUIRE(s.aversion_median_s == Approx(0.96).epsilon(0.25));
   REQUIRE((s.onset[0] + s.onset[1]) / 2.0 - (s.onset[3] + s.onset[4]) / 2.0 > 0.03);
   REQUIRE(s.end[2] - s.end[0] > 0.03);
+}
+
+TEST_CASE("cue teacher: each rule is keyed to what the network sees at the time", "[models][teacher]") {
+  // Hand-made frames at 100 Hz: every rule of cue_gaze_teacher from its documented trigger.
+  constexpr double dt = 0.01;
+  const cue_teacher_params P;
+  auto frame = [](bool own, bool partner, float rest) {
+    teacher_input in;
+    in.own_speaking = own;
+    in.partner_speaking = partner;
+    in.own_turn = own;
+    in.sentence_remaining_s = own ? rest : 0.f;
+    return in;
+  };
+  auto run = [&](cue_gaze_teacher& t, int frames, bool own, bool partner, float rest) {
+    int averted = 0;
+    for (int k = 0; k < frames; ++k) averted += t.step(frame(own, partner, rest), dt).averted ? 1 : 0;
+    return averted;
+  };
+  SECTION("a pause inside a sentence: a regulating aversion starts at once") {
+    cue_gaze_teacher t;
+    REQUIRE(run(t, 40, false, false, 0.f) == 0);  // 0.4 s silence (below silence_s)
+    REQUIRE(run(t, 30, true, false, 2.0f) == 0);  // 0.3 s of speech, before the cognitive offset
+    REQUIRE(t.step(frame(false, false, 0.f), dt).averted);
+    REQUIRE(t.step(frame(false, false, 0.f), dt).kind == teacher_kind::regulating);
+  }
+  SECTION("a run that ends its sentence: no aversion when the partner takes the floor") {
+    cue_gaze_teacher t;
+    run(t, 40, false, false, 0.f);
+    REQUIRE(run(t, 30, true, false, 0.01f) == 0);  // the sentence ends with the run
+    REQUIRE(run(t, 10, false, false, 0.f) == 0);
+    REQUIRE(run(t, 100, false, true, 0.f) == 0);  // the partner speaks within pause_delay_s
+  }
+  SECTION("a run that ends its sentence: an aversion after pause_delay_s of silence") {
+    cue_gaze_teacher t;
+    run(t, 40, false, false, 0.f);
+    run(t, 30, true, false, 0.01f);
+    const int wait = static_cast<int>(P.pause_delay_s / dt);
+    REQUIRE(run(t, wait - 2, false, false, 0.f) == 0);
+    REQUIRE(run(t, 5, false, false, 0.f) > 0);
+  }
+  SECTION("cognitive: after the onset when enough of the sentence is left, not otherwise") {
+    const int offset = static_cast<int>(P.cognitive_offset_s / dt);
+    cue_gaze_teacher t;
+    run(t, 40, false, false, 0.f);
+    REQUIRE(run(t, offset - 2, true, false, static_cast<float>(P.cognitive_min_rest_s) + 1.f) == 0);
+    int cognitive = 0;
+    for (int k = 0; k < 20; ++k)
+      cognitive += t.step(frame(true, false, static_cast<float>(P.cognitive_min_rest_s) + 1.f), dt).kind ==
+                   teacher_kind::cognitive;
+    REQUIRE(cognitive > 10);
+    cue_gaze_teacher u;  // the same onset, a short sentence: no cognitive aversion
+    run(u, 40, false, false, 0.f);
+    REQUIRE(run(u, offset + 100, true, false, static_cast<float>(P.cognitive_min_rest_s) * 0.5f) == 0);
+  }
 }
 
 TEST_CASE("cue teacher on the synthetic timing model: the profile holds, deterministic", "[models][teacher]") {

@@ -67,7 +67,34 @@ struct teacher_input {
   float s_until_turn_end = -1.f;  ///< seconds until the own turn ends; < 0 unknown
   float s_until_next_turn = -1.f; ///< outside own turns: seconds until the next one; < 0 unknown
   float turn_length_s = -1.f;     ///< length of the current/next own turn; < 0 unknown
+  /// The aversion network's own input [133] at this frame (seconds until the own transcript
+  /// sentence ends while the own voice is active, 0 while it is not; see turn_tracker); < 0
+  /// unknown. Filled by add_network_timing(); cue_gaze_teacher keys its cognitive rule to it.
+  float sentence_remaining_s = -1.f;
 };
+
+/// Per-frame flags on the network's frame grid from speech intervals whose ends are frame
+/// boundaries (frame k spans [k/fps, (k+1)/fps)): 1 for the frames of [round(start x fps),
+/// round(end x fps)). The inverse of turning a run of voice-activity frames [k0, k1) into the
+/// interval [k0/fps, k1/fps), as dump-features does.
+inline status flags_from_intervals(span<const speech_interval> v, double fps, span<std::uint8_t> out) noexcept {
+  if (!(fps > 0.0)) return status::invalid_argument;
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = 0;
+  const long n = static_cast<long>(out.size());
+  for (const speech_interval& x : v)
+    for (long k = std::max(0L, std::lround(x.start_s * fps)); k < std::min(n, std::lround(x.end_s * fps)); ++k)
+      out[static_cast<std::size_t>(k)] = 1;
+  return status::ok;
+}
+
+/// Copies the network's turn-timing input [133] (turn_tracker / compute_turn_timing of the
+/// same voice activity and transcript sentences) into teacher inputs, frame by frame.
+inline status add_network_timing(span<const turn_timing> timing, span<teacher_input> in) noexcept {
+  if (timing.size() < in.size()) return status::invalid_argument;
+  for (std::size_t k = 0; k < in.size(); ++k)
+    in[k].sentence_remaining_s = timing[k].own_speaking ? timing[k].sentence_remaining_s : 0.f;
+  return status::ok;
+}
 
 /// One frame of the teacher's output.
 struct teacher_output {
@@ -551,24 +578,38 @@ inline status compute_gaze_stats(span<const std::uint8_t> focus, span<const teac
 /// Parameters of cue_gaze_teacher (fitted by models/recipes/fit_teacher.py --variant cue;
 /// the defaults are the fit, see models/data/teacher_fit_cue.json).
 struct cue_teacher_params {
-  // Cognitive aversion at own turn onsets (turns of at least cognitive_min_turn_s).
+  // Cognitive aversion early in own turns: cognitive_offset_s after the onset, if the agent
+  // is then speaking with at least cognitive_min_rest_s of its sentence left (the network's
+  // input [133]; without it, teacher_input::sentence_remaining_s < 0, the rule falls back to
+  // turns of at least cognitive_min_turn_s).
+  double cognitive_min_rest_s = 0.785;
   double cognitive_min_turn_s = 2.475;
-  double cognitive_offset_s = 0.753;       ///< start after the onset
-  double cognitive_fraction = 0.562;       ///< duration = fraction x turn length, clamped:
-  double cognitive_min_s = 0.4, cognitive_max_s = 0.583;
+  double cognitive_offset_s = 0.547;       ///< start after the onset
+  double cognitive_fraction = 0.591;       ///< duration = fraction x (offset + rest), clamped:
+  double cognitive_min_s = 0.4, cognitive_max_s = 0.958;
   // Look-back: no aversion in the last lookback_s of own turns of at least
   // lookback_min_turn_s (a running aversion ends there).
   double lookback_s = 0.3;
-  double lookback_min_turn_s = 6.592;
-  // Regulating aversions at pauses: own pauses while speaking, the partner's pauses while
-  // listening; only when the last aversion ended at least gap_*_s ago. The aversion lasts
-  // until the watched speech resumes plus hold_*_s, within [regulating_min_s, regulating_max_s].
-  double gap_speaking_s = 0.3, gap_listening_s = 1.662;
-  double hold_speaking_s = 0.885, hold_listening_s = 0.846;
+  double lookback_min_turn_s = 6.858;
+  // Regulating aversions at pauses: the end of an own speech run inside a sentence (at least
+  // boundary_min_rest_s of it left in the network's input [133] on the last speech frame; a
+  // run that ends the sentence may end the turn, where the speaker looks at the partner), or
+  // of the partner's while the agent is silent; only when the last aversion ended at least
+  // gap_*_s ago. The
+  // aversion lasts until the watched speech resumes plus hold_*_s, within [regulating_min_s,
+  // regulating_max_s]; one begun at an own pause also ends once the partner has spoken for
+  // yield_s (the partner took the floor).
+  double boundary_min_rest_s = 0.064;
+  /// A run that ends its sentence (or any run when [133] is unknown) starts the aversion only
+  /// after pause_delay_s of silence of both parties (the partner did not take the floor).
+  double pause_delay_s = 0.439;
+  double gap_speaking_s = 0.3, gap_listening_s = 1.704;
+  double hold_speaking_s = 2.0, hold_listening_s = 1.449;
+  double yield_s = 0.392;
   double regulating_min_s = 0.5, regulating_max_s = 2.0;
-  // Shared silence (neither party in a turn) of at least silence_s: avert until someone
+  // Shared silence (neither voice active) of at least silence_s: avert until someone
   // speaks + hold_silence_s (within the regulating clamp).
-  double silence_s = 0.58, hold_silence_s = 0.148;
+  double silence_s = 0.674, hold_silence_s = 0.038;
   // Fallback when no cue comes: an aversion of fallback_s after max_focus_*_s of focus.
   // Off by default (a pure timer is the least predictable rule for a network).
   double max_focus_speaking_s = 1e9, max_focus_listening_s = 1e9;
@@ -576,23 +617,29 @@ struct cue_teacher_params {
 };
 
 /// A deterministic gaze teacher whose every decision is keyed to cues a network can see in
-/// its inputs (speech activity of both parties, turn position, pauses), so that the
-/// labels it gives are predictable from speech — unlike statistical_gaze_teacher, whose
+/// its inputs at the time (speech activity of both parties, the turn-timing inputs), so that
+/// the labels it gives are predictable from speech — unlike statistical_gaze_teacher, whose
 /// regulating aversions fall at random times (two seeds of it agree on only ~61% of the
 /// frames of a dialogue). It is the label source the default aversion network is distilled
 /// from. Rules, per frame (all times from teacher_input, seconds):
-///   - cognitive: an own turn of at least cognitive_min_turn_s (known offline; a network sees
-///     it through the "until sentence end" input) averts from onset + cognitive_offset_s for
-///     clamp(cognitive_fraction x turn length, cognitive_min_s, cognitive_max_s);
-///   - look-back: inside the last lookback_s of an own turn (of at least lookback_min_turn_s) the agent
-///     looks at the partner; a running aversion ends there;
-///   - regulating while speaking: at the start of an own pause (teacher_input::boundary), if
-///     the last aversion ended at least gap_speaking_s ago, avert until the own speech resumes
-///     + hold_speaking_s (duration clamped to [regulating_min_s, regulating_max_s]);
-///   - regulating while listening: the same at the start of a pause of the partner inside the
-///     partner's turn, with gap_listening_s and hold_listening_s;
-///   - shared silence: when neither party has been in a turn for silence_s, avert until
-///     either speaks + hold_silence_s (clamped the same way);
+///   - cognitive: cognitive_offset_s after the onset of an own turn, if the agent is speaking
+///     with at least cognitive_min_rest_s of its sentence left (teacher_input::
+///     sentence_remaining_s, the network's input [133]), avert for clamp(cognitive_fraction x
+///     (offset + rest), cognitive_min_s, cognitive_max_s); without that input, turns of at
+///     least cognitive_min_turn_s (known offline only);
+///   - look-back: inside the last lookback_s of an own turn (of at least lookback_min_turn_s)
+///     the agent looks at the partner; a running aversion ends there (the one offline rule);
+///   - regulating while speaking: at the end of an own speech run with at least
+///     boundary_min_rest_s of its sentence left on its last frame (known when it happens: no
+///     lookahead decides whether the pause stays inside the turn), if the last aversion
+///     ended at least gap_speaking_s ago, avert until the own speech resumes +
+///     hold_speaking_s or the partner has spoken for yield_s (duration clamped to
+///     [regulating_min_s, regulating_max_s]);
+///   - regulating while listening: the same at the end of a speech run of the partner while
+///     the agent is silent, with gap_listening_s and hold_listening_s (ends when the agent
+///     takes the turn);
+///   - shared silence: when neither voice has been active for silence_s, avert until either
+///     speaks + hold_silence_s (clamped the same way);
 ///   - fallback (off by default): after max_focus_*_s of uninterrupted focus, an aversion of
 ///     fallback_s.
 /// noexcept, allocation-free, no randomness: the same inputs give the same labels.
@@ -609,16 +656,44 @@ class cue_gaze_teacher {
   teacher_output step(const teacher_input& in, double dt_s) noexcept {
     m_t += dt_s;
     const bool turn_start = in.own_turn && !m_prev_turn;
-    const bool partner_pause = in.partner_turn && !in.own_turn && m_prev_partner_speaking && !in.partner_speaking;
+    bool own_run_end = false;
+    if (m_prev_own && !in.own_speaking) {
+      if (m_prev_rest >= m_p.boundary_min_rest_s)
+        own_run_end = true;                          // a pause inside the sentence
+      else
+        m_pause_at = m_t + m_p.pause_delay_s;        // the sentence ended (or unknown): wait and see
+    }
+    if (in.own_speaking || in.partner_speaking) {
+      m_pause_at = -1.0;
+    } else if (m_pause_at >= 0.0 && m_t >= m_pause_at) {
+      m_pause_at = -1.0;
+      own_run_end = true;
+    }
+    m_prev_rest = in.sentence_remaining_s;
+    const bool partner_run_end = m_prev_partner_speaking && !in.partner_speaking && !in.own_speaking;
     m_prev_turn = in.own_turn;
+    m_prev_own = in.own_speaking;
     m_prev_partner_speaking = in.partner_speaking;
-    if (in.own_turn || in.partner_turn) m_last_turn_t = m_t;
+    if (in.own_speaking || in.partner_speaking) m_last_speech_t = m_t;
+    m_partner_run_s = in.partner_speaking ? m_partner_run_s + dt_s : 0.0;
     if (turn_start) {
       m_cog_start = m_cog_end = -1.0;
-      if (in.turn_length_s >= 0.f && in.turn_length_s >= m_p.cognitive_min_turn_s) {
+      m_cog_at = -1.0;
+      if (in.sentence_remaining_s >= 0.f) {
+        m_cog_at = m_t + m_p.cognitive_offset_s;  // decided then, from what the network sees
+      } else if (in.turn_length_s >= 0.f && in.turn_length_s >= m_p.cognitive_min_turn_s) {
         m_cog_start = m_t + m_p.cognitive_offset_s;
         m_cog_end = m_cog_start + clamp(m_p.cognitive_fraction * in.turn_length_s, m_p.cognitive_min_s,
                                         m_p.cognitive_max_s);
+      }
+    }
+    if (m_cog_at >= 0.0 && m_t >= m_cog_at) {
+      m_cog_at = -1.0;
+      const double rest = in.sentence_remaining_s;
+      if (in.own_speaking && rest >= m_p.cognitive_min_rest_s) {
+        m_cog_start = m_t;
+        m_cog_end = m_t + clamp(m_p.cognitive_fraction * (m_p.cognitive_offset_s + rest), m_p.cognitive_min_s,
+                                m_p.cognitive_max_s);
       }
     }
     const bool lookback = in.own_turn && in.s_until_turn_end >= 0.f && in.s_until_turn_end < m_p.lookback_s &&
@@ -639,8 +714,10 @@ class cue_gaze_teacher {
                                            : m_p.hold_silence_s;
         if (m_resume >= 0.0 && m_t >= m_resume + hold && since >= m_p.regulating_min_s)
           end = true;
-        // The context changed under a listening aversion (the agent takes the turn): end it
-        // unless a cognitive aversion takes over.
+        // The context changed: the partner took the floor under an own-pause aversion, or
+        // the agent takes the turn under a listening aversion (unless a cognitive one takes
+        // over).
+        if (m_watch == 0 && m_partner_run_s >= m_p.yield_s) end = true;
         if (m_watch == 1 && in.own_turn) end = true;
       } else {
         end = end || m_t - m_start >= m_p.fallback_s;
@@ -655,11 +732,11 @@ class cue_gaze_teacher {
       const double since_end = m_t - m_last_end;
       if (m_cog_start >= 0.0 && in.own_turn && m_t >= m_cog_start && m_t < m_cog_end) {
         begin(teacher_kind::cognitive, -1);
-      } else if (in.own_turn && in.boundary && since_end >= m_p.gap_speaking_s) {
+      } else if (own_run_end && since_end >= m_p.gap_speaking_s) {
         begin(teacher_kind::regulating, 0);
-      } else if (partner_pause && since_end >= m_p.gap_listening_s) {
+      } else if (partner_run_end && since_end >= m_p.gap_listening_s) {
         begin(teacher_kind::regulating, 1);
-      } else if (!in.own_turn && !in.partner_turn && m_t - m_last_turn_t >= m_p.silence_s) {
+      } else if (!in.own_speaking && !in.partner_speaking && m_t - m_last_speech_t >= m_p.silence_s) {
         begin(teacher_kind::regulating, 2);
       } else if (since_end >= (in.own_turn ? m_p.max_focus_speaking_s : m_p.max_focus_listening_s)) {
         begin(teacher_kind::regulating, -1);
@@ -682,10 +759,12 @@ class cue_gaze_teacher {
   }
 
   cue_teacher_params m_p{};
-  double m_t = 0.0, m_last_end = 0.0, m_start = 0.0, m_resume = -1.0, m_last_turn_t = 0.0;
-  double m_cog_start = -1.0, m_cog_end = -1.0;
-  bool m_averted = false, m_prev_turn = false, m_prev_partner_speaking = false;
+  double m_t = 0.0, m_last_end = 0.0, m_start = 0.0, m_resume = -1.0, m_last_speech_t = 0.0;
+  double m_cog_start = -1.0, m_cog_end = -1.0, m_cog_at = -1.0, m_partner_run_s = 0.0;
+  double m_pause_at = -1.0;
+  bool m_averted = false, m_prev_turn = false, m_prev_own = false, m_prev_partner_speaking = false;
   teacher_kind m_kind = teacher_kind::focus;
+  float m_prev_rest = -1.f;
   int m_watch = -1;  ///< 0 own speech, 1 partner speech, 2 either, -1 a timed aversion
 };
 

@@ -120,10 +120,10 @@ struct default_config {
   using features = audio_features<>;                       // audio::feature_extractor
   using turn_tracker = gaze::turn_tracker<100>;            // turn timing, 1 s lookahead
   using aversion = gaze::net_aversion_policy<models::aversion_v1>;  // the trained default model
-  // gaze::planner with the minimum bout durations calibrated for aversion_v1 (1.7 s focus,
+  // gaze::planner with the minimum bout durations calibrated for aversion_v1 (1.2 s focus,
   // 0.9 s aversion at 100 Hz: models/recipes/calibrate_dwell.py, models/data/dwell_fit.json)
   template <class Scene>
-  using planner = s3_planner<Scene, gaze::dwell_state_machine<170, 90>>;
+  using planner = s3_planner<Scene, gaze::dwell_state_machine<120, 90>>;
   using animator = s3_animator<>;                          // motion::gaze_controller: IK, motion, blinks, gestures
   using rhythm = net_rhythm<models::rhythm_v1>;            // trained network + teacher drift
 };
