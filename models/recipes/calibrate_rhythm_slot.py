@@ -10,8 +10,8 @@ The slot = network (audio only) x per-axis gain + speech events (yaw / roll) + d
     (correlation with the target >= 0.5), else 1. The targets are the teacher's speech-locked
     layers the network was trained on (dump_features' x_head_events.npy). An MSE regression
     shrinks its output towards the mean by about its correlation; the gain restores the spread.
-    Yaw and roll: the teacher draws their signs at random, the network's output is uncorrelated
-    with them (r ~ 0), so there is nothing to scale: gain 1, and they come from the event layer;
+    All three axes are predicted since the head teacher's visual-prosody layer (yaw and roll from
+    intonation and loudness); the random-sign yaw / roll parts of its nods come from the event layer;
  3. Nelder-Mead (fixed seeds: common random numbers) over the drift time constant, the drift sd
     per axis while speaking (the listening sds keep the teacher's listening / speaking ratios), the
     yaw / roll share of the peak movements and of the phrase-final movements (their pitch part is

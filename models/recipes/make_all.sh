@@ -5,8 +5,8 @@
 #
 # Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=/work/corpus-build)
 # Environment: BUILD (cmake build dir with the s3gaze tool; default /work/build-models),
-#   DIALOGUES (36 x 300 s = 3 h), AVERSION_BUDGET_MIN (45), RHYTHM_BUDGET_MIN (30 + 22),
-#   THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers (prints new defaults for
+#   DIALOGUES (36) x DIALOGUE_SECONDS (300) = 3 h, AVERSION_BUDGET_MIN (45), RHYTHM_BUDGET_MIN (30)
+#   and RHYTHM_CONT_BUDGET_MIN (22) for the two rhythm stages, THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers (prints new defaults for
 #   teacher.hpp: the statistical variant on synthetic timing, then the cue variant on the
 #   corpus's voice activity, and stops there).
 # The shipped weights (models/data/*.json) came from exactly these commands on this machine
@@ -20,6 +20,8 @@ BUILD=${BUILD:-/work/build-models}
 DIALOGUES=${DIALOGUES:-36}
 AV_BUDGET=${AVERSION_BUDGET_MIN:-45}
 RH_BUDGET=${RHYTHM_BUDGET_MIN:-30}
+RH_CONT_BUDGET=${RHYTHM_CONT_BUDGET_MIN:-22}
+SECONDS_PER_DIALOGUE=${DIALOGUE_SECONDS:-300}
 THREADS=${THREADS:-2}
 PY=/usr/bin/python3
 mkdir -p "$WORK/corpus" "$WORK/dump"
@@ -32,7 +34,7 @@ fi
 cmake --build "$BUILD" --target s3gaze_tool -j2
 TOOL="$BUILD/bin/s3gaze"
 
-$PY "$ROOT/models/recipes/make_corpus.py" --out "$WORK/corpus" --dialogues "$DIALOGUES" --seconds 300 --seed 1 --jobs 2
+$PY "$ROOT/models/recipes/make_corpus.py" --out "$WORK/corpus" --dialogues "$DIALOGUES" --seconds "$SECONDS_PER_DIALOGUE" --seed 1 --jobs 2
 
 for d in "$WORK"/corpus/d*; do
   b=$(basename "$d")
@@ -59,10 +61,10 @@ $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$R
 $PY "$ROOT/models/recipes/calibrate_dwell.py" --dumps "$WORK/dump"
 # Rhythm: a first run, then a continuation at a lower learning rate (as the shipped model).
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$WORK/rhythm_stage1.json" \
-  --metrics "$WORK/rhythm_stage1_metrics.json" --epochs 6 --budget-min "$RH_BUDGET" --threads 1
+  --metrics "$WORK/rhythm_stage1_metrics.json" --epochs 6 --budget-min "$RH_BUDGET" --threads "$THREADS"
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/rhythm_v1.json" \
   --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --init "$WORK/rhythm_stage1.json" --epochs 3 --lr 0.002 \
-  --budget-min 22 --threads "$THREADS"
+  --budget-min "$RH_CONT_BUDGET" --threads "$THREADS"
 # The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training
 # tracks; paste its printed defaults into include/s3gaze/pipeline/rhythm_slot.hpp if they changed
 # (tests/models/test_rhythm_slot.cpp checks that header and models/data/rhythm_slot_fit.json agree).

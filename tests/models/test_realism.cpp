@@ -14,12 +14,13 @@
 // event layer + the drift layer; models/data/rhythm_slot_fit.json) on each agent's own audio
 // features, against CALIBRATION.md §5.
 //
-// Three test cases: gaze vs §1 and the slot's head motion vs §5 must pass (measured on this
-// dialogue: focus 0.671, speaking 0.657, listening 0.726, bout medians 1.67 / 0.96 s, onset dip
-// 0.153, end rise 0.146; every §5 check of the slot). KNOWN GAP: the third, the rhythm network
-// alone, is tagged [!mayfail]: agent b's median head speed is 0.47 deg/s (0.5 asked). It runs
-// in CI and prints every check, but its miss does not fail the build (docs/models.md, "What is
-// left").
+// Four test cases: gaze vs §1, the slot's head motion vs §5 and the network alone over the
+// whole dialogue (not static on any axis) must pass (measured on this dialogue: focus 0.671,
+// speaking 0.657, listening 0.726, bout medians 1.67 / 0.96 s, onset dip 0.153, end rise 0.146;
+// every §5 check of the slot). KNOWN GAP: the fourth, the network alone on the agents' talking
+// turns against every §5 check, is tagged [!mayfail] (speed p99 and the per-turn speed-energy
+// r miss). It runs in CI and prints every check, but its misses do not fail the build
+// (docs/models.md, "What is left").
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -122,13 +123,14 @@ std::vector<gaze::speech_interval> speech_of(const nlohmann::json& spk) {
   return v;
 }
 
-// The rhythm slot (pipeline::net_rhythm with its calibrated layers) and the network alone
-// (drift_enabled = false) on agent s's own audio features of the dialogue.
-struct head_run {
-  motion::head_stats slot, net;
+// The rhythm slot (pipeline::net_rhythm with its calibrated layers) or the network alone
+// (drift_enabled = false) on agent s's own audio features of the dialogue: the head track and
+// the speech energy, one value per feature frame.
+struct head_track {
+  std::vector<motion::head_offset> h;
+  std::vector<float> energy_db;
 };
-head_run run_heads(const std::string& dir, int s) {
-  const double fps = 100.0;
+head_track run_head(const std::string& dir, int s, bool network_alone) {
   auto w = io::read_wav_16k(dir + (s == 0 ? "/a.wav" : "/b.wav"));
   REQUIRE(w);
   auto fx = std::make_unique<audio::feature_extractor<>>();
@@ -143,33 +145,96 @@ head_run run_heads(const std::string& dir, int s) {
   while (fx->pull(f)) ff.push_back(f);
   REQUIRE(ff.size() > 59000);
   auto slot = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
-  auto net_only = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
-  net_only->drift_enabled = false;
+  slot->drift_enabled = !network_alone;
   slot->reset(77 + s);
-  net_only->reset(77 + s);
   const std::size_t lead = pipeline::net_rhythm<models::rhythm_v1>::k_lookahead_frames;
-  std::vector<motion::head_offset> h(ff.size()), hn(ff.size());
-  std::vector<float> e(ff.size());
+  head_track out;
+  out.h.resize(ff.size());
+  out.energy_db.resize(ff.size());
   for (std::size_t k = 0; k < ff.size() + lead; ++k) {
-    const audio::feature_frame& x = k < ff.size() ? ff[k] : ff.back();
-    slot->push_ahead(x);
-    net_only->push_ahead(x);
+    slot->push_ahead(k < ff.size() ? ff[k] : ff.back());
     if (k >= lead) {
       const std::size_t t = k - lead;
-      float o[3] = {0, 0, 0}, on[3] = {0, 0, 0};
+      float o[3] = {0, 0, 0};
       slot->step(ff[t], o);
-      net_only->step(ff[t], on);
-      h[t] = {o[0], o[1], o[2]};
-      hn[t] = {on[0], on[1], on[2]};
-      e[t] = ff[t].energy_db;
+      out.h[t] = {o[0], o[1], o[2]};
+      out.energy_db[t] = ff[t].energy_db;
     }
   }
-  std::vector<float> sc(3 * (ff.size() + 2));
-  head_run out;
-  REQUIRE(motion::compute_head_stats(h, e, fps, sc, out.slot) == status::ok);
-  REQUIRE(motion::compute_head_stats(hn, e, fps, sc, out.net) == status::ok);
   return out;
 }
+
+// §5 statistics of a whole track.
+motion::head_stats stats_of(const head_track& T) {
+  std::vector<float> sc(3 * (T.h.size() + 2));
+  motion::head_stats st;
+  REQUIRE(motion::compute_head_stats(T.h, T.energy_db, 100.0, sc, st) == status::ok);
+  return st;
+}
+
+// §5 measured talking clips (6 clips of 3 speakers, 102 s, the median over clips for the
+// spread): the same here over the agent's own turns of at least 5 s (gaze::segment_turns of
+// the corpus's exact speech times), each turn a clip, every statistic the median over clips.
+motion::head_stats talking_stats(const head_track& T, const std::vector<gaze::speech_interval>& turns,
+                                 std::size_t& n_clips) {
+  std::vector<double> v[9];
+  std::vector<float> sc(3 * (T.h.size() + 2));
+  for (const auto& tu : turns) {
+    if (tu.end_s - tu.start_s < 5.0) continue;
+    const std::size_t k0 = static_cast<std::size_t>(tu.start_s * 100.0);
+    const std::size_t k1 = std::min(T.h.size(), static_cast<std::size_t>(tu.end_s * 100.0));
+    if (k1 <= k0 + 500) continue;
+    motion::head_stats st;
+    REQUIRE(motion::compute_head_stats(span<const motion::head_offset>(T.h.data() + k0, k1 - k0),
+                                       span<const float>(T.energy_db.data() + k0, k1 - k0), 100.0, sc, st) ==
+            status::ok);
+    const double x[9] = {st.sd_deg[0], st.sd_deg[1], st.sd_deg[2], st.speed_p50, st.speed_p90, st.speed_p99,
+                          st.autocorr_1e_s, st.best_r, st.best_lag_s};
+    for (int i = 0; i < 9; ++i) v[i].push_back(x[i]);
+  }
+  n_clips = v[0].size();
+  REQUIRE(n_clips >= 5);
+  auto med = [](std::vector<double> a) {
+    std::sort(a.begin(), a.end());
+    return a[a.size() / 2];
+  };
+  motion::head_stats m;
+  for (int a = 0; a < 3; ++a) m.sd_deg[a] = med(v[a]);
+  m.speed_p50 = med(v[3]);
+  m.speed_p90 = med(v[4]);
+  m.speed_p99 = med(v[5]);
+  m.autocorr_1e_s = med(v[6]);
+  m.best_r = med(v[7]);
+  m.best_lag_s = med(v[8]);
+  return m;
+}
+
+// The §5 checks (tolerances as for the head teacher in test_teachers.cpp): per-axis spread
+// inside the clip ranges (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg); speed percentiles
+// within a factor 1.5 of 6.8 / 18.3 / 41.6 deg/s (speakers differ by about 3x); autocorrelation
+// below 1/e after 0.3-1.0 s (about 0.6 s); speed correlating positively with the energy.
+void check_section5(const motion::head_stats& H) {
+  CHECK(H.sd_deg[0] > 1.1);
+  CHECK(H.sd_deg[0] < 2.9);
+  CHECK(H.sd_deg[1] > 1.3);
+  CHECK(H.sd_deg[1] < 8.3);
+  CHECK(H.sd_deg[2] > 1.5);
+  CHECK(H.sd_deg[2] < 7.2);
+  CHECK(H.speed_p50 > 6.8 / 1.5);
+  CHECK(H.speed_p50 < 6.8 * 1.5);
+  CHECK(H.speed_p90 > 18.3 / 1.5);
+  CHECK(H.speed_p90 < 18.3 * 1.5);
+  CHECK(H.speed_p99 > 41.6 / 1.5);
+  CHECK(H.speed_p99 < 41.6 * 1.5);
+  CHECK(H.autocorr_1e_s > 0.3);
+  CHECK(H.autocorr_1e_s < 1.0);
+  CHECK(H.best_r > 0.1);
+}
+
+#define S3GAZE_HEAD_INFO(label, H)                                                                              \
+  INFO(label << ": sd " << H.sd_deg[0] << " " << H.sd_deg[1] << " " << H.sd_deg[2] << " deg; speed p50/p90/p99 "  \
+             << H.speed_p50 << " " << H.speed_p90 << " " << H.speed_p99 << " deg/s; 1/e " << H.autocorr_1e_s       \
+             << " s; speed-energy r " << H.best_r << " at lag " << H.best_lag_s << " s")
 
 }  // namespace
 
@@ -253,52 +318,50 @@ TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION 
 
 TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot's head motion vs CALIBRATION §5",
           "[models][realism]") {
+  // What the pipeline animates, over the whole dialogue (talking and listening).
   const std::string dir = dialogue_dir();
   for (int s = 0; s < 2; ++s) {
-    const head_run H = run_heads(dir, s);
-    INFO("agent " << s << ": sd " << H.slot.sd_deg[0] << " " << H.slot.sd_deg[1] << " " << H.slot.sd_deg[2] << " deg; speed p50/p90/p99 "
-                  << H.slot.speed_p50 << " " << H.slot.speed_p90 << " " << H.slot.speed_p99 << " deg/s; 1/e " << H.slot.autocorr_1e_s
-                  << " s; speed-energy r " << H.slot.best_r << " at lag " << H.slot.best_lag_s << " s | network alone: sd "
-                  << H.net.sd_deg[0] << " " << H.net.sd_deg[1] << " " << H.net.sd_deg[2] << ", speed p50/p90 " << H.net.speed_p50
-                  << " " << H.net.speed_p90 << ", r " << H.net.best_r << " at lag " << H.net.best_lag_s);
-    // §5 clip ranges of the per-axis spread (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg).
-    CHECK(H.slot.sd_deg[0] > 1.1);
-    CHECK(H.slot.sd_deg[0] < 2.9);
-    CHECK(H.slot.sd_deg[1] > 1.3);
-    CHECK(H.slot.sd_deg[1] < 8.3);
-    CHECK(H.slot.sd_deg[2] > 1.5);
-    CHECK(H.slot.sd_deg[2] < 7.2);
-    // Speed percentiles within a factor 1.5 of §5 (6.8 / 18.3 / 41.6 deg/s), as for the teacher.
-    CHECK(H.slot.speed_p50 > 6.8 / 1.5);
-    CHECK(H.slot.speed_p50 < 6.8 * 1.5);
-    CHECK(H.slot.speed_p90 > 18.3 / 1.5);
-    CHECK(H.slot.speed_p90 < 18.3 * 1.5);
-    CHECK(H.slot.speed_p99 > 41.6 / 1.5);
-    CHECK(H.slot.speed_p99 < 41.6 * 1.5);
-    // Time scale: autocorrelation below 1/e after 0.3-1.0 s (§5: about 0.6 s).
-    CHECK(H.slot.autocorr_1e_s > 0.3);
-    CHECK(H.slot.autocorr_1e_s < 1.0);
-    CHECK(H.slot.best_r > 0.1);  // speed correlates positively with the speech energy
+    const motion::head_stats H = stats_of(run_head(dir, s, false));
+    S3GAZE_HEAD_INFO("agent " << s << " rhythm slot, whole dialogue", H);
+    check_section5(H);
   }
 }
 
-TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone is not static",
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone moves on every axis with the speech",
+          "[models][realism]") {
+  // The network's own output (no seeded layers; its calibrated per-axis gain applies) over the
+  // whole dialogue is not a static mean: a spread on every axis (it learned the head teacher's
+  // speech-driven yaw and roll, not only its pitch nods), a velocity distribution not
+  // concentrated at zero, and a speed that follows the speech energy.
+  const std::string dir = dialogue_dir();
+  for (int s = 0; s < 2; ++s) {
+    const motion::head_stats W = stats_of(run_head(dir, s, true));
+    S3GAZE_HEAD_INFO("agent " << s << " network alone, whole dialogue", W);
+    for (int a = 0; a < 3; ++a) CHECK(W.sd_deg[a] > 0.8);
+    CHECK(W.speed_p50 > 1.0);
+    CHECK(W.speed_p90 > 6.0);
+    CHECK(W.best_r > 0.3);
+  }
+}
+
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone on talking turns vs CALIBRATION §5",
           "[models][realism][!mayfail]") {
-  // KNOWN GAP: agent b's median speed is 0.47 deg/s (0.5 asked): the network learns the
-  // teacher's pitch (r 0.71) but hardly its random-sign yaw and roll, so it is nearly still
-  // while the agent is silent. The slot (previous test) adds the calibrated event and drift
-  // layers and meets every §5 check.
+  // KNOWN GAP (docs/models.md, "What is left"): the network's own output on the agent's talking
+  // turns, as §5 measured talking clips. Measured: spreads and speed p50 / p90 inside §5, but the
+  // speed p99 is 22.6 / 23.6 deg/s (27.7 asked: an MSE regressor smooths the fastest
+  // movements), the per-turn speed-energy r is 0.100 / 0.095 (0.1 asked) and agent a's pitch
+  // sd 1.099 deg (1.1). The slot (above) adds the calibrated event and drift layers and meets
+  // every §5 check.
   const std::string dir = dialogue_dir();
+  const nlohmann::json timing = read_json(dir + "/timing.json");
   for (int s = 0; s < 2; ++s) {
-    const head_run H = run_heads(dir, s);
-    INFO("agent " << s << " network alone: sd " << H.net.sd_deg[0] << " " << H.net.sd_deg[1] << " " << H.net.sd_deg[2]
-                  << ", speed p50/p90 " << H.net.speed_p50 << " " << H.net.speed_p90 << ", r " << H.net.best_r
-                  << " at lag " << H.net.best_lag_s);
-    CHECK(H.net.best_r > 0.1);  // its speed correlates positively with the speech energy
-    // The network is not a static mean: its own motion has a spread and a speed.
-    CHECK(H.net.sd_deg[0] > 0.3);
-    CHECK(H.net.speed_p50 > 0.5);
-    CHECK(H.net.speed_p90 > 3.0);
+    const head_track T = run_head(dir, s, true);
+    const auto own = speech_of(timing.at("speakers").at(s)), par = speech_of(timing.at("speakers").at(1 - s));
+    std::vector<gaze::speech_interval> turns(own.size() + 1);
+    turns.resize(gaze::segment_turns(own, par, turns));
+    std::size_t clips = 0;
+    const motion::head_stats H = talking_stats(T, turns, clips);
+    S3GAZE_HEAD_INFO("agent " << s << " network alone, median over " << clips << " own turns >= 5 s", H);
+    check_section5(H);
   }
 }
-

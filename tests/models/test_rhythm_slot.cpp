@@ -140,7 +140,7 @@ TEST_CASE("rhythm slot: deterministic for a seed, independent of the push-ahead 
   a->reset(6);
   const std::vector<float> od = run(*a, ff, slot_t::k_lookahead_frames);
   CHECK(std::memcmp(oa.data(), od.data(), oa.size() * sizeof(float)) != 0);
-  // It moves: non-zero spread on every axis (yaw and roll come from the seeded layers).
+  // It moves: non-zero spread on every axis (the network and the seeded layers).
   for (int ax = 0; ax < 3; ++ax) {
     double s = 0, s2 = 0;
     for (std::size_t t = 0; t < ff.size(); ++t) {

@@ -9,7 +9,15 @@
 //      (pitch down, then back) with small yaw/roll components, leading the energy peak by
 //      lead_s (CALIBRATION.md §5: the head leads the energy by about 0.18 s);
 //      phrase-final movements (a slower tilt/turn) at the end of a speech run;
-//   3. listener nods at the partner's phrase ends.
+//   3. listener nods at the partner's phrase ends;
+//   4. visual prosody: while the agent speaks, yaw follows its intonation (f0 in semitones
+//      above the speaker's running reference) and roll its intonation and loudness (energy
+//      above the running speech level), through a critically damped smoother, returning to
+//      neutral in silence. Head motion tracks f0 and amplitude in real talkers (Yehia, Kuratate
+//      and Vatikiotis-Bateson 2002; Munhall et al. 2004); here it makes yaw and roll a function
+//      of the audio, which a network can learn (the signs of the yaw/roll parts of layer 2 are
+//      random). The layer depends on audio up to contour_advance_s after the frame (0.15 s,
+//      inside the rhythm network's 0.16 s lookahead).
 // Parameters are set so that the output over long synthetic dialogues lands inside §5
 // (per-axis sd pitch 1.5 / yaw 2.8 / roll 2.5 deg within the clip ranges, pitch+yaw speed
 // p50 6.8, p90 18.3, p99 41.6 deg/s, autocorrelation 1/e after ~0.6 s, speed-energy
@@ -69,6 +77,16 @@ struct head_teacher_params {
   double phrase_final_amp_deg = 2.0, phrase_final_s = 0.6;
   // Listener nods at the partner's phrase ends.
   double p_listener_nod = 0.35, listener_nod_amp_deg = 2.0;
+  // Visual prosody (layer 4). Semitones above the running f0 reference (layer 2's slow EMA of
+  // log f0) and dB above the running speech level, each clipped; held through unvoiced frames
+  // of a speech run, 0 outside speech.
+  double contour_yaw_deg_per_st = 2.2;
+  double contour_roll_deg_per_st = 1.6;
+  double contour_roll_deg_per_db = 0.8;
+  double contour_st_clip = 4.0, contour_db_clip = 12.0;
+  double contour_level_rate = 0.005;   ///< EMA rate (per speech frame at 100 fps) of the level
+  double contour_tau_yaw_s = 0.25, contour_tau_roll_s = 0.3;  ///< per pole of the smoother
+  double contour_advance_s = 0.15;     ///< output at t uses audio up to t + this
 };
 
 namespace detail {
@@ -223,6 +241,51 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
       // Fastest point of the down stroke (its middle) at peak - lead.
       const double t0 = k / fps - p.lead_s - 0.5 * p.nod_down_s;
       detail::add_pulse(out, fps, t0, p.nod_down_s, p.nod_hold_s, p.nod_up_s, amp, amp * dy, amp * dr);
+    }
+  }
+  // ---- 4. visual prosody -------------------------------------------------------------
+  {
+    const long adv = static_cast<long>(std::lround(p.contour_advance_s * fps));
+    const double ay = det_exp(-1.0 / (fps * p.contour_tau_yaw_s));
+    const double ar = det_exp(-1.0 / (fps * p.contour_tau_roll_s));
+    const double level_rate = 1.0 - det_exp(-p.contour_level_rate * 100.0 / fps);
+    const double f0_rate = 1.0 - det_exp(-0.01 * 100.0 / fps);
+    double lref = 0.0, eref = 0.0, st = 0.0;
+    bool have_level = false;
+    double y1 = 0.0, y2 = 0.0, r1 = 0.0, r2 = 0.0;
+    for (long k = 0; k < static_cast<long>(n) + adv; ++k) {
+      double ty = 0.0, tr = 0.0;
+      if (k < static_cast<long>(n)) {
+        const prosody_frame& f = in[static_cast<std::size_t>(k)];
+        if (f.voiced && f.f0_hz > 40.f) {
+          const double lf = det_log(static_cast<double>(f.f0_hz));
+          lref = lref == 0.0 ? lf : lref + f0_rate * (lf - lref);
+          st = clamp(12.0 * (lf - lref) / 0.69314718055994530942, -p.contour_st_clip, p.contour_st_clip);
+        }
+        if (f.speaking) {
+          const double e = static_cast<double>(f.energy_db);
+          if (!have_level) {
+            eref = e;
+            have_level = true;
+          } else {
+            eref += level_rate * (e - eref);
+          }
+          const double de = clamp(e - eref, -p.contour_db_clip, p.contour_db_clip);
+          ty = p.contour_yaw_deg_per_st * st;
+          tr = p.contour_roll_deg_per_st * st + p.contour_roll_deg_per_db * de;
+        } else {
+          st = 0.0;
+        }
+      }
+      y1 = ay * y1 + (1.0 - ay) * ty;
+      y2 = ay * y2 + (1.0 - ay) * y1;
+      r1 = ar * r1 + (1.0 - ar) * tr;
+      r2 = ar * r2 + (1.0 - ar) * r1;
+      const long j = k - adv;
+      if (j >= 0) {
+        out[static_cast<std::size_t>(j)].yaw += static_cast<float>(deg2rad(y2));
+        out[static_cast<std::size_t>(j)].roll += static_cast<float>(deg2rad(r2));
+      }
     }
   }
   return status::ok;

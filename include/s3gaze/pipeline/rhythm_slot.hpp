@@ -4,17 +4,16 @@
 // (default models::rhythm_v1) + two seeded layers for what the network cannot predict:
 //   * the network maps the agent's own audio features (motion/rhythm_features.hpp; no
 //     transcript cues: the default model is trained audio-only) to the speech-locked head
-//     movements it was distilled from (the nods at energy peaks and the phrase-final
-//     movements of motion/head_teacher.hpp, layers 2 and 3). Trained with an MSE loss it
-//     shrinks them (its pitch spread is below the teacher's) and it learned almost no yaw or
-//     roll (the teacher draws their signs at random, so they are unpredictable from audio).
-//     Its output is scaled per axis by k_rhythm_slot_gain (head().params.output_scale):
-//     variance matching on the training corpus, sd(teacher) / sd(network) where the network
-//     predicts the axis (pitch: r 0.71, gain 1.0656), 1 elsewhere (yaw, roll: r < 0.01);
+//     movements it was distilled from (motion/head_teacher.hpp: the nods at energy peaks, the
+//     phrase-final movements, and the visual-prosody layer, yaw and roll following intonation
+//     and loudness). Trained with an MSE loss it shrinks them, so its output is scaled per axis
+//     by k_rhythm_slot_gain (head().params.output_scale): variance matching on the training
+//     corpus, sd(teacher) / sd(network) where the network predicts the axis (r >= 0.5; pitch
+//     r 0.70, yaw 0.59, roll 0.68);
 //   * speech events (rhythm_events): the teacher's cue law for nods and phrase-final
 //     movements (prominent energy peaks of own speech, f0 accents, ends of speech runs) run
 //     causally on the same audio features, adding what the network cannot learn: the yaw and
-//     roll components with random signs, and in pitch the residual of the teacher's down nods
+//     roll components the teacher gives them with random signs, and in pitch the residual of the teacher's down nods
 //     around their expectation (zero mean; the network predicts the expectation). Each
 //     movement starts as soon as the slot's lookahead lets it see its cue (a peak needs 0.15 s
 //     of audio after it), i.e. at the peak rather than 0.29 s before it as in the teacher: the
@@ -27,9 +26,9 @@
 // The defaults (k_rhythm_slot_gain, rhythm_slot_drift(), rhythm_slot_events()) are fitted by
 // models/recipes/calibrate_rhythm_slot.py on the training corpus (never on held-out speech) to
 // CALIBRATION.md §5; the result is models/data/rhythm_slot_fit.json (tests/models/
-// test_rhythm_slot.cpp checks that the two agree). The fit leaves pitch without drift (the
-// network and the pitch residual already exceed §5's pitch spread), so while the agent
-// listens its pitch is the network's near-constant output.
+// test_rhythm_slot.cpp checks that the two agree). The fit leaves pitch and roll without drift
+// (the network and the events already reach §5's spread there), so while the agent listens
+// its pitch and roll are the network's near-constant output; yaw drifts.
 // Feeding: the pipeline pushes every feature frame as it arrives (push_ahead, stage 1, which
 // runs k_turn_lookahead_ticks ahead of the decisions) and calls step() when it decides that
 // frame; the network's latency (k_lookahead_frames = 16 frames) is hidden inside the turn
@@ -229,29 +228,30 @@ class rhythm_events {
 // ---- fitted defaults: models/recipes/calibrate_rhythm_slot.py on the training corpus (33 dialogues,
 // 66 tracks of 300 s) -> models/data/rhythm_slot_fit.json; keep the two in step.
 /// Per-axis output gain on the network (pitch, yaw, roll): variance matching, sd(teacher target)
-/// / sd(network) on the training corpus where the network predicts the axis (pitch: r 0.71);
-/// yaw and roll are uncorrelated with the teacher's (r < 0.01), so they are left at 1.
-inline constexpr double k_rhythm_slot_gain[3] = {1.0656, 1.0, 1.0};
+/// / sd(network) on the training corpus where the network predicts the axis (r >= 0.5; pitch
+/// r 0.70, yaw 0.59, roll 0.68).
+inline constexpr double k_rhythm_slot_gain[3] = {1.2026, 1.4017, 1.1536};
 
 /// The slot's drift layer (the teacher's law; time constant and sds fitted, the listening /
-/// speaking ratios of the teacher kept).
+/// speaking ratios of the teacher kept). The fit leaves pitch and roll without drift (the
+/// network carries them).
 inline motion::head_teacher_params rhythm_slot_drift() noexcept {
   motion::head_teacher_params p;
-  p.drift_tau_s = 0.3642;
+  p.drift_tau_s = 0.3047;
   p.drift_sd_speaking_deg[0] = 0.0;  // pitch
   p.drift_sd_listening_deg[0] = 0.0;
-  p.drift_sd_speaking_deg[1] = 2.456;  // yaw
-  p.drift_sd_listening_deg[1] = 1.5053;
-  p.drift_sd_speaking_deg[2] = 2.2614;  // roll
-  p.drift_sd_listening_deg[2] = 1.4239;
+  p.drift_sd_speaking_deg[1] = 1.7212;  // yaw
+  p.drift_sd_listening_deg[1] = 1.0549;
+  p.drift_sd_speaking_deg[2] = 0.0;  // roll
+  p.drift_sd_listening_deg[2] = 0.0;
   return p;
 }
 
 /// The slot's speech-event layer (the teacher's cue law; yaw / roll shares fitted).
 inline rhythm_event_params rhythm_slot_events() noexcept {
   rhythm_event_params p;
-  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 0.7487;
-  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.4088;
+  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 0.5989;
+  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.3064;
   return p;
 }
 
