@@ -47,7 +47,8 @@ PARAMS = [
     ("lookback_mean_s", 2.3, 0.5, 4.0),
 ]
 
-# The cue teacher (deterministic): name, start (the synthetic-timing fit), lower, upper.
+# The cue teacher (deterministic): name, start (the hand-picked point the corpus fit started from;
+# the fitted values are cue_teacher_params in include/s3gaze/gaze/teacher.hpp), lower, upper.
 PARAMS_CUE = [
     ("cognitive_min_rest_s", 0.6, 0.0, 4.0),
     ("cognitive_offset_s", 0.532, 0.0, 1.2),
