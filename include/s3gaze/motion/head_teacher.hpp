@@ -77,9 +77,9 @@ struct head_teacher_params {
   double phrase_final_amp_deg = 2.0, phrase_final_s = 0.6;
   // Listener nods at the partner's phrase ends.
   double p_listener_nod = 0.35, listener_nod_amp_deg = 2.0;
-  // Visual prosody (layer 4). Semitones above the running f0 reference (layer 2's slow EMA of
-  // log f0) and dB above the running speech level, each clipped; held through unvoiced frames
-  // of a speech run, 0 outside speech.
+  // Visual prosody (layer 4). Semitones above a running f0 reference (an EMA of log f0 over
+  // voiced frames, time constant 1 s of voicing) and dB above the running speech level, each clipped; held
+  // through unvoiced frames of a speech run, 0 outside speech.
   double contour_yaw_deg_per_st = 2.2;
   double contour_roll_deg_per_st = 1.6;
   double contour_roll_deg_per_db = 0.8;
