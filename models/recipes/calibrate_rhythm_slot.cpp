@@ -10,12 +10,16 @@
 //       network pitch, yaw, roll (radians), energy_db, f0_hz, voiced, speech.
 //   eval OUT_DIR SPLIT
 //       Reads parameter lines from stdin ("key=value ..."; keys below) and prints one JSON
-//       line of CALIBRATION.md §5 statistics (motion::compute_head_stats, median over the
-//       300 s tracks) per line. The slot's output is rebuilt from the cached network output
+//       line of CALIBRATION.md §5 statistics per line. §5 measured talking clips, so each
+//       track's statistics are the median of motion::compute_head_stats over the agent's own
+//       turns of at least 5 s (OUT_DIR/dNNNN_x.turn: one byte per frame, 1 inside the agent's
+//       turn, from dump_features' x_turn.npy; the recipe writes them), as
+//       tests/models/test_realism.cpp measures the slot; the line has the median and mean
+//       over tracks. The slot's output is rebuilt from the cached network output
 //       with exactly the slot's arithmetic (gain in double, clamp, float; + speech events;
 //       + drift), so the statistics are the slot's. SPLIT: train (dialogue index % 10 != 9),
 //       held (the training corpus's held-out 10%) or all.
-//   slot CORPUS_DIR SPLIT key=value ...
+//   slot CORPUS_DIR OUT_DIR SPLIT key=value ...
 //       The real pipeline::net_rhythm with the given parameters end to end from the WAVs
 //       (as tests/models/test_realism.cpp runs it); prints the same JSON line. The recipe
 //       checks that it equals `eval` (the emulation is exact).
@@ -172,14 +176,44 @@ void run_slot(slot_t& slot, const std::vector<audio::feature_frame>& ff, std::ve
   }
 }
 
+// The agent's own-turn mask of a cached track (one byte per frame).
+bool read_turns(const std::string& path, std::size_t n, std::vector<std::uint8_t>& t) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  t.resize(n);
+  in.read(reinterpret_cast<char*>(t.data()), static_cast<std::streamsize>(n));
+  return static_cast<bool>(in) && in.peek() == std::char_traits<char>::eof();
+}
+
 struct stats_acc {
   std::vector<double> col[9];
-  void add(const std::vector<motion::head_offset>& h, const std::vector<float>& e) {
+  /// One track: the median over its own turns of >= 5 s (runs of turn == 1 longer than 500 frames).
+  void add(const std::vector<motion::head_offset>& h, const std::vector<float>& e, const std::vector<std::uint8_t>& turn) {
     std::vector<float> sc(3 * (h.size() + 2));
-    motion::head_stats s;
-    if (motion::compute_head_stats(h, e, 100.0, sc, s) != status::ok) return;
-    const double v[9] = {s.sd_deg[0], s.sd_deg[1], s.sd_deg[2], s.speed_p50, s.speed_p90, s.speed_p99,
-                         s.autocorr_1e_s, s.best_r, s.best_lag_s};
+    std::vector<double> clip[9];
+    for (std::size_t k0 = 0; k0 < h.size();) {
+      if (turn[k0] != 1) {
+        ++k0;
+        continue;
+      }
+      std::size_t k1 = k0;
+      while (k1 < h.size() && turn[k1] == 1) ++k1;
+      motion::head_stats s;
+      if (k1 - k0 > 500 &&
+          motion::compute_head_stats(span<const motion::head_offset>(h.data() + k0, k1 - k0),
+                                     span<const float>(e.data() + k0, k1 - k0), 100.0, sc, s) == status::ok) {
+        const double c[9] = {s.sd_deg[0], s.sd_deg[1], s.sd_deg[2], s.speed_p50, s.speed_p90, s.speed_p99,
+                             s.autocorr_1e_s, s.best_r, s.best_lag_s};
+        for (int i = 0; i < 9; ++i) clip[i].push_back(c[i]);
+      }
+      k0 = k1;
+    }
+    if (clip[0].empty()) return;
+    double v[9];
+    for (int i = 0; i < 9; ++i) {
+      std::sort(clip[i].begin(), clip[i].end());
+      v[i] = clip[i][clip[i].size() / 2];
+    }
     for (int i = 0; i < 9; ++i) col[i].push_back(v[i]);
     const bool ok = v[0] > 1.1 && v[0] < 2.9 && v[1] > 1.3 && v[1] < 8.3 && v[2] > 1.5 && v[2] < 7.2 &&
                     v[3] > 6.8 / 1.5 && v[3] < 6.8 * 1.5 && v[4] > 18.3 / 1.5 && v[4] < 18.3 * 1.5 &&
@@ -306,6 +340,7 @@ void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed
 
 int do_eval(const std::string& cache, const std::string& split) {
   std::vector<std::vector<float>> tracks;
+  std::vector<std::vector<std::uint8_t>> turns;
   std::vector<std::string> names;
   std::vector<std::string> ds;
   for (const auto& e : fs::directory_iterator(cache)) {
@@ -322,7 +357,14 @@ int do_eval(const std::string& cache, const std::string& split) {
       std::fprintf(stderr, "calibrate_rhythm_slot: cannot read %s\n", n.c_str());
       return 2;
     }
+    std::vector<std::uint8_t> t;
+    if (!read_turns(cache + "/" + n.substr(0, 7) + ".turn", v.size() / 7, t)) {
+      std::fprintf(stderr, "calibrate_rhythm_slot: no turn mask of %s frames for %s\n", std::to_string(v.size() / 7).c_str(),
+                   n.c_str());
+      return 2;
+    }
     tracks.push_back(std::move(v));
+    turns.push_back(std::move(t));
     names.push_back(n);
   }
   if (tracks.empty()) return 2;
@@ -338,14 +380,15 @@ int do_eval(const std::string& cache, const std::string& split) {
     std::vector<float> e;
     for (std::size_t i = 0; i < tracks.size(); ++i) {
       emulate(st, tracks[i], st.seed + i, h, e);
-      acc.add(h, e);
+      acc.add(h, e, turns[i]);
     }
     acc.print();
   }
   return 0;
 }
 
-int do_slot(const std::string& corpus, const std::string& split, const std::vector<std::string>& toks) {
+int do_slot(const std::string& corpus, const std::string& cache, const std::string& split,
+            const std::vector<std::string>& toks) {
   settings st;
   if (!parse(st, toks)) return 2;
   auto slot = std::make_unique<slot_t>();
@@ -363,7 +406,13 @@ int do_slot(const std::string& corpus, const std::string& split, const std::vect
       run_slot(*slot, ff, h);
       std::vector<float> e(ff.size());
       for (std::size_t k = 0; k < ff.size(); ++k) e[k] = ff[k].energy_db;
-      acc.add(h, e);
+      std::vector<std::uint8_t> t;
+      const std::string tn = cache + "/" + d + (s == 0 ? "_a.turn" : "_b.turn");
+      if (!read_turns(tn, ff.size(), t)) {
+        std::fprintf(stderr, "calibrate_rhythm_slot: no turn mask of %zu frames in %s\n", ff.size(), tn.c_str());
+        return 2;
+      }
+      acc.add(h, e, t);
     }
   }
   acc.print();
@@ -375,9 +424,9 @@ int do_slot(const std::string& corpus, const std::string& split, const std::vect
 int main(int argc, char** argv) {
   if (argc >= 4 && std::strcmp(argv[1], "cache") == 0) return do_cache(argv[2], argv[3]);
   if (argc >= 4 && std::strcmp(argv[1], "eval") == 0) return do_eval(argv[2], argv[3]);
-  if (argc >= 4 && std::strcmp(argv[1], "slot") == 0)
-    return do_slot(argv[2], argv[3], std::vector<std::string>(argv + 4, argv + argc));
+  if (argc >= 5 && std::strcmp(argv[1], "slot") == 0)
+    return do_slot(argv[2], argv[3], argv[4], std::vector<std::string>(argv + 5, argv + argc));
   std::fprintf(stderr,
-               "usage: calibrate_rhythm_slot cache CORPUS OUT | eval OUT SPLIT < params | slot CORPUS SPLIT k=v ...\n");
+               "usage: calibrate_rhythm_slot cache CORPUS OUT | eval OUT SPLIT < params | slot CORPUS OUT SPLIT k=v ...\n");
   return 2;
 }

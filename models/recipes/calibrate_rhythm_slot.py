@@ -10,13 +10,15 @@ The slot = network (audio only) x per-axis gain + speech events (yaw / roll) + d
     (correlation with the target >= 0.5), else 1. The targets are the teacher's speech-locked
     layers the network was trained on (dump_features' x_head_events.npy). An MSE regression
     shrinks its output towards the mean by about its correlation; the gain restores the spread.
-    All three axes are predicted since the head teacher's visual-prosody layer (yaw and roll from
+    The fit (3.) then scales each axis's gain by a factor in 0.3-1.5. All three axes are predicted since the head teacher's visual-prosody layer (yaw and roll from
     intonation and loudness); the random-sign yaw / roll parts of its nods come from the event layer;
  3. Nelder-Mead (fixed seeds: common random numbers) over the drift time constant, the drift sd
     per axis while speaking (the listening sds keep the teacher's listening / speaking ratios), the
     yaw / roll share of the peak movements and of the phrase-final movements (their pitch part is
-    the teacher's, as a residual around the network's prediction: not fitted), minimising the
-    squared log error of the slot's section-5 statistics (mean over the 300 s training tracks:
+    the teacher's, as a residual around the network's prediction), the peak movements' size and
+    the factor on each axis's gain, minimising the
+    squared log error of the slot's section-5 statistics (each 300 s training track's median over
+    the agent's own turns of >= 5 s, as section 5 measured talking clips; mean over tracks:
     sd per axis, speed p50 / p90 / p99, autocorrelation time) against the section-5 values;
  4. reports the result on the training corpus's held-out 10% (not used by the fit), checks that
     the real slot (end to end from the WAVs) gives exactly the evaluator's statistics, and writes
@@ -24,7 +26,7 @@ The slot = network (audio only) x per-axis gain + speech events (yaw / roll) + d
 The realism dialogue of tests/models (corpus seed 9001, held-out voices) is never used.
 
 Usage: /usr/bin/python3 models/recipes/calibrate_rhythm_slot.py [--corpus /work/corpus]
-       [--dumps /work/dump] [--work /work/rhythm-slot-fit] [--iters 120]
+       [--dumps /work/dump] [--work /work/rhythm-slot-fit] [--iters 250]
 """
 import argparse
 import json
@@ -52,6 +54,12 @@ PARAMS = [
     ("drift_sd_speaking_r", 2.7, 0.0, 8.0),
     ("ev_nod_yr", 0.35, 0.0, 3.0),   # nod_axis_sd yaw = roll
     ("ev_pf_yr", 0.8, 0.0, 3.0),     # phrase_final_axis_sd yaw = roll
+    # A factor on each axis's variance-matched gain, and the size of the peak movements: the
+    # network's talking-turn motion is too steady for section 5 (speed p50 above 10 deg/s at
+    # gain 1 with p99 near 31: the teacher's intonation-following layer moves all the time),
+    # so the fit trades some of it for the bursts of the event layer and the drift.
+    ("gs_p", 1.0, 0.3, 1.5), ("gs_y", 1.0, 0.3, 1.5), ("gs_r", 1.0, 0.3, 1.5),
+    ("ev_nod_amp_deg", 1.9, 0.5, 6.0),
 ]
 SEED = 77
 
@@ -64,8 +72,9 @@ def build(exe):
 
 
 def settings(x, gain):
-    s = {f"gain_{a}": g for a, g in zip(("pitch", "yaw", "roll"), gain)}
     v = {n: float(np.clip(xi, lo, hi)) for (n, _, lo, hi), xi in zip(PARAMS, x)}
+    s = {f"gain_{a}": g * v["gs_" + a[0]] for a, g in zip(("pitch", "yaw", "roll"), gain)}
+    s["ev_nod_amp_deg"] = v["ev_nod_amp_deg"]
     s["drift_tau_s"] = v["drift_tau_s"]
     for i, c in enumerate("pyr"):
         sp = v[f"drift_sd_speaking_{c}"]
@@ -142,6 +151,20 @@ def nelder_mead(f, x0, step, iters):
     return pts[i], vals[i]
 
 
+def write_turns(cache, dumps):
+    """The agents' own-turn masks (dump_features x_turn.npy == 1) next to the cached tracks, one
+    byte per frame: the evaluator measures section 5 on own turns of >= 5 s, as section 5
+    measured talking clips and as tests/models/test_realism.cpp measures the slot."""
+    for f in sorted(os.listdir(cache)):
+        if not (f.startswith("d") and f.endswith(".npy")):
+            continue
+        n = len(np.load(os.path.join(cache, f), mmap_mode="r"))
+        t = np.load(os.path.join(dumps, f[:5], f"{f[6]}_turn.npy"))
+        if len(t) != n:
+            sys.exit(f"{f}: {n} cached frames but {len(t)} turn frames")
+        (t == 1).astype(np.uint8).tofile(os.path.join(cache, f[:7] + ".turn"))
+
+
 def gains(cache, dumps):
     """Variance matching per axis on the training split (see the module comment)."""
     pred, true = [], []
@@ -184,7 +207,7 @@ def main():
     ap.add_argument("--corpus", default="/work/corpus")
     ap.add_argument("--dumps", default="/work/dump")
     ap.add_argument("--work", default="/work/rhythm-slot-fit")
-    ap.add_argument("--iters", type=int, default=120)
+    ap.add_argument("--iters", type=int, default=250)
     ap.add_argument("--out", default=os.path.join(ROOT, "models", "data", "rhythm_slot_fit.json"))
     a = ap.parse_args()
     t0 = time.time()
@@ -193,6 +216,7 @@ def main():
     build(exe)
     cache = os.path.join(a.work, "cache")
     subprocess.check_call([exe, "cache", a.corpus, cache], stderr=subprocess.DEVNULL)
+    write_turns(cache, a.dumps)
     gain_rows, n_tracks, n_frames = gains(cache, a.dumps)
     gain = [g["gain"] for g in gain_rows]
     print(json.dumps(gain_rows), flush=True)
@@ -210,7 +234,7 @@ def main():
         return e
 
     x0 = [p[1] for p in PARAMS]
-    step = [0.1, 0.3, 0.8, 0.8, 0.3, 0.3]
+    step = [0.1, 0.3, 0.8, 0.8, 0.3, 0.3, 0.2, 0.2, 0.2, 0.5]
     x, fx = nelder_mead(f, x0, step, a.iters)
     # Rounded to 4 decimals (what rhythm_slot.hpp carries); the statistics below are of these values.
     best = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in settings(x, gain).items()}
@@ -220,7 +244,7 @@ def main():
     held = held_ev(best)
     held_ev.close()
     # The real slot end to end from the WAVs on the held-out 10%: must equal the emulation.
-    real = json.loads(subprocess.check_output([exe, "slot", a.corpus, "held"] + line(best).split()))
+    real = json.loads(subprocess.check_output([exe, "slot", a.corpus, cache, "held"] + line(best).split()))
     exact = real == held
     if not exact:
         print("WARNING: the real slot differs from the evaluator's emulation", real, held, file=sys.stderr)
@@ -234,6 +258,7 @@ def main():
                  "never_used": "the realism dialogue of tests/models (corpus seed 9001, held-out voices)"},
         "targets_calibration_s5": TARGET,
         "gain": gain_rows,
+        "gain_scale_fitted": [round(float(np.clip(x[i], lo, hi)), 4) for i, (n, _, lo, hi) in enumerate(PARAMS) if n.startswith("gs_")],
         "fitted": fitted,
         "loss": round(fx, 5), "evaluations": len(hist), "iters": a.iters, "seed": SEED,
         "train": summary(train), "before_train": summary(before),
@@ -252,6 +277,7 @@ def main():
     for c, (i, ax) in zip("pyr", enumerate(("pitch", "yaw", "roll"))):
         print("  p.drift_sd_speaking_deg[%d] = %g;  // %s" % (i, b[f"drift_sd_speaking_{c}"], ax))
         print("  p.drift_sd_listening_deg[%d] = %g;" % (i, b[f"drift_sd_listening_{c}"]))
+    print("  p.nod_amp_deg = %g;" % b["ev_nod_amp_deg"])
     print("  p.nod_axis_sd[1] = p.nod_axis_sd[2] = %g;" % b["ev_nod_y"])
     print("  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = %g;" % b["ev_pf_y"])
     print(f"wall {time.time() - t0:.1f} s", file=sys.stderr)

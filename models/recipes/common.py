@@ -91,3 +91,58 @@ def aversion_metrics(p, y, fps=100.0, tol_s=0.5):
             "aversion_instance_ratio": round(n_pred / n_true, 4) if n_true else 0.0,
             "focus_share_pred": round(float(1 - yh.mean()), 4), "focus_share_teacher": round(float(1 - y.mean()), 4),
             "frames": int(len(y))}
+
+
+def head_stats(y, energy_db, fps=100.0):
+    """motion::compute_head_stats in numpy (CALIBRATION section 5 as the C++ tests measure it):
+    resample to 30 fps, 5-frame mean (shortened at the ends), per-axis sd (deg), pitch+yaw speed
+    percentiles (central differences, deg/s), mean over pitch and yaw of the first lag whose
+    autocorrelation falls below 1/e (s), the best speed-vs-energy r over lags of +-0.5 s.
+    `y` is [N, 3] radians, `energy_db` [N]."""
+    m = int(len(y) * 30.0 / fps)
+    idx = np.minimum((np.arange(m) * fps / 30.0).astype(int), len(y) - 1)
+    z = np.degrees(y[idx].astype(np.float64))
+    cs = np.concatenate([np.zeros((1, 3)), np.cumsum(z, 0)])
+    lo, hi = np.maximum(np.arange(m) - 2, 0), np.minimum(np.arange(m) + 3, m)
+    zs = (cs[hi] - cs[lo]) / (hi - lo)[:, None]
+    zc = zs - zs.mean(0)
+    var = (zc ** 2).mean(0)
+    t1e = 0.0
+    for a in range(2):
+        x = zc[:, a].astype(np.float32).astype(np.float64)
+        lag = 1
+        while lag < m // 2 and lag < 300:
+            c = float(np.dot(x[:-lag], x[lag:])) / (m - lag)
+            if var[a] > 0 and c / var[a] < 0.36787944117144233:
+                break
+            lag += 1
+        t1e += lag / 30.0
+    i0, i1 = np.maximum(np.arange(m) - 1, 0), np.minimum(np.arange(m) + 1, m - 1)
+    dt = (i1 - i0) / 30.0
+    v = (zc[i1, :2] - zc[i0, :2]) / dt[:, None]
+    sp = np.hypot(v[:, 0], v[:, 1])
+    e = energy_db[np.minimum((np.arange(m) * fps / 30.0).astype(int), len(energy_db) - 1)].astype(np.float64)
+    best, best_lag = -2.0, 0.0
+    for lag in range(-15, 16):
+        a_, b_ = (sp[:m - lag], e[lag:]) if lag >= 0 else (sp[-lag:], e[:m + lag])
+        if a_.std() > 0 and b_.std() > 0:
+            r = float(np.corrcoef(a_, b_)[0, 1])
+            if r > best:
+                best, best_lag = r, lag / 30.0
+    ss = np.sort(sp)
+    return {"sd": np.sqrt(var).tolist(), "p50": float(ss[m // 2]), "p90": float(ss[m * 9 // 10]),
+            "p99": float(ss[m * 99 // 100]), "t1e": t1e / 2.0, "r": best, "lag": best_lag}
+
+
+def talking_stats(y, energy_db, turn, fps=100.0, min_s=5.0):
+    """Median of head_stats over the agent's own turns of at least min_s (turn == 1 runs), as
+    tests/models/test_realism.cpp measures the network on talking turns. None if < 1 clip."""
+    own = np.concatenate([[0], (turn == 1).astype(np.int8), [0]])
+    d = np.diff(own)
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    rows = [head_stats(y[s:e], energy_db[s:e], fps) for s, e in zip(starts, ends) if e - s >= min_s * fps]
+    if not rows:
+        return None
+    med = lambda k: float(np.median([r[k] for r in rows]))  # noqa: E731
+    return {"clips": len(rows), "sd": [float(np.median([r["sd"][a] for r in rows])) for a in range(3)],
+            "p50": med("p50"), "p90": med("p90"), "p99": med("p99"), "t1e": med("t1e"), "r": med("r")}

@@ -65,9 +65,10 @@ $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$WOR
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/rhythm_v1.json" \
   --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --init "$WORK/rhythm_stage1.json" --epochs 3 --lr 0.002 \
   --budget-min "$RH_CONT_BUDGET" --threads "$THREADS"
+# The headers first: the slot calibration and the check data run the exported network.
+"$ROOT/models/recipes/export_models.sh"
 # The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training
 # tracks; paste its printed defaults into include/s3gaze/pipeline/rhythm_slot.hpp if they changed
 # (tests/models/test_rhythm_slot.cpp checks that header and models/data/rhythm_slot_fit.json agree).
 $PY "$ROOT/models/recipes/calibrate_rhythm_slot.py" --corpus "$WORK/corpus" --dumps "$WORK/dump" --work "$WORK/rhythm-slot-fit"
 $PY "$ROOT/models/recipes/make_check.py" --dumps "$WORK/dump"
-"$ROOT/models/recipes/export_models.sh"

@@ -130,6 +130,16 @@ def main():
                     help="head_events (default): the teacher's speech-locked layers, the part predictable from "
                          "speech (the pipeline's rhythm slot adds the teacher's drift layer as a seeded random "
                          "process); head: the teacher's full output")
+    ap.add_argument("--speed-dist-w", type=float, default=0.0,
+                    help="weight of the speed-distribution term: the sorted pitch+yaw speeds of the batch "
+                         "(0.17 s mean, as section 5 measures them) against the teacher's, which keeps the fast tail")
+    ap.add_argument("--pos-dist-w", type=float, default=0.0,
+                    help="weight of the per-axis position-distribution term (sorted offsets of the batch vs the teacher's)")
+    ap.add_argument("--speed-corr-w", type=float, default=0.0,
+                    help="weight of 1 - r between the network's and the teacher's speed (as above) per segment: "
+                         "the fast movements at the teacher's moments, not anywhere")
+    ap.add_argument("--select", choices=["mse", "loss"], default="mse",
+                    help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss")
     ap.add_argument("--init", default="", help="start from this exported model JSON (continue training)")
     ap.add_argument("--word-cues", action="store_true",
                     help="keep inputs 68..70 (word onset, sentence position, speaking rate); by default "
@@ -148,6 +158,7 @@ def main():
     load = lambda dirs, n: [common.load(d, s, n).astype(np.float32) for d in dirs for s in ("a", "b")]  # noqa
     xtr, ytr = load(train_dirs, "rhythm"), load(train_dirs, a.target)
     xte, yte = load(held_dirs, "rhythm"), load(held_dirs, a.target)
+    tte = [common.load(d, s, "turn") for d in held_dirs for s in ("a", "b")]
     if not a.word_cues:
         for x in xtr + xte:
             x[:, 68:71] = 0.0
@@ -179,7 +190,25 @@ def main():
         dv_p, dv_y = (p[:, 1:] - p[:, :-1]) * 100.0, (y[:, 1:] - y[:, :-1]) * 100.0
         wv = 1.0 + ALPHA * dv_y.abs() / (dv_y.abs().mean() + 1e-6)
         lv = (wv * (dv_p - dv_y) ** 2).mean()
-        return lp + VEL_W * lv, lp, lv
+        total = lp + VEL_W * lv
+        if a.speed_dist_w > 0:
+            sp, sy = smooth_speed(p), smooth_speed(y)
+            total = total + a.speed_dist_w * ((torch.sort(sp.reshape(-1))[0] - torch.sort(sy.reshape(-1))[0]) ** 2).mean()
+        if a.speed_corr_w > 0:
+            sp, sy = smooth_speed(p), smooth_speed(y)
+            sp, sy = sp - sp.mean(1, keepdim=True), sy - sy.mean(1, keepdim=True)
+            r = (sp * sy).sum(1) / torch.sqrt((sp ** 2).sum(1) * (sy ** 2).sum(1) + 1e-6)
+            total = total + a.speed_corr_w * (1.0 - r).mean()
+        if a.pos_dist_w > 0:
+            qp, qy = torch.sort(p.reshape(-1, 3), 0)[0], torch.sort(y.reshape(-1, 3), 0)[0]
+            total = total + a.pos_dist_w * ((qp - qy) ** 2).mean()
+        return total, lp, lv
+
+    def smooth_speed(z):
+        """Pitch+yaw speed (deg/s) after a 17-frame mean, central difference over 7 frames."""
+        zs = nn.functional.avg_pool1d(z[:, :, :2].transpose(1, 2), 17, 1)
+        v = (zs[:, :, 7:] - zs[:, :, :-7]) * (100.0 / 7.0)
+        return torch.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2 + 1e-6)
 
     def evaluate():
         model.eval()
@@ -190,7 +219,22 @@ def main():
                 xn = torch.from_numpy((x - mean) / std)
                 p = np.concatenate([model(xn[s:s + 2000][None])[0].numpy() for s in range(0, len(xn), 2000)])
                 out.append((np.radians(p), y))
+        # The held-out training loss (400-frame segments, as trained) and the section-5 statistics
+        # on the agents' own turns of >= 5 s (common.talking_stats, as tests/models/test_realism.cpp).
+        hl, hn, talk = 0.0, 0, []
+        with torch.no_grad():
+            for (p, y), x, turn in zip(out, xte, tte):
+                for s in common.segments(len(p), SEG, SEG):
+                    pp = torch.from_numpy(np.degrees(p[s:s + SEG]).astype(np.float32))[None]
+                    yy = torch.from_numpy(np.degrees(y[s:s + SEG]).astype(np.float32))[None]
+                    hl += float(loss_fn(pp, yy)[0])
+                    hn += 1
+                t = common.talking_stats(p, x[:, 64], turn)
+                if t:
+                    talk.append(t)
         model.train()
+        tmed = {k: round(float(np.median([t[k] for t in talk])), 3) for k in ("p50", "p90", "p99", "t1e", "r")}
+        tmed["sd"] = [round(float(np.median([t["sd"][q] for t in talk])), 3) for q in range(3)]
         pred = np.concatenate([p for p, _ in out])
         true = np.concatenate([y for _, y in out])
         mse = float(np.mean((np.degrees(pred) - np.degrees(true)) ** 2))
@@ -218,10 +262,17 @@ def main():
             rs.append(best)
             lags.append(bl)
         return {"mse_deg2": round(mse, 4), "mse_static_mean_deg2": round(base, 4), "pred": stats(pred),
-                "teacher": stats(true), "speed_energy_r": round(float(np.median(rs)), 3),
+                "teacher": stats(true), "heldout_loss": round(hl / max(hn, 1), 4), "talking_turns": tmed,
+                "speed_energy_r": round(float(np.median(rs)), 3),
                 "speed_energy_lag_s": round(float(np.median(lags)), 3)}
 
     history, best, best_state = [], None, None
+    if a.init:  # the starting model is epoch 0: an epoch must beat it to be kept
+        m = evaluate()
+        m.update({"epoch": 0, "train_loss": None, "minutes": round((time.time() - t0) / 60, 2)})
+        history.append(m)
+        print(json.dumps(m), flush=True)
+        best, best_state = m, {k: v.clone() for k, v in model.state_dict().items()}
     for ep in range(a.epochs):
         order = rng.permutation(len(segs))
         tot, nb = 0.0, 0
@@ -242,7 +293,8 @@ def main():
         m.update({"epoch": ep + 1, "train_loss": round(tot / max(nb, 1), 4), "minutes": round((time.time() - t0) / 60, 2)})
         history.append(m)
         print(json.dumps(m), flush=True)
-        if best is None or m["mse_deg2"] < best["mse_deg2"]:
+        key = "mse_deg2" if a.select == "mse" else "heldout_loss"
+        if best is None or m[key] < best[key]:
             best, best_state = m, {k: v.clone() for k, v in model.state_dict().items()}
         if (time.time() - t0) / 60 > a.budget_min:
             print("time budget reached", flush=True)
@@ -256,7 +308,9 @@ def main():
                "train_hours_agent_tracks": round(sum(len(x) for x in xtr) / 360000, 3),
                "segment_frames": SEG, "hop_frames": HOP, "word_cues": bool(a.word_cues), "target": a.target, "epochs_run": len(history), "seed": a.seed,
                "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
-               "init": os.path.basename(a.init) if a.init else None}
+               "init": os.path.basename(a.init) if a.init else None,
+               "loss": {"alpha": ALPHA, "vel_w": VEL_W, "speed_dist_w": a.speed_dist_w, "speed_corr_w": a.speed_corr_w, "pos_dist_w": a.pos_dist_w,
+                        "select": a.select, "lr": a.lr}}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:

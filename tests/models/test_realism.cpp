@@ -12,14 +12,16 @@
 // annotators saw speech.
 // Head: the rhythm slot (pipeline::net_rhythm: the network x its calibrated gain + the speech
 // event layer + the drift layer; models/data/rhythm_slot_fit.json) on each agent's own audio
-// features, against CALIBRATION.md §5.
+// features, against CALIBRATION.md §5, measured as §5 was: on talking clips (the agent's own
+// turns of at least 5 s, median over turns).
 //
-// Four test cases: gaze vs §1, the slot's head motion vs §5 and the network alone over the
-// whole dialogue (not static on any axis) must pass (measured on this dialogue: focus 0.671,
-// speaking 0.657, listening 0.726, bout medians 1.67 / 0.96 s, onset dip 0.153, end rise 0.146;
-// every §5 check of the slot). KNOWN GAP: the fourth, the network alone on the agents' talking
-// turns against every §5 check, is tagged [!mayfail] (speed p99 and the per-turn speed-energy
-// r miss). It runs in CI and prints every check, but its misses do not fail the build
+// Five test cases: gaze vs §1; the slot on talking turns vs every §5 check; the slot and the
+// network alone (its raw output) over the whole dialogue moving with the speech on every axis.
+// These must pass (measured on this dialogue: focus 0.671, speaking 0.657, listening 0.726, bout
+// medians 1.67 / 0.96 s, onset dip 0.153, end rise 0.146; every §5 check of the slot on talking
+// turns). KNOWN GAP: the fifth, the network alone on the agents' talking turns against every §5
+// check, is tagged [!mayfail] (agent a's spreads, the speed p99 and the per-turn speed-energy r
+// miss). It runs in CI and prints every check, but its misses do not fail the build
 // (docs/models.md, "What is left").
 #include <catch2/catch.hpp>
 
@@ -44,6 +46,8 @@
 #include <s3gaze/io/wav.hpp>
 #include <s3gaze/motion/head_teacher.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
+
+#include "support/head_checks.hpp"
 
 using namespace s3gaze;
 
@@ -146,6 +150,10 @@ head_track run_head(const std::string& dir, int s, bool network_alone) {
   REQUIRE(ff.size() > 59000);
   auto slot = std::make_unique<pipeline::net_rhythm<models::rhythm_v1>>();
   slot->drift_enabled = !network_alone;
+  // The network alone: its own output, without the slot's calibrated gain (which the slot fit
+  // lowers to make room for the event and drift layers).
+  if (network_alone)
+    for (int a = 0; a < 3; ++a) slot->head().params.output_scale[a] = 1.0;
   slot->reset(77 + s);
   const std::size_t lead = pipeline::net_rhythm<models::rhythm_v1>::k_lookahead_frames;
   head_track out;
@@ -177,7 +185,7 @@ motion::head_stats stats_of(const head_track& T) {
 // the corpus's exact speech times), each turn a clip, every statistic the median over clips.
 motion::head_stats talking_stats(const head_track& T, const std::vector<gaze::speech_interval>& turns,
                                  std::size_t& n_clips) {
-  std::vector<double> v[9];
+  std::vector<motion::head_stats> clips;
   std::vector<float> sc(3 * (T.h.size() + 2));
   for (const auto& tu : turns) {
     if (tu.end_s - tu.start_s < 5.0) continue;
@@ -188,53 +196,36 @@ motion::head_stats talking_stats(const head_track& T, const std::vector<gaze::sp
     REQUIRE(motion::compute_head_stats(span<const motion::head_offset>(T.h.data() + k0, k1 - k0),
                                        span<const float>(T.energy_db.data() + k0, k1 - k0), 100.0, sc, st) ==
             status::ok);
-    const double x[9] = {st.sd_deg[0], st.sd_deg[1], st.sd_deg[2], st.speed_p50, st.speed_p90, st.speed_p99,
-                          st.autocorr_1e_s, st.best_r, st.best_lag_s};
-    for (int i = 0; i < 9; ++i) v[i].push_back(x[i]);
+    clips.push_back(st);
   }
-  n_clips = v[0].size();
+  n_clips = clips.size();
   REQUIRE(n_clips >= 5);
-  auto med = [](std::vector<double> a) {
-    std::sort(a.begin(), a.end());
-    return a[a.size() / 2];
-  };
-  motion::head_stats m;
-  for (int a = 0; a < 3; ++a) m.sd_deg[a] = med(v[a]);
-  m.speed_p50 = med(v[3]);
-  m.speed_p90 = med(v[4]);
-  m.speed_p99 = med(v[5]);
-  m.autocorr_1e_s = med(v[6]);
-  m.best_r = med(v[7]);
-  m.best_lag_s = med(v[8]);
-  return m;
+  return s3gaze_test::median_head_stats(clips);
 }
 
-// The §5 checks (tolerances as for the head teacher in test_teachers.cpp): per-axis spread
-// inside the clip ranges (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg); speed percentiles
-// within a factor 1.5 of 6.8 / 18.3 / 41.6 deg/s (speakers differ by about 3x); autocorrelation
-// below 1/e after 0.3-1.0 s (about 0.6 s); speed correlating positively with the energy.
-void check_section5(const motion::head_stats& H) {
-  CHECK(H.sd_deg[0] > 1.1);
-  CHECK(H.sd_deg[0] < 2.9);
-  CHECK(H.sd_deg[1] > 1.3);
-  CHECK(H.sd_deg[1] < 8.3);
-  CHECK(H.sd_deg[2] > 1.5);
-  CHECK(H.sd_deg[2] < 7.2);
-  CHECK(H.speed_p50 > 6.8 / 1.5);
-  CHECK(H.speed_p50 < 6.8 * 1.5);
-  CHECK(H.speed_p90 > 18.3 / 1.5);
-  CHECK(H.speed_p90 < 18.3 * 1.5);
-  CHECK(H.speed_p99 > 41.6 / 1.5);
-  CHECK(H.speed_p99 < 41.6 * 1.5);
-  CHECK(H.autocorr_1e_s > 0.3);
-  CHECK(H.autocorr_1e_s < 1.0);
-  CHECK(H.best_r > 0.1);
-}
+// The §5 checks (tests/support/head_checks.hpp) with the §5 time scale taken as 0.3-1.0 s
+// (about 0.6 s) and any positive speed-energy coupling (r > 0.1).
+void check_section5(const motion::head_stats& H) { s3gaze_test::check_section5(H, 0.3, 1.0, 0.1); }
 
 #define S3GAZE_HEAD_INFO(label, H)                                                                              \
   INFO(label << ": sd " << H.sd_deg[0] << " " << H.sd_deg[1] << " " << H.sd_deg[2] << " deg; speed p50/p90/p99 "  \
              << H.speed_p50 << " " << H.speed_p90 << " " << H.speed_p99 << " deg/s; 1/e " << H.autocorr_1e_s       \
              << " s; speed-energy r " << H.best_r << " at lag " << H.best_lag_s << " s")
+
+// Agent s's head track (the slot, or the network alone) on its own turns of >= 5 s (from the
+// dialogue's exact speech times) vs every §5 check.
+void check_talking_turns(int s, bool network_alone, const char* label) {
+  const std::string dir = dialogue_dir();
+  const nlohmann::json timing = read_json(dir + "/timing.json");
+  const head_track T = run_head(dir, s, network_alone);
+  const auto own = speech_of(timing.at("speakers").at(s)), par = speech_of(timing.at("speakers").at(1 - s));
+  std::vector<gaze::speech_interval> turns(own.size() + 1);
+  turns.resize(gaze::segment_turns(own, par, turns));
+  std::size_t clips = 0;
+  const motion::head_stats H = talking_stats(T, turns, clips);
+  S3GAZE_HEAD_INFO("agent " << s << " " << label << ", median over " << clips << " own turns >= 5 s", H);
+  check_section5(H);
+}
 
 }  // namespace
 
@@ -316,21 +307,26 @@ TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION 
   CHECK(pmax > 0.9);
 }
 
-TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot's head motion vs CALIBRATION §5",
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot moves with the speech over the whole dialogue",
           "[models][realism]") {
-  // What the pipeline animates, over the whole dialogue (talking and listening).
+  // What the pipeline animates, over the whole dialogue (talking and listening): not a static
+  // mean, and faster while the agent speaks. (§5 measured talking clips: its statistics are
+  // checked on the agent's own turns, in the last test case.)
   const std::string dir = dialogue_dir();
   for (int s = 0; s < 2; ++s) {
     const motion::head_stats H = stats_of(run_head(dir, s, false));
     S3GAZE_HEAD_INFO("agent " << s << " rhythm slot, whole dialogue", H);
-    check_section5(H);
+    for (int a = 0; a < 3; ++a) CHECK(H.sd_deg[a] > 0.8);
+    CHECK(H.speed_p50 > 1.0);
+    CHECK(H.speed_p90 > 6.0);
+    CHECK(H.best_r > 0.3);
   }
 }
 
 TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone moves on every axis with the speech",
           "[models][realism]") {
-  // The network's own output (no seeded layers; its calibrated per-axis gain applies) over the
-  // whole dialogue is not a static mean: a spread on every axis (it learned the head teacher's
+  // The network's own output (no seeded layers, gain 1) over the whole dialogue is not a static
+  // mean: a spread on every axis (it learned the head teacher's
   // speech-driven yaw and roll, not only its pitch nods), a velocity distribution not
   // concentrated at zero, and a speed that follows the speech energy.
   const std::string dir = dialogue_dir();
@@ -344,24 +340,20 @@ TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network a
   }
 }
 
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot on talking turns vs CALIBRATION §5",
+          "[models][realism]") {
+  // The pipeline's head output (network x gain + speech events + drift) on the agent's own
+  // turns of at least 5 s, as §5 measured talking clips: every §5 check, as a median over turns.
+  for (int s = 0; s < 2; ++s) check_talking_turns(s, false, "rhythm slot");
+}
+
 TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone on talking turns vs CALIBRATION §5",
           "[models][realism][!mayfail]") {
-  // KNOWN GAP (docs/models.md, "What is left"): the network's own output on the agent's talking
-  // turns, as §5 measured talking clips. Measured: spreads and speed p50 / p90 inside §5, but the
-  // speed p99 is 22.6 / 23.6 deg/s (27.7 asked: an MSE regressor smooths the fastest
-  // movements), the per-turn speed-energy r is 0.100 / 0.095 (0.1 asked) and agent a's pitch
-  // sd 1.099 deg (1.1). The slot (above) adds the calibrated event and drift layers and meets
-  // every §5 check.
-  const std::string dir = dialogue_dir();
-  const nlohmann::json timing = read_json(dir + "/timing.json");
-  for (int s = 0; s < 2; ++s) {
-    const head_track T = run_head(dir, s, true);
-    const auto own = speech_of(timing.at("speakers").at(s)), par = speech_of(timing.at("speakers").at(1 - s));
-    std::vector<gaze::speech_interval> turns(own.size() + 1);
-    turns.resize(gaze::segment_turns(own, par, turns));
-    std::size_t clips = 0;
-    const motion::head_stats H = talking_stats(T, turns, clips);
-    S3GAZE_HEAD_INFO("agent " << s << " network alone, median over " << clips << " own turns >= 5 s", H);
-    check_section5(H);
-  }
+  // KNOWN GAP (docs/models.md, "What is left"): the network's raw output on the agent's talking
+  // turns, as §5 measured talking clips. Measured: speed p50 / p90 inside §5 and agent b's
+  // spreads, but agent a's sd is 0.91 / 1.27 / 1.41 deg, the speed p99 17.0 / 18.6 deg/s (27.7
+  // asked), the per-turn speed-energy r 0.087 / 0.093 (0.1 asked) and agent a's 1/e 0.30 s (at
+  // the bound). Its teacher's speech-locked layers are themselves steadier than §5 on talking
+  // turns. The slot (above) adds the calibrated event and drift layers and meets every §5 check.
+  for (int s = 0; s < 2; ++s) check_talking_turns(s, true, "network alone");
 }

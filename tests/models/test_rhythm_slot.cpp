@@ -92,13 +92,16 @@ TEST_CASE("rhythm slot: the defaults are the calibration in models/data/rhythm_s
   const char* c[3] = {"p", "y", "r"};
   for (int a = 0; a < 3; ++a) {
     CHECK(std::abs(f.at(std::string("gain_") + axes[a]).get<double>() - pipeline::k_rhythm_slot_gain[a]) < tol);
-    CHECK(std::abs(j["gain"][a]["gain"].get<double>() - pipeline::k_rhythm_slot_gain[a]) < tol);
+    // The fitted gain = the variance-matched gain x the fitted factor (rounded to 4 decimals).
+    CHECK(std::abs(j["gain"][a]["gain"].get<double>() * j.at("gain_scale_fitted").at(a).get<double>() -
+                   pipeline::k_rhythm_slot_gain[a]) < 1e-4);
     CHECK(std::abs(f.at(std::string("drift_sd_speaking_") + c[a]).get<double>() - d.drift_sd_speaking_deg[a]) < tol);
     CHECK(std::abs(f.at(std::string("drift_sd_listening_") + c[a]).get<double>() - d.drift_sd_listening_deg[a]) < tol);
     CHECK(std::abs(f.at(std::string("ev_nod_") + c[a]).get<double>() - e.nod_axis_sd[a]) < tol);
     CHECK(std::abs(f.at(std::string("ev_pf_") + c[a]).get<double>() - e.phrase_final_axis_sd[a]) < tol);
   }
   CHECK(std::abs(f.at("drift_tau_s").get<double>() - d.drift_tau_s) < tol);
+  CHECK(std::abs(f.at("ev_nod_amp_deg").get<double>() - e.nod_amp_deg) < tol);
   // The slot applies them.
   auto s = std::make_unique<slot_t>();
   for (int a = 0; a < 3; ++a) CHECK(s->head().params.output_scale[a] == pipeline::k_rhythm_slot_gain[a]);
@@ -220,7 +223,7 @@ TEST_CASE("rhythm events: a zero-mean pitch residual; nothing without own speech
   for (int a = 0; a < 3; ++a) {
     const double sd = std::sqrt(m2[a] - m[a] * m[a]);
     INFO("axis " << a << ": mean " << rad2deg(m[a]) << " deg, sd " << rad2deg(sd) << " deg");
-    CHECK(rad2deg(sd) > 0.3);
+    CHECK(rad2deg(sd) > 0.2);  // it moves: pitch 0.27 deg at the fitted 0.5 deg peak size, yaw / roll more
     // ~1000 independent zero-mean movements in 10 minutes: the mean's standard error is about
     // sd / 30, so 0.15 sd is 4-5 standard errors (the stream is deterministic: no flakiness).
     CHECK(std::abs(m[a]) < 0.15 * sd);

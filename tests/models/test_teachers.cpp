@@ -13,6 +13,7 @@
 #include "s3gaze/gaze/teacher.hpp"
 #include "s3gaze/motion/head_teacher.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/head_checks.hpp"
 
 using namespace s3gaze;
 using namespace s3gaze::gaze;
@@ -371,7 +372,7 @@ TEST_CASE("gaze teacher without lookahead still averts at onsets", "[models][tea
 TEST_CASE("head teacher: CALIBRATION §5 statistics on synthetic speech", "[models][head_teacher]") {
   const double fps = 100.0, secs = 120.0;
   std::vector<speech_interval> a(2000), b(2000);
-  std::vector<double> sd_p, sd_y, sd_r, p50, p90, p99, t1e, r, lag;
+  std::vector<motion::head_stats> clips;
   for (int d = 0; d < 5; ++d) {
     std::size_t na = 0, nb = 0;
     REQUIRE(generate_dialogue_timing(secs, 700 + d, a, na, b, nb) == status::ok);
@@ -386,26 +387,17 @@ TEST_CASE("head teacher: CALIBRATION §5 statistics on synthetic speech", "[mode
     for (std::size_t k = 0; k < n; ++k) e[k] = pr[k].energy_db;
     motion::head_stats s;
     REQUIRE(motion::compute_head_stats(h, e, fps, scratch, s) == status::ok);
-    sd_p.push_back(s.sd_deg[0]); sd_y.push_back(s.sd_deg[1]); sd_r.push_back(s.sd_deg[2]);
-    p50.push_back(s.speed_p50); p90.push_back(s.speed_p90); p99.push_back(s.speed_p99);
-    t1e.push_back(s.autocorr_1e_s); r.push_back(s.best_r); lag.push_back(s.best_lag_s);
+    clips.push_back(s);
   }
-  auto med = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; };
-  INFO("sd " << med(sd_p) << " " << med(sd_y) << " " << med(sd_r) << " speed " << med(p50) << " " << med(p90)
-             << " " << med(p99) << " t1e " << med(t1e) << " r " << med(r) << " lag " << med(lag));
-  // Spread inside the §5 clip ranges (pitch 1.1-2.9, yaw 1.3-8.3, roll 1.5-7.2 deg).
-  REQUIRE(med(sd_p) > 1.1); REQUIRE(med(sd_p) < 2.9);
-  REQUIRE(med(sd_y) > 1.3); REQUIRE(med(sd_y) < 8.3);
-  REQUIRE(med(sd_r) > 1.5); REQUIRE(med(sd_r) < 7.2);
-  // Speed percentiles within a factor 1.5 of §5 (6.8 / 18.3 / 41.6 deg/s; speakers differ by ~3x).
-  REQUIRE(med(p50) > 6.8 / 1.5); REQUIRE(med(p50) < 6.8 * 1.5);
-  REQUIRE(med(p90) > 18.3 / 1.5); REQUIRE(med(p90) < 18.3 * 1.5);
-  REQUIRE(med(p99) > 41.6 / 1.5); REQUIRE(med(p99) < 41.6 * 1.5);
-  // Time scale: autocorrelation below 1/e after 0.4-0.9 s (§5: about 0.6 s).
-  REQUIRE(med(t1e) > 0.4); REQUIRE(med(t1e) < 0.9);
-  // Coupling: positive speed-energy correlation, the head leading (best lag 0.05-0.35 s).
-  REQUIRE(med(r) > 0.15);
-  REQUIRE(med(lag) > 0.05); REQUIRE(med(lag) < 0.35);
+  const motion::head_stats m = s3gaze_test::median_head_stats(clips);
+  INFO("sd " << m.sd_deg[0] << " " << m.sd_deg[1] << " " << m.sd_deg[2] << " speed " << m.speed_p50 << " "
+             << m.speed_p90 << " " << m.speed_p99 << " t1e " << m.autocorr_1e_s << " r " << m.best_r << " lag "
+             << m.best_lag_s);
+  // §5 (tests/support/head_checks.hpp), with a tighter time scale for the teacher, 0.4-0.9 s
+  // (§5: about 0.6 s), and a coupling of at least 0.15 with the head leading by 0.05-0.35 s.
+  s3gaze_test::check_section5(m, 0.4, 0.9, 0.15);
+  CHECK(m.best_lag_s > 0.05);
+  CHECK(m.best_lag_s < 0.35);
 }
 
 TEST_CASE("head teacher: deterministic and quiet without speech", "[models][head_teacher]") {

@@ -228,30 +228,36 @@ class rhythm_events {
 // ---- fitted defaults: models/recipes/calibrate_rhythm_slot.py on the training corpus (33 dialogues,
 // 66 tracks of 300 s) -> models/data/rhythm_slot_fit.json; keep the two in step.
 /// Per-axis output gain on the network (pitch, yaw, roll): variance matching, sd(teacher target)
-/// / sd(network) on the training corpus where the network predicts the axis (r >= 0.5; pitch
-/// r 0.70, yaw 0.59, roll 0.68).
-inline constexpr double k_rhythm_slot_gain[3] = {1.2026, 1.4017, 1.1536};
+/// / sd(network) on the training corpus (1.2026, 1.4017, 1.1536; the network predicts every axis,
+/// pitch r 0.70, yaw 0.59, roll 0.68), times a fitted factor (0.3, 0.3, 0.4558). The fit measures
+/// CALIBRATION.md §5 on the agents' own turns, as §5 measured talking clips: at the variance-
+/// matched gain the network's talking motion is too steady (speed p50 above 10 deg/s with a p99
+/// near 31), so the fit keeps the lowest network share it allows on pitch and yaw and gives the
+/// rest to the bursts of the speech-event layer and to the drift. Raise head().params.output_scale
+/// for more of the network's audio-driven motion.
+inline constexpr double k_rhythm_slot_gain[3] = {0.3608, 0.4205, 0.5258};
 
 /// The slot's drift layer (the teacher's law; time constant and sds fitted, the listening /
-/// speaking ratios of the teacher kept). The fit leaves pitch and roll without drift (the
-/// network carries them).
+/// speaking ratios of the teacher kept).
 inline motion::head_teacher_params rhythm_slot_drift() noexcept {
   motion::head_teacher_params p;
-  p.drift_tau_s = 0.3047;
-  p.drift_sd_speaking_deg[0] = 0.0;  // pitch
-  p.drift_sd_listening_deg[0] = 0.0;
-  p.drift_sd_speaking_deg[1] = 1.7212;  // yaw
-  p.drift_sd_listening_deg[1] = 1.0549;
-  p.drift_sd_speaking_deg[2] = 0.0;  // roll
-  p.drift_sd_listening_deg[2] = 0.0;
+  p.drift_tau_s = 0.5413;
+  p.drift_sd_speaking_deg[0] = 1.6443;  // pitch
+  p.drift_sd_listening_deg[0] = 1.2332;
+  p.drift_sd_speaking_deg[1] = 1.5833;  // yaw
+  p.drift_sd_listening_deg[1] = 0.9704;
+  p.drift_sd_speaking_deg[2] = 0.4181;  // roll
+  p.drift_sd_listening_deg[2] = 0.2632;
   return p;
 }
 
-/// The slot's speech-event layer (the teacher's cue law; yaw / roll shares fitted).
+/// The slot's speech-event layer (the teacher's cue law; the peak movements' size and the yaw /
+/// roll shares fitted).
 inline rhythm_event_params rhythm_slot_events() noexcept {
   rhythm_event_params p;
-  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 0.5989;
-  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.3064;
+  p.nod_amp_deg = 0.5;
+  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 2.4731;
+  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 2.9944;
   return p;
 }
 
