@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "corpus_timing.hpp"
 #include "s3gaze/gaze/teacher.hpp"
 
 using namespace s3gaze;
@@ -59,70 +60,31 @@ int main(int argc, char** argv) {
   std::vector<teacher_input> all_in;
   std::vector<speech_interval> all_turns;
   if (!corpus.empty()) {
-    std::ifstream f(corpus);
-    if (!f) { std::fprintf(stderr, "%s: cannot open\n", corpus.c_str()); return 2; }
-    std::string line;
+    std::vector<s3gaze_recipes::corpus_dialogue> dialogues;
+    std::string err;
+    if (!s3gaze_recipes::read_corpus_timing(corpus, dialogues, err)) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 2;
+    }
     double offset_s = 0.0;
-    auto read_pairs = [&](const char* tag, std::vector<speech_interval>& out) {
-      out.clear();
-      if (!std::getline(f, line)) return false;
-      std::istringstream is(line);
-      std::string t;
-      is >> t;
-      if (t != tag) return false;
-      double a0, a1;
-      while (is >> a0 >> a1) out.push_back({a0, a1});
-      return true;
-    };
-    std::vector<speech_interval> sp[4], sent[2];
-    while (std::getline(f, line)) {
-      if (line.empty()) continue;
-      std::istringstream is(line);
-      std::string t;
-      std::size_t n = 0;
-      double dfps = 0.0;
-      is >> t >> n >> dfps;
-      if (t != "dialogue" || n == 0 || !(dfps > 0.0) ||
-          !read_pairs("vad0", sp[0]) || !read_pairs("vad1", sp[1]) || !read_pairs("exact0", sp[2]) || !read_pairs("exact1", sp[3]) ||
-          !read_pairs("sent0", sent[0]) || !read_pairs("sent1", sent[1])) {
-        std::fprintf(stderr, "%s: malformed dialogue block\n", corpus.c_str());
-        return 2;
-      }
-      fps = dfps;
-      std::vector<teacher_input> lab(n), ex(n);
-      // The network's turn timing from the same voice activity and the transcript sentences
-      // (as dump-features computes its input [133]).
-      std::vector<std::uint8_t> flags[2];
+    std::vector<teacher_input> lab, ex;
+    std::vector<speech_interval> te;
+    for (const auto& d : dialogues) {
+      fps = d.fps;
       for (int side = 0; side < 2; ++side) {
-        flags[side].resize(n);
-        flags_from_intervals(sp[side], fps, flags[side]);
-      }
-      for (int side = 0; side < 2; ++side) {
-        const int o = 1 - side;
-        std::vector<interval> sents;
-        for (const auto& x : sent[side]) sents.push_back({x.start_s, x.end_s});
-        std::vector<turn_timing> tt(n);
-        if (compute_turn_timing(span<const std::uint8_t>(flags[side]), span<const std::uint8_t>(flags[o]),
-                                span<const interval>(sents), span<turn_timing>(tt)) != status::ok)
+        if (s3gaze_recipes::corpus_teacher_inputs(d, side, lab, ex, te) != status::ok) {
+          std::fprintf(stderr, "%s: a dialogue's intervals do not make teacher inputs\n", corpus.c_str());
           return 1;
-        std::vector<speech_interval> tv(sp[side].size() + 1), tvp(sp[o].size() + 1);
-        tv.resize(segment_turns(sp[side], sp[o], tv));
-        tvp.resize(segment_turns(sp[o], sp[side], tvp));
-        make_teacher_inputs(sp[side], sp[o], tv, tvp, fps, lab);
-        add_network_timing(tt, lab);
-        std::vector<speech_interval> te(sp[2 + side].size() + 1), tep(sp[2 + o].size() + 1);
-        te.resize(segment_turns(sp[2 + side], sp[2 + o], te));
-        tep.resize(segment_turns(sp[2 + o], sp[2 + side], tep));
-        make_teacher_inputs(sp[2 + side], sp[2 + o], te, tep, fps, ex);
+        }
         cue_gaze_teacher tc(q);
         statistical_gaze_teacher ts(seed * 7919ull + all_turns.size() * 2 + side, p);
-        for (std::size_t k = 0; k < n; ++k) {
+        for (std::size_t k = 0; k < d.frames; ++k) {
           const bool averted = cue ? tc.step(lab[k], 1.0 / fps).averted : ts.step(lab[k], 1.0 / fps).averted;
           all_focus.push_back(averted ? 0 : 1);
           all_in.push_back(ex[k]);
         }
         for (const auto& x : te) all_turns.push_back(speech_interval{x.start_s + offset_s, x.end_s + offset_s});
-        offset_s += static_cast<double>(n) / fps;
+        offset_s += static_cast<double>(d.frames) / fps;
       }
     }
     hours = offset_s / 3600.0;

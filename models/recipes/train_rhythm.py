@@ -140,6 +140,8 @@ def main():
                          "the fast movements at the teacher's moments, not anywhere")
     ap.add_argument("--select", choices=["mse", "loss"], default="mse",
                     help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss")
+    ap.add_argument("--keep-init", action="store_true",
+                    help="with --init: the starting model is epoch 0 and is kept unless an epoch beats it")
     ap.add_argument("--init", default="", help="start from this exported model JSON (continue training)")
     ap.add_argument("--word-cues", action="store_true",
                     help="keep inputs 68..70 (word onset, sentence position, speaking rate); by default "
@@ -267,7 +269,7 @@ def main():
                 "speed_energy_lag_s": round(float(np.median(lags)), 3)}
 
     history, best, best_state = [], None, None
-    if a.init:  # the starting model is epoch 0: an epoch must beat it to be kept
+    if a.init and a.keep_init:  # the starting model is epoch 0: an epoch must beat it to be kept
         m = evaluate()
         m.update({"epoch": 0, "train_loss": None, "minutes": round((time.time() - t0) / 60, 2)})
         history.append(m)
@@ -310,7 +312,7 @@ def main():
                "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
                "init": os.path.basename(a.init) if a.init else None,
                "loss": {"alpha": ALPHA, "vel_w": VEL_W, "speed_dist_w": a.speed_dist_w, "speed_corr_w": a.speed_corr_w, "pos_dist_w": a.pos_dist_w,
-                        "select": a.select, "lr": a.lr}}
+                        "select": a.select, "keep_init": a.keep_init, "lr": a.lr}}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:

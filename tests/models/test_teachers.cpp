@@ -12,6 +12,7 @@
 
 #include "s3gaze/gaze/teacher.hpp"
 #include "s3gaze/motion/head_teacher.hpp"
+#include "recipes/corpus_timing.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/head_checks.hpp"
 
@@ -138,46 +139,15 @@ TEST_CASE("gaze teacher reproduces CALIBRATION §1 over long dialogues", "[model
 }
 
 namespace {
-// Dialogues in the teacher_eval corpus format (models/recipes/teacher_eval.cpp): per dialogue
-// "dialogue N FPS", then the voice-activity intervals of both agents and their exact speech.
-struct corpus_dialogue {
-  std::size_t frames = 0;
-  double fps = 100.0;
-  std::vector<speech_interval> sp[4];  // vad0, vad1, exact0, exact1
-  std::vector<interval> sentences[2];  // sent0, sent1 (transcript sentences, for the network's [133])
-};
-std::vector<corpus_dialogue> read_corpus_file(const std::string& path) {
-  std::ifstream f(path);
-  REQUIRE(f.good());
-  std::vector<corpus_dialogue> out;
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty()) continue;
-    std::istringstream is(line);
-    std::string tag;
-    corpus_dialogue d;
-    is >> tag >> d.frames >> d.fps;
-    REQUIRE(tag == "dialogue");
-    const char* tags[4] = {"vad0", "vad1", "exact0", "exact1"};
-    for (int i = 0; i < 4; ++i) {
-      REQUIRE(std::getline(f, line));
-      std::istringstream js(line);
-      js >> tag;
-      REQUIRE(tag == tags[i]);
-      double a0, a1;
-      while (js >> a0 >> a1) d.sp[i].push_back({a0, a1});
-      REQUIRE(!d.sp[i].empty());
-    }
-    for (int i = 0; i < 2; ++i) {
-      REQUIRE(std::getline(f, line));
-      std::istringstream js(line);
-      js >> tag;
-      REQUIRE(tag == (i == 0 ? "sent0" : "sent1"));
-      double a0, a1;
-      while (js >> a0 >> a1) d.sentences[i].push_back({a0, a1});
-      REQUIRE(!d.sentences[i].empty());
-    }
-    out.push_back(std::move(d));
+std::vector<s3gaze_recipes::corpus_dialogue> read_corpus_file(const std::string& path) {
+  std::vector<s3gaze_recipes::corpus_dialogue> out;
+  std::string err;
+  const bool ok = s3gaze_recipes::read_corpus_timing(path, out, err);
+  INFO(err);
+  REQUIRE(ok);
+  for (const auto& d : out) {
+    for (const auto& v : d.sp) REQUIRE(!v.empty());
+    for (const auto& v : d.sentences) REQUIRE(!v.empty());
   }
   return out;
 }
@@ -200,28 +170,11 @@ TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out co
   double offset = 0.0;
   for (const auto& d : dialogues) {
     REQUIRE(d.frames > 20000);
-    std::vector<teacher_input> lab(d.frames), ex(d.frames);
-    // The network's turn timing from the same voice activity and sentences (as dump-features).
-    std::vector<std::uint8_t> flags[2];
+    std::vector<teacher_input> lab, ex;
+    std::vector<speech_interval> te;
     for (int side = 0; side < 2; ++side) {
-      flags[side].resize(d.frames);
-      REQUIRE(flags_from_intervals(d.sp[side], d.fps, flags[side]) == status::ok);
-    }
-    for (int side = 0; side < 2; ++side) {
-      const int o = 1 - side;
-      std::vector<turn_timing> tt(d.frames);
-      REQUIRE(compute_turn_timing(span<const std::uint8_t>(flags[side]), span<const std::uint8_t>(flags[o]),
-                                  span<const interval>(d.sentences[side]), span<turn_timing>(tt)) == status::ok);
-      auto turns_of = [](const std::vector<speech_interval>& own, const std::vector<speech_interval>& par) {
-        std::vector<speech_interval> t(own.size() + 1);
-        t.resize(segment_turns(own, par, t));
-        return t;
-      };
-      const auto tv = turns_of(d.sp[side], d.sp[o]), tvp = turns_of(d.sp[o], d.sp[side]);
-      const auto te = turns_of(d.sp[2 + side], d.sp[2 + o]), tep = turns_of(d.sp[2 + o], d.sp[2 + side]);
-      REQUIRE(make_teacher_inputs(d.sp[side], d.sp[o], tv, tvp, d.fps, lab) == status::ok);
-      REQUIRE(add_network_timing(tt, lab) == status::ok);
-      REQUIRE(make_teacher_inputs(d.sp[2 + side], d.sp[2 + o], te, tep, d.fps, ex) == status::ok);
+      // The network's turn timing from the same voice activity and sentences (as dump-features).
+      REQUIRE(s3gaze_recipes::corpus_teacher_inputs(d, side, lab, ex, te) == status::ok);
       cue_gaze_teacher t;
       for (std::size_t k = 0; k < d.frames; ++k) {
         focus.push_back(t.step(lab[k], 1.0 / d.fps).averted ? 0 : 1);
