@@ -6,10 +6,11 @@
 //     transcript cues: the default model is trained audio-only) to the speech-locked head
 //     movements it was distilled from (motion/head_teacher.hpp: the nods at energy peaks, the
 //     phrase-final movements, and the visual-prosody layer, yaw and roll following intonation
-//     and loudness). Trained with an MSE loss it shrinks them, so its output is scaled per axis
-//     by k_rhythm_slot_gain (head().params.output_scale): variance matching on the training
-//     corpus, sd(teacher) / sd(network) where the network predicts the axis (r >= 0.5; pitch
-//     r 0.70, yaw 0.59, roll 0.68);
+//     and loudness). Its output is scaled per axis by k_rhythm_slot_gain
+//     (head().params.output_scale): variance matching on the training corpus, sd(teacher) /
+//     sd(network) where the network predicts the axis (r >= 0.5; pitch r 0.70, yaw 0.59, roll
+//     0.68), times a fitted factor (0.3 / 0.3 / 0.46: on talking turns the network moves more
+//     steadily than CALIBRATION §5, so the fit gives most of the motion to the two layers below);
 //   * speech events (rhythm_events): the teacher's cue law for nods and phrase-final
 //     movements (prominent energy peaks of own speech, f0 accents, ends of speech runs) run
 //     causally on the same audio features, adding what the network cannot learn: the yaw and
@@ -22,13 +23,11 @@
 //   * the slow drift (the teacher's layer 1, motion::drift_process: critically damped
 //     filtered noise, sd per axis larger while speaking), from the slot's seed (s3gaze::rng),
 //     causally, one step per frame.
-// drift_enabled = false leaves the network alone (both seeded layers off).
+// drift_enabled = false leaves the network alone, at the slot's gain (both seeded layers off).
 // The defaults (k_rhythm_slot_gain, rhythm_slot_drift(), rhythm_slot_events()) are fitted by
 // models/recipes/calibrate_rhythm_slot.py on the training corpus (never on held-out speech) to
-// CALIBRATION.md §5; the result is models/data/rhythm_slot_fit.json (tests/models/
-// test_rhythm_slot.cpp checks that the two agree). The fit leaves pitch and roll without drift
-// (the network and the events already reach §5's spread there), so while the agent listens
-// its pitch and roll are the network's near-constant output; yaw drifts.
+// CALIBRATION.md §5, measured as §5 was on the agents' own turns of at least 5 s; the result is
+// models/data/rhythm_slot_fit.json (tests/models/test_rhythm_slot.cpp checks that the two agree).
 // Feeding: the pipeline pushes every feature frame as it arrives (push_ahead, stage 1, which
 // runs k_turn_lookahead_ticks ahead of the decisions) and calls step() when it decides that
 // frame; the network's latency (k_lookahead_frames = 16 frames) is hidden inside the turn
