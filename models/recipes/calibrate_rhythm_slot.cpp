@@ -189,8 +189,7 @@ struct stats_acc {
   std::vector<double> col[9];
   /// One track: the median over its own turns of >= 5 s (runs of turn == 1 longer than 500 frames).
   void add(const std::vector<motion::head_offset>& h, const std::vector<float>& e, const std::vector<std::uint8_t>& turn) {
-    std::vector<float> sc(3 * (h.size() + 2));
-    std::vector<double> clip[9];
+    std::vector<motion::frame_interval> runs;
     for (std::size_t k0 = 0; k0 < h.size();) {
       if (turn[k0] != 1) {
         ++k0;
@@ -198,31 +197,20 @@ struct stats_acc {
       }
       std::size_t k1 = k0;
       while (k1 < h.size() && turn[k1] == 1) ++k1;
-      motion::head_stats s;
-      if (k1 - k0 > 500 &&
-          motion::compute_head_stats(span<const motion::head_offset>(h.data() + k0, k1 - k0),
-                                     span<const float>(e.data() + k0, k1 - k0), 100.0, sc, s) == status::ok) {
-        const double c[9] = {s.sd_deg[0], s.sd_deg[1], s.sd_deg[2], s.speed_p50, s.speed_p90, s.speed_p99,
-                             s.autocorr_1e_s, s.best_r, s.best_lag_s};
-        for (int i = 0; i < 9; ++i) clip[i].push_back(c[i]);
-      }
+      runs.push_back({k0, k1});
       k0 = k1;
     }
-    if (clip[0].empty()) return;
-    double v[9];
-    for (int i = 0; i < 9; ++i) {
-      std::sort(clip[i].begin(), clip[i].end());
-      v[i] = clip[i][clip[i].size() / 2];
-    }
+    std::vector<float> sc(3 * (h.size() + 2));
+    std::vector<motion::head_stats> clips(runs.size());
+    motion::head_stats s;
+    if (motion::talking_head_stats(h, e, 100.0, runs, 500, sc, clips, s) == 0) return;
+    const double v[9] = {s.sd_deg[0], s.sd_deg[1], s.sd_deg[2], s.speed_p50, s.speed_p90, s.speed_p99,
+                         s.autocorr_1e_s, s.best_r, s.best_lag_s};
     for (int i = 0; i < 9; ++i) col[i].push_back(v[i]);
-    const bool ok = v[0] > 1.1 && v[0] < 2.9 && v[1] > 1.3 && v[1] < 8.3 && v[2] > 1.5 && v[2] < 7.2 &&
-                    v[3] > 6.8 / 1.5 && v[3] < 6.8 * 1.5 && v[4] > 18.3 / 1.5 && v[4] < 18.3 * 1.5 &&
-                    v[5] > 41.6 / 1.5 && v[5] < 41.6 * 1.5 && v[6] > 0.3 && v[6] < 1.0 && v[7] > 0.1;
-    pass_flags.push_back(ok ? 1 : 0);
-    const bool each[8] = {v[0] > 1.1 && v[0] < 2.9, v[1] > 1.3 && v[1] < 8.3, v[2] > 1.5 && v[2] < 7.2,
-                          v[3] > 6.8 / 1.5 && v[3] < 6.8 * 1.5, v[4] > 18.3 / 1.5 && v[4] < 18.3 * 1.5,
-                          v[5] > 41.6 / 1.5 && v[5] < 41.6 * 1.5, v[6] > 0.3 && v[6] < 1.0, v[7] > 0.1};
-    for (int i = 0; i < 8; ++i) misses[i] += each[i] ? 0 : 1;
+    // The ranges tests/models/test_realism.cpp checks: 1/e in 0.3-1.0 s, r > 0.1.
+    const motion::section5_result r = motion::check_section5(s, 0.3, 1.0, 0.1);
+    pass_flags.push_back(r.all() ? 1 : 0);
+    for (int i = 0; i < 8; ++i) misses[i] += r.pass[i] ? 0 : 1;
   }
   std::vector<int> pass_flags;
   int misses[8] = {0, 0, 0, 0, 0, 0, 0, 0};  ///< tracks outside each range: sd p/y/r, p50, p90, p99, 1/e, r

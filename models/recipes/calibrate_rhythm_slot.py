@@ -71,8 +71,13 @@ def build(exe):
     subprocess.check_call(cmd)
 
 
+def clipped(x):
+    """The parameters of PARAMS at x, each clipped to its range (what the optimiser's x means)."""
+    return {n: float(np.clip(xi, lo, hi)) for (n, _, lo, hi), xi in zip(PARAMS, x)}
+
+
 def settings(x, gain):
-    v = {n: float(np.clip(xi, lo, hi)) for (n, _, lo, hi), xi in zip(PARAMS, x)}
+    v = clipped(x)
     s = {f"gain_{a}": g * v["gs_" + a[0]] for a, g in zip(("pitch", "yaw", "roll"), gain)}
     s["ev_nod_amp_deg"] = v["ev_nod_amp_deg"]
     s["drift_tau_s"] = v["drift_tau_s"]
@@ -258,7 +263,7 @@ def main():
                  "never_used": "the realism dialogue of tests/models (corpus seed 9001, held-out voices)"},
         "targets_calibration_s5": TARGET,
         "gain": gain_rows,
-        "gain_scale_fitted": [round(float(np.clip(x[i], lo, hi)), 4) for i, (n, _, lo, hi) in enumerate(PARAMS) if n.startswith("gs_")],
+        "gain_scale_fitted": [round(clipped(x)["gs_" + c], 4) for c in "pyr"],
         "fitted": fitted,
         "loss": round(fx, 5), "evaluations": len(hist), "iters": a.iters, "seed": SEED,
         "train": summary(train), "before_train": summary(before),

@@ -185,22 +185,15 @@ motion::head_stats stats_of(const head_track& T) {
 // the corpus's exact speech times), each turn a clip, every statistic the median over clips.
 motion::head_stats talking_stats(const head_track& T, const std::vector<gaze::speech_interval>& turns,
                                  std::size_t& n_clips) {
-  std::vector<motion::head_stats> clips;
+  std::vector<motion::frame_interval> iv;
+  for (const auto& tu : turns)
+    iv.push_back({static_cast<std::size_t>(tu.start_s * 100.0), static_cast<std::size_t>(tu.end_s * 100.0)});
+  std::vector<motion::head_stats> clips(iv.size());
   std::vector<float> sc(3 * (T.h.size() + 2));
-  for (const auto& tu : turns) {
-    if (tu.end_s - tu.start_s < 5.0) continue;
-    const std::size_t k0 = static_cast<std::size_t>(tu.start_s * 100.0);
-    const std::size_t k1 = std::min(T.h.size(), static_cast<std::size_t>(tu.end_s * 100.0));
-    if (k1 <= k0 + 500) continue;
-    motion::head_stats st;
-    REQUIRE(motion::compute_head_stats(span<const motion::head_offset>(T.h.data() + k0, k1 - k0),
-                                       span<const float>(T.energy_db.data() + k0, k1 - k0), 100.0, sc, st) ==
-            status::ok);
-    clips.push_back(st);
-  }
-  n_clips = clips.size();
+  motion::head_stats H;
+  n_clips = motion::talking_head_stats(T.h, T.energy_db, 100.0, iv, 500, sc, clips, H);
   REQUIRE(n_clips >= 5);
-  return s3gaze_test::median_head_stats(clips);
+  return H;
 }
 
 // The §5 checks (tests/support/head_checks.hpp) with the §5 time scale taken as 0.3-1.0 s
@@ -225,6 +218,18 @@ void check_talking_turns(int s, bool network_alone, const char* label) {
   const motion::head_stats H = talking_stats(T, turns, clips);
   S3GAZE_HEAD_INFO("agent " << s << " " << label << ", median over " << clips << " own turns >= 5 s", H);
   check_section5(H);
+}
+
+// Agent s's head track over the whole dialogue (talking and listening) is not a static mean:
+// a spread on every axis, a velocity distribution not concentrated at zero, and a speed that
+// follows the speech energy.
+void check_moves_with_speech(int s, bool network_alone, const char* label) {
+  const motion::head_stats H = stats_of(run_head(dialogue_dir(), s, network_alone));
+  S3GAZE_HEAD_INFO("agent " << s << " " << label << ", whole dialogue", H);
+  for (int a = 0; a < 3; ++a) CHECK(H.sd_deg[a] > 0.8);
+  CHECK(H.speed_p50 > 1.0);
+  CHECK(H.speed_p90 > 6.0);
+  CHECK(H.best_r > 0.3);
 }
 
 }  // namespace
@@ -312,15 +317,7 @@ TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot move
   // What the pipeline animates, over the whole dialogue (talking and listening): not a static
   // mean, and faster while the agent speaks. (§5 measured talking clips: its statistics are
   // checked on the agent's own turns, in the last test case.)
-  const std::string dir = dialogue_dir();
-  for (int s = 0; s < 2; ++s) {
-    const motion::head_stats H = stats_of(run_head(dir, s, false));
-    S3GAZE_HEAD_INFO("agent " << s << " rhythm slot, whole dialogue", H);
-    for (int a = 0; a < 3; ++a) CHECK(H.sd_deg[a] > 0.8);
-    CHECK(H.speed_p50 > 1.0);
-    CHECK(H.speed_p90 > 6.0);
-    CHECK(H.best_r > 0.3);
-  }
+  for (int s = 0; s < 2; ++s) check_moves_with_speech(s, false, "rhythm slot");
 }
 
 TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone moves on every axis with the speech",
@@ -329,15 +326,7 @@ TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network a
   // mean: a spread on every axis (it learned the head teacher's
   // speech-driven yaw and roll, not only its pitch nods), a velocity distribution not
   // concentrated at zero, and a speed that follows the speech energy.
-  const std::string dir = dialogue_dir();
-  for (int s = 0; s < 2; ++s) {
-    const motion::head_stats W = stats_of(run_head(dir, s, true));
-    S3GAZE_HEAD_INFO("agent " << s << " network alone, whole dialogue", W);
-    for (int a = 0; a < 3; ++a) CHECK(W.sd_deg[a] > 0.8);
-    CHECK(W.speed_p50 > 1.0);
-    CHECK(W.speed_p90 > 6.0);
-    CHECK(W.best_r > 0.3);
-  }
+  for (int s = 0; s < 2; ++s) check_moves_with_speech(s, true, "network alone");
 }
 
 TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot on talking turns vs CALIBRATION §5",

@@ -1,7 +1,7 @@
 // motion/head_teacher.hpp: a statistical, prosody-driven head-motion teacher.
 //
 // What it is. Head rotation offsets (pitch, yaw, roll; radians; conventions.md signs) made
-// of three layers, each a superposition of minimum-jerk sub-movements or smooth noise:
+// of four layers, each a superposition of minimum-jerk sub-movements or smooth noise:
 //   1. a slow drift per axis (a critically damped second-order filtered noise, time constant
 //      drift_tau_s) with a larger spread while speaking than while listening;
 //   2. speech-locked movements: at prominent energy peaks (syllable nuclei; prominence from
@@ -10,19 +10,24 @@
 //      lead_s (CALIBRATION.md §5: the head leads the energy by about 0.18 s);
 //      phrase-final movements (a slower tilt/turn) at the end of a speech run;
 //   3. listener nods at the partner's phrase ends;
-//   4. visual prosody: while the agent speaks, yaw follows its intonation (f0 in semitones
-//      above the speaker's running reference) and roll its intonation and loudness (energy
-//      above the running speech level), through a critically damped smoother, returning to
-//      neutral in silence. Head motion tracks f0 and amplitude in real talkers (Yehia, Kuratate
-//      and Vatikiotis-Bateson 2002; Munhall et al. 2004); here it makes yaw and roll a function
-//      of the audio, which a network can learn (the signs of the yaw/roll parts of layer 2 are
-//      random). The layer depends on audio up to contour_advance_s after the frame (0.15 s,
-//      inside the rhythm network's 0.16 s lookahead).
+//   4. visual prosody, as accent steps: at each pitch accent of the agent's own speech (a
+//      prominent voiced energy peak whose f0 is at least 1 semitone off the speaker's running
+//      reference) the head moves, by one minimum-jerk step, to a pose set by that accent: up
+//      and turned left for a high accent, down and right for a low one, tilted with intonation
+//      and loudness; it holds the pose (relaxing slowly) until the next accent and returns to
+//      neutral where the speech run ends. Head motion tracks f0 and amplitude in real talkers
+//      (Yehia, Kuratate and Vatikiotis-Bateson 2002; Munhall et al. 2004), and moves in bursts
+//      separated by holds (§5's speed p99 is 6x its median). The layer is a deterministic
+//      function of the audio up to 0.15 s after the frame (inside the rhythm network's 0.16 s
+//      lookahead), so a network can learn it; the signs of the yaw/roll parts of layer 2 are
+//      random and cannot be learnt.
 // Parameters are set so that the output over long synthetic dialogues lands inside §5
 // (per-axis sd pitch 1.5 / yaw 2.8 / roll 2.5 deg within the clip ranges, pitch+yaw speed
 // p50 6.8, p90 18.3, p99 41.6 deg/s, autocorrelation 1/e after ~0.6 s, speed-energy
-// correlation positive with the head leading); models/recipes/head_eval.cpp measures it and
-// tests/models checks it.
+// correlation positive with the head leading: layer 2's nods lead the energy peak by lead_s,
+// layer 4's steps are centred near it); models/recipes/head_eval.cpp measures it and
+// tests/models checks it. Layers 2-4 alone (the rhythm network's target) also land inside §5
+// on the agents' own talking turns of the synthetic TTS corpus (docs/models.md).
 //
 // Offline (the teacher labels a corpus; it looks ahead in the prosody track by up to
 // lead_s + 0.3 s). Deterministic for a seed; noexcept; no allocation (the caller gives the
@@ -66,7 +71,7 @@ struct head_teacher_params {
   double peak_min_prominence_db = 4.0;   ///< energy above the local minimum within +-0.15 s
   double peak_min_separation_s = 0.22;
   double p_nod = 0.55;                   ///< per prominent peak, scaled by its strength
-  double nod_amp_deg = 1.9;              ///< median pitch amplitude of a nod
+  double nod_amp_deg = 1.5;              ///< median pitch amplitude of a nod
   double nod_amp_sigma = 0.45;           ///< log-normal spread of the amplitude
   double nod_yaw_roll_fraction = 0.35;   ///< sd of yaw/roll components relative to pitch
   double nod_down_s = 0.22, nod_up_s = 0.35, nod_hold_s = 0.05;
@@ -74,19 +79,30 @@ struct head_teacher_params {
   double accent_semitones = 2.0;         ///< f0 this far above the running median doubles p
   // Phrase-final movement at the end of a speech run of at least min_phrase_s.
   double p_phrase_final = 0.6, min_phrase_s = 0.8;
-  double phrase_final_amp_deg = 2.0, phrase_final_s = 0.6;
+  double phrase_final_amp_deg = 1.6, phrase_final_s = 0.6;
   // Listener nods at the partner's phrase ends.
   double p_listener_nod = 0.35, listener_nod_amp_deg = 2.0;
-  // Visual prosody (layer 4). Semitones above a running f0 reference (an EMA of log f0 over
-  // voiced frames, time constant 1 s of voicing) and dB above the running speech level, each clipped; held
-  // through unvoiced frames of a speech run, 0 outside speech.
-  double contour_yaw_deg_per_st = 2.2;
-  double contour_roll_deg_per_st = 1.6;
-  double contour_roll_deg_per_db = 0.8;
-  double contour_st_clip = 4.0, contour_db_clip = 12.0;
-  double contour_level_rate = 0.005;   ///< EMA rate (per speech frame at 100 fps) of the level
-  double contour_tau_yaw_s = 0.25, contour_tau_roll_s = 0.3;  ///< per pole of the smoother
-  double contour_advance_s = 0.15;     ///< output at t uses audio up to t + this
+  // Visual prosody (layer 4): accent steps. At each pitch accent of the agent's own speech (a
+  // voiced energy peak at least accent_min_prominence_db above the lowest energy of the 0.15 s
+  // before it, the highest from then to accent_confirm_s after it, its f0 at least
+  // accent_min_semitones away from the speaker's running reference, and accent_min_separation_s
+  // after the last accent step) the head moves, by a minimum-jerk step of accent_step_s that
+  // starts accent_lead_s before the peak, to a pose set by that accent: pitch -accent_pitch *
+  // st (up for a high accent), yaw accent_yaw * st, roll accent_roll * st + accent_roll_db * dB
+  // (st: semitones above the reference, clipped to +-accent_st_clip; dB: energy above the
+  // running speech level, clipped to +-accent_db_clip). It holds that pose, relaxing towards
+  // neutral with time constant accent_relax_s, and steps back to neutral over accent_return_s
+  // where the speech run ends. Deterministic in the audio, and it uses audio up to
+  // accent_lead_s + accent_confirm_s (0.15 s) after the frame, inside the rhythm network's
+  // 0.16 s lookahead, so a network can learn it.
+  double accent_min_prominence_db = 4.0;
+  double accent_confirm_s = 0.05, accent_lead_s = 0.10;
+  double accent_min_semitones = 1.0, accent_min_separation_s = 0.5;
+  double accent_pitch_deg_per_st = 1.1, accent_yaw_deg_per_st = 2.0;
+  double accent_roll_deg_per_st = 1.8, accent_roll_deg_per_db = 0.3;
+  double accent_st_clip = 4.0, accent_db_clip = 12.0;
+  double accent_level_rate = 0.005;   ///< EMA rate (per speech frame at 100 fps) of the level
+  double accent_step_s = 0.28, accent_return_s = 0.5, accent_relax_s = 8.0;
 };
 
 namespace detail {
@@ -113,10 +129,34 @@ inline void add_pulse(span<head_offset> out, double fps, double t0, double rise,
     out[static_cast<std::size_t>(k)].roll += static_cast<float>(dr * s);
   }
 }
-inline double semitones(double f0, double ref) noexcept {
-  return 12.0 * det_log(f0 / ref) / 0.69314718055994530942;
-}
 }  // namespace detail
+
+/// A speaker's running f0 reference, used by the teacher's layers 2 and 4 and by the rhythm
+/// slot's event layer: an exponential moving average of ln f0 over voiced frames (f0 > 40 Hz)
+/// with a time constant of 1 s of voicing.
+class f0_reference {
+ public:
+  void reset(double fps) noexcept {
+    m_rate = 1.0 - det_exp(-1.0 / fps);
+    m_log_ref = 0.0;
+  }
+  /// Folds in one frame; true if it was voiced (then semitones(f0_hz) is defined).
+  bool update(bool voiced, float f0_hz) noexcept {
+    if (!voiced || !(f0_hz > 40.f)) return false;
+    const double lf = det_log(static_cast<double>(f0_hz));
+    m_log_ref = m_log_ref == 0.0 ? lf : m_log_ref + m_rate * (lf - m_log_ref);
+    return true;
+  }
+  bool ready() const noexcept { return m_log_ref != 0.0; }
+  /// 12 log2(f0 / reference); 0 before the first voiced frame.
+  double semitones(float f0_hz) const noexcept {
+    if (!ready() || !(f0_hz > 0.f)) return 0.0;
+    return 12.0 * (det_log(static_cast<double>(f0_hz)) - m_log_ref) / 0.69314718055994530942;
+  }
+
+ private:
+  double m_rate = 0.01, m_log_ref = 0.0;
+};
 
 /// The teacher's layer 1 as a causal process, one step per frame: critically damped filtered
 /// noise per axis whose sd follows a smoothed speaking flag. run_head_teacher uses it, and so
@@ -173,7 +213,8 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
   // ---- 2. energy-peak nods and phrase-final movements ------------------------------
   const long half = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
   const long sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
-  double f0_ref = 0.0;  // running median proxy: slow EMA of voiced f0 in log domain
+  f0_reference f0_ref;  // the speaker's running pitch reference (accents are above it)
+  f0_ref.reset(fps);
   long last_peak = -1000000;
   long run_start = -1;
   bool partner_prev = false;
@@ -181,10 +222,7 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
   for (std::size_t kk = 0; kk < n; ++kk) {
     const long k = static_cast<long>(kk);
     const prosody_frame& f = in[kk];
-    if (f.voiced && f.f0_hz > 40.f) {
-      const double lf = det_log(static_cast<double>(f.f0_hz));
-      f0_ref = f0_ref == 0.0 ? lf : f0_ref + 0.01 * (lf - f0_ref);
-    }
+    f0_ref.update(f.voiced, f.f0_hz);
     // Speech runs (for phrase-final movements).
     const bool prev_speaking = kk > 0 && in[kk - 1].speaking;
     if (f.speaking && !prev_speaking) run_start = k;
@@ -228,8 +266,8 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
     if (prom < p.peak_min_prominence_db) continue;
     last_peak = k;
     double strength = std::min(2.0, prom / (2.0 * p.peak_min_prominence_db));
-    if (f.voiced && f.f0_hz > 40.f && f0_ref != 0.0) {
-      const double st = detail::semitones(f.f0_hz, det_exp(f0_ref));
+    if (f.voiced && f.f0_hz > 40.f && f0_ref.ready()) {
+      const double st = f0_ref.semitones(f.f0_hz);
       strength *= 1.0 + clamp(st / p.accent_semitones, 0.0, 1.5);
     }
     const double u = r_event.uniform();
@@ -243,48 +281,84 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
       detail::add_pulse(out, fps, t0, p.nod_down_s, p.nod_hold_s, p.nod_up_s, amp, amp * dy, amp * dr);
     }
   }
-  // ---- 4. visual prosody -------------------------------------------------------------
+  // ---- 4. visual prosody: accent steps ------------------------------------------------
   {
-    const long adv = static_cast<long>(std::lround(p.contour_advance_s * fps));
-    const double ay = det_exp(-1.0 / (fps * p.contour_tau_yaw_s));
-    const double ar = det_exp(-1.0 / (fps * p.contour_tau_roll_s));
-    const double level_rate = 1.0 - det_exp(-p.contour_level_rate * 100.0 / fps);
-    const double f0_rate = 1.0 - det_exp(-0.01 * 100.0 / fps);
-    double lref = 0.0, eref = 0.0, st = 0.0;
-    bool have_level = false;
-    double y1 = 0.0, y2 = 0.0, r1 = 0.0, r2 = 0.0;
-    for (long k = 0; k < static_cast<long>(n) + adv; ++k) {
-      double ty = 0.0, tr = 0.0;
-      if (k < static_cast<long>(n)) {
+    const long confirm = std::max(1L, static_cast<long>(std::lround(p.accent_confirm_s * fps)));
+    const long lead = std::max(0L, static_cast<long>(std::lround(p.accent_lead_s * fps)));
+    const long back = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
+    const long adv = confirm + lead;  // output frame j = k - adv while frame k is read
+    const long sep = static_cast<long>(std::lround(p.accent_min_separation_s * fps));
+    const double step_frames = std::max(1.0, p.accent_step_s * fps);
+    const double return_frames = std::max(1.0, p.accent_return_s * fps);
+    const double relax = det_exp(-1.0 / (fps * p.accent_relax_s));
+    const double level_rate = 1.0 - det_exp(-p.accent_level_rate * 100.0 / fps);
+    const long nn = static_cast<long>(n);
+    f0_reference ref;
+    ref.reset(fps);
+    double level = 0.0;
+    bool have_level = false, prev_speaking = false;
+    double from[3] = {0, 0, 0}, to[3] = {0, 0, 0};  // degrees: the current step
+    double t0 = -1e9, dur = step_frames;            // its start (output frame) and length
+    long last = -1000000;
+    auto pose = [&](long j, int a) { return from[a] + (to[a] - from[a]) * detail::min_jerk((j - t0) / dur); };
+    for (long k = 0; k < nn + adv; ++k) {
+      const long j = k - adv;
+      if (k < nn) {
         const prosody_frame& f = in[static_cast<std::size_t>(k)];
-        if (f.voiced && f.f0_hz > 40.f) {
-          const double lf = det_log(static_cast<double>(f.f0_hz));
-          lref = lref == 0.0 ? lf : lref + f0_rate * (lf - lref);
-          st = clamp(12.0 * (lf - lref) / 0.69314718055994530942, -p.contour_st_clip, p.contour_st_clip);
-        }
+        ref.update(f.voiced, f.f0_hz);
         if (f.speaking) {
           const double e = static_cast<double>(f.energy_db);
-          if (!have_level) {
-            eref = e;
-            have_level = true;
-          } else {
-            eref += level_rate * (e - eref);
-          }
-          const double de = clamp(e - eref, -p.contour_db_clip, p.contour_db_clip);
-          ty = p.contour_yaw_deg_per_st * st;
-          tr = p.contour_roll_deg_per_st * st + p.contour_roll_deg_per_db * de;
-        } else {
-          st = 0.0;
+          level = have_level ? level + level_rate * (e - level) : e;
+          have_level = true;
         }
       }
-      y1 = ay * y1 + (1.0 - ay) * ty;
-      y2 = ay * y2 + (1.0 - ay) * y1;
-      r1 = ar * r1 + (1.0 - ar) * tr;
-      r2 = ar * r2 + (1.0 - ar) * r1;
-      const long j = k - adv;
+      const long c = k - confirm;  // the accent candidate, confirmed by frames up to k
+      if (c >= 0 && c < nn) {
+        const prosody_frame& f = in[static_cast<std::size_t>(c)];
+        bool step = f.speaking && f.voiced && f.f0_hz > 40.f && c - last >= sep;
+        float lo = f.energy_db;
+        for (long i = c - back; step && i <= std::min(k, nn - 1); ++i) {
+          if (i < 0 || i == c) continue;
+          const float e = in[static_cast<std::size_t>(i)].energy_db;
+          if (e > f.energy_db || (e == f.energy_db && i < c)) step = false;
+          if (i < c) lo = std::min(lo, e);
+        }
+        double st = 0.0;
+        if (step) {
+          st = clamp(ref.semitones(f.f0_hz), -p.accent_st_clip, p.accent_st_clip);
+          step = static_cast<double>(f.energy_db - lo) >= p.accent_min_prominence_db &&
+                 std::fabs(st) >= p.accent_min_semitones;
+        }
+        if (step) {
+          const double de = clamp(static_cast<double>(f.energy_db) - level, -p.accent_db_clip, p.accent_db_clip);
+          const double target[3] = {-p.accent_pitch_deg_per_st * st, p.accent_yaw_deg_per_st * st,
+                                    p.accent_roll_deg_per_st * st + p.accent_roll_deg_per_db * de};
+          for (int a = 0; a < 3; ++a) {
+            from[a] = pose(j, a);
+            to[a] = target[a];
+          }
+          t0 = static_cast<double>(j);
+          dur = step_frames;
+          last = c;
+        } else if (!f.speaking && prev_speaking) {  // the speech run ended: back to neutral
+          for (int a = 0; a < 3; ++a) {
+            from[a] = pose(j, a);
+            to[a] = 0.0;
+          }
+          t0 = static_cast<double>(j);
+          dur = return_frames;
+        }
+        prev_speaking = f.speaking;
+      }
+      for (int a = 0; a < 3; ++a) {
+        from[a] *= relax;
+        to[a] *= relax;
+      }
       if (j >= 0) {
-        out[static_cast<std::size_t>(j)].yaw += static_cast<float>(deg2rad(y2));
-        out[static_cast<std::size_t>(j)].roll += static_cast<float>(deg2rad(r2));
+        head_offset& o = out[static_cast<std::size_t>(j)];
+        o.pitch += static_cast<float>(deg2rad(pose(j, 0)));
+        o.yaw += static_cast<float>(deg2rad(pose(j, 1)));
+        o.roll += static_cast<float>(deg2rad(pose(j, 2)));
       }
     }
   }
@@ -393,6 +467,82 @@ inline status compute_head_stats(span<const head_offset> track, span<const float
   out.speed_p90 = spd[m * 9 / 10];
   out.speed_p99 = spd[m * 99 / 100];
   return status::ok;
+}
+
+/// The field-wise median (upper median for an even count) of per-clip statistics, as §5
+/// reports its per-clip statistics. Reorders `clips`. invalid_argument if it is empty.
+inline status median_head_stats(span<head_stats> clips, head_stats& out) noexcept {
+  out = head_stats{};
+  if (clips.empty()) return status::invalid_argument;
+  const std::size_t mid = clips.size() / 2;
+  auto med = [&](auto field) {
+    std::nth_element(clips.begin(), clips.begin() + static_cast<std::ptrdiff_t>(mid), clips.end(),
+                     [&](const head_stats& x, const head_stats& y) { return field(x) < field(y); });
+    return field(clips[mid]);
+  };
+  for (int a = 0; a < 3; ++a) out.sd_deg[a] = med([a](const head_stats& c) { return c.sd_deg[a]; });
+  out.speed_p50 = med([](const head_stats& c) { return c.speed_p50; });
+  out.speed_p90 = med([](const head_stats& c) { return c.speed_p90; });
+  out.speed_p99 = med([](const head_stats& c) { return c.speed_p99; });
+  out.autocorr_1e_s = med([](const head_stats& c) { return c.autocorr_1e_s; });
+  out.best_r = med([](const head_stats& c) { return c.best_r; });
+  out.best_lag_s = med([](const head_stats& c) { return c.best_lag_s; });
+  return status::ok;
+}
+
+/// A clip of a track: frames [begin, end).
+struct frame_interval {
+  std::size_t begin = 0, end = 0;
+};
+
+/// §5 statistics on talking clips, measured as §5 was (its clips are people talking): each
+/// interval of at least min_frames frames (for example an agent's own turns of >= 5 s) is a
+/// clip; `per_clip` receives compute_head_stats of each (at most per_clip.size()), and `median`
+/// their field-wise median. `scratch` as compute_head_stats for the longest clip. Returns the
+/// number of clips; 0 (median all zero) if none qualifies.
+inline std::size_t talking_head_stats(span<const head_offset> track, span<const float> energy_db, double fps,
+                                      span<const frame_interval> clips, std::size_t min_frames,
+                                      span<float> scratch, span<head_stats> per_clip, head_stats& median) noexcept {
+  std::size_t n = 0;
+  for (const frame_interval& c : clips) {
+    const std::size_t end = std::min(c.end, track.size());
+    if (c.begin >= end || end - c.begin < min_frames || n == per_clip.size()) continue;
+    const span<const float> e = energy_db.size() == track.size() ? energy_db.subspan(c.begin, end - c.begin)
+                                                                  : span<const float>();
+    if (compute_head_stats(track.subspan(c.begin, end - c.begin), e, fps, scratch, per_clip[n]) == status::ok) ++n;
+  }
+  if (n == 0 || median_head_stats(per_clip.first(n), median) != status::ok) median = head_stats{};
+  return n;
+}
+
+/// CALIBRATION §5 as ranges: the per-axis spread inside the clip ranges (pitch 1.1-2.9, yaw
+/// 1.3-8.3, roll 1.5-7.2 deg); the pitch+yaw speed percentiles within a factor 1.5 of 6.8 /
+/// 18.3 / 41.6 deg/s (speakers differ by about 3x); the autocorrelation below 1/e after
+/// t1e_lo..t1e_hi s (§5: about 0.6 s); the speed-energy r above r_lo (§5: 0.27, positive).
+/// The tests (tests/support/head_checks.hpp) and the slot calibration use these.
+struct section5_result {
+  static constexpr int k_checks = 8;
+  static constexpr const char* k_names[k_checks] = {"sd pitch", "sd yaw", "sd roll", "speed p50",
+                                                    "speed p90", "speed p99", "1/e time", "speed-energy r"};
+  bool pass[k_checks] = {};
+  bool all() const noexcept {
+    for (bool b : pass)
+      if (!b) return false;
+    return true;
+  }
+};
+inline section5_result check_section5(const head_stats& h, double t1e_lo, double t1e_hi, double r_lo) noexcept {
+  auto in = [](double v, double lo, double hi) { return v > lo && v < hi; };
+  section5_result r;
+  r.pass[0] = in(h.sd_deg[0], 1.1, 2.9);
+  r.pass[1] = in(h.sd_deg[1], 1.3, 8.3);
+  r.pass[2] = in(h.sd_deg[2], 1.5, 7.2);
+  r.pass[3] = in(h.speed_p50, 6.8 / 1.5, 6.8 * 1.5);
+  r.pass[4] = in(h.speed_p90, 18.3 / 1.5, 18.3 * 1.5);
+  r.pass[5] = in(h.speed_p99, 41.6 / 1.5, 41.6 * 1.5);
+  r.pass[6] = in(h.autocorr_1e_s, t1e_lo, t1e_hi);
+  r.pass[7] = h.best_r > r_lo;
+  return r;
 }
 
 /// A synthetic prosody track for tests and fitting: inside the given own speech intervals,

@@ -5,8 +5,8 @@
 //   * the network maps the agent's own audio features (motion/rhythm_features.hpp; no
 //     transcript cues: the default model is trained audio-only) to the speech-locked head
 //     movements it was distilled from (motion/head_teacher.hpp: the nods at energy peaks, the
-//     phrase-final movements, and the visual-prosody layer, yaw and roll following intonation
-//     and loudness). Its output is scaled per axis by k_rhythm_slot_gain
+//     phrase-final movements, and the visual-prosody layer's accent steps, poses set by each
+//     pitch accent's intonation and loudness). Its output is scaled per axis by k_rhythm_slot_gain
 //     (head().params.output_scale): variance matching on the training corpus, sd(teacher) /
 //     sd(network) where the network predicts the axis (r >= 0.5; pitch r 0.70, yaw 0.59, roll
 //     0.68), times a fitted factor (0.3 / 0.3 / 0.46: on talking turns the network moves more
@@ -59,7 +59,7 @@ struct rhythm_event_params {
   double peak_min_separation_s = 0.22;
   double p_nod = 0.55;                  ///< per prominent peak, scaled by its strength
   double accent_semitones = 2.0;        ///< f0 this far above the running median doubles p
-  double nod_amp_deg = 1.9;             ///< median amplitude (log-normal) of a peak movement
+  double nod_amp_deg = 1.5;             ///< median amplitude (log-normal) of a peak movement
   double nod_amp_sigma = 0.45;
   double nod_down_s = 0.22, nod_hold_s = 0.05, nod_up_s = 0.35;
   /// Per-axis size of a peak's movement relative to its amplitude A (pitch, yaw, roll).
@@ -70,7 +70,7 @@ struct rhythm_event_params {
   /// share (1 = the teacher's law; 0 = none).
   double nod_axis_sd[3] = {1.0, 0.35, 0.35};
   double p_phrase_final = 0.6, min_phrase_s = 0.8;
-  double phrase_final_amp_deg = 2.0, phrase_final_s = 0.6;
+  double phrase_final_amp_deg = 1.6, phrase_final_s = 0.6;
   /// As nod_axis_sd for the phrase-final movement (the teacher: pitch 0.4 a down, yaw and roll
   /// random 0.8 a); pitch is again the residual share (B - p_phrase_final) 0.4 a.
   double phrase_final_axis_sd[3] = {1.0, 0.8, 0.8};
@@ -95,7 +95,7 @@ class rhythm_events {
     m_sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
     m_ring.clear();
     m_j = -1;
-    m_f0_ref = 0.0;
+    m_f0_ref.reset(fps);
     m_last_peak = -1000000;
     m_run_start = -1;
     m_prev_speaking = false;
@@ -153,10 +153,7 @@ class rhythm_events {
   }
   void candidate(long k, long now) noexcept {
     const motion::prosody_frame& f = at(k);
-    if (f.voiced && f.f0_hz > 40.f) {
-      const double lf = det_log(static_cast<double>(f.f0_hz));
-      m_f0_ref = m_f0_ref == 0.0 ? lf : m_f0_ref + 0.01 * (lf - m_f0_ref);
-    }
+    m_f0_ref.update(f.voiced, f.f0_hz);
     if (!f.speaking || k - m_last_peak < m_sep) return;
     float lo = f.energy_db;
     for (long i = k - m_half; i <= k + m_half; ++i) {
@@ -170,8 +167,8 @@ class rhythm_events {
     m_last_peak = k;
     double strength = prom / (2.0 * m_p.peak_min_prominence_db);
     if (strength > 2.0) strength = 2.0;
-    if (f.voiced && f.f0_hz > 40.f && m_f0_ref != 0.0) {
-      const double st = motion::detail::semitones(f.f0_hz, det_exp(m_f0_ref));
+    if (f.voiced && f.f0_hz > 40.f && m_f0_ref.ready()) {
+      const double st = m_f0_ref.semitones(f.f0_hz);
       strength *= 1.0 + clamp(st / m_p.accent_semitones, 0.0, 1.5);
     }
     const double u = m_rng.uniform();
@@ -217,7 +214,7 @@ class rhythm_events {
   long m_delay = 16, m_half = 15, m_sep = 22, m_j = -1;
   rng m_rng{};
   ring_buffer<motion::prosody_frame, 2 * k_max_half + 2> m_ring;
-  double m_f0_ref = 0.0;
+  motion::f0_reference m_f0_ref;
   long m_last_peak = -1000000, m_run_start = -1;
   bool m_prev_speaking = false;
   pulse m_pulses[k_max_pulses] = {};
