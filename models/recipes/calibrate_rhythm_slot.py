@@ -55,9 +55,8 @@ PARAMS = [
     ("ev_nod_yr", 0.35, 0.0, 3.0),   # nod_axis_sd yaw = roll
     ("ev_pf_yr", 0.8, 0.0, 3.0),     # phrase_final_axis_sd yaw = roll
     # A factor on each axis's variance-matched gain, and the size of the peak movements: the
-    # network's talking-turn motion is too steady for section 5 (speed p50 above 10 deg/s at
-    # gain 1 with p99 near 31: the teacher's intonation-following layer moves all the time),
-    # so the fit trades some of it for the bursts of the event layer and the drift.
+    # fit may trade some of the network's motion for the bursts of the event layer and the
+    # drift (with the teacher of 2026-12-13 it keeps 0.50 / 0.95 / 0.91 of it).
     ("gs_p", 1.0, 0.3, 1.5), ("gs_y", 1.0, 0.3, 1.5), ("gs_r", 1.0, 0.3, 1.5),
     ("ev_nod_amp_deg", 1.9, 0.5, 6.0),
 ]

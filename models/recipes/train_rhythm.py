@@ -193,11 +193,11 @@ def main():
         wv = 1.0 + ALPHA * dv_y.abs() / (dv_y.abs().mean() + 1e-6)
         lv = (wv * (dv_p - dv_y) ** 2).mean()
         total = lp + VEL_W * lv
-        if a.speed_dist_w > 0:
+        if a.speed_dist_w > 0 or a.speed_corr_w > 0:
             sp, sy = smooth_speed(p), smooth_speed(y)
+        if a.speed_dist_w > 0:
             total = total + a.speed_dist_w * ((torch.sort(sp.reshape(-1))[0] - torch.sort(sy.reshape(-1))[0]) ** 2).mean()
         if a.speed_corr_w > 0:
-            sp, sy = smooth_speed(p), smooth_speed(y)
             sp, sy = sp - sp.mean(1, keepdim=True), sy - sy.mean(1, keepdim=True)
             r = (sp * sy).sum(1) / torch.sqrt((sp ** 2).sum(1) * (sy ** 2).sum(1) + 1e-6)
             total = total + a.speed_corr_w * (1.0 - r).mean()

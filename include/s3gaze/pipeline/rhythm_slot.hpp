@@ -8,9 +8,9 @@
 //     phrase-final movements, and the visual-prosody layer's accent steps, poses set by each
 //     pitch accent's intonation and loudness). Its output is scaled per axis by k_rhythm_slot_gain
 //     (head().params.output_scale): variance matching on the training corpus, sd(teacher) /
-//     sd(network) where the network predicts the axis (r >= 0.5; pitch r 0.70, yaw 0.59, roll
-//     0.68), times a fitted factor (0.3 / 0.3 / 0.46: on talking turns the network moves more
-//     steadily than CALIBRATION §5, so the fit gives most of the motion to the two layers below);
+//     sd(network) where the network predicts the axis (r >= 0.5; pitch r 0.69, yaw 0.62, roll
+//     0.68), times a fitted factor (0.50 / 0.95 / 0.91: the fit keeps most of the network and
+//     lets the two layers below add the rest);
 //   * speech events (rhythm_events): the teacher's cue law for nods and phrase-final
 //     movements (prominent energy peaks of own speech, f0 accents, ends of speech runs) run
 //     causally on the same audio features, adding what the network cannot learn: the yaw and
@@ -224,26 +224,25 @@ class rhythm_events {
 // ---- fitted defaults: models/recipes/calibrate_rhythm_slot.py on the training corpus (33 dialogues,
 // 66 tracks of 300 s) -> models/data/rhythm_slot_fit.json; keep the two in step.
 /// Per-axis output gain on the network (pitch, yaw, roll): variance matching, sd(teacher target)
-/// / sd(network) on the training corpus (1.2026, 1.4017, 1.1536; the network predicts every axis,
-/// pitch r 0.70, yaw 0.59, roll 0.68), times a fitted factor (0.3, 0.3, 0.4558). The fit measures
-/// CALIBRATION.md §5 on the agents' own turns, as §5 measured talking clips: at the variance-
-/// matched gain the network's talking motion is too steady (speed p50 above 10 deg/s with a p99
-/// near 31), so the fit keeps the lowest network share it allows on pitch and yaw and gives the
-/// rest to the bursts of the speech-event layer and to the drift. Raise head().params.output_scale
-/// for more of the network's audio-driven motion.
-inline constexpr double k_rhythm_slot_gain[3] = {0.3608, 0.4205, 0.5258};
+/// / sd(network) on the training corpus (1.2273, 1.2465, 1.2331; the network predicts every axis,
+/// pitch r 0.69, yaw 0.62, roll 0.68), times a fitted factor (0.5034, 0.9467, 0.9147). The fit
+/// measures CALIBRATION.md §5 on the agents' own turns, as §5 measured talking clips; it keeps
+/// nearly all of the network on yaw and roll and half on pitch, where the speech-event layer's
+/// nods and the drift add the rest (the roll drift is fitted to 0). Change
+/// head().params.output_scale for more or less of the network's audio-driven motion.
+inline constexpr double k_rhythm_slot_gain[3] = {0.6178, 1.1801, 1.128};
 
 /// The slot's drift layer (the teacher's law; time constant and sds fitted, the listening /
 /// speaking ratios of the teacher kept).
 inline motion::head_teacher_params rhythm_slot_drift() noexcept {
   motion::head_teacher_params p;
-  p.drift_tau_s = 0.5413;
-  p.drift_sd_speaking_deg[0] = 1.6443;  // pitch
-  p.drift_sd_listening_deg[0] = 1.2332;
-  p.drift_sd_speaking_deg[1] = 1.5833;  // yaw
-  p.drift_sd_listening_deg[1] = 0.9704;
-  p.drift_sd_speaking_deg[2] = 0.4181;  // roll
-  p.drift_sd_listening_deg[2] = 0.2632;
+  p.drift_tau_s = 0.8722;
+  p.drift_sd_speaking_deg[0] = 1.5428;  // pitch
+  p.drift_sd_listening_deg[0] = 1.1571;
+  p.drift_sd_speaking_deg[1] = 1.3588;  // yaw
+  p.drift_sd_listening_deg[1] = 0.8328;
+  p.drift_sd_speaking_deg[2] = 0.0;  // roll
+  p.drift_sd_listening_deg[2] = 0.0;
   return p;
 }
 
@@ -251,9 +250,9 @@ inline motion::head_teacher_params rhythm_slot_drift() noexcept {
 /// roll shares fitted).
 inline rhythm_event_params rhythm_slot_events() noexcept {
   rhythm_event_params p;
-  p.nod_amp_deg = 0.5;
-  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 2.4731;
-  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 2.9944;
+  p.nod_amp_deg = 0.5081;
+  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 0.2784;
+  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.1909;
   return p;
 }
 
