@@ -129,6 +129,32 @@ inline void add_pulse(span<head_offset> out, double fps, double t0, double rise,
     out[static_cast<std::size_t>(k)].roll += static_cast<float>(dr * s);
   }
 }
+/// The energy-peak test of the teacher's cues (layers 2 and 4) and of the rhythm slot's event
+/// layer: frame c is a peak of energy(i) over the window i = first ... last (it contains c;
+/// the caller clips it to the frames that exist) if it is above every earlier frame of the
+/// window and not below any later one. Also gives the lowest energy of the window and of its
+/// part before c (both energy(c) if there is none); they are meaningful only for a peak.
+struct energy_peak {
+  bool is_peak = true;
+  float lo = 0.f, lo_before = 0.f;
+};
+template <class Energy>
+energy_peak test_energy_peak(const Energy& energy, long c, long first, long last) noexcept {
+  energy_peak r;
+  const float ec = energy(c);
+  r.lo = r.lo_before = ec;
+  for (long i = first; i <= last; ++i) {
+    if (i == c) continue;
+    const float e = energy(i);
+    if (e > ec || (e == ec && i < c)) {
+      r.is_peak = false;
+      return r;
+    }
+    r.lo = std::min(r.lo, e);
+    if (i < c) r.lo_before = std::min(r.lo_before, e);
+  }
+  return r;
+}
 }  // namespace detail
 
 /// A speaker's running f0 reference, used by the teacher's layers 2 and 4 and by the rhythm
@@ -140,12 +166,11 @@ class f0_reference {
     m_rate = 1.0 - det_exp(-1.0 / fps);
     m_log_ref = 0.0;
   }
-  /// Folds in one frame; true if it was voiced (then semitones(f0_hz) is defined).
-  bool update(bool voiced, float f0_hz) noexcept {
-    if (!voiced || !(f0_hz > 40.f)) return false;
+  /// Folds in one frame (only voiced frames with f0 > 40 Hz move the reference).
+  void update(bool voiced, float f0_hz) noexcept {
+    if (!voiced || !(f0_hz > 40.f)) return;
     const double lf = det_log(static_cast<double>(f0_hz));
     m_log_ref = m_log_ref == 0.0 ? lf : m_log_ref + m_rate * (lf - m_log_ref);
-    return true;
   }
   bool ready() const noexcept { return m_log_ref != 0.0; }
   /// 12 log2(f0 / reference); 0 before the first voiced frame.
@@ -213,6 +238,7 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
   // ---- 2. energy-peak nods and phrase-final movements ------------------------------
   const long half = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
   const long sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
+  const auto energy = [&](long i) { return in[static_cast<std::size_t>(i)].energy_db; };
   f0_reference f0_ref;  // the speaker's running pitch reference (accents are above it)
   f0_ref.reset(fps);
   long last_peak = -1000000;
@@ -250,19 +276,10 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
     partner_prev = f.partner_speaking;
     // Energy peaks in own speech.
     if (!f.speaking || k - last_peak < sep) continue;
-    bool is_max = true;
-    float lo = f.energy_db;
-    for (long j = k - half; j <= k + half; ++j) {
-      if (j < 0 || j >= static_cast<long>(n) || j == k) continue;
-      const float e = in[static_cast<std::size_t>(j)].energy_db;
-      if (e > f.energy_db || (e == f.energy_db && j < k)) {
-        is_max = false;
-        break;
-      }
-      lo = std::min(lo, e);
-    }
-    if (!is_max) continue;
-    const double prom = static_cast<double>(f.energy_db - lo);
+    const detail::energy_peak pk =
+        detail::test_energy_peak(energy, k, std::max(0L, k - half), std::min(static_cast<long>(n) - 1, k + half));
+    if (!pk.is_peak) continue;
+    const double prom = static_cast<double>(f.energy_db - pk.lo);
     if (prom < p.peak_min_prominence_db) continue;
     last_peak = k;
     double strength = std::min(2.0, prom / (2.0 * p.peak_min_prominence_db));
@@ -296,7 +313,7 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
     f0_reference ref;
     ref.reset(fps);
     double level = 0.0;
-    bool have_level = false, prev_speaking = false;
+    bool have_level = false;
     double from[3] = {0, 0, 0}, to[3] = {0, 0, 0};  // degrees: the current step
     double t0 = -1e9, dur = step_frames;            // its start (output frame) and length
     long last = -1000000;
@@ -317,11 +334,10 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
         const prosody_frame& f = in[static_cast<std::size_t>(c)];
         bool step = f.speaking && f.voiced && f.f0_hz > 40.f && c - last >= sep;
         float lo = f.energy_db;
-        for (long i = c - back; step && i <= std::min(k, nn - 1); ++i) {
-          if (i < 0 || i == c) continue;
-          const float e = in[static_cast<std::size_t>(i)].energy_db;
-          if (e > f.energy_db || (e == f.energy_db && i < c)) step = false;
-          if (i < c) lo = std::min(lo, e);
+        if (step) {
+          const detail::energy_peak pk = detail::test_energy_peak(energy, c, std::max(0L, c - back), std::min(k, nn - 1));
+          step = pk.is_peak;
+          lo = pk.lo_before;
         }
         double st = 0.0;
         if (step) {
@@ -340,7 +356,7 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
           t0 = static_cast<double>(j);
           dur = step_frames;
           last = c;
-        } else if (!f.speaking && prev_speaking) {  // the speech run ended: back to neutral
+        } else if (!f.speaking && c > 0 && in[static_cast<std::size_t>(c - 1)].speaking) {  // the run ended: back to neutral
           for (int a = 0; a < 3; ++a) {
             from[a] = pose(j, a);
             to[a] = 0.0;
@@ -348,7 +364,6 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
           t0 = static_cast<double>(j);
           dur = return_frames;
         }
-        prev_speaking = f.speaking;
       }
       for (int a = 0; a < 3; ++a) {
         from[a] *= relax;

@@ -53,15 +53,21 @@ namespace s3gaze::pipeline {
 
 /// The slot's speech-event layer: the cue law of motion::run_head_teacher's layer 2 (energy-
 /// peak nods, phrase-final movements), causal, with per-axis component sizes of its own.
+namespace detail {
+/// The head teacher's defaults, whose cue law the event layer runs.
+inline constexpr motion::head_teacher_params k_teacher_cues{};
+}  // namespace detail
+
 struct rhythm_event_params {
-  // Cues (as head_teacher_params).
-  double peak_min_prominence_db = 4.0;  ///< energy above the local minimum within +-0.15 s
-  double peak_min_separation_s = 0.22;
-  double p_nod = 0.55;                  ///< per prominent peak, scaled by its strength
-  double accent_semitones = 2.0;        ///< f0 this far above the running median doubles p
-  double nod_amp_deg = 1.5;             ///< median amplitude (log-normal) of a peak movement
-  double nod_amp_sigma = 0.45;
-  double nod_down_s = 0.22, nod_hold_s = 0.05, nod_up_s = 0.35;
+  // Cues: the teacher's (motion::head_teacher_params, layer 2).
+  double peak_min_prominence_db = detail::k_teacher_cues.peak_min_prominence_db;  ///< above the lowest within +-0.15 s
+  double peak_min_separation_s = detail::k_teacher_cues.peak_min_separation_s;
+  double p_nod = detail::k_teacher_cues.p_nod;                      ///< per prominent peak, scaled by its strength
+  double accent_semitones = detail::k_teacher_cues.accent_semitones;  ///< f0 this far above the reference doubles p
+  double nod_amp_deg = detail::k_teacher_cues.nod_amp_deg;          ///< median amplitude (log-normal) of a peak movement
+  double nod_amp_sigma = detail::k_teacher_cues.nod_amp_sigma;
+  double nod_down_s = detail::k_teacher_cues.nod_down_s, nod_hold_s = detail::k_teacher_cues.nod_hold_s,
+         nod_up_s = detail::k_teacher_cues.nod_up_s;
   /// Per-axis size of a peak's movement relative to its amplitude A (pitch, yaw, roll).
   /// Yaw, roll: sd of a random-sign component (the teacher: 0.35), made only when the movement
   /// happens (probability q = p_nod * strength). Pitch: the teacher's nod is always down (1 A);
@@ -69,8 +75,9 @@ struct rhythm_event_params {
   /// predict, the residual (B A - q E[A]) with B the Bernoulli(q) draw (zero mean), times this
   /// share (1 = the teacher's law; 0 = none).
   double nod_axis_sd[3] = {1.0, 0.35, 0.35};
-  double p_phrase_final = 0.6, min_phrase_s = 0.8;
-  double phrase_final_amp_deg = 1.6, phrase_final_s = 0.6;
+  double p_phrase_final = detail::k_teacher_cues.p_phrase_final, min_phrase_s = detail::k_teacher_cues.min_phrase_s;
+  double phrase_final_amp_deg = detail::k_teacher_cues.phrase_final_amp_deg,
+         phrase_final_s = detail::k_teacher_cues.phrase_final_s;
   /// As nod_axis_sd for the phrase-final movement (the teacher: pitch 0.4 a down, yaw and roll
   /// random 0.8 a); pitch is again the residual share (B - p_phrase_final) 0.4 a.
   double phrase_final_axis_sd[3] = {1.0, 0.8, 0.8};
@@ -155,14 +162,11 @@ class rhythm_events {
     const motion::prosody_frame& f = at(k);
     m_f0_ref.update(f.voiced, f.f0_hz);
     if (!f.speaking || k - m_last_peak < m_sep) return;
-    float lo = f.energy_db;
-    for (long i = k - m_half; i <= k + m_half; ++i) {
-      if (i < 0 || i == k) continue;
-      const float e = at(i).energy_db;
-      if (e > f.energy_db || (e == f.energy_db && i < k)) return;
-      lo = lo < e ? lo : e;
-    }
-    const double prom = static_cast<double>(f.energy_db - lo);
+    const auto energy = [this](long i) { return at(i).energy_db; };
+    const motion::detail::energy_peak pk =
+        motion::detail::test_energy_peak(energy, k, k - m_half < 0 ? 0 : k - m_half, k + m_half);
+    if (!pk.is_peak) return;
+    const double prom = static_cast<double>(f.energy_db - pk.lo);
     if (prom < m_p.peak_min_prominence_db) return;
     m_last_peak = k;
     double strength = prom / (2.0 * m_p.peak_min_prominence_db);
