@@ -138,8 +138,18 @@ def main():
     ap.add_argument("--speed-corr-w", type=float, default=0.0,
                     help="weight of 1 - r between the network's and the teacher's speed (as above) per segment: "
                          "the fast movements at the teacher's moments, not anywhere")
-    ap.add_argument("--select", choices=["mse", "loss"], default="mse",
-                    help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss")
+    ap.add_argument("--lp-dist-w", type=float, default=0.0,
+                    help="weight of the slow-motion distribution term: the sorted per-axis offsets of the batch "
+                         "after a --lp-frames moving average against the teacher's, which keeps the held poses "
+                         "(the network's time scale) where a plain MSE shrinks them towards the mean")
+    ap.add_argument("--lp-frames", type=int, default=100, help="moving-average length of --lp-dist-w (frames)")
+    ap.add_argument("--select", choices=["mse", "loss", "t1e"], default="mse",
+                    help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss, or "
+                         "(t1e) the lowest held-out MSE among the epochs whose median 1/e time on the held-out "
+                         "talking turns is at least --min-t1e and whose speed-energy r is above 0.1 (section 5's "
+                         "ranges with a margin), the lowest MSE if none is")
+    ap.add_argument("--min-t1e", type=float, default=0.35)
+    ap.add_argument("--epoch-out", default="", help="also write every epoch's export to PREFIX_epN.json")
     ap.add_argument("--keep-init", action="store_true",
                     help="with --init: the starting model is epoch 0 and is kept unless an epoch beats it")
     ap.add_argument("--init", default="", help="start from this exported model JSON (continue training)")
@@ -204,6 +214,10 @@ def main():
         if a.pos_dist_w > 0:
             qp, qy = torch.sort(p.reshape(-1, 3), 0)[0], torch.sort(y.reshape(-1, 3), 0)[0]
             total = total + a.pos_dist_w * ((qp - qy) ** 2).mean()
+        if a.lp_dist_w > 0:
+            lp = lambda z: nn.functional.avg_pool1d(z.transpose(1, 2), a.lp_frames, 1).transpose(1, 2).reshape(-1, 3)  # noqa: E731
+            qp, qy = torch.sort(lp(p), 0)[0], torch.sort(lp(y), 0)[0]
+            total = total + a.lp_dist_w * ((qp - qy) ** 2).mean()
         return total, lp, lv
 
     def smooth_speed(z):
@@ -244,7 +258,6 @@ def main():
         # Speed vs energy coupling of the prediction (held-out, per track, mean r at best lag).
         rs, lags = [], []
         for (p, _), x in zip(out, xte):
-            st = stats(p)
             idx = (np.arange(int(len(p) * 30 / 100)) * 100 / 30).astype(int)
             z = np.degrees(p[idx])
             k = np.ones(5) / 5
@@ -267,6 +280,23 @@ def main():
                 "teacher": stats(true), "heldout_loss": round(hl / max(hn, 1), 4), "talking_turns": tmed,
                 "speed_energy_r": round(float(np.median(rs)), 3),
                 "speed_energy_lag_s": round(float(np.median(lags)), 3)}
+
+    def select_key(m):
+        if a.select == "loss":
+            return (m["heldout_loss"],)
+        if a.select == "t1e":
+            t = m["talking_turns"]
+            return (0 if t["t1e"] >= a.min_t1e and t["r"] > 0.1 else 1, m["mse_deg2"])
+        return (m["mse_deg2"],)
+
+    def write_export(state, path):
+        """The state (degrees) exported in radians in torch's bidirectional layout; its sha256."""
+        net = RhythmNet()
+        net.load_state_dict(state)
+        with torch.no_grad():  # degrees -> radians in the last layer
+            net.head.weight.mul_(math.pi / 180)
+            net.head.bias.mul_(math.pi / 180)
+        return common.state_dict_json(ExportNet(net), path, {"input_mean": mean.tolist(), "input_std": std.tolist(), "arch": ARCH})
 
     history, best, best_state = [], None, None
     if a.init and a.keep_init:  # the starting model is epoch 0: an epoch must beat it to be kept
@@ -295,24 +325,21 @@ def main():
         m.update({"epoch": ep + 1, "train_loss": round(tot / max(nb, 1), 4), "minutes": round((time.time() - t0) / 60, 2)})
         history.append(m)
         print(json.dumps(m), flush=True)
-        key = "mse_deg2" if a.select == "mse" else "heldout_loss"
-        if best is None or m[key] < best[key]:
+        if best is None or select_key(m) < select_key(best):
             best, best_state = m, {k: v.clone() for k, v in model.state_dict().items()}
+        if a.epoch_out:
+            write_export(model.state_dict(), f"{a.epoch_out}_ep{ep + 1}.json")
         if (time.time() - t0) / 60 > a.budget_min:
             print("time budget reached", flush=True)
             break
-    model.load_state_dict(best_state)
-    with torch.no_grad():  # degrees -> radians in the last layer
-        model.head.weight.mul_(math.pi / 180)
-        model.head.bias.mul_(math.pi / 180)
-    sha = common.state_dict_json(ExportNet(model), a.out_json, {"input_mean": mean.tolist(), "input_std": std.tolist(), "arch": ARCH})
+    sha = write_export(best_state, a.out_json)
     summary = {"heldout": best, "train_dialogues": len(train_dirs), "heldout_dialogues": len(held_dirs),
                "train_hours_agent_tracks": round(sum(len(x) for x in xtr) / 360000, 3),
                "segment_frames": SEG, "hop_frames": HOP, "word_cues": bool(a.word_cues), "target": a.target, "epochs_run": len(history), "seed": a.seed,
                "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
                "init": os.path.basename(a.init) if a.init else None,
                "loss": {"alpha": ALPHA, "vel_w": VEL_W, "speed_dist_w": a.speed_dist_w, "speed_corr_w": a.speed_corr_w, "pos_dist_w": a.pos_dist_w,
-                        "select": a.select, "keep_init": a.keep_init, "lr": a.lr}}
+                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:
