@@ -215,8 +215,8 @@ def main():
             qp, qy = torch.sort(p.reshape(-1, 3), 0)[0], torch.sort(y.reshape(-1, 3), 0)[0]
             total = total + a.pos_dist_w * ((qp - qy) ** 2).mean()
         if a.lp_dist_w > 0:
-            lp = lambda z: nn.functional.avg_pool1d(z.transpose(1, 2), a.lp_frames, 1).transpose(1, 2).reshape(-1, 3)  # noqa: E731
-            qp, qy = torch.sort(lp(p), 0)[0], torch.sort(lp(y), 0)[0]
+            slow = lambda z: nn.functional.avg_pool1d(z.transpose(1, 2), a.lp_frames, 1).transpose(1, 2).reshape(-1, 3)  # noqa: E731
+            qp, qy = torch.sort(slow(p), 0)[0], torch.sort(slow(y), 0)[0]
             total = total + a.lp_dist_w * ((qp - qy) ** 2).mean()
         return total, lp, lv
 

@@ -51,13 +51,13 @@
 
 namespace s3gaze::pipeline {
 
-/// The slot's speech-event layer: the cue law of motion::run_head_teacher's layer 2 (energy-
-/// peak nods, phrase-final movements), causal, with per-axis component sizes of its own.
 namespace detail {
 /// The head teacher's defaults, whose cue law the event layer runs.
 inline constexpr motion::head_teacher_params k_teacher_cues{};
 }  // namespace detail
 
+/// The slot's speech-event layer: the cue law of motion::run_head_teacher's layer 2 (energy-
+/// peak nods, phrase-final movements), causal, with per-axis component sizes of its own.
 struct rhythm_event_params {
   // Cues: the teacher's (motion::head_teacher_params, layer 2).
   double peak_min_prominence_db = detail::k_teacher_cues.peak_min_prominence_db;  ///< above the lowest within +-0.15 s
