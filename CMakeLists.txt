@@ -11,6 +11,7 @@ endif()
 
 option(S3GAZE_BUILD_TESTS "Build the unit tests" ${S3GAZE_IS_TOP})
 option(S3GAZE_BUILD_EXAMPLES "Build the s3gaze tool and the API examples" ${S3GAZE_IS_TOP})
+option(S3GAZE_BUILD_API_EXAMPLES "With S3GAZE_BUILD_EXAMPLES: also the API examples (examples/*.cpp); the asan preset builds the tool only" ON)
 option(S3GAZE_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(S3GAZE_BUILD_FUZZ "Build the libFuzzer targets (clang)" OFF)
 option(S3GAZE_BUILD_HEADER_CHECK "Compile every public header on its own" ${S3GAZE_IS_TOP})

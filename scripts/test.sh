@@ -4,7 +4,8 @@
 #      tool, benchmarks (built, not run), then ctest
 #   2. bare-metal Cortex-M7 compile of the core
 #   3. aarch64 cross build of the unit tests, run under qemu-aarch64 (NEON path)
-#   4. AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests, run leak-checked
+#   4. AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests and the tool (not the
+#      API examples, which no test runs), run leak-checked
 #   5. short libFuzzer runs of every parser (clang)
 # Stages can be picked: scripts/test.sh release embedded aarch64 asan fuzz
 set -euo pipefail
@@ -46,7 +47,9 @@ for s in "${stages[@]}"; do
       cmake --preset asan >/dev/null
       cmake --build --preset asan -j"$jobs"
       stamp "ASan+UBSan tests"
-      ctest --preset asan -j"$jobs"
+      # The packaging test (a consumer project built and installed with the default flags) and
+      # the viewer's browser tests run no sanitized code: the release stage runs them.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): "
       ;;
     fuzz)
       stamp "fuzz (short runs)"

@@ -134,15 +134,45 @@ def head_stats(y, energy_db, fps=100.0):
             "p99": float(ss[m * 99 // 100]), "t1e": t1e / 2.0, "r": best, "lag": best_lag}
 
 
+def own_turns(turn, fps=100.0, min_s=5.0):
+    """The agent's own turns (runs of turn == 1) of at least min_s: [(start, end)] frames."""
+    own = np.concatenate([[0], (turn == 1).astype(np.int8), [0]])
+    d = np.diff(own)
+    return [(s, e) for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)) if e - s >= min_s * fps]
+
+
+def turn_spectra(z, turn, n=1024):
+    """Power spectra (degrees^2) of each column of z [T, axes] (radians) summed over the n-frame
+    Hann windows, half overlapping, that lie at least 90 % inside the agent's own turns (turn == 1);
+    each window's mean removed. Returns ([axes, n/2 + 1], windows)."""
+    own, w = turn == 1, np.hanning(n)
+    acc, windows = np.zeros((z.shape[1], n // 2 + 1)), 0
+    for i in range(0, len(z) - n, n // 2):
+        if own[i:i + n].mean() < 0.9:
+            continue
+        windows += 1
+        seg = np.degrees(z[i:i + n].astype(np.float64))
+        acc += np.abs(np.fft.rfft((seg - seg.mean(0)) * w[:, None], axis=0).T) ** 2
+    return acc, windows
+
+
 def talking_stats(y, energy_db, turn, fps=100.0, min_s=5.0):
     """Median of head_stats over the agent's own turns of at least min_s (turn == 1 runs), as
     tests/models/test_realism.cpp measures the network on talking turns. None if < 1 clip."""
-    own = np.concatenate([[0], (turn == 1).astype(np.int8), [0]])
-    d = np.diff(own)
-    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-    rows = [head_stats(y[s:e], energy_db[s:e], fps) for s, e in zip(starts, ends) if e - s >= min_s * fps]
+    rows = [head_stats(y[s:e], energy_db[s:e], fps) for s, e in own_turns(turn, fps, min_s)]
     if not rows:
         return None
     med = lambda k: float(np.median([r[k] for r in rows]))  # noqa: E731
     return {"clips": len(rows), "sd": [float(np.median([r["sd"][a] for r in rows])) for a in range(3)],
             "p50": med("p50"), "p90": med("p90"), "p99": med("p99"), "t1e": med("t1e"), "r": med("r")}
+
+
+SECTION5_CHECKS = ("sd_pitch", "sd_yaw", "sd_roll", "speed_p50", "speed_p90", "speed_p99", "t1e", "r")
+
+
+def section5_pass(st, t1e_lo=0.3, t1e_hi=1.0, r_lo=0.1):
+    """motion::check_section5 on a talking_stats result, with the realism test's ranges (1/e in
+    0.3-1.0 s, r > 0.1): one bool per SECTION5_CHECKS entry."""
+    return [1.1 < st["sd"][0] < 2.9, 1.3 < st["sd"][1] < 8.3, 1.5 < st["sd"][2] < 7.2,
+            6.8 / 1.5 < st["p50"] < 6.8 * 1.5, 18.3 / 1.5 < st["p90"] < 18.3 * 1.5,
+            41.6 / 1.5 < st["p99"] < 41.6 * 1.5, t1e_lo < st["t1e"] < t1e_hi, st["r"] > r_lo]

@@ -23,13 +23,12 @@ import train_rhythm  # noqa: E402
 
 
 def load_model(kind, path):
+    if kind == "rhythm":
+        return train_rhythm.load_export(path)  # the truncated streaming form the C++ runs
     doc = json.load(open(path))
     sd = {k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()}
-    if kind == "aversion":
-        m = train_aversion.AversionNet(sd["lstm.weight_hh_l0"].shape[1])
-        m.load_state_dict(sd)
-    else:
-        m = train_rhythm.load_streaming(sd)  # the truncated streaming form the C++ runs
+    m = train_aversion.AversionNet(sd["lstm.weight_hh_l0"].shape[1])
+    m.load_state_dict(sd)
     m.eval()
     return m, np.array(doc["input_mean"], np.float32), np.array(doc["input_std"], np.float32)
 

@@ -12,7 +12,6 @@ Usage: /usr/bin/python3 models/recipes/rhythm_spectrum.py --model models/data/rh
        --dumps DIR [--threads 2]
 """
 import argparse
-import json
 import os
 import sys
 
@@ -34,33 +33,23 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
-    doc = json.load(open(a.model))
-    model = train_rhythm.load_streaming({k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()})
-    mean, std = np.array(doc["input_mean"], np.float32), np.array(doc["input_std"], np.float32)
+    model, mean, std = train_rhythm.load_export(a.model)
     _, held = common.split(common.list_dumps(a.dumps))
     sp, sy, stats = np.zeros(N // 2 + 1), np.zeros(N // 2 + 1), {"prediction": [], "target": []}
     windows = 0
     for d in held:
         for s in "ab":
-            x = common.load(d, s, "rhythm").astype(np.float32)
-            x[:, 68:71] = 0.0  # as trained (no word cues)
+            x = train_rhythm.audio_inputs(d, s)
             y, turn = common.load(d, s, "head_events"), common.load(d, s, "turn")
-            xn = torch.from_numpy((x - mean) / std)
-            with torch.no_grad():
-                p = np.concatenate([model(xn[i:i + 2000][None])[0].numpy() for i in range(0, len(xn), 2000)])
+            p = train_rhythm.predict(model, x, mean, std)
             for name, z in (("prediction", p), ("target", y)):
                 t = common.talking_stats(z, x[:, 64], turn)
                 if t:
                     stats[name].append(t)
-            own, w = turn == 1, np.hanning(N)
-            for i in range(0, len(p) - N, N // 2):
-                if own[i:i + N].mean() < 0.9:
-                    continue
-                windows += 1
-                for ax in range(2):
-                    for acc, z in ((sp, p), (sy, y)):
-                        seg = np.degrees(z[i:i + N, ax])
-                        acc += np.abs(np.fft.rfft((seg - seg.mean()) * w)) ** 2
+            pw, n = common.turn_spectra(p[:, :2], turn, N)
+            sp += pw.sum(0)
+            sy += common.turn_spectra(y[:, :2], turn, N)[0].sum(0)
+            windows += n
     f = np.fft.rfftfreq(N, 0.01)
     print(f"{len(held)} held-out dialogues, {windows} windows of {N / 100:.2f} s inside own turns")
     print("band (Hz)   pred/target power   target share   prediction share")

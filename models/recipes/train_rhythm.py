@@ -86,6 +86,31 @@ def load_streaming(state_dict):
     return m
 
 
+def load_export(path):
+    """An exported model (this script's JSON: the state dict in the export layout, radians, and
+    the input mean / sd) as (RhythmNet in the streaming form, mean, std), in eval mode."""
+    doc = json.load(open(path))
+    m = load_streaming({k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()})
+    m.eval()
+    return m, np.array(doc["input_mean"], np.float32), np.array(doc["input_std"], np.float32)
+
+
+def audio_inputs(d, side):
+    """A dump's rhythm inputs as the default model is trained on them: float32, the word cues
+    (68..70) zeroed (audio only)."""
+    x = common.load(d, side, "rhythm").astype(np.float32)
+    x[:, 68:71] = 0.0
+    return x
+
+
+def predict(model, x, mean, std):
+    """The model's output [T, 3] (the export's unit) on raw inputs x [T, 71], normalised with
+    mean / std, in chunks of 2000 frames (the band mask and the attention matrix grow as T^2)."""
+    xn = torch.from_numpy((x - mean) / std)
+    with torch.no_grad():
+        return np.concatenate([model(xn[i:i + 2000][None])[0].numpy() for i in range(0, len(xn), 2000)])
+
+
 class ExportNet(nn.Module):
     """The same weights in torch's bidirectional layout (the generator's "rnn" = bilstm)."""
 
@@ -186,12 +211,11 @@ def main():
     segs = [(i, s) for i, x in enumerate(xtr) for s in common.segments(len(x), SEG, HOP)]
     model = RhythmNet()
     if a.init:
-        doc = json.load(open(a.init))
-        model = load_streaming({k: torch.tensor(np.array(v, np.float32)) for k, v in doc["state_dict"].items()})
+        model, mean, std = load_export(a.init)
+        model.train()
         with torch.no_grad():  # the export is in radians; training is in degrees
             model.head.weight.mul_(180 / math.pi)
             model.head.bias.mul_(180 / math.pi)
-        mean, std = np.array(doc["input_mean"], np.float32), np.array(doc["input_std"], np.float32)
         xtr_n = [torch.from_numpy((x - mean) / std) for x in xtr]
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     ym, ys = torch.tensor(ymean, dtype=torch.float32), torch.tensor(ystd, dtype=torch.float32)
@@ -228,13 +252,7 @@ def main():
 
     def evaluate():
         model.eval()
-        out = []
-        with torch.no_grad():
-            for x, y in zip(xte, yte):
-                # Chunks of 2000 frames: the band mask and attention matrix grow as T^2.
-                xn = torch.from_numpy((x - mean) / std)
-                p = np.concatenate([model(xn[s:s + 2000][None])[0].numpy() for s in range(0, len(xn), 2000)])
-                out.append((np.radians(p), y))
+        out = [(np.radians(predict(model, x, mean, std)), y) for x, y in zip(xte, yte)]
         # The held-out training loss (400-frame segments, as trained) and the section-5 statistics
         # on the agents' own turns of >= 5 s (common.talking_stats, as tests/models/test_realism.cpp).
         hl, hn, talk = 0.0, 0, []
