@@ -220,10 +220,10 @@ def main():
         prm["tau_s"].append(round(float(TAUS[k]), 4))
         prm["gain"].append(round(g, 4))
         prm["boost"].append(round(float(RATIOS[j]) * g, 4))
-        t0s = np.median(np.array(net_t1e[ax])[:, 0, 0])
+        t1e_net = np.median(np.array(net_t1e[ax])[:, 0, 0])
         fit_rows.append({"clips": int(len(T)), "target": {"t1e_s": round(float(t1e_t), 3), "sd_deg": round(float(sd_t), 3),
                                                       "velocity_sd_deg_s": round(float(vsd_t), 2)},
-                         "network": {"t1e_s": round(float(t0s), 3),
+                         "network": {"t1e_s": round(float(t1e_net), 3),
                                      "sd_deg": round(float(np.median(np.array(net_sd[ax])[:, 0, 0])), 3),
                                      "velocity_sd_deg_s": round(float(np.median(np.array(net_vsd[ax])[:, 0, 0])), 2)},
                          "network_postfilter": {"t1e_s": round(float(mt[k, j]), 3), "sd_deg": round(float(g * msd), 3),
@@ -240,22 +240,19 @@ def main():
                 "speed_p50_p90_p99": [m(lambda r: r["p50"]), m(lambda r: r["p90"]), m(lambda r: r["p99"])],
                 "t1e_s": m(lambda r: r["t1e"]), "r": m(lambda r: r["r"])}
 
-    before, after, target = [], [], []
-    for d in held:
-        for s in "ab":
-            x, p, y, turn = run(d, s)
-            before.append(common.talking_stats(p, x[:, 64], turn))
-            after.append(common.talking_stats(apply(p, prm), x[:, 64], turn))
-            target.append(common.talking_stats(y, x[:, 64], turn))
-    # every held-out track (the split's and the extra dialogues') against every section 5 check
+    # every held-out track (the split's, whose medians are also reported, and the extra
+    # dialogues') against every section 5 check of the realism test
+    rows = {"network": [], "network_postfilter": [], "target": []}
+    passes = {k: {"all": 0, "misses": dict.fromkeys(common.SECTION5_CHECKS, 0)} for k in rows}
     extra = [d for e in a.extra_dumps for d in common.list_dumps(e)]
-    passes = {k: {"all": 0, "misses": dict.fromkeys(common.SECTION5_CHECKS, 0)} for k in ("network", "network_postfilter", "target")}
     tracks = 0
     for d in held + extra:
         for s in "ab":
             x, p, y, turn = run(d, s)
             for k, z in (("network", p), ("network_postfilter", apply(p, prm)), ("target", y)):
                 st_ = common.talking_stats(z, x[:, 64], turn)
+                if d in held:
+                    rows[k].append(st_)
                 ok = common.section5_pass(st_) if st_ else [False] * len(common.SECTION5_CHECKS)
                 passes[k]["all"] += all(ok)
                 for n, v in zip(common.SECTION5_CHECKS, ok):
@@ -269,8 +266,7 @@ def main():
                 "per_axis_training_turns": fit_rows, "bands_hz": [list(b) for b in BANDS], "windows": windows,
                 "network_over_target_power_before": bands_before,
                 "network_over_target_power_after": bands_after},
-        "heldout_talking_turns": {"dialogues": len(held), "network": rep(before), "network_postfilter": rep(after),
-                                  "target": rep(target)},
+        "heldout_talking_turns": dict({"dialogues": len(held)}, **{k: rep(v) for k, v in rows.items()}),
         "section5_per_track": {"tracks": tracks, "extra_dumps": [os.path.basename(os.path.normpath(e)) for e in a.extra_dumps],
                                "tracks_inside_every_check": {k: v["all"] for k, v in passes.items()},
                                "tracks_outside_each_check": {k: v["misses"] for k, v in passes.items()}},
