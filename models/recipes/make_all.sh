@@ -12,6 +12,8 @@
 # The shipped weights (models/data/*.json) came from exactly these commands on this machine
 # (2 vCPUs shared with other work); training is time-budgeted, so a re-run gives a comparable
 # model, not the same bits. The headers are a pure function of models/data/ (export_models.sh).
+# Running time at full size, as one job from a fresh clone on this 2-vCPU machine: 1 h 35 min
+# (docs/models.md, "Training and export", has the steps).
 # Needs: espeak-ng, Debian's /usr/bin/python3 with python3-torch and python3-numpy, cmake, ninja.
 set -eu
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
