@@ -93,19 +93,27 @@ def aversion_metrics(p, y, fps=100.0, tol_s=0.5):
             "frames": int(len(y))}
 
 
+def head_series(y, fps=100.0):
+    """A head track as motion::compute_head_stats measures it: [N, k] radians at `fps`
+    resampled to 30 fps (nearest earlier frame), in degrees, 5-frame mean (shortened at the
+    ends), each column's mean removed. Returns [M, k] float64."""
+    m = int(len(y) * 30.0 / fps)
+    idx = np.minimum((np.arange(m) * fps / 30.0).astype(int), len(y) - 1)
+    z = np.degrees(y[idx].astype(np.float64))
+    cs = np.concatenate([np.zeros((1, z.shape[1])), np.cumsum(z, 0)])
+    lo, hi = np.maximum(np.arange(m) - 2, 0), np.minimum(np.arange(m) + 3, m)
+    zs = (cs[hi] - cs[lo]) / (hi - lo)[:, None]
+    return zs - zs.mean(0)
+
+
 def head_stats(y, energy_db, fps=100.0):
     """motion::compute_head_stats in numpy (CALIBRATION section 5 as the C++ tests measure it):
     resample to 30 fps, 5-frame mean (shortened at the ends), per-axis sd (deg), pitch+yaw speed
     percentiles (central differences, deg/s), mean over pitch and yaw of the first lag whose
     autocorrelation falls below 1/e (s), the best speed-vs-energy r over lags of +-0.5 s.
     `y` is [N, 3] radians, `energy_db` [N]."""
-    m = int(len(y) * 30.0 / fps)
-    idx = np.minimum((np.arange(m) * fps / 30.0).astype(int), len(y) - 1)
-    z = np.degrees(y[idx].astype(np.float64))
-    cs = np.concatenate([np.zeros((1, 3)), np.cumsum(z, 0)])
-    lo, hi = np.maximum(np.arange(m) - 2, 0), np.minimum(np.arange(m) + 3, m)
-    zs = (cs[hi] - cs[lo]) / (hi - lo)[:, None]
-    zc = zs - zs.mean(0)
+    zc = head_series(y, fps)
+    m = len(zc)
     var = (zc ** 2).mean(0)
     t1e = 0.0
     for a in range(2):

@@ -86,7 +86,7 @@ def lowpass(y, tau, block=100):
 
 
 def apply(p, prm):
-    """The post-filter (motion::rhythmic_head's) on [T, 3] outputs."""
+    """The post-filter on [T, 3] outputs (double)."""
     out = np.empty(p.shape, np.float64)
     for a in range(p.shape[1]):
         out[:, a] = prm["gain"][a] * p[:, a].astype(np.float64) + prm["boost"][a] * lowpass(p[:, a], prm["tau_s"][a])
@@ -94,16 +94,9 @@ def apply(p, prm):
 
 
 def clip_series(z, s, e):
-    """A clip [s, e) of a 1-D 100 fps series as motion::compute_head_stats sees it: resampled
-    to 30 fps, 5-frame mean (shortened at the ends), mean removed."""
-    z = z[s:e]
-    m = int(len(z) * 30.0 / FPS)
-    idx = np.minimum((np.arange(m) * FPS / 30.0).astype(int), len(z) - 1)
-    x = z[idx].astype(np.float64)
-    cs = np.concatenate([[0.0], np.cumsum(x)])
-    lo, hi = np.maximum(np.arange(m) - 2, 0), np.minimum(np.arange(m) + 3, m)
-    x = (cs[hi] - cs[lo]) / (hi - lo)
-    return x - x.mean()
+    """A clip [s, e) of a 1-D 100 fps series (radians) as motion::compute_head_stats sees it
+    (common.head_series: 30 fps, degrees, 5-frame mean, mean removed)."""
+    return common.head_series(z[s:e, None], FPS)[:, 0]
 
 
 def xcorr(u, v, lags):
@@ -171,23 +164,23 @@ def main():
             clips = common.own_turns(turn, FPS, MIN_CLIP_S)
             if not clips:
                 continue
-            pd, yd = np.degrees(p.astype(np.float64)), np.degrees(y.astype(np.float64))
             for ax in range(3):
-                lps = [lowpass(pd[:, ax], tau) for tau in TAUS]
+                lps = [lowpass(p[:, ax], tau) for tau in TAUS]
                 for b0, e0 in clips:
-                    yt = clip_series(yd[:, ax], b0, e0)
+                    yt = clip_series(y[:, ax], b0, e0)
                     m = len(yt)
                     lags = min(m // 2, MAX_LAG)
                     ct = xcorr(yt, yt, lags)
                     vt = np.gradient(yt, 1 / 30.0)
                     tgt[ax].append((float(t1e_of(ct, m)), float(np.sqrt(ct[0])), float(vt.std())))
-                    yc = clip_series(pd[:, ax], b0, e0)
+                    yc = clip_series(p[:, ax], b0, e0)
                     vy = np.gradient(yc, 1 / 30.0)
+                    ryy = xcorr(yc, yc, lags)
                     t1, sd1, vs1 = np.empty((nt, nc)), np.empty((nt, nc)), np.empty((nt, nc))
                     for k in range(nt):
                         sc = clip_series(lps[k], b0, e0)
                         vs = np.gradient(sc, 1 / 30.0)
-                        c = xcorr(yc, yc, lags)[None] + cc * (xcorr(yc, sc, lags) + xcorr(sc, yc, lags))[None] \
+                        c = ryy[None] + cc * (xcorr(yc, sc, lags) + xcorr(sc, yc, lags))[None] \
                             + cc ** 2 * xcorr(sc, sc, lags)[None]
                         t1[k] = t1e_of(c, m)
                         sd1[k] = np.sqrt(c[:, 0])
@@ -214,20 +207,17 @@ def main():
         cost = (np.log(mt / t1e_t) ** 2 + np.log(msd_all / sd_t) ** 2 + 1e-4 * RATIOS[None, :]
                 + 1e-6 * np.arange(nt)[:, None])
         k, j = np.unravel_index(np.argmin(cost), cost.shape)
-        msd = msd_all[k, j]
-        mvs = np.median(np.array(net_vsd[ax])[:, k, j])
-        g = 1.0
         prm["tau_s"].append(round(float(TAUS[k]), 4))
-        prm["gain"].append(round(g, 4))
-        prm["boost"].append(round(float(RATIOS[j]) * g, 4))
+        prm["gain"].append(1.0)
+        prm["boost"].append(round(float(RATIOS[j]), 4))
         t1e_net = np.median(np.array(net_t1e[ax])[:, 0, 0])
         fit_rows.append({"clips": int(len(T)), "target": {"t1e_s": round(float(t1e_t), 3), "sd_deg": round(float(sd_t), 3),
                                                       "velocity_sd_deg_s": round(float(vsd_t), 2)},
                          "network": {"t1e_s": round(float(t1e_net), 3),
                                      "sd_deg": round(float(np.median(np.array(net_sd[ax])[:, 0, 0])), 3),
                                      "velocity_sd_deg_s": round(float(np.median(np.array(net_vsd[ax])[:, 0, 0])), 2)},
-                         "network_postfilter": {"t1e_s": round(float(mt[k, j]), 3), "sd_deg": round(float(g * msd), 3),
-                                                "velocity_sd_deg_s": round(float(g * mvs), 2)}})
+                         "network_postfilter": {"t1e_s": round(float(mt[k, j]), 3), "sd_deg": round(float(msd_all[k, j]), 3),
+                                                "velocity_sd_deg_s": round(float(np.median(np.array(net_vsd[ax])[:, k, j])), 2)}})
         tb = np.array([st[ax][m].sum() for m in masks])
         h2 = response2(f, prm["tau_s"][-1], prm["gain"][-1], prm["boost"][-1])
         bands_before.append([round(float(sp[ax][m].sum() / t), 3) for m, t in zip(masks, tb)])
