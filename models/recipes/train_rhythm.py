@@ -168,6 +168,10 @@ def main():
                          "after a --lp-frames moving average against the teacher's, which keeps the held poses "
                          "(the network's time scale) where a plain MSE shrinks them towards the mean")
     ap.add_argument("--lp-frames", type=int, default=100, help="moving-average length of --lp-dist-w (frames)")
+    ap.add_argument("--acf-w", type=float, default=0.0,
+                    help="weight of the time-scale term: per segment, the normalised autocorrelation of pitch and "
+                         "yaw (0.17 s mean, centred, as section 5's 1/e time is measured) at lags of 0.1-0.9 s "
+                         "against the teacher's, squared error; it asks for the target's time scale, not its phase")
     ap.add_argument("--select", choices=["mse", "loss", "t1e"], default="mse",
                     help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss, or "
                          "(t1e) the lowest held-out MSE among the epochs whose median 1/e time on the held-out "
@@ -238,11 +242,22 @@ def main():
         if a.pos_dist_w > 0:
             qp, qy = torch.sort(p.reshape(-1, 3), 0)[0], torch.sort(y.reshape(-1, 3), 0)[0]
             total = total + a.pos_dist_w * ((qp - qy) ** 2).mean()
+        if a.acf_w > 0:
+            total = total + a.acf_w * ((acf(p) - acf(y)) ** 2).mean()
         if a.lp_dist_w > 0:
             slow = lambda z: nn.functional.avg_pool1d(z.transpose(1, 2), a.lp_frames, 1).transpose(1, 2).reshape(-1, 3)  # noqa: E731
             qp, qy = torch.sort(slow(p), 0)[0], torch.sort(slow(y), 0)[0]
             total = total + a.lp_dist_w * ((qp - qy) ** 2).mean()
         return total, lp, lv
+
+    acf_lags = (10, 20, 30, 45, 60, 90)
+
+    def acf(z):
+        """Normalised autocorrelation [B, 2, lags] of pitch and yaw after a 17-frame mean, centred per segment."""
+        zs = nn.functional.avg_pool1d(z[:, :, :2].transpose(1, 2), 17, 1)
+        zs = zs - zs.mean(2, keepdim=True)
+        e0 = (zs * zs).sum(2) + 1e-3
+        return torch.stack([(zs[:, :, k:] * zs[:, :, :-k]).sum(2) / e0 for k in acf_lags], 2)
 
     def smooth_speed(z):
         """Pitch+yaw speed (deg/s) after a 17-frame mean, central difference over 7 frames."""
@@ -357,7 +372,7 @@ def main():
                "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
                "init": os.path.basename(a.init) if a.init else None,
                "loss": {"alpha": ALPHA, "vel_w": VEL_W, "speed_dist_w": a.speed_dist_w, "speed_corr_w": a.speed_corr_w, "pos_dist_w": a.pos_dist_w,
-                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
+                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "acf_w": a.acf_w, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:
