@@ -21,6 +21,18 @@ def split(dirs, heldout_every=10):
     return train, held
 
 
+def training_split(dump_dir, heldout_every=10, max_train_dialogues=0):
+    """The recipes' dialogues: split() of list_dumps(dump_dir), the training part cut to its first
+    max_train_dialogues if that is set; exits with a message naming dump_dir if either part is empty."""
+    dirs = list_dumps(dump_dir)
+    train, held = split(dirs, heldout_every)
+    if max_train_dialogues:
+        train = train[:max_train_dialogues]
+    if not train or not held:
+        raise SystemExit(f"need training and held-out dialogues in {dump_dir} (found {len(dirs)})")
+    return train, held
+
+
 def load(d, side, name):
     return np.load(os.path.join(d, f"{side}_{name}.npy"))
 

@@ -83,12 +83,7 @@ def main():
     torch.manual_seed(a.seed)
     rng = np.random.default_rng(a.seed)
     t0 = time.time()
-    dirs = common.list_dumps(a.dumps)
-    train_dirs, held_dirs = common.split(dirs, a.heldout_every)
-    if a.max_train_dialogues:
-        train_dirs = train_dirs[:a.max_train_dialogues]
-    if not train_dirs or not held_dirs:
-        sys.exit(f"need training and held-out dialogues in {a.dumps} (found {len(dirs)})")
+    train_dirs, held_dirs = common.training_split(a.dumps, a.heldout_every, a.max_train_dialogues)
     xtr, ytr = load_set(train_dirs)
     xte, yte = load_set(held_dirs)
     allx = np.concatenate(xtr)

@@ -191,11 +191,7 @@ def main():
     torch.manual_seed(a.seed)
     rng = np.random.default_rng(a.seed)
     t0 = time.time()
-    train_dirs, held_dirs = common.split(common.list_dumps(a.dumps), a.heldout_every)
-    if a.max_train_dialogues:
-        train_dirs = train_dirs[:a.max_train_dialogues]
-    if not train_dirs or not held_dirs:
-        sys.exit("need training and held-out dialogues")
+    train_dirs, held_dirs = common.training_split(a.dumps, a.heldout_every, a.max_train_dialogues)
     load = lambda dirs, n: [common.load(d, s, n).astype(np.float32) for d in dirs for s in ("a", "b")]  # noqa
     xtr, ytr = load(train_dirs, "rhythm"), load(train_dirs, a.target)
     xte, yte = load(held_dirs, "rhythm"), load(held_dirs, a.target)
