@@ -172,6 +172,12 @@ def main():
                     help="weight of the time-scale term: per segment, the normalised autocorrelation of pitch and "
                          "yaw (0.17 s mean, centred, as section 5's 1/e time is measured) at lags of 0.1-0.9 s "
                          "against the teacher's, squared error; it asks for the target's time scale, not its phase")
+    ap.add_argument("--audio-noise", type=float, default=0.0,
+                    help="augmentation (as train_aversion.py's): add N(0, s^2) per frame to the normalised audio "
+                         "inputs [0, 68)")
+    ap.add_argument("--audio-offset", type=float, default=0.0,
+                    help="augmentation: add one N(0, s^2) offset per segment and dimension to the normalised audio "
+                         "inputs [0, 68) (voice / channel variation)")
     ap.add_argument("--select", choices=["mse", "loss", "t1e"], default="mse",
                     help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss, or "
                          "(t1e) the lowest held-out MSE among the epochs whose median 1/e time on the held-out "
@@ -341,6 +347,10 @@ def main():
             idx = order[b:b + a.batch]
             xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
             yb = torch.stack([ytr_d[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
+            if a.audio_noise > 0:  # xb is the batch's own copy (torch.stack)
+                xb[:, :, :68] += a.audio_noise * torch.randn(xb.shape[0], xb.shape[1], 68)
+            if a.audio_offset > 0:
+                xb[:, :, :68] += a.audio_offset * torch.randn(xb.shape[0], 1, 68)
             opt.zero_grad()
             loss, _, _ = loss_fn(model(xb), yb)
             loss.backward()
@@ -368,7 +378,7 @@ def main():
                "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
                "init": os.path.basename(a.init) if a.init else None,
                "loss": {"alpha": ALPHA, "vel_w": VEL_W, "speed_dist_w": a.speed_dist_w, "speed_corr_w": a.speed_corr_w, "pos_dist_w": a.pos_dist_w,
-                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "acf_w": a.acf_w, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
+                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "acf_w": a.acf_w, "audio_noise": a.audio_noise, "audio_offset": a.audio_offset, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:
