@@ -33,6 +33,22 @@ def training_split(dump_dir, heldout_every=10, max_train_dialogues=0):
     return train, held
 
 
+def augment_audio(xb, width, noise, offset):
+    """The trainers' augmentation of a normalised batch xb [B, T, F] (torch): N(0, noise^2) per
+    frame and then one N(0, offset^2) per segment and dimension added to the audio inputs
+    [0, width); labels depend on the speech timing only, so this keeps a network from memorising
+    the training voices. Returns xb unchanged if both are 0, else a new tensor."""
+    if noise <= 0 and offset <= 0:
+        return xb
+    import torch  # the recipes that train import it; common.py itself needs only numpy
+    xb = xb.clone()
+    if noise > 0:
+        xb[:, :, :width] += noise * torch.randn(xb.shape[0], xb.shape[1], width)
+    if offset > 0:
+        xb[:, :, :width] += offset * torch.randn(xb.shape[0], 1, width)
+    return xb
+
+
 def load(d, side, name):
     return np.load(os.path.join(d, f"{side}_{name}.npy"))
 

@@ -134,14 +134,7 @@ def main():
             idx = order[b:b + a.batch]
             xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
             yb = torch.stack([ytr_t[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
-            # The teacher's labels depend on the speech timing only; noise on the audio block
-            # keeps the network from memorising the training voices (held-out voices differ).
-            if a.audio_noise > 0 or a.audio_offset > 0:
-                xb = xb.clone()
-                if a.audio_noise > 0:
-                    xb[:, :, :130] += a.audio_noise * torch.randn(xb.shape[0], xb.shape[1], 130)
-                if a.audio_offset > 0:
-                    xb[:, :, :130] += a.audio_offset * torch.randn(xb.shape[0], 1, 130)
+            xb = common.augment_audio(xb, 130, a.audio_noise, a.audio_offset)  # the audio block [0, 130)
             opt.zero_grad()
             loss = lossf(model(xb), yb)
             loss.backward()

@@ -254,16 +254,21 @@ def main():
 
     acf_lags = (10, 20, 30, 45, 60, 90)
 
+    def smooth_pitch_yaw(z):
+        """Pitch and yaw [B, 2, T-16] of z [B, T, 3] after a 17-frame mean (0.17 s, as section 5
+        smooths before measuring)."""
+        return nn.functional.avg_pool1d(z[:, :, :2].transpose(1, 2), 17, 1)
+
     def acf(z):
-        """Normalised autocorrelation [B, 2, lags] of pitch and yaw after a 17-frame mean, centred per segment."""
-        zs = nn.functional.avg_pool1d(z[:, :, :2].transpose(1, 2), 17, 1)
+        """Normalised autocorrelation [B, 2, lags] of smooth_pitch_yaw(z), centred per segment."""
+        zs = smooth_pitch_yaw(z)
         zs = zs - zs.mean(2, keepdim=True)
         e0 = (zs * zs).sum(2) + 1e-3
         return torch.stack([(zs[:, :, k:] * zs[:, :, :-k]).sum(2) / e0 for k in acf_lags], 2)
 
     def smooth_speed(z):
-        """Pitch+yaw speed (deg/s) after a 17-frame mean, central difference over 7 frames."""
-        zs = nn.functional.avg_pool1d(z[:, :, :2].transpose(1, 2), 17, 1)
+        """Pitch+yaw speed (deg/s) of smooth_pitch_yaw(z), central difference over 7 frames."""
+        zs = smooth_pitch_yaw(z)
         v = (zs[:, :, 7:] - zs[:, :, :-7]) * (100.0 / 7.0)
         return torch.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2 + 1e-6)
 
@@ -347,10 +352,7 @@ def main():
             idx = order[b:b + a.batch]
             xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
             yb = torch.stack([ytr_d[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
-            if a.audio_noise > 0:  # xb is the batch's own copy (torch.stack)
-                xb[:, :, :68] += a.audio_noise * torch.randn(xb.shape[0], xb.shape[1], 68)
-            if a.audio_offset > 0:
-                xb[:, :, :68] += a.audio_offset * torch.randn(xb.shape[0], 1, 68)
+            xb = common.augment_audio(xb, 68, a.audio_noise, a.audio_offset)  # the audio inputs [0, 68)
             opt.zero_grad()
             loss, _, _ = loss_fn(model(xb), yb)
             loss.backward()
