@@ -195,7 +195,7 @@ BENCHMARK_TEMPLATE(bm_stream, big_bf16)->Name("lstm134x128/stream/simd/bf16")->U
 BENCHMARK_TEMPLATE(bm_offline, big_bf16)->Name("lstm134x128/offline/simd/bf16")->Unit(benchmark::kMicrosecond);
 
 #if S3GAZE_BENCH_DEFAULT_MODELS
-// models::rhythm_v1 (Bi-LSTM(71,16,L8) -> attention(32,32,2,8) -> dense(32,3)) and
+// models::rhythm_v1 (Bi-LSTM(73,16,L8) -> attention(32,32,2,8) -> dense(32,3)) and
 // models::aversion_v1 (LSTM(134,32) -> dense(32,1,sigmoid)), fp32, normalisation baked in.
 BENCHMARK_TEMPLATE(bm_stream_default, models::rhythm_v1)->Name("rhythm_v1/stream")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(bm_stream_default, models::aversion_v1)->Name("aversion_v1/stream")->Unit(benchmark::kMicrosecond);

@@ -24,10 +24,6 @@ for s in "${stages[@]}"; do
       cmake --build --preset release -j"$jobs"
       stamp "release tests"
       ctest --preset release -j"$jobs"
-      # CTest counts a [!mayfail] test case as passed and hides its output; print the known
-      # gaps it records (docs/models.md, "What is left") so the log shows what they miss.
-      stamp "known gaps ([!mayfail] test cases: reported, not failing the build)"
-      (cd build/release/tests && ./test_models "[!mayfail]") || true
       ;;
     embedded)
       stamp "Cortex-M7 build"

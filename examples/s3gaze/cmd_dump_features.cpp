@@ -13,7 +13,7 @@
 //   x_avert.npy     uint8   [N]        teacher label (1 = averted)
 //   x_kind.npy      uint8   [N]        teacher kind (0 focus, 1 cognitive, 2 regulating)
 //   x_turn.npy      uint8   [N]        1 inside own teacher turn, 2 inside partner's turn
-//   x_rhythm.npy    float32 [N, 71]    rhythmic-head input (un-normalised)
+//   x_rhythm.npy    float32 [N, 73]    rhythmic-head input (un-normalised)
 //   x_head.npy      float32 [N, 3]     head-teacher offsets (pitch, yaw, roll), radians
 //   x_head_events.npy float32 [N, 3]   the same without the teacher's drift layer (the
 //                                      speech-locked nods and phrase-final movements)
@@ -232,6 +232,7 @@ int run_dump(cli::args& a) {
     // ---- rhythm input and head teacher -------------------------------------------------
     std::vector<float> xr(n * motion::k_rhythm_features);
     motion::rhythm_norm identity;
+    motion::rhythm_feature_state fstate;  // this track's running references
     std::size_t wi = 0;
     const auto& words = tr[s].words;
     for (std::size_t k = 0; k < n; ++k) {
@@ -250,7 +251,7 @@ int run_dump(cli::args& a) {
         ++cnt;
       }
       c.words_per_s = cnt / 2.0f;
-      motion::build_rhythm_features(tr[s].frames[k], c, identity, xr.data() + k * motion::k_rhythm_features);
+      motion::build_rhythm_features(tr[s].frames[k], c, identity, fstate, xr.data() + k * motion::k_rhythm_features);
     }
     std::vector<motion::prosody_frame> pr(n);
     for (std::size_t k = 0; k < n; ++k) {

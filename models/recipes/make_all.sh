@@ -6,7 +6,7 @@
 # Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=/work/corpus-build)
 # Environment: BUILD (cmake build dir with the s3gaze tool; default /work/build-models),
 #   DIALOGUES (36) x DIALOGUE_SECONDS (300) = 3 h, AVERSION_BUDGET_MIN (45), RHYTHM_BUDGET_MIN (30)
-#   and RHYTHM_CONT_BUDGET_MIN (22) for the two rhythm stages, THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers (prints new defaults for
+#   and RHYTHM_CONT_BUDGET_MIN (24) for the two rhythm stages, THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers (prints new defaults for
 #   teacher.hpp: the statistical variant on synthetic timing, then the cue variant on the
 #   corpus's voice activity, and stops there).
 # The shipped weights (models/data/*.json) came from exactly these commands on this machine
@@ -22,7 +22,7 @@ BUILD=${BUILD:-/work/build-models}
 DIALOGUES=${DIALOGUES:-36}
 AV_BUDGET=${AVERSION_BUDGET_MIN:-45}
 RH_BUDGET=${RHYTHM_BUDGET_MIN:-30}
-RH_CONT_BUDGET=${RHYTHM_CONT_BUDGET_MIN:-22}
+RH_CONT_BUDGET=${RHYTHM_CONT_BUDGET_MIN:-24}
 SECONDS_PER_DIALOGUE=${DIALOGUE_SECONDS:-300}
 THREADS=${THREADS:-2}
 PY=/usr/bin/python3
@@ -61,12 +61,15 @@ $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$R
 # The planner's minimum bout durations for this network (paste the printed pair into
 # default_config in include/s3gaze/pipeline/pipeline.hpp if it changed).
 $PY "$ROOT/models/recipes/calibrate_dwell.py" --dumps "$WORK/dump"
-# Rhythm: a first run, then a continuation at a lower learning rate (as the shipped model).
+# Rhythm (as the shipped model): a first run, then a fine-tune with the speed-energy coupling
+# term (--energy-corr-w) at a lower learning rate, one thread (it was run beside another job);
+# the fine-tune keeps, of its start and its epochs, the one with the most held-out tracks inside
+# every section-5 check of the realism test on their talking turns, then the lowest held-out MSE.
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$WORK/rhythm_stage1.json" \
   --metrics "$WORK/rhythm_stage1_metrics.json" --epochs 6 --budget-min "$RH_BUDGET" --threads "$THREADS"
 $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/rhythm_v1.json" \
-  --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --init "$WORK/rhythm_stage1.json" --epochs 3 --lr 0.002 \
-  --budget-min "$RH_CONT_BUDGET" --threads "$THREADS"
+  --metrics "$ROOT/models/data/rhythm_v1_metrics.json" --init "$WORK/rhythm_stage1.json" --keep-init --epochs 2 \
+  --lr 0.001 --energy-corr-w 10 --select s5 --budget-min "$RH_CONT_BUDGET" --threads 1
 # The headers first: the slot calibration and the check data run the exported network.
 "$ROOT/models/recipes/export_models.sh"
 # The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training

@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """Train the default rhythmic-head network (S3 paper, section 5.5) on dumped corpus features.
 
-Model: Bi-LSTM(71 -> 2x16) -> windowed multi-head self-attention (32 wide, window 32 frames,
+Model: Bi-LSTM(73 -> 2x16) -> windowed multi-head self-attention (32 wide, window 32 frames,
 2 heads, 8 frames lookahead; exactly net::attention's band mask) -> dense(32 -> 3): head
 offsets (pitch, yaw, roll) per 10 ms frame, radians. Targets: the head-motion teacher
-(motion/head_teacher.hpp) written by `s3gaze dump_features`. Inputs: the 71-value rhythm
+(motion/head_teacher.hpp) written by `s3gaze dump_features`. Inputs: the 73-value rhythm
 vectors of the same tool (motion/rhythm_features.hpp), normalised with the training set's
 mean / sd (baked into the header).
 
@@ -34,8 +34,9 @@ import common  # noqa: E402
 SEG, HOP = 400, 200
 H, D, W, HEADS, AHEAD = 16, 32, 32, 2, 8
 LB = 8  # streaming lookahead of the bidirectional layer (C++ only)
+NIN = 73  # motion::k_rhythm_features
 ALPHA, VEL_W = 1.0, 0.05
-ARCH = (f"rnn:bilstm(71,{H},lookahead={LB}) | attn:attention({D},{W},heads={HEADS},lookahead={AHEAD}) | "
+ARCH = (f"rnn:bilstm({NIN},{H},lookahead={LB}) | attn:attention({D},{W},heads={HEADS},lookahead={AHEAD}) | "
         f"head:dense({D},3)")
 
 
@@ -53,8 +54,8 @@ class RhythmNet(nn.Module):
 
     def __init__(self):
         super().__init__()
-        self.fwd = nn.LSTM(71, H, batch_first=True)
-        self.bwd = nn.LSTM(71, H, batch_first=True)
+        self.fwd = nn.LSTM(NIN, H, batch_first=True)
+        self.bwd = nn.LSTM(NIN, H, batch_first=True)
         self.attn = nn.MultiheadAttention(D, HEADS, batch_first=True)
         self.head = nn.Linear(D, 3)
 
@@ -104,7 +105,7 @@ def audio_inputs(d, side):
 
 
 def predict(model, x, mean, std):
-    """The model's output [T, 3] (the export's unit) on raw inputs x [T, 71], normalised with
+    """The model's output [T, 3] (the export's unit) on raw inputs x [T, NIN], normalised with
     mean / std, in chunks of 2000 frames (the band mask and the attention matrix grow as T^2)."""
     xn = torch.from_numpy((x - mean) / std)
     with torch.no_grad():
@@ -116,7 +117,7 @@ class ExportNet(nn.Module):
 
     def __init__(self, net):
         super().__init__()
-        self.rnn = nn.LSTM(71, H, batch_first=True, bidirectional=True)
+        self.rnn = nn.LSTM(NIN, H, batch_first=True, bidirectional=True)
         self.attn = net.attn
         self.head = net.head
         with torch.no_grad():
@@ -163,6 +164,9 @@ def main():
     ap.add_argument("--speed-corr-w", type=float, default=0.0,
                     help="weight of 1 - r between the network's and the teacher's speed (as above) per segment: "
                          "the fast movements at the teacher's moments, not anywhere")
+    ap.add_argument("--energy-corr-w", type=float, default=0.0,
+                    help="weight of 1 - r between the network's pitch+yaw speed (as above) and the speech energy "
+                         "(input 64, the same 17-frame mean) per segment: section 5's speed-energy coupling")
     ap.add_argument("--lp-dist-w", type=float, default=0.0,
                     help="weight of the slow-motion distribution term: the sorted per-axis offsets of the batch "
                          "after a --lp-frames moving average against the teacher's, which keeps the held poses "
@@ -178,11 +182,13 @@ def main():
     ap.add_argument("--audio-offset", type=float, default=0.0,
                     help="augmentation: add one N(0, s^2) offset per segment and dimension to the normalised audio "
                          "inputs [0, 68) (voice / channel variation)")
-    ap.add_argument("--select", choices=["mse", "loss", "t1e"], default="mse",
+    ap.add_argument("--select", choices=["mse", "loss", "t1e", "s5"], default="mse",
                     help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss, or "
                          "(t1e) the lowest held-out MSE among the epochs whose median 1/e time on the held-out "
                          "talking turns is at least --min-t1e and whose speed-energy r is above 0.1 (section 5's "
-                         "ranges with a margin), the lowest MSE if none is")
+                         "ranges with a margin), the lowest MSE if none is; or (s5) the most held-out tracks "
+                         "inside every section-5 check of the realism test on their talking turns, then the "
+                         "lowest held-out MSE")
     ap.add_argument("--min-t1e", type=float, default=0.35)
     ap.add_argument("--epoch-out", default="", help="also write every epoch's export to PREFIX_epN.json")
     ap.add_argument("--keep-init", action="store_true",
@@ -226,7 +232,7 @@ def main():
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     ym, ys = torch.tensor(ymean, dtype=torch.float32), torch.tensor(ystd, dtype=torch.float32)
 
-    def loss_fn(p, y):
+    def loss_fn(p, y, energy=None):
         w = 1.0 + ALPHA * (y - ym).abs() / ys
         lp = (w * (p - y) ** 2).mean()
         dv_p, dv_y = (p[:, 1:] - p[:, :-1]) * 100.0, (y[:, 1:] - y[:, :-1]) * 100.0
@@ -241,6 +247,13 @@ def main():
             sp, sy = sp - sp.mean(1, keepdim=True), sy - sy.mean(1, keepdim=True)
             r = (sp * sy).sum(1) / torch.sqrt((sp ** 2).sum(1) * (sy ** 2).sum(1) + 1e-6)
             total = total + a.speed_corr_w * (1.0 - r).mean()
+        if a.energy_corr_w > 0 and energy is not None:
+            sp = smooth_speed(p)
+            e = nn.functional.avg_pool1d(energy[:, None, :], 17, 1)[:, 0]
+            e = 0.5 * (e[:, 7:] + e[:, :-7])  # centred like the speed's 7-frame difference
+            sp, e = sp - sp.mean(1, keepdim=True), e - e.mean(1, keepdim=True)
+            r = (sp * e).sum(1) / torch.sqrt((sp ** 2).sum(1) * (e ** 2).sum(1) + 1e-6)
+            total = total + a.energy_corr_w * (1.0 - r).mean()
         if a.pos_dist_w > 0:
             qp, qy = torch.sort(p.reshape(-1, 3), 0)[0], torch.sort(y.reshape(-1, 3), 0)[0]
             total = total + a.pos_dist_w * ((qp - qy) ** 2).mean()
@@ -288,6 +301,7 @@ def main():
                 t = common.talking_stats(p, x[:, 64], turn)
                 if t:
                     talk.append(t)
+        s5 = sum(all(common.section5_pass(t)) for t in talk)
         model.train()
         tmed = {k: round(float(np.median([t[k] for t in talk])), 3) for k in ("p50", "p90", "p99", "t1e", "r")}
         tmed["sd"] = [round(float(np.median([t["sd"][q] for t in talk])), 3) for q in range(3)]
@@ -319,11 +333,13 @@ def main():
         return {"mse_deg2": round(mse, 4), "mse_static_mean_deg2": round(base, 4), "pred": stats(pred),
                 "teacher": stats(true), "heldout_loss": round(hl / max(hn, 1), 4), "talking_turns": tmed,
                 "speed_energy_r": round(float(np.median(rs)), 3),
-                "speed_energy_lag_s": round(float(np.median(lags)), 3)}
+                "speed_energy_lag_s": round(float(np.median(lags)), 3), "s5_tracks": s5}
 
     def select_key(m):
         if a.select == "loss":
             return (m["heldout_loss"],)
+        if a.select == "s5":
+            return (-m["s5_tracks"], m["mse_deg2"])
         if a.select == "t1e":
             t = m["talking_turns"]
             return (0 if t["t1e"] >= a.min_t1e and t["r"] > 0.1 else 1, m["mse_deg2"])
@@ -354,7 +370,7 @@ def main():
             yb = torch.stack([ytr_d[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
             xb = common.augment_audio(xb, 68, a.audio_noise, a.audio_offset)  # the audio inputs [0, 68)
             opt.zero_grad()
-            loss, _, _ = loss_fn(model(xb), yb)
+            loss, _, _ = loss_fn(model(xb), yb, xb[:, :, 64])
             loss.backward()
             nn.utils.clip_grad_norm_(model.parameters(), 1.0)
             opt.step()
@@ -380,7 +396,7 @@ def main():
                "wall_minutes": round((time.time() - t0) / 60, 2), "torch": torch.__version__,
                "init": os.path.basename(a.init) if a.init else None,
                "loss": {"alpha": ALPHA, "vel_w": VEL_W, "speed_dist_w": a.speed_dist_w, "speed_corr_w": a.speed_corr_w, "pos_dist_w": a.pos_dist_w,
-                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "acf_w": a.acf_w, "audio_noise": a.audio_noise, "audio_offset": a.audio_offset, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
+                        "lp_dist_w": a.lp_dist_w, "lp_frames": a.lp_frames, "acf_w": a.acf_w, "energy_corr_w": a.energy_corr_w, "audio_noise": a.audio_noise, "audio_offset": a.audio_offset, "select": a.select, "min_t1e": a.min_t1e, "keep_init": a.keep_init, "lr": a.lr}}
     with open(a.metrics, "w") as fh:
         json.dump(dict(summary, history=history, source_sha256=sha), fh, indent=1)
     with open(a.metrics.replace(".json", ".summary.json"), "w") as fh:

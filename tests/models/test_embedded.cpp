@@ -91,9 +91,9 @@ TEST_CASE("rhythm_v1 header reproduces the trained PyTorch network (streaming fo
   std::vector<float> y;
   float out[3];
   for (auto& row : j["input"]) {
-    REQUIRE(row.size() == 71);
-    float x[71];
-    for (std::size_t i = 0; i < 71; ++i) x[i] = row[i].get<float>();
+    REQUIRE(row.size() == M::k_in);
+    float x[M::k_in];
+    for (std::size_t i = 0; i < M::k_in; ++i) x[i] = row[i].get<float>();
     if (m->forward(x, out)) y.insert(y.end(), out, out + 3);
   }
   REQUIRE(y.size() == 3 * (n - M::k_latency));

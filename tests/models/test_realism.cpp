@@ -15,14 +15,10 @@
 // features, against CALIBRATION.md §5, measured as §5 was: on talking clips (the agent's own
 // turns of at least 5 s, median over turns).
 //
-// Five test cases: gaze vs §1; the slot on talking turns vs every §5 check; the slot and the
-// network alone (its raw output) over the whole dialogue moving with the speech on every axis.
-// These must pass (measured on this dialogue: focus 0.671, speaking 0.657, listening 0.726, bout
-// medians 1.67 / 0.96 s, onset dip 0.153, end rise 0.146; every §5 check of the slot on talking
-// turns). KNOWN GAP: the fifth, the network alone on the agents' talking turns against every §5
-// check, is tagged [!mayfail]: its spreads, speeds and speed-energy r are inside §5, its time
-// scale is not (1/e 0.30 / 0.27 s, above 0.3 asked). It runs in CI and prints every check, but
-// its misses do not fail the build (docs/models.md, "What is left").
+// Five test cases, all of which must pass: gaze vs §1; the slot on talking turns vs every §5
+// check; the slot and the network alone (its raw output) over the whole dialogue moving with the
+// speech on every axis; the network alone on the agents' talking turns vs every §5 check
+// (docs/models.md has the measured figures).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -337,12 +333,10 @@ TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot on t
 }
 
 TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone on talking turns vs CALIBRATION §5",
-          "[models][realism][!mayfail]") {
-  // KNOWN GAP (docs/models.md, "What is left"): the network's raw output on the agent's talking
-  // turns, as §5 measured talking clips. Measured (agents a, b): sd 1.21, 1.26 / 1.68, 2.61 /
-  // 1.57, 2.89 deg, speed p50 / p90 / p99 6.65, 9.27 / 18.3, 22.8 / 30.1, 39.5 deg/s, r 0.125,
-  // 0.185: inside §5. The time scale misses: 1/e 0.30, 0.27 s (above 0.3 asked; §5 about 0.6):
-  // the network moves on a shorter time scale than its teacher (0.40 s). The slot (above) adds
-  // the calibrated event and drift layers and meets every §5 check.
+          "[models][realism]") {
+  // The network's raw output (gain 1, no event or drift layer) on the agent's talking turns, as
+  // §5 measured talking clips. Until the network was given the speaker-relative prosody inputs
+  // (motion/rhythm_features.hpp, 71 and 72) and the speed-energy term in training, its time scale
+  // missed (1/e 0.30 / 0.27 s) and this case was tagged [!mayfail].
   for (int s = 0; s < 2; ++s) check_talking_turns(s, true, "network alone");
 }

@@ -51,6 +51,7 @@ struct fake_frame {  // the fields build_rhythm_features reads (audio::feature_f
 
 std::vector<float> synthetic_features(std::size_t frames, std::uint64_t seed) {
   rng r(seed);
+  rhythm_feature_state state;
   std::vector<float> x(frames * k_rhythm_features);
   for (std::size_t t = 0; t < frames; ++t) {
     fake_frame f;
@@ -64,14 +65,14 @@ std::vector<float> synthetic_features(std::size_t frames, std::uint64_t seed) {
     c.word_onset = (speech && t % 30 == 0) ? 1.0f : 0.0f;
     c.sentence_position = speech ? static_cast<float>(std::fmod(t * 0.01, 3.0) / 2.0) : 0.0f;
     c.words_per_s = speech ? 3.0f : 0.0f;
-    build_rhythm_features(f, c, rhythm_norm{}, x.data() + t * k_rhythm_features);
+    build_rhythm_features(f, c, rhythm_norm{}, state, x.data() + t * k_rhythm_features);
   }
   return x;
 }
 }  // namespace
 
 TEST_CASE("rhythm feature vector layout", "[motion][rhythm]") {
-  static_assert(k_rhythm_features == 71, "documented layout");
+  static_assert(k_rhythm_features == 73, "documented layout");
   fake_frame f{};
   for (int i = 0; i < 64; ++i) f.mel[i] = static_cast<float>(i);
   f.energy_db = -20.0f;
@@ -79,8 +80,9 @@ TEST_CASE("rhythm feature vector layout", "[motion][rhythm]") {
   f.voiced = true;
   f.speech = true;
   transcript_cues c{1.0f, 0.5f, 2.0f};
+  rhythm_feature_state state;
   float x[k_rhythm_features];
-  build_rhythm_features(f, c, rhythm_norm{}, x);
+  build_rhythm_features(f, c, rhythm_norm{}, state, x);
   CHECK(x[rhythm_index::mel + 10] == 10.0f);
   CHECK(x[rhythm_index::energy_db] == -20.0f);
   CHECK(x[rhythm_index::log_f0] == Approx(std::log(2.0)));
@@ -89,12 +91,40 @@ TEST_CASE("rhythm feature vector layout", "[motion][rhythm]") {
   CHECK(x[rhythm_index::word_onset] == 1.0f);
   CHECK(x[rhythm_index::sentence_position] == 0.5f);
   CHECK(x[rhythm_index::speaking_rate] == 0.5f);
+  // the first voiced speech frame sets both references: 0 st, 0 dB
+  CHECK(x[rhythm_index::f0_semitones] == 0.0f);
+  CHECK(x[rhythm_index::energy_re_level] == 0.0f);
+  // an octave up and 10 dB louder: the references move by one frame's rate only
+  f.f0_hz = 400.0f;
+  f.energy_db = -10.0f;
+  build_rhythm_features(f, c, rhythm_norm{}, state, x);
+  const double rate = 1.0 - std::exp(-0.01);  // 1 s of voicing at 100 frames per second
+  CHECK(x[rhythm_index::f0_semitones] == Approx(12.0 * (1.0 - rate)).epsilon(1e-6));
+  CHECK(x[rhythm_index::energy_re_level] == Approx(10.0 * (1.0 - 1.0 / 200.0)).epsilon(1e-6));
+  // clipped at +-12 st and +-24 dB
+  f.f0_hz = 3200.0f;
+  f.energy_db = 40.0f;
+  build_rhythm_features(f, c, rhythm_norm{}, state, x);
+  CHECK(x[rhythm_index::f0_semitones] == 12.0f);
+  CHECK(x[rhythm_index::energy_re_level] == 24.0f);
   f.voiced = false;
+  f.speech = false;
   f.energy_db = std::nanf("");
-  build_rhythm_features(f, transcript_cues{}, rhythm_norm{}, x);
+  build_rhythm_features(f, transcript_cues{}, rhythm_norm{}, state, x);
   CHECK(x[rhythm_index::log_f0] == 0.0f);
   CHECK(x[rhythm_index::energy_db] == 0.0f);
   CHECK(x[rhythm_index::speaking_rate] == 0.0f);
+  CHECK(x[rhythm_index::f0_semitones] == 0.0f);     // unvoiced
+  CHECK(x[rhythm_index::energy_re_level] == 0.0f);  // not speech
+  // a new stream: reset() forgets the references
+  state.reset();
+  f.voiced = true;
+  f.speech = true;
+  f.f0_hz = 100.0f;
+  f.energy_db = -30.0f;
+  build_rhythm_features(f, transcript_cues{}, rhythm_norm{}, state, x);
+  CHECK(x[rhythm_index::f0_semitones] == 0.0f);
+  CHECK(x[rhythm_index::energy_re_level] == 0.0f);
 }
 
 TEST_CASE("rhythmic head streams with the stated latency; output finite and bounded", "[motion][rhythm]") {

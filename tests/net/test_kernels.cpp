@@ -123,7 +123,7 @@ TEST_CASE("simd kernels match the scalar reference (fp32, odd sizes)", "[net][si
   // Head widths that are a multiple of the vector width take the vectorised streaming
   // attention (transposed key ring): models::rhythm_v1's shape, and a window that is not a
   // multiple of 16 (padded, masked slots).
-  compare_kernels<net::fp32, net::exact_math, 71, 3, net::bidirectional<net::lstm<71, 16>, 8>,
+  compare_kernels<net::fp32, net::exact_math, 73, 3, net::bidirectional<net::lstm<73, 16>, 8>,
                   net::attention<32, 32, 2, 8>, net::dense<32, 3>>(300, 2e-6);
   compare_kernels<net::fp32, net::exact_math, 32, 3, net::attention<32, 21, 2, 3>, net::dense<32, 3>>(300, 2e-6);
 }

@@ -43,6 +43,7 @@
 #include "../core/rng.hpp"
 #include "../core/span.hpp"
 #include "../core/status.hpp"
+#include "f0_reference.hpp"
 
 namespace s3gaze::motion {
 
@@ -156,32 +157,6 @@ energy_peak test_energy_peak(const Energy& energy, long c, long first, long last
   return r;
 }
 }  // namespace detail
-
-/// A speaker's running f0 reference, used by the teacher's layers 2 and 4 and by the rhythm
-/// slot's event layer: an exponential moving average of ln f0 over voiced frames (f0 > 40 Hz)
-/// with a time constant of 1 s of voicing.
-class f0_reference {
- public:
-  void reset(double fps) noexcept {
-    m_rate = 1.0 - det_exp(-1.0 / fps);
-    m_log_ref = 0.0;
-  }
-  /// Folds in one frame (only voiced frames with f0 > 40 Hz move the reference).
-  void update(bool voiced, float f0_hz) noexcept {
-    if (!voiced || !(f0_hz > 40.f)) return;
-    const double lf = det_log(static_cast<double>(f0_hz));
-    m_log_ref = m_log_ref == 0.0 ? lf : m_log_ref + m_rate * (lf - m_log_ref);
-  }
-  bool ready() const noexcept { return m_log_ref != 0.0; }
-  /// 12 log2(f0 / reference); 0 before the first voiced frame.
-  double semitones(float f0_hz) const noexcept {
-    if (!ready() || !(f0_hz > 0.f)) return 0.0;
-    return 12.0 * (det_log(static_cast<double>(f0_hz)) - m_log_ref) / 0.69314718055994530942;
-  }
-
- private:
-  double m_rate = 0.01, m_log_ref = 0.0;
-};
 
 /// The teacher's layer 1 as a causal process, one step per frame: critically damped filtered
 /// noise per axis whose sd follows a smoothed speaking flag. run_head_teacher uses it, and so

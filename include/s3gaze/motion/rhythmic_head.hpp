@@ -7,7 +7,7 @@
 // gaze_controller::step, resampled to the animation frame rate).
 //
 // The default network, rhythm_net, is the paper's Bi-LSTM -> attention -> linear:
-//   net::bidirectional<net::lstm<71, 16>, 8>     Bi-LSTM, 16 per direction, backward pass over
+//   net::bidirectional<net::lstm<73, 16>, 8>     Bi-LSTM, 16 per direction, backward pass over
 //                                                 an 8-frame (80 ms) lookahead
 //   net::attention<32, 32, 2, 8>                  2-head self-attention over 32 frames: 23 past,
 //                                                 the current one and 8 (80 ms) ahead
@@ -101,9 +101,10 @@ class rhythmic_head {
   const Net& net() const noexcept { return m_net; }
   bool ready() const noexcept { return m_net.bound(); }
 
-  /// Clears the network state (a new stream).
+  /// Clears the network state and the feature references (a new stream).
   void reset() noexcept {
     m_net.reset();
+    m_features.reset();
     m_pushed = 0;
     for (float& v : m_last) v = 0.0f;
   }
@@ -123,12 +124,13 @@ class rhythmic_head {
     return true;
   }
 
-  /// Builds the feature vector from an audio feature frame (+ transcript cues) and pushes it.
+  /// Builds the feature vector from an audio feature frame (+ transcript cues) with this
+  /// stream's running references and pushes it.
   template <class Frame>
   bool push_frame(const Frame& f, const transcript_cues& cues, ik::head_angles& out,
                   const rhythm_norm& norm = rhythm_norm{}) noexcept {
     float x[k_rhythm_features];
-    build_rhythm_features(f, cues, norm, x);
+    build_rhythm_features(f, cues, norm, m_features, x);
     return push(x, out);
   }
 
@@ -205,6 +207,7 @@ class rhythmic_head {
   }
 
   Net m_net{};
+  rhythm_feature_state m_features{};
   float m_last[k_rhythm_features] = {};
   std::size_t m_pushed = 0;
 };

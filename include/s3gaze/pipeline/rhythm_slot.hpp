@@ -228,25 +228,25 @@ class rhythm_events {
 // ---- fitted defaults: models/recipes/calibrate_rhythm_slot.py on the training corpus (33 dialogues,
 // 66 tracks of 300 s) -> models/data/rhythm_slot_fit.json; keep the two in step.
 /// Per-axis output gain on the network (pitch, yaw, roll): variance matching, sd(teacher target)
-/// / sd(network) on the training corpus (1.2273, 1.2465, 1.2331; the network predicts every axis,
-/// pitch r 0.69, yaw 0.62, roll 0.68), times a fitted factor (0.5034, 0.9467, 0.9147). The fit
-/// measures CALIBRATION.md §5 on the agents' own turns, as §5 measured talking clips; it keeps
-/// nearly all of the network on yaw and roll and half on pitch, where the speech-event layer's
-/// nods and the drift add the rest (the roll drift is fitted to 0). Change
+/// / sd(network) on the training corpus (1.174, 1.0507, 1.052; the network predicts every axis,
+/// pitch r 0.77, yaw 0.82, roll 0.84), times a fitted factor (0.300, 0.300, 0.4695). The fit
+/// measures CALIBRATION.md §5 on the agents' own turns, as §5 measured talking clips; the network
+/// alone already lands inside §5 there, so with the speech-event layer's nods and the drift added
+/// the fit keeps its lower bound, 0.3, of the network on pitch and yaw and 0.47 on roll. Change
 /// head().params.output_scale for more or less of the network's audio-driven motion.
-inline constexpr double k_rhythm_slot_gain[3] = {0.6178, 1.1801, 1.128};
+inline constexpr double k_rhythm_slot_gain[3] = {0.3522, 0.3152, 0.4939};
 
 /// The slot's drift layer (the teacher's law; time constant and sds fitted, the listening /
 /// speaking ratios of the teacher kept).
 inline motion::head_teacher_params rhythm_slot_drift() noexcept {
   motion::head_teacher_params p;
-  p.drift_tau_s = 0.8722;
-  p.drift_sd_speaking_deg[0] = 1.5428;  // pitch
-  p.drift_sd_listening_deg[0] = 1.1571;
-  p.drift_sd_speaking_deg[1] = 1.3588;  // yaw
-  p.drift_sd_listening_deg[1] = 0.8328;
-  p.drift_sd_speaking_deg[2] = 0.0;  // roll
-  p.drift_sd_listening_deg[2] = 0.0;
+  p.drift_tau_s = 0.8903;
+  p.drift_sd_speaking_deg[0] = 1.4741;  // pitch
+  p.drift_sd_listening_deg[0] = 1.1056;
+  p.drift_sd_speaking_deg[1] = 1.7762;  // yaw
+  p.drift_sd_listening_deg[1] = 1.0886;
+  p.drift_sd_speaking_deg[2] = 0.6856;  // roll
+  p.drift_sd_listening_deg[2] = 0.4317;
   return p;
 }
 
@@ -254,9 +254,9 @@ inline motion::head_teacher_params rhythm_slot_drift() noexcept {
 /// roll shares fitted).
 inline rhythm_event_params rhythm_slot_events() noexcept {
   rhythm_event_params p;
-  p.nod_amp_deg = 0.5081;
-  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 0.2784;
-  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.1909;
+  p.nod_amp_deg = 1.077;
+  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 1.2971;
+  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.0548;
   return p;
 }
 
