@@ -11,7 +11,7 @@ done
 flags=(-std=gnu++17 -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard -O2
        -fno-exceptions -fno-rtti -ffp-contract=off -Wall -Wextra -Wpedantic -Werror
        -DEIGEN_NO_MALLOC -DNDEBUG
-       -I"$here/include" -I"$here/models" -isystem "$out/deps")
+       -I"$here/include" -I"$here/models" -I"$here/tests/support/weights" -isystem "$out/deps")
 for src in "$here"/tests/embedded/*.cpp; do
   arm-none-eabi-g++ "${flags[@]}" -c "$src" -o "$out/$(basename "${src%.cpp}").o"
 done

@@ -6,6 +6,7 @@ include(Catch)
 
 add_library(s3gaze_test_main STATIC support/catch_main.cpp)
 target_link_libraries(s3gaze_test_main PUBLIC Catch2::Catch2 s3gaze::io s3gaze_dev_flags)
+target_link_libraries(s3gaze_test_main PUBLIC s3gaze_test_weights)
 target_include_directories(s3gaze_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(s3gaze_test_main PUBLIC
   S3GAZE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

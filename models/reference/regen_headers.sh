@@ -1,12 +1,13 @@
 #!/bin/sh
-# Regenerates the test weight headers models/s3gaze/models/test_*.hpp from the committed
-# references in tests/data/net/ (made by make_references.py). Run from the repository root.
-# Optional argument: output directory (default models/s3gaze/models). tests/net/test_generator.cpp
+# Regenerates the test weight headers tests/support/weights/s3gaze/models/test_*.hpp (test-only,
+# not installed) from the committed references in tests/data/net/ (made by make_references.py).
+# Run from the repository root. Optional argument: output directory (default
+# tests/support/weights/s3gaze/models). tests/net/test_generator.cpp
 # runs this script into a temporary directory and diffs every header with the committed one.
 set -e
 G="/usr/bin/python3 models/tools/export_weights.py"
 D=tests/data/net
-O=${1:-models/s3gaze/models}
+O=${1:-tests/support/weights/s3gaze/models}
 $G --state-dict $D/lstm_h64.json --arch "lstm:lstm(65,64) | dense:dense(64,1,sigmoid)" --name test_lstm_h64 --recipe "models/reference/make_references.py (shared torch reference)" --out $O/test_lstm_h64.hpp
 $G --state-dict $D/lstm_h64.json --arch "lstm:lstm(65,64) | dense:dense(64,1,sigmoid)" --name test_lstm_h64_bf16 --storage bf16 --out $O/test_lstm_h64_bf16.hpp
 $G --state-dict $D/lstm_h64.json --arch "lstm:lstm(65,64) | dense:dense(64,1,sigmoid)" --name test_lstm_h64_fp16 --storage fp16 --out $O/test_lstm_h64_fp16.hpp

@@ -34,7 +34,7 @@ TEST_CASE("re-running the weight generator reproduces the committed headers", "[
     const std::string name = e.path().filename().string();
     if (e.path().extension() != ".hpp") continue;
     auto fresh = s3gaze::io::read_file(e.path().string());
-    auto committed = s3gaze::io::read_file(src + "/models/s3gaze/models/" + name);
+    auto committed = s3gaze::io::read_file(src + "/tests/support/weights/s3gaze/models/" + name);
     INFO(name);
     REQUIRE(fresh);
     REQUIRE(committed);
