@@ -7,7 +7,6 @@
 #include <vector>
 
 #include <s3gaze/core/rng.hpp>
-#include <s3gaze/motion/prosody_rhythm.hpp>
 #include <s3gaze/motion/rhythmic_head.hpp>
 
 #include "support/alloc_counter.hpp"
@@ -291,69 +290,4 @@ TEST_CASE("listener nods at the partner's pauses", "[motion][rhythm]") {
     REQUIRE(s.step(true, std::fmod(t, 4.0) < 2.5).pitch == 0.0);
   }
   CHECK(s.count() == 0);
-}
-
-namespace {
-double sd_of(const std::vector<double>& x) {
-  double m = 0.0;
-  for (double v : x) m += v;
-  m /= x.size();
-  double s = 0.0;
-  for (double v : x) s += (v - m) * (v - m);
-  return std::sqrt(s / x.size());
-}
-}  // namespace
-
-TEST_CASE("prosody fallback: finite, bounded, spreads inside CALIBRATION.md §5 ranges", "[motion][rhythm]") {
-  prosody_rhythm pr;
-  pr.reset(7);
-  const int frames = 100 * 240;  // 4 min: 2 s of speech (4 syllables/s), 1 s of silence
-  std::vector<double> sp[3], li[3], yaw_all;
-  for (int k = 0; k < frames; ++k) {
-    const double t = k * 0.01;
-    const bool speech = std::fmod(t, 3.0) < 2.0;
-    const double syl = std::sin(k_pi * 4.0 * t);
-    const double e = speech ? -45.0 + 25.0 * syl * syl : -70.0;
-    const ik::head_angles d = pr.step(e, speech);
-    REQUIRE(std::isfinite(d.pitch));
-    REQUIRE(std::isfinite(d.yaw));
-    REQUIRE(std::isfinite(d.roll));
-    REQUIRE(std::fabs(d.pitch) <= deg2rad(15.0));
-    const double v[3] = {rad2deg(d.pitch), rad2deg(d.yaw), rad2deg(d.roll)};
-    const double in_turn = std::fmod(t, 3.0);
-    for (int i = 0; i < 3; ++i) {
-      if (speech && in_turn > 0.5) sp[i].push_back(v[i]);  // past the gain's rise
-      if (!speech && in_turn > 2.6) li[i].push_back(v[i]);
-    }
-    yaw_all.push_back(v[1]);
-  }
-  const double lo[3] = {1.1, 1.3, 1.5}, hi[3] = {2.9, 8.3, 7.2};
-  for (int i = 0; i < 3; ++i) {
-    const double s = sd_of(sp[i]), l = sd_of(li[i]);
-    INFO("axis " << i << ": sd speaking " << s << " deg, listening " << l << " deg");
-    CHECK(s >= lo[i]);
-    CHECK(s <= hi[i]);
-    CHECK(l < s);
-  }
-  // time scale: autocorrelation of yaw below 1/e after 0.2..1.2 s (CALIBRATION §5: ~0.6 s)
-  const double m = [&] { double a = 0; for (double v : yaw_all) a += v; return a / yaw_all.size(); }();
-  double c0 = 0.0;
-  for (double v : yaw_all) c0 += (v - m) * (v - m);
-  int lag = 1;
-  for (; lag < 300; ++lag) {
-    double c = 0.0;
-    for (std::size_t k = 0; k + lag < yaw_all.size(); ++k) c += (yaw_all[k] - m) * (yaw_all[k + lag] - m);
-    if (c / c0 < 1.0 / std::exp(1.0)) break;
-  }
-  INFO("yaw autocorrelation below 1/e after " << lag * 0.01 << " s; onset nods " << pr.nods());
-  CHECK(lag * 0.01 >= 0.2);
-  CHECK(lag * 0.01 <= 1.2);
-  CHECK(pr.nods() > 100);
-  // deterministic
-  prosody_rhythm a, b;
-  a.reset(3);
-  b.reset(3);
-  for (int k = 0; k < 1000; ++k) REQUIRE(a.step(-30.0 + (k % 7), k % 300 < 200).yaw == b.step(-30.0 + (k % 7), k % 300 < 200).yaw);
-  const ik::head_angles n = a.step(std::nan(""), true);
-  CHECK(std::isfinite(n.pitch));
 }

@@ -9,4 +9,3 @@
 #include "span.hpp"
 #include "static_vector.hpp"
 #include "status.hpp"
-#include "units.hpp"

@@ -1,5 +1,5 @@
 // motion/motion.hpp: motion/ without the net runtime (sub-movements, microsaccades, blinks,
-// gestures, the gaze controller, the rhythm feature layout, the prosody fallback). The
+// gestures, the gaze controller, the rhythm feature layout). The
 // network-based rhythmic head is motion/rhythmic_head.hpp: include it where the net runtime
 // (xsimd) is available.
 #pragma once
@@ -7,7 +7,6 @@
 #include "gaze_controller.hpp"
 #include "gesture.hpp"
 #include "microsaccade.hpp"
-#include "prosody_rhythm.hpp"
 #include "rhythm_features.hpp"
 #include "submovement.hpp"
 #include "types.hpp"
