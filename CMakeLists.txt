@@ -122,6 +122,8 @@ endif()
 if(S3GAZE_BUILD_EXAMPLES AND S3GAZE_HAS_IO)
   add_subdirectory(examples)
 endif()
+# The training kit (teachers, generators, realism statistics, s3gaze-train): never installed.
+add_subdirectory(training)
 if(S3GAZE_BUILD_TESTS AND S3GAZE_HAS_IO)
   enable_testing()
   add_subdirectory(tests)

@@ -6,7 +6,7 @@ include(Catch)
 
 add_library(s3gaze_test_main STATIC support/catch_main.cpp)
 target_link_libraries(s3gaze_test_main PUBLIC Catch2::Catch2 s3gaze::io s3gaze_dev_flags)
-target_link_libraries(s3gaze_test_main PUBLIC s3gaze_test_weights)
+target_link_libraries(s3gaze_test_main PUBLIC s3gaze_test_weights s3gaze::training)
 target_include_directories(s3gaze_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(s3gaze_test_main PUBLIC
   S3GAZE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -14,6 +14,9 @@ target_compile_definitions(s3gaze_test_main PUBLIC
   S3GAZE_ASSERT_MODE=2)
 if(TARGET s3gaze_tool)
   target_compile_definitions(s3gaze_test_main PUBLIC S3GAZE_TOOL_PATH="$<TARGET_FILE:s3gaze_tool>")
+endif()
+if(TARGET s3gaze_train_tool)
+  target_compile_definitions(s3gaze_test_main PUBLIC S3GAZE_TRAIN_TOOL_PATH="$<TARGET_FILE:s3gaze_train_tool>")
 endif()
 
 set(S3GAZE_TEST_AREAS "" CACHE STRING "Only build these test folders (empty = all)")
@@ -33,6 +36,9 @@ foreach(area IN LISTS _entries)
   target_link_libraries(test_${area} PRIVATE s3gaze_test_main)
   if(TARGET s3gaze_tool)
     add_dependencies(test_${area} s3gaze_tool)
+  endif()
+  if(TARGET s3gaze_train_tool)
+    add_dependencies(test_${area} s3gaze_train_tool)
   endif()
   catch_discover_tests(test_${area} TEST_PREFIX "${area}: "
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

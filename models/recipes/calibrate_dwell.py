@@ -9,8 +9,9 @@ state for at least min_focus_frames / min_averted_frames (100 Hz). This recipe p
 on the TRAINING dialogues only (common.split) so that the focus and aversion bout medians and
 the aversion share of network -> s3 state machine (Δp 0.2, threshold 0.5) -> dwell match the
 teacher's on the same tracks, by a grid search (squared log ratios of the medians + the share
-error in units of 0.05); it prints the pair for
-the header and writes models/data/dwell_fit.json.
+error in units of 0.05); it writes models/data/dwell_fit.json and regenerates
+models/s3gaze/models/dwell_fit.hpp from it (models/tools/export_fits.py), which the default
+configuration reads.
 
 Usage: /usr/bin/python3 models/recipes/calibrate_dwell.py --dumps DIR [--model models/data/aversion_v1.json]
 """
@@ -109,6 +110,8 @@ def main():
     with open(a.out, "w") as fh:
         json.dump(res, fh, indent=1)
     print(f"min_focus_frames = {best['min_focus_frames']}, min_averted_frames = {best['min_averted_frames']}")
+    import subprocess
+    subprocess.check_call(["/usr/bin/python3", os.path.join(ROOT, "models", "tools", "export_fits.py")])
 
 
 if __name__ == "__main__":

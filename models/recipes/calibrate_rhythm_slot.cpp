@@ -28,9 +28,9 @@
 // drift_sd_listening_{p,y,r} (degrees), gain_smoothing_s, ev_nod_amp_deg, ev_nod_{p,y,r}
 // (nod_axis_sd), ev_pf_amp_deg, ev_pf_{p,y,r} (phrase_final_axis_sd), ev_p_nod,
 // ev_p_phrase_final, events (0/1), seed (slot seed base; track i gets seed + i).
-// Build: g++ -std=c++17 -O3 -ffp-contract=off -march=native -Iinclude -Imodels
-//   -isystem /usr/include/eigen3 models/recipes/calibrate_rhythm_slot.cpp -o calibrate_rhythm_slot
-// (the flags of the test build with S3GAZE_NATIVE=ON, so the network gives the same bits).
+// Build: calibrate_rhythm_slot.py builds it (common.build: -std=c++17 -O3 -ffp-contract=off
+// -march=native, the include/, models/ and training/ folders, Eigen through pkg-config), the
+// flags of the test build with S3GAZE_NATIVE=ON, so the network gives the same bits.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -48,7 +48,7 @@
 #include "s3gaze/audio/features.hpp"
 #include "s3gaze/io/wav.hpp"
 #include "s3gaze/models/rhythm_v1.hpp"
-#include "s3gaze/motion/head_teacher.hpp"
+#include "s3gaze/training/head_teacher.hpp"
 #include "s3gaze/pipeline/rhythm_slot.hpp"
 
 using namespace s3gaze;
@@ -59,7 +59,7 @@ namespace {
 
 struct settings {
   double gain[3] = {pipeline::k_rhythm_slot_gain[0], pipeline::k_rhythm_slot_gain[1], pipeline::k_rhythm_slot_gain[2]};
-  motion::head_teacher_params drift = pipeline::rhythm_slot_drift();
+  motion::drift_params drift = pipeline::rhythm_slot_drift();
   pipeline::rhythm_event_params ev = pipeline::rhythm_slot_events();
   bool events = true;
   std::uint64_t seed = 77;

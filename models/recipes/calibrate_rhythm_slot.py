@@ -22,11 +22,13 @@ The slot = network (audio only) x per-axis gain + speech events (yaw / roll) + d
     sd per axis, speed p50 / p90 / p99, autocorrelation time) against the section-5 values;
  4. reports the result on the training corpus's held-out 10% (not used by the fit), checks that
     the real slot (end to end from the WAVs) gives exactly the evaluator's statistics, and writes
-    models/data/rhythm_slot_fit.json; prints the C++ defaults for rhythm_slot.hpp.
+    models/data/rhythm_slot_fit.json and regenerates models/s3gaze/models/rhythm_slot_fit.hpp from it.
 The realism dialogue of tests/models (corpus seed 9001, held-out voices) is never used.
 
-Usage: /usr/bin/python3 models/recipes/calibrate_rhythm_slot.py [--corpus /work/corpus]
-       [--dumps /work/dump] [--work /work/rhythm-slot-fit] [--iters 250]
+Usage: /usr/bin/python3 models/recipes/calibrate_rhythm_slot.py --corpus WORK/corpus
+       --dumps WORK/dump --work WORK/rhythm-slot-fit [--iters 250]
+(WORK: make_all.sh's work directory.) Then models/tools/export_fits.py turns the JSON into
+models/s3gaze/models/rhythm_slot_fit.hpp, which rhythm_slot.hpp reads (this script runs it).
 """
 import argparse
 import json
@@ -37,15 +39,17 @@ import time
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+HERE, ROOT = common.HERE, common.ROOT
 
 # CALIBRATION.md section 5 (median over clips): sd pitch / yaw / roll (deg), pitch+yaw speed
 # p50 / p90 / p99 (deg/s), autocorrelation below 1/e (s).
 TARGET = {"sd": [1.5, 2.8, 2.5], "p50": 6.8, "p90": 18.3, "p99": 41.6, "t1e": 0.6}
-# The teacher's drift sds (head_teacher_params): the listening / speaking ratio is kept.
-TEACHER_SPEAKING = [0.8, 3.1, 2.7]
-TEACHER_LISTENING = [0.6, 1.9, 1.7]
+# The teacher's drift sds (motion::drift_params, read from speech_cues.hpp): the listening /
+# speaking ratio is kept.
+TEACHER_SPEAKING, TEACHER_LISTENING = common.drift_defaults()
 # Fitted: name, start (the teacher's value), lower, upper.
 PARAMS = [
     ("drift_tau_s", 0.36, 0.08, 1.0),
@@ -61,13 +65,6 @@ PARAMS = [
     ("ev_nod_amp_deg", 1.9, 0.5, 6.0),
 ]
 SEED = 77
-
-
-def build(exe):
-    cmd = ["g++", "-std=c++17", "-O3", "-ffp-contract=off", "-march=native", "-I" + os.path.join(ROOT, "include"),
-           "-I" + os.path.join(ROOT, "models"), "-isystem", "/usr/include/eigen3",
-           os.path.join(HERE, "calibrate_rhythm_slot.cpp"), "-o", exe]
-    subprocess.check_call(cmd)
 
 
 def clipped(x):
@@ -117,42 +114,6 @@ def loss(st):
     e += np.log(m[3] / TARGET["p50"]) ** 2 + np.log(m[4] / TARGET["p90"]) ** 2 + np.log(m[5] / TARGET["p99"]) ** 2
     e += np.log(m[6] / TARGET["t1e"]) ** 2
     return float(e)
-
-
-def nelder_mead(f, x0, step, iters):
-    n = len(x0)
-    pts = [np.array(x0, float)]
-    for i in range(n):
-        x = np.array(x0, float)
-        x[i] += step[i]
-        pts.append(x)
-    vals = [f(p) for p in pts]
-    for it in range(iters):
-        order = np.argsort(vals)
-        pts = [pts[i] for i in order]
-        vals = [vals[i] for i in order]
-        c = np.mean(pts[:-1], axis=0)
-        xr = c + (c - pts[-1])
-        fr = f(xr)
-        if fr < vals[0]:
-            xe = c + 2 * (c - pts[-1])
-            fe = f(xe)
-            pts[-1], vals[-1] = (xe, fe) if fe < fr else (xr, fr)
-        elif fr < vals[-2]:
-            pts[-1], vals[-1] = xr, fr
-        else:
-            xc = c + 0.5 * (pts[-1] - c)
-            fc = f(xc)
-            if fc < vals[-1]:
-                pts[-1], vals[-1] = xc, fc
-            else:
-                for i in range(1, n + 1):
-                    pts[i] = pts[0] + 0.5 * (pts[i] - pts[0])
-                    vals[i] = f(pts[i])
-        if it % 20 == 0:
-            print(f"iter {it}: loss {vals[0]:.4f}", file=sys.stderr, flush=True)
-    i = int(np.argmin(vals))
-    return pts[i], vals[i]
 
 
 def write_turns(cache, dumps):
@@ -208,16 +169,16 @@ def summary(st):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--corpus", default="/work/corpus")
-    ap.add_argument("--dumps", default="/work/dump")
-    ap.add_argument("--work", default="/work/rhythm-slot-fit")
+    ap.add_argument("--corpus", required=True, help="make_corpus.py output (the training corpus)")
+    ap.add_argument("--dumps", required=True, help="its dump_features output")
+    ap.add_argument("--work", required=True, help="scratch directory (evaluator, cache)")
     ap.add_argument("--iters", type=int, default=250)
     ap.add_argument("--out", default=os.path.join(ROOT, "models", "data", "rhythm_slot_fit.json"))
     a = ap.parse_args()
     t0 = time.time()
     os.makedirs(a.work, exist_ok=True)
     exe = os.path.join(a.work, "calibrate_rhythm_slot")
-    build(exe)
+    common.build("calibrate_rhythm_slot.cpp", exe, "-O3", ["-march=native"])
     cache = os.path.join(a.work, "cache")
     subprocess.check_call([exe, "cache", a.corpus, cache], stderr=subprocess.DEVNULL)
     write_turns(cache, a.dumps)
@@ -239,8 +200,8 @@ def main():
 
     x0 = [p[1] for p in PARAMS]
     step = [0.1, 0.3, 0.8, 0.8, 0.3, 0.3, 0.2, 0.2, 0.2, 0.5]
-    x, fx = nelder_mead(f, x0, step, a.iters)
-    # Rounded to 4 decimals (what rhythm_slot.hpp carries); the statistics below are of these values.
+    x, fx = common.nelder_mead(f, x0, step, a.iters)
+    # Rounded to 4 decimals (what the generated rhythm_slot_fit.hpp carries); the statistics below are of these values.
     best = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in settings(x, gain).items()}
     train = ev(best)
     ev.close()
@@ -257,7 +218,7 @@ def main():
         "what": "pipeline::net_rhythm<models::rhythm_v1> defaults (include/s3gaze/pipeline/rhythm_slot.hpp): "
                 "network output gain, speech-event yaw/roll shares, drift layer",
         "recipe": "/usr/bin/python3 models/recipes/calibrate_rhythm_slot.py (+ calibrate_rhythm_slot.cpp)",
-        "data": {"corpus": a.corpus, "split": "training dialogues (index % 10 != 9)", "tracks": n_tracks,
+        "data": {"corpus": "make_all.sh's corpus (make_corpus.py --seed 1)", "split": "training dialogues (index % 10 != 9)", "tracks": n_tracks,
                  "frames": n_frames, "gain_targets": "dump_features x_head_events.npy (the network's training targets)",
                  "never_used": "the realism dialogue of tests/models (corpus seed 9001, held-out voices)"},
         "targets_calibration_s5": TARGET,
@@ -274,16 +235,7 @@ def main():
         json.dump(doc, fh, indent=1)
         fh.write("\n")
     print(json.dumps({"train": doc["train"], "held": doc["heldout_10pct_of_training_corpus"], "exact": exact}))
-    b = best
-    print("// include/s3gaze/pipeline/rhythm_slot.hpp, fitted defaults:")
-    print("inline constexpr double k_rhythm_slot_gain[3] = {%g, %g, %g};" % tuple(b[f"gain_{a}"] for a in ("pitch", "yaw", "roll")))
-    print("  p.drift_tau_s = %g;" % b["drift_tau_s"])
-    for c, (i, ax) in zip("pyr", enumerate(("pitch", "yaw", "roll"))):
-        print("  p.drift_sd_speaking_deg[%d] = %g;  // %s" % (i, b[f"drift_sd_speaking_{c}"], ax))
-        print("  p.drift_sd_listening_deg[%d] = %g;" % (i, b[f"drift_sd_listening_{c}"]))
-    print("  p.nod_amp_deg = %g;" % b["ev_nod_amp_deg"])
-    print("  p.nod_axis_sd[1] = p.nod_axis_sd[2] = %g;" % b["ev_nod_y"])
-    print("  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = %g;" % b["ev_pf_y"])
+    subprocess.check_call(["/usr/bin/python3", os.path.join(ROOT, "models", "tools", "export_fits.py")])
     print(f"wall {time.time() - t0:.1f} s", file=sys.stderr)
     return 0 if exact else 1
 

@@ -212,3 +212,158 @@ def section5_pass(st, t1e_lo=0.3, t1e_hi=1.0, r_lo=0.1):
     return [1.1 < st["sd"][0] < 2.9, 1.3 < st["sd"][1] < 8.3, 1.5 < st["sd"][2] < 7.2,
             6.8 / 1.5 < st["p50"] < 6.8 * 1.5, 18.3 / 1.5 < st["p90"] < 18.3 * 1.5,
             41.6 / 1.5 < st["p99"] < 41.6 * 1.5, t1e_lo < st["t1e"] < t1e_hi, st["r"] > r_lo]
+
+
+# ---- shared by the recipes: the repository, the C++ side's constants, builds, optimiser ----
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+
+def cxx_constants(rel_header, namespace=None):
+    """The `inline constexpr <type> NAME = VALUE;` constants of a repository header (relative to
+    the repository root), as {NAME: int or float}; with `namespace`, only those inside
+    `namespace NAME { ... }`. The recipes read feature layouts and cue constants from here, so
+    no index or constant is retyped in Python."""
+    import re
+    with open(os.path.join(ROOT, rel_header)) as f:
+        text = f.read()
+    if namespace is not None:
+        m = re.search(r"namespace\s+" + re.escape(namespace) + r"\s*\{(.*?)\}\s*//\s*namespace\s+" +
+                      re.escape(namespace), text, re.S)
+        if not m:
+            raise SystemExit(f"{rel_header}: no namespace {namespace}")
+        text = m.group(1)
+    out = {}
+    for name, value in re.findall(r"inline\s+constexpr\s+[\w:]+\s+(\w+)\s*=\s*([-+0-9.eE]+)f?\s*;", text):
+        out[name] = float(value) if any(c in value for c in ".eE") else int(value)
+    return out
+
+
+class _Layout:
+    """Attribute access to a dict of constants (layout.k_own_speaking)."""
+
+    def __init__(self, d, what):
+        self.__dict__.update(d)
+        self._what = what
+
+    def __getattr__(self, name):
+        raise AttributeError(f"{self._what} has no constant {name}")
+
+
+def aversion_layout():
+    """The 134-value aversion-network input (include/s3gaze/gaze/aversion_features.hpp):
+    k_aversion_feature_count, k_own_speaking (130; everything before it is audio), k_partner_speaking,
+    k_turn_elapsed, k_sentence_remaining, ..."""
+    return _Layout(cxx_constants("include/s3gaze/gaze/aversion_features.hpp"), "aversion_features.hpp")
+
+
+def rhythm_layout():
+    """The 73-value rhythm-network input (include/s3gaze/motion/rhythm_features.hpp): count
+    (k_rhythm_features), mels (k_rhythm_mels) and the indices of motion::rhythm_index (energy_db,
+    word_onset .. speaking_rate = the transcript cues, f0_semitones, energy_re_level)."""
+    h = "include/s3gaze/motion/rhythm_features.hpp"
+    d = {k: v for k, v in cxx_constants(h).items() if k.startswith("k_")}
+    d.update(cxx_constants(h, "rhythm_index"))
+    return _Layout(d, "rhythm_features.hpp")
+
+
+def drift_defaults():
+    """The teacher's drift sds (degrees; speaking, listening; pitch, yaw, roll) from
+    motion::drift_params (include/s3gaze/motion/speech_cues.hpp)."""
+    import re
+    with open(os.path.join(ROOT, "include", "s3gaze", "motion", "speech_cues.hpp")) as f:
+        text = f.read()
+    out = []
+    for name in ("drift_sd_speaking_deg", "drift_sd_listening_deg"):
+        m = re.search(name + r"\[3\]\s*=\s*\{([^}]*)\}", text)
+        if not m:
+            raise SystemExit(f"speech_cues.hpp: no default for {name}")
+        out.append([float(v) for v in m.group(1).split(",")])
+    return out[0], out[1]
+
+
+def cxx_flags():
+    """Compiler flags for a recipe's C++ helper built against this tree: the project's include
+    folders (include/, models/, training/) and Eigen's, found through pkg-config (Debian's
+    libeigen3-dev ships eigen3.pc), as the library's CMake build finds it."""
+    import shlex
+    import subprocess
+    try:
+        eigen = shlex.split(subprocess.check_output(["pkg-config", "--cflags", "eigen3"], text=True))
+    except (OSError, subprocess.CalledProcessError):
+        raise SystemExit("pkg-config --cflags eigen3 failed: install pkg-config and libeigen3-dev (scripts/deps.sh)")
+    eigen = ["-isystem" + f[2:] if f.startswith("-I") else f for f in eigen]
+    return ["-std=c++17", "-ffp-contract=off", "-I" + os.path.join(ROOT, "include"), "-I" + os.path.join(ROOT, "models"),
+            "-I" + os.path.join(ROOT, "training")] + eigen
+
+
+def build(source, exe, opt="-O2", extra=()):
+    """Compiles the recipe helper `source` (a file of models/recipes/) into `exe` with cxx_flags()."""
+    import subprocess
+    cmd = ["g++"] + cxx_flags() + [opt] + list(extra) + [os.path.join(HERE, source), "-o", exe]
+    subprocess.check_call(cmd)
+
+
+def nelder_mead(f, x0, step, iters, log_every=20, log_digits=4):
+    """Minimises f from x0 (initial simplex x0 + step[i] e_i) for `iters` iterations: reflection,
+    expansion, contraction, shrink (the standard coefficients 1, 2, 0.5, 0.5). Logs the best
+    loss every log_every iterations to stderr. Returns (x, f(x)) of the best vertex."""
+    import sys
+    n = len(x0)
+    pts = [np.array(x0, float)]
+    for i in range(n):
+        x = np.array(x0, float)
+        x[i] += step[i]
+        pts.append(x)
+    vals = [f(p) for p in pts]
+    for it in range(iters):
+        order = np.argsort(vals)
+        pts = [pts[i] for i in order]
+        vals = [vals[i] for i in order]
+        c = np.mean(pts[:-1], axis=0)
+        xr = c + (c - pts[-1])
+        fr = f(xr)
+        if fr < vals[0]:
+            xe = c + 2 * (c - pts[-1])
+            fe = f(xe)
+            pts[-1], vals[-1] = (xe, fe) if fe < fr else (xr, fr)
+        elif fr < vals[-2]:
+            pts[-1], vals[-1] = xr, fr
+        else:
+            xc = c + 0.5 * (pts[-1] - c)
+            fc = f(xc)
+            if fc < vals[-1]:
+                pts[-1], vals[-1] = xc, fc
+            else:
+                for i in range(1, n + 1):
+                    pts[i] = pts[0] + 0.5 * (pts[i] - pts[0])
+                    vals[i] = f(pts[i])
+        if it % log_every == 0:
+            print(f"iter {it}: loss {vals[0]:.{log_digits}f}", file=sys.stderr, flush=True)
+    i = int(np.argmin(vals))
+    return pts[i], vals[i]
+
+
+def add_training_args(ap, epochs, audio_inputs, budget_min=20.0, lr=3e-3, heldout_every=10):
+    """The trainers' shared options (train_aversion.py, train_rhythm.py): data, outputs, the
+    budget, the optimiser, the split, the starting model and the audio augmentation (of the
+    normalised inputs [0, audio_inputs)). `ap` is an ArgumentParser."""
+    ap.add_argument("--dumps", required=True, help="dump_features output: one dXXXX folder per dialogue")
+    ap.add_argument("--out-json", required=True, help="the trained state_dict (+ normalisation) as JSON")
+    ap.add_argument("--metrics", required=True, help="the metrics report (JSON)")
+    ap.add_argument("--epochs", type=int, default=epochs)
+    ap.add_argument("--budget-min", type=float, default=budget_min, help="wall-clock budget (minutes)")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=lr)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--heldout-every", type=int, default=heldout_every, help="every Nth dialogue is held out (9:1)")
+    ap.add_argument("--max-train-dialogues", type=int, default=0)
+    ap.add_argument("--init", default="", help="start from this exported model JSON (continue training; its "
+                                               "normalisation is kept)")
+    ap.add_argument("--audio-noise", type=float, default=0.0,
+                    help=f"augmentation: add N(0, s^2) per frame to the normalised audio inputs [0, {audio_inputs})")
+    ap.add_argument("--audio-offset", type=float, default=0.0,
+                    help="augmentation: add one N(0, s^2) offset per segment and dimension to the normalised "
+                         f"audio inputs [0, {audio_inputs}) (voice / channel variation)")

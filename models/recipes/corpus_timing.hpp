@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "s3gaze/gaze/aversion_features.hpp"
-#include "s3gaze/gaze/teacher.hpp"
+#include "s3gaze/training/gaze_teacher.hpp"
 
 namespace s3gaze_recipes {
 

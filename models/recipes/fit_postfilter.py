@@ -240,7 +240,7 @@ def main():
         for s in "ab":
             x, p, y, turn = run(d, s)
             for k, z in (("network", p), ("network_postfilter", apply(p, prm)), ("target", y)):
-                st_ = common.talking_stats(z, x[:, 64], turn)
+                st_ = common.talking_stats(z, x[:, common.rhythm_layout().energy_db], turn)
                 if d in held:
                     rows[k].append(st_)
                 ok = common.section5_pass(st_) if st_ else [False] * len(common.SECTION5_CHECKS)

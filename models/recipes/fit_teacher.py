@@ -5,24 +5,30 @@ Builds models/recipes/teacher_eval.cpp (the library's teacher + synthetic timing
 then runs a Nelder-Mead search (common random numbers: a fixed seed) that minimises the
 weighted squared error between the teacher's statistics over `--hours` of synthetic
 dialogue and the §1 targets. Writes models/data/teacher_fit.json (targets, fitted values,
-achieved statistics) and prints the teacher_params lines to paste into
-include/s3gaze/gaze/teacher.hpp.
+achieved statistics); models/tools/export_fits.py turns its "params" into the generated
+training/s3gaze/training/teacher_fit.hpp, the defaults of gaze::teacher_params.
 
 Usage: /usr/bin/python3 models/recipes/fit_teacher.py [--hours 8] [--iters 250] [--variant cue]
                             [--corpus CORPUS_DIR --dump DUMP_DIR]
 
 --variant cue fits gaze::cue_gaze_teacher (the deterministic distillation teacher) instead and
-writes models/data/teacher_fit_cue.json; its printed lines go into cue_teacher_params.
+writes models/data/teacher_fit_cue.json (generated into training/s3gaze/training/cue_teacher_fit.hpp,
+the defaults of cue_teacher_params).
 
 --corpus/--dump fit on recorded dialogues instead of the synthetic timing model: the teacher
-labels each agent from the extractor's voice activity (column 130 of DUMP_DIR/dXXXX/x_aversion.npy,
-as `s3gaze dump-features --labels-from vad` labels the training data) and the statistics are
+labels each agent from the extractor's voice activity (column gaze::k_own_speaking of
+DUMP_DIR/dXXXX/x_aversion.npy, as `s3gaze-train dump_features --labels-from vad` labels the training data) and the statistics are
 measured against the exact speech times of CORPUS_DIR/dXXXX/timing.json (as the realism test
 measures the pipeline). The fit uses the training dialogues of common.split(); the held-out
 tenth is evaluated once at the end ("stats_fresh_seed" is then the held-out dialogues).
 """
 import argparse, json, os, subprocess, sys, time
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+AV = common.aversion_layout()  # the C++ feature layout (gaze/aversion_features.hpp)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -68,12 +74,6 @@ PARAMS_CUE = [
 ]
 
 
-def build(out):
-    cmd = ["g++", "-std=c++17", "-O2", "-ffp-contract=off", "-I" + os.path.join(ROOT, "include"),
-           "-I/usr/include/eigen3", os.path.join(HERE, "teacher_eval.cpp"), "-o", out]
-    subprocess.check_call(cmd)
-
-
 def evaluate(exe, variant, values, hours, seed, corpus=None):
     params = PARAMS_CUE if variant == "cue" else PARAMS
     args = [exe, f"hours={hours}", f"seed={seed}", f"variant={variant}"]
@@ -85,22 +85,22 @@ def evaluate(exe, variant, values, hours, seed, corpus=None):
 
 def write_corpus_file(corpus_dir, dump_dir, dialogues, path):
     """The teacher_eval corpus file of `dialogues` (dump directories): VAD and exact intervals."""
-    fps, centre0 = 100.0, 0.0125  # dump-features: frame k centred at 0.0125 + 0.01 k
+    fps, centre0 = 100.0, 0.0125  # dump_features: frame k centred at 0.0125 + 0.01 k
     with open(path, "w") as out:
         for d in dialogues:
             name = os.path.basename(d)
             t = json.load(open(os.path.join(corpus_dir, name, "timing.json")))
-            vads = [np.load(os.path.join(d, f"{s}_aversion.npy"), mmap_mode="r")[:, 130] > 0.5 for s in "ab"]
+            vads = [np.load(os.path.join(d, f"{s}_aversion.npy"), mmap_mode="r")[:, AV.k_own_speaking] > 0.5 for s in "ab"]
             n = len(vads[0])
             out.write(f"dialogue {n} {fps:g}\n")
             for s, v in enumerate(vads):
                 edges = np.flatnonzero(np.diff(np.concatenate([[0], v.astype(np.int8), [0]])))
                 out.write(f"vad{s} " + " ".join(f"{a / fps:.4f} {b / fps:.4f}" for a, b in zip(edges[0::2], edges[1::2])) + "\n")
-            shift = centre0 - 0.5 / fps  # the same shift as dump-features applies to exact times
+            shift = centre0 - 0.5 / fps  # the same shift as dump_features applies to exact times
             for s in range(2):
                 sp = t["speakers"][s]["speech"]
                 out.write(f"exact{s} " + " ".join(f"{a - shift:.4f} {b - shift:.4f}" for a, b in sp) + "\n")
-            for s in range(2):  # transcript sentences, as dump-features gives them to the turn tracker
+            for s in range(2):  # transcript sentences, as dump_features gives them to the turn tracker
                 se = t["speakers"][s]["sentences"]
                 out.write(f"sent{s} " + " ".join(f"{x[0]:.4f} {x[1]:.4f}" for x in se) + "\n")
 
@@ -122,34 +122,6 @@ def loss(stats):
     return float(e)
 
 
-def nelder_mead(f, x0, step, iters):
-    n = len(x0)
-    pts = [np.array(x0, float)]
-    for i in range(n):
-        x = np.array(x0, float); x[i] += step[i]; pts.append(x)
-    vals = [f(p) for p in pts]
-    for it in range(iters):
-        order = np.argsort(vals); pts = [pts[i] for i in order]; vals = [vals[i] for i in order]
-        c = np.mean(pts[:-1], axis=0)
-        xr = c + (c - pts[-1]); fr = f(xr)
-        if fr < vals[0]:
-            xe = c + 2 * (c - pts[-1]); fe = f(xe)
-            pts[-1], vals[-1] = (xe, fe) if fe < fr else (xr, fr)
-        elif fr < vals[-2]:
-            pts[-1], vals[-1] = xr, fr
-        else:
-            xc = c + 0.5 * (pts[-1] - c); fc = f(xc)
-            if fc < vals[-1]:
-                pts[-1], vals[-1] = xc, fc
-            else:
-                for i in range(1, n + 1):
-                    pts[i] = pts[0] + 0.5 * (pts[i] - pts[0]); vals[i] = f(pts[i])
-        if it % 20 == 0:
-            print(f"iter {it}: loss {vals[0]:.2f}", file=sys.stderr)
-    i = int(np.argmin(vals))
-    return pts[i], vals[i]
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--hours", type=float, default=8.0)
@@ -158,17 +130,15 @@ def main():
     ap.add_argument("--variant", choices=["statistical", "cue"], default="statistical")
     ap.add_argument("--out", default=None)
     ap.add_argument("--corpus", default=None, help="corpus directory (make_corpus.py output)")
-    ap.add_argument("--dump", default=None, help="its dump-features directory")
+    ap.add_argument("--dump", default=None, help="its dump_features directory")
     a = ap.parse_args()
     params = PARAMS_CUE if a.variant == "cue" else PARAMS
     if a.out is None:
         a.out = os.path.join(ROOT, "models", "data", "teacher_fit_cue.json" if a.variant == "cue" else "teacher_fit.json")
     exe = "/tmp/s3gaze_teacher_eval_%d" % os.getpid()
-    build(exe)
+    common.build("teacher_eval.cpp", exe, "-O2")
     fit_file = check_file = None
     if a.corpus:
-        sys.path.insert(0, HERE)
-        import common
         train, held = common.split(common.list_dumps(a.dump))
         if not train or not held:
             sys.exit(f"{a.dump}: no dialogue dumps found")
@@ -180,7 +150,7 @@ def main():
         x = np.clip(x, lo, hi)
         return loss(evaluate(exe, a.variant, x, a.hours, a.seed, fit_file))
     t0 = time.time()
-    x, fx = nelder_mead(f, [p[1] for p in params], 0.15 * (hi - lo), a.iters)
+    x, fx = common.nelder_mead(f, [p[1] for p in params], 0.15 * (hi - lo), a.iters, log_digits=2)
     x = np.clip(x, lo, hi)
     fitted = evaluate(exe, a.variant, x, a.hours, a.seed, fit_file)
     # fresh dialogues: not the fitting seed (synthetic), or the held-out tenth (corpus)
@@ -195,8 +165,7 @@ def main():
            "seconds": round(time.time() - t0, 1)}
     with open(a.out, "w") as fh:
         json.dump(res, fh, indent=1)
-    for k, v in res["params"].items():
-        print(f"  {k} = {v:.3f}")
+    print(json.dumps(res["params"]))
     print(json.dumps(check))
 
 

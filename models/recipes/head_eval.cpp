@@ -1,14 +1,15 @@
 // head_eval: runs the head-motion teacher over synthetic dialogues (timing model + synthetic
 // prosody) and prints the CALIBRATION.md §5 statistics as JSON, one line per dialogue and a
-// median line. Build: g++ -std=c++17 -O2 -ffp-contract=off -Iinclude -I/usr/include/eigen3
-//   models/recipes/head_eval.cpp -o head_eval ; run: head_eval [n_dialogues] [seconds]
+// median line. Build (from the repository root): g++ -std=c++17 -O2 -ffp-contract=off -Iinclude
+//   -Itraining $(pkg-config --cflags eigen3) models/recipes/head_eval.cpp -o head_eval
+//   (or common.build("head_eval.cpp", EXE)); run: head_eval [n_dialogues] [seconds]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
 
-#include "s3gaze/gaze/teacher.hpp"
-#include "s3gaze/motion/head_teacher.hpp"
+#include "s3gaze/training/gaze_teacher.hpp"
+#include "s3gaze/training/head_teacher.hpp"
 
 using namespace s3gaze;
 

@@ -1,14 +1,15 @@
 #!/bin/sh
 # Regenerates the default models from nothing:
-#   corpus (espeak-ng) -> features + teacher labels (s3gaze dump_features) -> training (PyTorch)
-#   -> models/data/*.json (committed sources) -> models/s3gaze/models/*.hpp (export_weights.py).
+#   corpus (espeak-ng) -> features + teacher labels (s3gaze-train dump_features) -> training (PyTorch)
+#   -> models/data/*.json (committed sources) -> models/s3gaze/models/*.hpp (export_weights.py for the
+#   weights, export_fits.py for the fitted constants: dwell minima, rhythm slot, teacher fits).
 #
-# Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=/work/corpus-build)
-# Environment: BUILD (cmake build dir with the s3gaze tool; default /work/build-models),
+# Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=build/models-work)
+# Environment: BUILD (cmake build dir for the s3gaze-train tool; default build/models),
 #   DIALOGUES (36) x DIALOGUE_SECONDS (300) = 3 h, AVERSION_BUDGET_MIN (45), RHYTHM_BUDGET_MIN (30)
-#   and RHYTHM_CONT_BUDGET_MIN (24) for the two rhythm stages, THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers (prints new defaults for
-#   teacher.hpp: the statistical variant on synthetic timing, then the cue variant on the
-#   corpus's voice activity, and stops there).
+#   and RHYTHM_CONT_BUDGET_MIN (24) for the two rhythm stages, THREADS (2), FIT_TEACHER=1 to re-fit the gaze teachers
+#   (models/data/teacher_fit*.json, regenerated into training/s3gaze/training/*_fit.hpp: the statistical
+#   variant on synthetic timing, then the cue variant on the corpus's voice activity, and stops there).
 # The shipped weights (models/data/*.json) came from exactly these commands on this machine
 # (2 vCPUs shared with other work); training is time-budgeted, so a re-run gives a comparable
 # model, not the same bits. The headers are a pure function of models/data/ (export_models.sh).
@@ -17,8 +18,8 @@
 # Needs: espeak-ng, Debian's /usr/bin/python3 with python3-torch and python3-numpy, cmake, ninja.
 set -eu
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-WORK=${1:-/work/corpus-build}
-BUILD=${BUILD:-/work/build-models}
+WORK=${1:-$ROOT/build/models-work}
+BUILD=${BUILD:-$ROOT/build/models}
 DIALOGUES=${DIALOGUES:-36}
 AV_BUDGET=${AVERSION_BUDGET_MIN:-45}
 RH_BUDGET=${RHYTHM_BUDGET_MIN:-30}
@@ -30,11 +31,12 @@ mkdir -p "$WORK/corpus" "$WORK/dump"
 
 if [ "${FIT_TEACHER:-0}" = 1 ]; then
   $PY "$ROOT/models/recipes/fit_teacher.py" --hours 6 --iters 200
+  $PY "$ROOT/models/tools/export_fits.py"
 fi
 
 [ -f "$BUILD/build.ninja" ] || cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DS3GAZE_TEST_AREAS=models
-cmake --build "$BUILD" --target s3gaze_tool -j2
-TOOL="$BUILD/bin/s3gaze"
+cmake --build "$BUILD" --target s3gaze_train_tool -j2
+TOOL="$BUILD/bin/s3gaze-train"
 
 $PY "$ROOT/models/recipes/make_corpus.py" --out "$WORK/corpus" --dialogues "$DIALOGUES" --seconds "$SECONDS_PER_DIALOGUE" --seed 1 --jobs 2
 
@@ -48,18 +50,19 @@ done
 if [ "${FIT_TEACHER:-0}" = 1 ]; then
   # The cue teacher (the labels) is fitted on this corpus: on the extractor's voice activity
   # of the dumps and the transcript sentences, statistics against the exact speech times (9 min). Its values are
-  # compiled into the tool (cue_teacher_params in include/s3gaze/gaze/teacher.hpp), so paste
-  # the printed lines there and re-run this script without FIT_TEACHER.
+  # compiled into the training tool (training/s3gaze/training/cue_teacher_fit.hpp, generated from
+  # models/data/teacher_fit_cue.json), so the labels need a re-run without FIT_TEACHER.
   $PY "$ROOT/models/recipes/fit_teacher.py" --variant cue --iters 200 --corpus "$WORK/corpus" --dump "$WORK/dump"
-  echo "paste the printed cue_teacher_params into include/s3gaze/gaze/teacher.hpp and re-run without FIT_TEACHER" >&2
+  $PY "$ROOT/models/tools/export_fits.py"
+  echo "teacher fits regenerated; re-run without FIT_TEACHER for labels made with them" >&2
   exit 0
 fi
 
 $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/aversion_v1.json" \
   --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 --audio-noise 0.5 --audio-offset 0.5 \
   --budget-min "$AV_BUDGET" --threads "$THREADS"
-# The planner's minimum bout durations for this network (paste the printed pair into
-# default_config in include/s3gaze/pipeline/pipeline.hpp if it changed).
+# The planner's minimum bout durations for this network (models/data/dwell_fit.json; the
+# script regenerates models/s3gaze/models/dwell_fit.hpp, which default_config reads).
 $PY "$ROOT/models/recipes/calibrate_dwell.py" --dumps "$WORK/dump"
 # Rhythm (as the shipped model): a first run, then a fine-tune with the speed-energy coupling
 # term (--energy-corr-w) at a lower learning rate, one thread (it was run beside another job);
@@ -73,7 +76,7 @@ $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROO
 # The headers first: the slot calibration and the check data run the exported network.
 "$ROOT/models/recipes/export_models.sh"
 # The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training
-# tracks; paste its printed defaults into include/s3gaze/pipeline/rhythm_slot.hpp if they changed
-# (tests/models/test_rhythm_slot.cpp checks that header and models/data/rhythm_slot_fit.json agree).
+# tracks into models/data/rhythm_slot_fit.json; the script regenerates
+# models/s3gaze/models/rhythm_slot_fit.hpp, which rhythm_slot.hpp reads.
 $PY "$ROOT/models/recipes/calibrate_rhythm_slot.py" --corpus "$WORK/corpus" --dumps "$WORK/dump" --work "$WORK/rhythm-slot-fit"
 $PY "$ROOT/models/recipes/make_check.py" --dumps "$WORK/dump"

@@ -49,7 +49,7 @@ def main():
     os.makedirs(out_dir, exist_ok=True)
     x = common.load(d, "a", "aversion")
     y = common.load(d, "a", "avert")
-    spk = np.nonzero(x[:, 130] > 0.5)[0]
+    spk = np.nonzero(x[:, common.aversion_layout().k_own_speaking] > 0.5)[0]
     s0 = max(0, int(spk[0]) - 50) if len(spk) else 0
     xs = x[s0:s0 + a.frames].astype(np.float32).round(4)  # 4 decimals: exact in the JSON text
     src = os.path.join(ROOT, "models", "data", "aversion_v1.json")

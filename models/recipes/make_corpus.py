@@ -15,10 +15,10 @@ Writes OUT/dNNNN/{a.wav, b.wav, timing.json}:
                  "pitch", "speech": [[s, e], ...] (each synthesised phrase, trimmed: exact),
                  "sentences": [[s, e, text], ...] (exact), "words": [[s, e, word], ...]
                  (approximate: a phrase's span shared out by letters)}, ...]}
-The teacher labels are made from timing.json by `s3gaze dump-features` (C++), so the
+The teacher labels are made from timing.json by `s3gaze-train dump_features` (C++), so the
 corpus itself holds audio and timing only.
 
-Usage: /usr/bin/python3 models/recipes/make_corpus.py --out /work/corpus [--dialogues 36]
+Usage: /usr/bin/python3 models/recipes/make_corpus.py --out WORK/corpus [--dialogues 36]
        [--seconds 300] [--seed 1] [--jobs 2] [--heldout-voices]
 Needs espeak-ng (Debian package espeak-ng) and numpy.
 """

@@ -43,7 +43,7 @@ def main():
             y, turn = common.load(d, s, "head_events"), common.load(d, s, "turn")
             p = train_rhythm.predict(model, x, mean, std)
             for name, z in (("prediction", p), ("target", y)):
-                t = common.talking_stats(z, x[:, 64], turn)
+                t = common.talking_stats(z, x[:, common.rhythm_layout().energy_db], turn)
                 if t:
                     stats[name].append(t)
             pw, n = common.turn_spectra(p[:, :2], turn, N)

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "corpus_timing.hpp"
-#include "s3gaze/gaze/teacher.hpp"
+#include "s3gaze/training/gaze_teacher.hpp"
 
 using namespace s3gaze;
 using namespace s3gaze::gaze;
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 5; ++i) std::printf("%s%.4f", i ? ", " : "", s.end[i]);
   std::printf("], \"turn_deciles\": [");
   std::vector<double> tl;
-  for (auto& t : all_turns) tl.push_back(t.duration_s());
+  for (auto& t : all_turns) tl.push_back(t.end_s - t.start_s);
   std::sort(tl.begin(), tl.end());
   for (int i = 1; i <= 9; ++i) std::printf("%s%.2f", i > 1 ? ", " : "", tl.empty() ? 0.0 : tl[tl.size() * i / 10]);
   std::printf("]}\n");

@@ -4,7 +4,7 @@
 Model: LSTM(134 -> 64) + dense(64 -> 1) + sigmoid, binary cross-entropy against the
 statistical teacher's labels, Adam; 10 s segments (1000 frames at 100 Hz) with 5 s overlap;
 9:1 split by dialogue (common.split). Inputs are the 134-value vectors written by
-`s3gaze dump_features` (the library's own extractor + assembler), normalised per dimension
+`s3gaze-train dump_features` (the library's own extractor + assembler), normalised per dimension
 with the training set's mean / sd (baked into the exported header). --audio-noise /
 --audio-offset add Gaussian noise (per frame / per segment) to the normalised audio inputs
 [0, 130) while training: the teacher's labels depend on the speech timing only, and the noise
@@ -17,7 +17,7 @@ METRICS_JSON (held-out metrics, training settings). Deterministic for a seed on 
 count (torch CPU kernels). The last epoch's model is shipped, with its output logit calibrated
 on the training tracks (see "calibration" in the metrics).
 
-Usage: /usr/bin/python3 models/recipes/train_aversion.py --dumps /work/dump --out-json
+Usage: /usr/bin/python3 models/recipes/train_aversion.py --dumps WORK/dump --out-json
        models/data/aversion_v1.json --metrics models/data/aversion_v1_metrics.json
        [--epochs 12] [--budget-min 20] [--threads 2] [--max-train-dialogues N] [--init MODEL_JSON]
        [--audio-noise S] [--audio-offset S]
@@ -35,13 +35,15 @@ import torch.nn as nn
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
 
+AV = common.aversion_layout()  # the C++ feature layout (gaze/aversion_features.hpp)
+
 SEG, HOP = 1000, 500
 
 
 class AversionNet(nn.Module):
     def __init__(self, hidden=64):
         super().__init__()
-        self.lstm = nn.LSTM(134, hidden, batch_first=True)
+        self.lstm = nn.LSTM(AV.k_aversion_feature_count, hidden, batch_first=True)
         self.head = nn.Linear(hidden, 1)
 
     def forward(self, x):
@@ -60,24 +62,8 @@ def load_set(dirs):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--dumps", required=True)
-    ap.add_argument("--out-json", required=True)
-    ap.add_argument("--metrics", required=True)
-    ap.add_argument("--epochs", type=int, default=12)
-    ap.add_argument("--budget-min", type=float, default=20.0)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--batch", type=int, default=32)
+    common.add_training_args(ap, epochs=12, audio_inputs=AV.k_own_speaking)
     ap.add_argument("--hidden", type=int, default=64)
-    ap.add_argument("--lr", type=float, default=3e-3)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--max-train-dialogues", type=int, default=0)
-    ap.add_argument("--audio-noise", type=float, default=0.0,
-                    help="augmentation: add N(0, s^2) per frame to the normalised audio inputs [0, 130)")
-    ap.add_argument("--audio-offset", type=float, default=0.0,
-                    help="augmentation: add one N(0, s^2) offset per segment and dimension to the normalised "
-                         "audio inputs [0, 130) (voice / channel variation)")
-    ap.add_argument("--init", default="", help="continue from this exported model JSON (its normalisation is kept)")
-    ap.add_argument("--heldout-every", type=int, default=10, help="every Nth dialogue is held out (9:1)")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     torch.manual_seed(a.seed)
@@ -134,7 +120,7 @@ def main():
             idx = order[b:b + a.batch]
             xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
             yb = torch.stack([ytr_t[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
-            xb = common.augment_audio(xb, 130, a.audio_noise, a.audio_offset)  # the audio block [0, 130)
+            xb = common.augment_audio(xb, AV.k_own_speaking, a.audio_noise, a.audio_offset)  # the audio block
             opt.zero_grad()
             loss = lossf(model(xb), yb)
             loss.backward()
@@ -188,7 +174,7 @@ def main():
         "torch": torch.__version__,
     }
     sha = common.state_dict_json(model, a.out_json, {"input_mean": mean32.tolist(), "input_std": std32.tolist(),
-                                                      "arch": f"lstm:lstm(134,{a.hidden}) | head:dense({a.hidden},1,sigmoid)"})
+                                                      "arch": f"lstm:lstm({AV.k_aversion_feature_count},{a.hidden}) | head:dense({a.hidden},1,sigmoid)"})
     metrics["source_sha256"] = sha
     with open(a.metrics, "w") as fh:
         json.dump(metrics, fh, indent=1)

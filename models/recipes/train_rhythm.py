@@ -4,7 +4,7 @@
 Model: Bi-LSTM(73 -> 2x16) -> windowed multi-head self-attention (32 wide, window 32 frames,
 2 heads, 8 frames lookahead; exactly net::attention's band mask) -> dense(32 -> 3): head
 offsets (pitch, yaw, roll) per 10 ms frame, radians. Targets: the head-motion teacher
-(motion/head_teacher.hpp) written by `s3gaze dump_features`. Inputs: the 73-value rhythm
+(training/s3gaze/training/head_teacher.hpp) written by `s3gaze-train dump_features`. Inputs: the 73-value rhythm
 vectors of the same tool (motion/rhythm_features.hpp), normalised with the training set's
 mean / sd (baked into the header).
 
@@ -31,10 +31,12 @@ import torch.nn as nn
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
 
+RI = common.rhythm_layout()  # the C++ feature layout (motion/rhythm_features.hpp)
+
 SEG, HOP = 400, 200
 H, D, W, HEADS, AHEAD = 16, 32, 32, 2, 8
 LB = 8  # streaming lookahead of the bidirectional layer (C++ only)
-NIN = 73  # motion::k_rhythm_features
+NIN = RI.k_rhythm_features
 ALPHA, VEL_W = 1.0, 0.05
 ARCH = (f"rnn:bilstm({NIN},{H},lookahead={LB}) | attn:attention({D},{W},heads={HEADS},lookahead={AHEAD}) | "
         f"head:dense({D},3)")
@@ -100,7 +102,7 @@ def audio_inputs(d, side):
     """A dump's rhythm inputs as the default model is trained on them: float32, the word cues
     (68..70) zeroed (audio only)."""
     x = common.load(d, side, "rhythm").astype(np.float32)
-    x[:, 68:71] = 0.0
+    x[:, RI.word_onset:RI.speaking_rate + 1] = 0.0
     return x
 
 
@@ -141,17 +143,7 @@ def stats(y, fps=100.0):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--dumps", required=True)
-    ap.add_argument("--out-json", required=True)
-    ap.add_argument("--metrics", required=True)
-    ap.add_argument("--epochs", type=int, default=6)
-    ap.add_argument("--budget-min", type=float, default=20.0)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--batch", type=int, default=32)
-    ap.add_argument("--lr", type=float, default=3e-3)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--heldout-every", type=int, default=10)
-    ap.add_argument("--max-train-dialogues", type=int, default=0)
+    common.add_training_args(ap, epochs=6, audio_inputs=RI.word_onset)
     ap.add_argument("--target", choices=["head_events", "head"], default="head_events",
                     help="head_events (default): the teacher's speech-locked layers, the part predictable from "
                          "speech (the pipeline's rhythm slot adds the teacher's drift layer as a seeded random "
@@ -176,12 +168,6 @@ def main():
                     help="weight of the time-scale term: per segment, the normalised autocorrelation of pitch and "
                          "yaw (0.17 s mean, centred, as section 5's 1/e time is measured) at lags of 0.1-0.9 s "
                          "against the teacher's, squared error; it asks for the target's time scale, not its phase")
-    ap.add_argument("--audio-noise", type=float, default=0.0,
-                    help="augmentation (as train_aversion.py's): add N(0, s^2) per frame to the normalised audio "
-                         "inputs [0, 68)")
-    ap.add_argument("--audio-offset", type=float, default=0.0,
-                    help="augmentation: add one N(0, s^2) offset per segment and dimension to the normalised audio "
-                         "inputs [0, 68) (voice / channel variation)")
     ap.add_argument("--select", choices=["mse", "loss", "t1e", "s5"], default="mse",
                     help="keep the epoch with the lowest held-out MSE, or the lowest held-out training loss, or "
                          "(t1e) the lowest held-out MSE among the epochs whose median 1/e time on the held-out "
@@ -193,7 +179,6 @@ def main():
     ap.add_argument("--epoch-out", default="", help="also write every epoch's export to PREFIX_epN.json")
     ap.add_argument("--keep-init", action="store_true",
                     help="with --init: the starting model is epoch 0 and is kept unless an epoch beats it")
-    ap.add_argument("--init", default="", help="start from this exported model JSON (continue training)")
     ap.add_argument("--word-cues", action="store_true",
                     help="keep inputs 68..70 (word onset, sentence position, speaking rate); by default "
                          "they are zeroed so the model is trained for audio-only input, the pipeline's case "
@@ -210,7 +195,7 @@ def main():
     tte = [common.load(d, s, "turn") for d in held_dirs for s in ("a", "b")]
     if not a.word_cues:
         for x in xtr + xte:
-            x[:, 68:71] = 0.0
+            x[:, RI.word_onset:RI.speaking_rate + 1] = 0.0
     allx = np.concatenate(xtr)
     mean, std = allx.mean(0), allx.std(0)
     std[std < 1e-6] = 1.0
@@ -298,7 +283,7 @@ def main():
                     yy = torch.from_numpy(np.degrees(y[s:s + SEG]).astype(np.float32))[None]
                     hl += float(loss_fn(pp, yy)[0])
                     hn += 1
-                t = common.talking_stats(p, x[:, 64], turn)
+                t = common.talking_stats(p, x[:, RI.energy_db], turn)
                 if t:
                     talk.append(t)
         s5 = sum(all(common.section5_pass(t)) for t in talk)
@@ -318,7 +303,7 @@ def main():
             zs = np.stack([np.convolve(z[:, q], k, mode="same") for q in range(2)], 1)
             v = np.gradient(zs, 1 / 30, axis=0)
             sp = np.hypot(v[:, 0], v[:, 1])
-            e = x[idx, 64]
+            e = x[idx, RI.energy_db]
             best, bl = -2, 0
             for lag in range(-15, 16):
                 if lag >= 0:
@@ -368,9 +353,9 @@ def main():
             idx = order[b:b + a.batch]
             xb = torch.stack([xtr_n[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
             yb = torch.stack([ytr_d[segs[j][0]][segs[j][1]:segs[j][1] + SEG] for j in idx])
-            xb = common.augment_audio(xb, 68, a.audio_noise, a.audio_offset)  # the audio inputs [0, 68)
+            xb = common.augment_audio(xb, RI.word_onset, a.audio_noise, a.audio_offset)  # the audio inputs
             opt.zero_grad()
-            loss, _, _ = loss_fn(model(xb), yb, xb[:, :, 64])
+            loss, _, _ = loss_fn(model(xb), yb, xb[:, :, RI.energy_db])
             loss.backward()
             nn.utils.clip_grad_norm_(model.parameters(), 1.0)
             opt.step()

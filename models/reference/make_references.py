@@ -98,7 +98,8 @@ def reverse_windowed(bi, x, L, full=False):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--shared", default="/work/shared/reference/lstm/lstm_ref_h64.json")
+    ap.add_argument("--shared", required=True,
+                    help="the shared LSTM reference lstm_ref_h64.json (the project's reference data, outside the repository)")
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     torch.set_num_threads(1)

@@ -12,6 +12,37 @@ run(${CMAKE_COMMAND} -S ${SRC} -B ${WORK}/lib -G ${GENERATOR} -DS3GAZE_BUILD_TES
     -DS3GAZE_BUILD_EXAMPLES=OFF -DS3GAZE_BUILD_HEADER_CHECK=OFF -DS3GAZE_INSTALL=ON
     -DCMAKE_INSTALL_PREFIX=${WORK}/prefix)
 run(${CMAKE_COMMAND} --install ${WORK}/lib)
+# 1b. the installed file list: what a shipped game needs, no training kit, no test weights,
+# no viewer bundle.
+file(GLOB_RECURSE _installed RELATIVE ${WORK}/prefix ${WORK}/prefix/*)
+list(LENGTH _installed _n_installed)
+foreach(expected include/s3gaze/pipeline/pipeline.hpp include/s3gaze/motion/speech_cues.hpp
+                 include/s3gaze/models/aversion_v1.hpp include/s3gaze/models/rhythm_v1.hpp
+                 include/s3gaze/models/rhythm_slot_fit.hpp include/s3gaze/models/dwell_fit.hpp)
+  if(NOT expected IN_LIST _installed)
+    message(FATAL_ERROR "packaging: ${expected} is not installed (${_n_installed} files installed)")
+  endif()
+endforeach()
+set(_forbidden "")
+foreach(f IN LISTS _installed)
+  get_filename_component(_name ${f} NAME)
+  if(_name MATCHES "teacher" OR _name MATCHES "^test_" OR _name STREQUAL "export_viewer_page.hpp"
+     OR _name MATCHES "three" OR f MATCHES "(^|/)training/" OR _name MATCHES "dump_features")
+    list(APPEND _forbidden ${f})
+  endif()
+endforeach()
+# Until the viewer bundle leaves include/ (the viewer's own branch of this step), it is
+# reported, not failed; once include/s3gaze/io/export_viewer_page.hpp is gone from the source
+# tree, an installed bundle fails like the rest.
+if(EXISTS ${SRC}/include/s3gaze/io/export_viewer_page.hpp)
+  list(FILTER _forbidden EXCLUDE REGEX "export_viewer_page\\.hpp$")
+  message(WARNING "packaging: include/s3gaze/io/export_viewer_page.hpp (the viewer bundle) is still a public header and installed")
+endif()
+if(_forbidden)
+  string(REPLACE ";" "\n  " _forbidden "${_forbidden}")
+  message(FATAL_ERROR "packaging: the installed tree holds training code, test weights or the viewer bundle:\n  ${_forbidden}")
+endif()
+message(STATUS "packaging: ${_n_installed} files installed, no teacher, no test weights, no viewer bundle")
 # 2. find_package
 run(${CMAKE_COMMAND} -S ${SRC}/tests/consumer -B ${WORK}/pkg -G ${GENERATOR}
     -DS3GAZE_CONSUME=package -DCMAKE_PREFIX_PATH=${WORK}/prefix)

@@ -1,5 +1,5 @@
 // The retraining walk-through of docs/data-preparation.md, end to end on a tiny synthetic set:
-// corpus dialogue (espeak-ng) -> dump-features -> synthetic OpenFace track -> annotate +
+// corpus dialogue (espeak-ng) -> s3gaze-train dump_features -> synthetic OpenFace track -> annotate +
 // rhythm-extract -> the doc's own labels_to_dump.py snippet -> train_aversion.py and
 // train_rhythm.py (one short epoch) -> export_weights.py -> compile the aversion header into a
 // program that binds it and runs a frame. The model need not be good; every step must run.
@@ -19,7 +19,7 @@
 
 #include "synth.hpp"
 
-#if defined(S3GAZE_TOOL_PATH) && defined(S3GAZE_SOURCE_DIR)
+#if defined(S3GAZE_TOOL_PATH) && defined(S3GAZE_TRAIN_TOOL_PATH) && defined(S3GAZE_SOURCE_DIR)
 namespace {
 
 int sh(const std::string& cmd, const std::string& log) {
@@ -31,7 +31,8 @@ int sh(const std::string& cmd, const std::string& log) {
 
 TEST_CASE("retraining walk-through runs end to end on a tiny synthetic set", "[eval][retrain][tool]") {
   namespace fs = std::filesystem;
-  const std::string src = S3GAZE_SOURCE_DIR, tool = S3GAZE_TOOL_PATH, py = "/usr/bin/python3";
+  const std::string src = S3GAZE_SOURCE_DIR, tool = S3GAZE_TOOL_PATH, train_tool = S3GAZE_TRAIN_TOOL_PATH,
+                    py = "/usr/bin/python3";
   const std::string dir = (fs::temp_directory_path() / ("s3gaze_eval_retrain_" + std::to_string(::getpid()))).string();
   fs::remove_all(dir);
   fs::create_directories(dir + "/dump/d0000");
@@ -45,7 +46,7 @@ TEST_CASE("retraining walk-through runs end to end on a tiny synthetic set", "[e
   // 1. a 20 s two-party dialogue in the recipes' corpus layout
   step("corpus", py + " " + src + "/models/recipes/make_corpus.py --out " + dir + "/corpus --dialogues 1 --seconds 20 --seed 1 --jobs 1");
   // 2. features and teacher labels
-  step("features", tool + " dump_features " + dir + "/corpus/d0000 --out " + dir + "/dump/d0000");
+  step("features", train_tool + " dump_features " + dir + "/corpus/d0000 --out " + dir + "/dump/d0000");
   // 3. speaker a's tracked video: a synthetic OpenFace CSV
   synth::config c;
   c.duration_s = 25.0;

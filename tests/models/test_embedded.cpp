@@ -1,6 +1,6 @@
 // The embedded default models (models/s3gaze/models/aversion_v1.hpp, rhythm_v1.hpp) compute
 // the trained PyTorch networks: a held-out input sequence of the corpus (raw features as
-// `s3gaze dump_features` wrote them) and PyTorch's outputs on it are in
+// `s3gaze-train dump_features` wrote them) and PyTorch's outputs on it are in
 // tests/data/models/*_check.json (models/recipes/make_check.py).
 #include <catch2/catch.hpp>
 
@@ -112,8 +112,9 @@ TEST_CASE("rhythm_v1 header reproduces the trained PyTorch network (streaming fo
 
 #if defined(S3GAZE_HAVE_AVERSION_V1) && defined(S3GAZE_HAVE_RHYTHM_V1)
 TEST_CASE("the default model headers are a regeneration of the committed sources", "[models][embedded]") {
-  // models/recipes/export_models.sh (export_weights.py on models/data/*.json) into the build
-  // tree, byte-compared with models/s3gaze/models/{aversion_v1,rhythm_v1}.hpp.
+  // models/recipes/export_models.sh (export_weights.py and export_fits.py on models/data/*.json)
+  // into the build tree, byte-compared with models/s3gaze/models/{aversion_v1,rhythm_v1,
+  // rhythm_slot_fit,dwell_fit}.hpp and training/s3gaze/training/{teacher_fit,cue_teacher_fit}.hpp.
   namespace fs = std::filesystem;
   const std::string out = fs::absolute("regenerated_models").string();
   fs::remove_all(out);
@@ -121,18 +122,31 @@ TEST_CASE("the default model headers are a regeneration of the committed sources
   const std::string cmd = "OUT_DIR='" + out + "' sh " + std::string(S3GAZE_SOURCE_DIR) +
                           "/models/recipes/export_models.sh > regenerated_models.log 2>&1";
   REQUIRE(std::system(cmd.c_str()) == 0);
-  for (const char* name : {"aversion_v1.hpp", "rhythm_v1.hpp"}) {
-    auto slurp = [](const std::string& p) {
-      std::ifstream f(p, std::ios::binary);
-      REQUIRE(f.good());
-      std::stringstream ss;
-      ss << f.rdbuf();
-      return ss.str();
-    };
-    const std::string a = slurp(out + "/" + name);
-    const std::string b = slurp(std::string(S3GAZE_SOURCE_DIR) + "/models/s3gaze/models/" + name);
-    INFO(name);
-    REQUIRE(a.size() > 10000);
+  auto slurp = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    REQUIRE(f.good());
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  struct generated {
+    const char* fresh;      // under `out`
+    const char* committed;  // under the source tree
+    std::size_t min_size;
+  };
+  const generated headers[] = {
+      {"aversion_v1.hpp", "models/s3gaze/models/aversion_v1.hpp", 10000},
+      {"rhythm_v1.hpp", "models/s3gaze/models/rhythm_v1.hpp", 10000},
+      {"rhythm_slot_fit.hpp", "models/s3gaze/models/rhythm_slot_fit.hpp", 1000},
+      {"dwell_fit.hpp", "models/s3gaze/models/dwell_fit.hpp", 500},
+      {"training/teacher_fit.hpp", "training/s3gaze/training/teacher_fit.hpp", 1000},
+      {"training/cue_teacher_fit.hpp", "training/s3gaze/training/cue_teacher_fit.hpp", 1000},
+  };
+  for (const generated& h : headers) {
+    const std::string a = slurp(out + "/" + h.fresh);
+    const std::string b = slurp(std::string(S3GAZE_SOURCE_DIR) + "/" + h.committed);
+    INFO(h.committed);
+    REQUIRE(a.size() > h.min_size);
     REQUIRE(a == b);
   }
 }

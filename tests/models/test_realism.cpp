@@ -37,10 +37,10 @@
 #include <nlohmann/json.hpp>
 
 #include <s3gaze/audio/features.hpp>
-#include <s3gaze/gaze/teacher.hpp>
+#include <s3gaze/training/gaze_teacher.hpp>
 #include <s3gaze/io/pipeline_inputs.hpp>
 #include <s3gaze/io/wav.hpp>
-#include <s3gaze/motion/head_teacher.hpp>
+#include <s3gaze/training/head_teacher.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "support/head_checks.hpp"

@@ -17,7 +17,7 @@
 
 #include <s3gaze/audio/features.hpp>
 #include <s3gaze/models/rhythm_v1.hpp>
-#include <s3gaze/motion/head_teacher.hpp>
+#include <s3gaze/training/head_teacher.hpp>
 #include <s3gaze/pipeline/rhythm_slot.hpp>
 
 #include "support/alloc_counter.hpp"
@@ -86,7 +86,7 @@ TEST_CASE("rhythm slot: the defaults are the calibration in models/data/rhythm_s
   REQUIRE(f.size() >= 10);
   // The header carries the JSON's numbers (4 decimals) verbatim: equal up to double rounding.
   const double tol = 1e-12;
-  const motion::head_teacher_params d = pipeline::rhythm_slot_drift();
+  const motion::drift_params d = pipeline::rhythm_slot_drift();
   const pipeline::rhythm_event_params e = pipeline::rhythm_slot_events();
   const char* axes[3] = {"pitch", "yaw", "roll"};
   const char* c[3] = {"p", "y", "r"};

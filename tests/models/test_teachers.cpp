@@ -1,5 +1,5 @@
-// Tests of the statistical gaze teacher (gaze/teacher.hpp) and the head-motion teacher
-// (motion/head_teacher.hpp) against CALIBRATION.md §1 and §5, on synthetic dialogues made
+// Tests of the statistical gaze teacher (training/gaze_teacher.hpp) and the head-motion teacher
+// (training/head_teacher.hpp) against CALIBRATION.md §1 and §5, on synthetic dialogues made
 // inside the test by the library's own timing model (deterministic seeds). No data files.
 #include <catch2/catch.hpp>
 
@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "s3gaze/gaze/teacher.hpp"
-#include "s3gaze/motion/head_teacher.hpp"
+#include "s3gaze/training/gaze_teacher.hpp"
+#include "s3gaze/training/head_teacher.hpp"
 #include "recipes/corpus_timing.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/head_checks.hpp"
@@ -91,7 +91,7 @@ TEST_CASE("timing model: turn lengths like CALIBRATION §1 (median 2 s)", "[mode
                                        span<const speech_interval>(b.data(), nb), ta);
   REQUIRE(nt > 200);
   std::vector<double> len;
-  for (std::size_t i = 0; i < nt; ++i) len.push_back(ta[i].duration_s());
+  for (std::size_t i = 0; i < nt; ++i) len.push_back(ta[i].end_s - ta[i].start_s);
   std::sort(len.begin(), len.end());
   // §1: median 2 s at 1 s resolution, 90th percentile 9 s. Tolerances: the §1 values are
   // rounded to whole seconds, so +-0.5 s on the median and 6..11 s on the 90th percentile.
@@ -100,8 +100,8 @@ TEST_CASE("timing model: turn lengths like CALIBRATION §1 (median 2 s)", "[mode
   REQUIRE(len[len.size() * 9 / 10] < 11.0);
   // Both parties talk a comparable amount.
   double sa = 0, sb = 0;
-  for (std::size_t i = 0; i < na; ++i) sa += a[i].duration_s();
-  for (std::size_t i = 0; i < nb; ++i) sb += b[i].duration_s();
+  for (std::size_t i = 0; i < na; ++i) sa += a[i].end_s - a[i].start_s;
+  for (std::size_t i = 0; i < nb; ++i) sb += b[i].end_s - b[i].start_s;
   REQUIRE(sa / (sa + sb) > 0.3);
   REQUIRE(sa / (sa + sb) < 0.7);
 }
@@ -155,7 +155,7 @@ std::vector<s3gaze_recipes::corpus_dialogue> read_corpus_file(const std::string&
 
 TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out corpus dialogues", "[models][teacher]") {
   // The deterministic variant labels the training data from the extractor's voice activity
-  // (s3gaze dump-features --labels-from vad), and the pipeline's gaze is judged against the
+  // (s3gaze-train dump_features --labels-from vad), and the pipeline's gaze is judged against the
   // exact speech times (tests/models/test_realism.cpp). It was fitted that way on the training
   // dialogues of the corpus (models/data/teacher_fit_cue.json). Here: the three held-out
   // dialogues (d0009/d0019/d0029, 30 min of agent tracks; never used by the fit), their VAD
@@ -173,7 +173,7 @@ TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out co
     std::vector<teacher_input> lab, ex;
     std::vector<speech_interval> te;
     for (int side = 0; side < 2; ++side) {
-      // The network's turn timing from the same voice activity and sentences (as dump-features).
+      // The network's turn timing from the same voice activity and sentences (as dump_features).
       REQUIRE(s3gaze_recipes::corpus_teacher_inputs(d, side, lab, ex, te) == status::ok);
       cue_gaze_teacher t;
       for (std::size_t k = 0; k < d.frames; ++k) {

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "s3gaze/motion/head_teacher.hpp"
+#include "s3gaze/training/head_teacher.hpp"
 
 namespace s3gaze_test {
 

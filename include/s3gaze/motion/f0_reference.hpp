@@ -1,11 +1,14 @@
 // motion/f0_reference.hpp: a speaker's running pitch reference (motion::f0_reference), shared
-// by the head teacher (motion/head_teacher.hpp), the rhythm network's inputs
-// (motion/rhythm_features.hpp) and the rhythm slot's event layer (pipeline/rhythm_slot.hpp).
+// by the speech cues (motion/speech_cues.hpp: the rhythm slot's event layer and the head
+// teacher of the training kit) and the rhythm network's inputs (motion/rhythm_features.hpp).
 #pragma once
 
 #include "../core/math.hpp"
 
 namespace s3gaze::motion {
+
+/// Lowest f0 taken as a pitch: only voiced frames above it move the reference or make an accent.
+inline constexpr float k_min_f0_hz = 40.f;
 
 /// A speaker's running f0 reference, used by the teacher's layers 2 and 4, the rhythm
 /// network's inputs and the rhythm slot's event layer: an exponential moving average of ln f0
@@ -18,7 +21,7 @@ class f0_reference {
   }
   /// Folds in one frame (only voiced frames with f0 > 40 Hz move the reference).
   void update(bool voiced, float f0_hz) noexcept {
-    if (!voiced || !(f0_hz > 40.f)) return;
+    if (!voiced || !(f0_hz > k_min_f0_hz)) return;
     const double lf = det_log(static_cast<double>(f0_hz));
     m_log_ref = m_log_ref == 0.0 ? lf : m_log_ref + m_rate * (lf - m_log_ref);
   }

@@ -4,30 +4,31 @@
 // (default models::rhythm_v1) + two seeded layers for what the network cannot predict:
 //   * the network maps the agent's own audio features (motion/rhythm_features.hpp; no
 //     transcript cues: the default model is trained audio-only) to the speech-locked head
-//     movements it was distilled from (motion/head_teacher.hpp: the nods at energy peaks, the
+//     movements it was distilled from (the training kit's head teacher: the nods at energy peaks, the
 //     phrase-final movements, and the visual-prosody layer's accent steps, poses set by each
 //     pitch accent's intonation and loudness). Its output is scaled per axis by k_rhythm_slot_gain
 //     (head().params.output_scale): variance matching on the training corpus, sd(teacher) /
-//     sd(network) where the network predicts the axis (r >= 0.5; pitch r 0.69, yaw 0.62, roll
-//     0.68), times a fitted factor (0.50 / 0.95 / 0.91: the fit keeps most of the network and
-//     lets the two layers below add the rest);
-//   * speech events (rhythm_events): the teacher's cue law for nods and phrase-final
+//     sd(network) per axis, times a fitted factor (the fit keeps part of the network and lets
+//     the two layers below add the rest);
+//   * speech events (rhythm_events): the teacher's cue law (motion/speech_cues.hpp) for nods and phrase-final
 //     movements (prominent energy peaks of own speech, f0 accents, ends of speech runs) run
 //     causally on the same audio features, adding what the network cannot learn: the yaw and
 //     roll components the teacher gives them with random signs, and in pitch the residual of the teacher's down nods
 //     around their expectation (zero mean; the network predicts the expectation). Each
-//     movement starts as soon as the slot's lookahead lets it see its cue (a peak needs 0.15 s
-//     of audio after it), i.e. at the peak rather than 0.29 s before it as in the teacher: the
-//     network's pitch leads the energy (by about 0.2 s), these movements follow it (their
-//     fastest point about 0.1 s after the peak);
+//     movement starts as soon as the slot's lookahead lets it see its cue (a peak needs
+//     motion::k_peak_window_s of audio after it), i.e. at the peak rather than lead_s +
+//     nod_down_s / 2 before it as in the teacher: the network's pitch leads the energy (by
+//     about 0.2 s), these movements follow it (their fastest point about 0.1 s after the peak);
 //   * the slow drift (the teacher's layer 1, motion::drift_process: critically damped
 //     filtered noise, sd per axis larger while speaking), from the slot's seed (s3gaze::rng),
 //     causally, one step per frame.
 // drift_enabled = false leaves the network alone, at the slot's gain (both seeded layers off).
 // The defaults (k_rhythm_slot_gain, rhythm_slot_drift(), rhythm_slot_events()) are fitted by
 // models/recipes/calibrate_rhythm_slot.py on the training corpus (never on held-out speech) to
-// CALIBRATION.md §5, measured as §5 was on the agents' own turns of at least 5 s; the result is
-// models/data/rhythm_slot_fit.json (tests/models/test_rhythm_slot.cpp checks that the two agree).
+// CALIBRATION.md §5, measured as §5 was on the agents' own turns of at least 5 s, into
+// models/data/rhythm_slot_fit.json; models/tools/export_fits.py generates
+// s3gaze/models/rhythm_slot_fit.hpp from it, which this header reads (the fit's figures are in
+// the JSON and docs/models.md, not here).
 // Feeding: the pipeline pushes every feature frame as it arrives (push_ahead, stage 1, which
 // runs k_turn_lookahead_ticks ahead of the decisions) and calls step() when it decides that
 // frame; the network's latency (k_lookahead_frames = 16 frames) is hidden inside the turn
@@ -46,41 +47,27 @@
 #include "../core/math.hpp"
 #include "../core/ring_buffer.hpp"
 #include "../core/rng.hpp"
-#include "../motion/head_teacher.hpp"
 #include "../motion/rhythmic_head.hpp"
+#include "../motion/speech_cues.hpp"
+#include <s3gaze/models/rhythm_slot_fit.hpp>
 
 namespace s3gaze::pipeline {
 
-namespace detail {
-/// The head teacher's defaults, whose cue law the event layer runs.
-inline constexpr motion::head_teacher_params k_teacher_cues{};
-}  // namespace detail
-
-/// The slot's speech-event layer: the cue law of motion::run_head_teacher's layer 2 (energy-
-/// peak nods, phrase-final movements), causal, with per-axis component sizes of its own.
-struct rhythm_event_params {
-  // Cues: the teacher's (motion::head_teacher_params, layer 2).
-  double peak_min_prominence_db = detail::k_teacher_cues.peak_min_prominence_db;  ///< above the lowest within +-0.15 s
-  double peak_min_separation_s = detail::k_teacher_cues.peak_min_separation_s;
-  double p_nod = detail::k_teacher_cues.p_nod;                      ///< per prominent peak, scaled by its strength
-  double accent_semitones = detail::k_teacher_cues.accent_semitones;  ///< f0 this far above the reference doubles p
-  double nod_amp_deg = detail::k_teacher_cues.nod_amp_deg;          ///< median amplitude (log-normal) of a peak movement
-  double nod_amp_sigma = detail::k_teacher_cues.nod_amp_sigma;
-  double nod_down_s = detail::k_teacher_cues.nod_down_s, nod_hold_s = detail::k_teacher_cues.nod_hold_s,
-         nod_up_s = detail::k_teacher_cues.nod_up_s;
+/// The slot's speech-event layer: the cue law of motion/speech_cues.hpp (energy-peak nods,
+/// phrase-final movements; the head teacher's layer 2), causal, with per-axis component sizes
+/// of its own.
+struct rhythm_event_params : motion::speech_cue_params {
   /// Per-axis size of a peak's movement relative to its amplitude A (pitch, yaw, roll).
-  /// Yaw, roll: sd of a random-sign component (the teacher: 0.35), made only when the movement
+  /// Yaw, roll: sd of a random-sign component (the teacher: nod_yaw_roll_fraction), made only when the movement
   /// happens (probability q = p_nod * strength). Pitch: the teacher's nod is always down (1 A);
   /// the network already predicts its expectation, so the slot adds only the part it cannot
   /// predict, the residual (B A - q E[A]) with B the Bernoulli(q) draw (zero mean), times this
   /// share (1 = the teacher's law; 0 = none).
-  double nod_axis_sd[3] = {1.0, 0.35, 0.35};
-  double p_phrase_final = detail::k_teacher_cues.p_phrase_final, min_phrase_s = detail::k_teacher_cues.min_phrase_s;
-  double phrase_final_amp_deg = detail::k_teacher_cues.phrase_final_amp_deg,
-         phrase_final_s = detail::k_teacher_cues.phrase_final_s;
-  /// As nod_axis_sd for the phrase-final movement (the teacher: pitch 0.4 a down, yaw and roll
-  /// random 0.8 a); pitch is again the residual share (B - p_phrase_final) 0.4 a.
-  double phrase_final_axis_sd[3] = {1.0, 0.8, 0.8};
+  double nod_axis_sd[3] = {1.0, nod_yaw_roll_fraction, nod_yaw_roll_fraction};
+  /// As nod_axis_sd for the phrase-final movement (the teacher: pitch k_phrase_final_pitch_share
+  /// a down, yaw and roll random k_phrase_final_yaw_roll_sd a); pitch is again the residual
+  /// share (B - p_phrase_final) k_phrase_final_pitch_share a.
+  double phrase_final_axis_sd[3] = {1.0, motion::k_phrase_final_yaw_roll_sd, motion::k_phrase_final_yaw_roll_sd};
 };
 
 /// Streaming speech-event layer (see rhythm_event_params). push() takes frame j's prosody and
@@ -96,8 +83,7 @@ class rhythm_events {
     m_fps = fps;
     m_delay = delay;
     m_rng.reseed(seed);
-    m_half = static_cast<long>(std::lround(0.15 * fps));
-    if (m_half < 1) m_half = 1;
+    m_half = motion::detail::peak_window_frames(fps);
     if (m_half > k_max_half) m_half = k_max_half;
     m_sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
     m_ring.clear();
@@ -125,9 +111,10 @@ class rhythm_events {
       (void)c[0];
       if (len >= m_p.min_phrase_s) {
         const bool on = u < m_p.p_phrase_final;
-        const double dp = 0.4 * a * ((on ? 1.0 : 0.0) - m_p.p_phrase_final) * m_p.phrase_final_axis_sd[0];
-        const double t0 = start_time(static_cast<double>(m_j) / m_fps - 0.25, now);
-        add(t0, m_p.phrase_final_s * 0.5, 0.1, m_p.phrase_final_s, dp,
+        const double dp = motion::k_phrase_final_pitch_share * a * ((on ? 1.0 : 0.0) - m_p.p_phrase_final) *
+                          m_p.phrase_final_axis_sd[0];
+        const double t0 = start_time(static_cast<double>(m_j) / m_fps - motion::k_phrase_final_lead_s, now);
+        add(t0, m_p.phrase_final_s * 0.5, motion::k_phrase_final_hold_s, m_p.phrase_final_s, dp,
             on ? a * c[1] * m_p.phrase_final_axis_sd[1] : 0.0, on ? a * c[2] * m_p.phrase_final_axis_sd[2] : 0.0);
       }
       m_run_start = -1;
@@ -169,26 +156,21 @@ class rhythm_events {
     const double prom = static_cast<double>(f.energy_db - pk.lo);
     if (prom < m_p.peak_min_prominence_db) return;
     m_last_peak = k;
-    double strength = prom / (2.0 * m_p.peak_min_prominence_db);
-    if (strength > 2.0) strength = 2.0;
-    if (f.voiced && f.f0_hz > 40.f && m_f0_ref.ready()) {
-      const double st = m_f0_ref.semitones(f.f0_hz);
-      strength *= 1.0 + clamp(st / m_p.accent_semitones, 0.0, 1.5);
-    }
+    const double strength = motion::detail::cue_strength(prom, f, m_f0_ref, m_p);
     const double u = m_rng.uniform();
     const double base = deg2rad(m_p.nod_amp_deg) * std::sqrt(strength);
     const double amp = base * m_rng.lognormal(0.0, m_p.nod_amp_sigma);
     const double c[3] = {m_rng.normal(), m_rng.normal(), m_rng.normal()};
     (void)c[0];
-    const double q = clamp(m_p.p_nod * strength, 0.0, 0.95);
+    const double q = clamp(m_p.p_nod * strength, 0.0, motion::k_max_nod_probability);
     const bool on = u < q;
     // Pitch: the residual of the teacher's down nod around its expectation q E[A]
     // (E[lognormal(0, s)] = exp(s^2 / 2)).
     const double mean_amp = base * det_exp(0.5 * m_p.nod_amp_sigma * m_p.nod_amp_sigma);
     const double dp = ((on ? amp : 0.0) - q * mean_amp) * m_p.nod_axis_sd[0];
-    // The teacher's down stroke peaks 0.18 s before the energy peak; here the movement starts
+    // The teacher's down stroke peaks lead_s before the energy peak; here the movement starts
     // when the peak is known.
-    const double t0 = start_time(static_cast<double>(k) / m_fps - 0.18 - 0.5 * m_p.nod_down_s, now);
+    const double t0 = start_time(static_cast<double>(k) / m_fps - m_p.lead_s - 0.5 * m_p.nod_down_s, now);
     add(t0, m_p.nod_down_s, m_p.nod_hold_s, m_p.nod_up_s, dp, on ? amp * c[1] * m_p.nod_axis_sd[1] : 0.0,
         on ? amp * c[2] * m_p.nod_axis_sd[2] : 0.0);
   }
@@ -201,8 +183,7 @@ class rhythm_events {
       if (t >= q.t0 + q.rise + q.hold + q.fall) continue;  // over: dropped
       m_pulses[keep++] = q;
       if (t < q.t0) continue;
-      const double s = motion::detail::min_jerk((t - q.t0) / q.rise) -
-                       motion::detail::min_jerk((t - q.t0 - q.rise - q.hold) / q.fall);
+      const double s = motion::detail::pulse_shape(t, q.t0, q.rise, q.hold, q.fall);
       for (int a = 0; a < 3; ++a) v[a] += q.d[a] * s;
     }
     m_n_pulses = keep;
@@ -225,38 +206,34 @@ class rhythm_events {
   std::size_t m_n_pulses = 0;
 };
 
-// ---- fitted defaults: models/recipes/calibrate_rhythm_slot.py on the training corpus (33 dialogues,
-// 66 tracks of 300 s) -> models/data/rhythm_slot_fit.json; keep the two in step.
-/// Per-axis output gain on the network (pitch, yaw, roll): variance matching, sd(teacher target)
-/// / sd(network) on the training corpus (1.174, 1.0507, 1.052; the network predicts every axis,
-/// pitch r 0.77, yaw 0.82, roll 0.84), times a fitted factor (0.300, 0.300, 0.4695). The fit
-/// measures CALIBRATION.md §5 on the agents' own turns, as §5 measured talking clips; the network
-/// alone already lands inside §5 there, so with the speech-event layer's nods and the drift added
-/// the fit keeps its lower bound, 0.3, of the network on pitch and yaw and 0.47 on roll. Change
-/// head().params.output_scale for more or less of the network's audio-driven motion.
-inline constexpr double k_rhythm_slot_gain[3] = {0.3522, 0.3152, 0.4939};
+// ---- fitted defaults: generated s3gaze/models/rhythm_slot_fit.hpp (see the top of this file).
+/// Per-axis output gain on the network (pitch, yaw, roll): variance matching times a fitted
+/// factor. Change head().params.output_scale for more or less of the network's audio-driven
+/// motion.
+inline constexpr double k_rhythm_slot_gain[3] = {models::rhythm_slot_fit::k_gain[0], models::rhythm_slot_fit::k_gain[1],
+                                                 models::rhythm_slot_fit::k_gain[2]};
 
-/// The slot's drift layer (the teacher's law; time constant and sds fitted, the listening /
-/// speaking ratios of the teacher kept).
-inline motion::head_teacher_params rhythm_slot_drift() noexcept {
-  motion::head_teacher_params p;
-  p.drift_tau_s = 0.8903;
-  p.drift_sd_speaking_deg[0] = 1.4741;  // pitch
-  p.drift_sd_listening_deg[0] = 1.1056;
-  p.drift_sd_speaking_deg[1] = 1.7762;  // yaw
-  p.drift_sd_listening_deg[1] = 1.0886;
-  p.drift_sd_speaking_deg[2] = 0.6856;  // roll
-  p.drift_sd_listening_deg[2] = 0.4317;
+/// The slot's drift layer (the teacher's law; time constant and sds fitted, the gain smoothing
+/// of motion::drift_params kept).
+inline motion::drift_params rhythm_slot_drift() noexcept {
+  motion::drift_params p;
+  p.drift_tau_s = models::rhythm_slot_fit::k_drift_tau_s;
+  for (int a = 0; a < 3; ++a) {
+    p.drift_sd_speaking_deg[a] = models::rhythm_slot_fit::k_drift_sd_speaking_deg[a];
+    p.drift_sd_listening_deg[a] = models::rhythm_slot_fit::k_drift_sd_listening_deg[a];
+  }
   return p;
 }
 
-/// The slot's speech-event layer (the teacher's cue law; the peak movements' size and the yaw /
-/// roll shares fitted).
+/// The slot's speech-event layer (the teacher's cue law; the peak movements' size and the
+/// per-axis shares fitted).
 inline rhythm_event_params rhythm_slot_events() noexcept {
   rhythm_event_params p;
-  p.nod_amp_deg = 1.077;
-  p.nod_axis_sd[1] = p.nod_axis_sd[2] = 1.2971;
-  p.phrase_final_axis_sd[1] = p.phrase_final_axis_sd[2] = 1.0548;
+  p.nod_amp_deg = models::rhythm_slot_fit::k_nod_amp_deg;
+  for (int a = 0; a < 3; ++a) {
+    p.nod_axis_sd[a] = models::rhythm_slot_fit::k_nod_axis_sd[a];
+    p.phrase_final_axis_sd[a] = models::rhythm_slot_fit::k_phrase_final_axis_sd[a];
+  }
   return p;
 }
 
@@ -270,7 +247,7 @@ class net_rhythm {
   /// Outputs held between push_ahead() and step(): the pipeline's lead may be up to this.
   static constexpr std::size_t k_queue_frames = 128;
 
-  motion::head_teacher_params drift = rhythm_slot_drift();  ///< the drift layer's law; read by reset()
+  motion::drift_params drift = rhythm_slot_drift();         ///< the drift layer's law; read by reset()
   rhythm_event_params events = rhythm_slot_events();        ///< the event layer's law; read by reset()
   /// The seeded layers (drift and speech events) on; false = the network alone.
   bool drift_enabled = true;

@@ -1,4 +1,4 @@
-// gaze/teacher.hpp: a statistical gaze teacher — an aversion policy locked to speech events.
+// training/gaze_teacher.hpp (training kit, not installed): a statistical gaze teacher — an aversion policy locked to speech events.
 //
 // What it is. A semi-Markov focus/aversion process whose bouts are drawn from the human
 // bout distributions of CALIBRATION.md §1 (Wohltjen & Wheatley 2021; deciles mapped through
@@ -33,20 +33,19 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "../core/math.hpp"
-#include "../core/rng.hpp"
-#include "../core/span.hpp"
-#include "../core/status.hpp"
-#include "aversion_features.hpp"
+#include <s3gaze/core/math.hpp>
+#include <s3gaze/core/rng.hpp>
+#include <s3gaze/core/span.hpp>
+#include <s3gaze/core/status.hpp>
+#include <s3gaze/gaze/aversion_features.hpp>
+#include <s3gaze/training/cue_teacher_fit.hpp>
+#include <s3gaze/training/teacher_fit.hpp>
 
 namespace s3gaze::gaze {
 
-/// A time interval [start_s, end_s) of speech (or of a turn), seconds.
-struct speech_interval {
-  double start_s = 0.0;
-  double end_s = 0.0;
-  double duration_s() const noexcept { return end_s - start_s; }
-};
+/// A time interval [start_s, end_s) of speech (or of a turn), seconds: the runtime's
+/// gaze::interval (gaze/aversion_features.hpp), the type the turn tracker reads sentences in.
+using speech_interval = interval;
 
 /// Why the teacher is looking where it looks.
 enum class teacher_kind : std::uint8_t {
@@ -138,25 +137,26 @@ inline constexpr bout_law k_focus_bouts{{0.55, 0.90, 1.24, 1.59, 2.04, 2.59, 3.4
 inline constexpr bout_law k_aversion_bouts{{0.17, 0.37, 0.55, 0.74, 0.96, 1.23, 1.62, 2.16, 3.15},
                                            0.955, 0.08, 12.0};
 
-/// Parameters. The defaults are the values fitted by models/recipes/fit_teacher.py
-/// (see models/data/teacher_fit.json); Andrist's timing values are kept where §1 agreed.
+/// Parameters. The fitted defaults come from models/data/teacher_fit.json (fit_teacher.py),
+/// through the generated training/teacher_fit.hpp; Andrist's timing values are kept where §1
+/// agreed.
 struct teacher_params {
   // Bout scales (multiply the §1 bout laws) per context.
-  double focus_scale_speaking = 0.512;
-  double focus_scale_listening = 2.012;
-  double avert_scale_speaking = 1.121;
-  double avert_scale_listening = 0.927;
+  double focus_scale_speaking = training::teacher_fit::k_focus_scale_speaking;
+  double focus_scale_listening = training::teacher_fit::k_focus_scale_listening;
+  double avert_scale_speaking = training::teacher_fit::k_avert_scale_speaking;
+  double avert_scale_listening = training::teacher_fit::k_avert_scale_listening;
   // Cognitive aversion at own turn onsets.
-  double p_cognitive = 0.456;          ///< probability per own turn (of at least min_turn_s)
-  double cognitive_offset_mean_s = 0.543;///< start relative to the onset (negative = before)
+  double p_cognitive = training::teacher_fit::k_p_cognitive;          ///< probability per own turn (of at least min_turn_s)
+  double cognitive_offset_mean_s = training::teacher_fit::k_cognitive_offset_mean_s;///< start relative to the onset (negative = before)
   double cognitive_offset_sd_s = 0.25;
-  double cognitive_duration_mean_s = 1.009;  ///< from the start; Andrist: 1.0 + 1.2 s
+  double cognitive_duration_mean_s = training::teacher_fit::k_cognitive_duration_mean_s;  ///< from the start; Andrist: 1.0 + 1.2 s
   double cognitive_duration_sd_s = 0.4;
   double cognitive_min_s = 0.5, cognitive_max_s = 3.0;
   double min_turn_s = 1.0;             ///< shorter turns (backchannels) get no cognitive aversion
   // Look-back before the own turn ends (needs s_until_turn_end).
-  double p_lookback = 0.482;
-  double lookback_mean_s = 2.599, lookback_sd_s = 0.5;  ///< Andrist: N(2.3, 0.5) s
+  double p_lookback = training::teacher_fit::k_p_lookback;
+  double lookback_mean_s = training::teacher_fit::k_lookback_mean_s, lookback_sd_s = 0.5;  ///< Andrist: N(2.3, 0.5) s
   double lookback_min_s = 0.5, lookback_max_s = 4.0;
   double lookback_short_fraction = 0.25;  ///< for turns shorter than the drawn lead
   // Regulating aversions while speaking wait for a pause / phrase boundary this long.
@@ -380,7 +380,7 @@ inline status make_teacher_inputs(span<const speech_interval> own_speech,
     in.partner_turn = ipt < partner_turns.size() && partner_turns[ipt].start_s <= t;
     if (it < own_turns.size()) {
       const speech_interval& tr = own_turns[it];
-      in.turn_length_s = static_cast<float>(tr.duration_s());
+      in.turn_length_s = static_cast<float>(tr.end_s - tr.start_s);
       if (tr.start_s <= t) {
         in.own_turn = true;
         in.s_since_turn_start = static_cast<float>(t - tr.start_s);
@@ -543,7 +543,7 @@ inline status compute_gaze_stats(span<const std::uint8_t> focus, span<const teac
   double on_sum[7] = {}, on_n[7] = {}, end_sum[5] = {}, end_n[5] = {};
   const std::size_t per_s = static_cast<std::size_t>(std::lround(fps));
   for (const speech_interval& tr : own_turns) {
-    if (tr.duration_s() < 3.0) continue;
+    if (tr.end_s - tr.start_s < 3.0) continue;
     ++out.n_long_turns;
     for (int b = -3; b <= 3; ++b) {
       const double t0 = tr.start_s + b;
@@ -575,22 +575,23 @@ inline status compute_gaze_stats(span<const std::uint8_t> focus, span<const teac
 // The cue teacher: a deterministic variant for distillation.
 // ---------------------------------------------------------------------------------------
 
-/// Parameters of cue_gaze_teacher (fitted by models/recipes/fit_teacher.py --variant cue;
-/// the defaults are the fit, see models/data/teacher_fit_cue.json).
+/// Parameters of cue_gaze_teacher (fitted by models/recipes/fit_teacher.py --variant cue; the
+/// fitted defaults come from models/data/teacher_fit_cue.json through the generated
+/// training/cue_teacher_fit.hpp).
 struct cue_teacher_params {
   // Cognitive aversion early in own turns: cognitive_offset_s after the onset, if the agent
   // is then speaking with at least cognitive_min_rest_s of its sentence left (the network's
   // input [133]; without it, teacher_input::sentence_remaining_s < 0, the rule falls back to
   // turns of at least cognitive_min_turn_s).
-  double cognitive_min_rest_s = 0.785;
+  double cognitive_min_rest_s = training::cue_teacher_fit::k_cognitive_min_rest_s;
   double cognitive_min_turn_s = 2.475;
-  double cognitive_offset_s = 0.547;       ///< start after the onset
-  double cognitive_fraction = 0.591;       ///< duration = fraction x (offset + rest), clamped:
-  double cognitive_min_s = 0.4, cognitive_max_s = 0.958;
+  double cognitive_offset_s = training::cue_teacher_fit::k_cognitive_offset_s;       ///< start after the onset
+  double cognitive_fraction = training::cue_teacher_fit::k_cognitive_fraction;       ///< duration = fraction x (offset + rest), clamped:
+  double cognitive_min_s = 0.4, cognitive_max_s = training::cue_teacher_fit::k_cognitive_max_s;
   // Look-back: no aversion in the last lookback_s of own turns of at least
   // lookback_min_turn_s (a running aversion ends there).
-  double lookback_s = 0.3;
-  double lookback_min_turn_s = 6.858;
+  double lookback_s = training::cue_teacher_fit::k_lookback_s;
+  double lookback_min_turn_s = training::cue_teacher_fit::k_lookback_min_turn_s;
   // Regulating aversions at pauses: the end of an own speech run inside a sentence (at least
   // boundary_min_rest_s of it left in the network's input [133] on the last speech frame; a
   // run that ends the sentence may end the turn, where the speaker looks at the partner), or
@@ -599,17 +600,17 @@ struct cue_teacher_params {
   // aversion lasts until the watched speech resumes plus hold_*_s, within [regulating_min_s,
   // regulating_max_s]; one begun at an own pause also ends once the partner has spoken for
   // yield_s (the partner took the floor).
-  double boundary_min_rest_s = 0.064;
+  double boundary_min_rest_s = training::cue_teacher_fit::k_boundary_min_rest_s;
   /// A run that ends its sentence (or any run when [133] is unknown) starts the aversion only
   /// after pause_delay_s of silence of both parties (the partner did not take the floor).
-  double pause_delay_s = 0.439;
-  double gap_speaking_s = 0.3, gap_listening_s = 1.704;
-  double hold_speaking_s = 2.0, hold_listening_s = 1.449;
-  double yield_s = 0.392;
+  double pause_delay_s = training::cue_teacher_fit::k_pause_delay_s;
+  double gap_speaking_s = training::cue_teacher_fit::k_gap_speaking_s, gap_listening_s = training::cue_teacher_fit::k_gap_listening_s;
+  double hold_speaking_s = training::cue_teacher_fit::k_hold_speaking_s, hold_listening_s = training::cue_teacher_fit::k_hold_listening_s;
+  double yield_s = training::cue_teacher_fit::k_yield_s;
   double regulating_min_s = 0.5, regulating_max_s = 2.0;
   // Shared silence (neither voice active) of at least silence_s: avert until someone
   // speaks + hold_silence_s (within the regulating clamp).
-  double silence_s = 0.674, hold_silence_s = 0.038;
+  double silence_s = training::cue_teacher_fit::k_silence_s, hold_silence_s = training::cue_teacher_fit::k_hold_silence_s;
   // Fallback when no cue comes: an aversion of fallback_s after max_focus_*_s of focus.
   // Off by default (a pure timer is the least predictable rule for a network).
   double max_focus_speaking_s = 1e9, max_focus_listening_s = 1e9;
@@ -656,92 +657,17 @@ class cue_gaze_teacher {
   teacher_output step(const teacher_input& in, double dt_s) noexcept {
     m_t += dt_s;
     const bool turn_start = in.own_turn && !m_prev_turn;
-    bool own_run_end = false;
-    if (m_prev_own && !in.own_speaking) {
-      if (m_prev_rest >= m_p.boundary_min_rest_s)
-        own_run_end = true;                          // a pause inside the sentence
-      else
-        m_pause_at = m_t + m_p.pause_delay_s;        // the sentence ended (or unknown): wait and see
-    }
-    if (in.own_speaking || in.partner_speaking) {
-      m_pause_at = -1.0;
-    } else if (m_pause_at >= 0.0 && m_t >= m_pause_at) {
-      m_pause_at = -1.0;
-      own_run_end = true;
-    }
-    m_prev_rest = in.sentence_remaining_s;
-    const bool partner_run_end = m_prev_partner_speaking && !in.partner_speaking && !in.own_speaking;
-    m_prev_turn = in.own_turn;
-    m_prev_own = in.own_speaking;
-    m_prev_partner_speaking = in.partner_speaking;
-    if (in.own_speaking || in.partner_speaking) m_last_speech_t = m_t;
-    m_partner_run_s = in.partner_speaking ? m_partner_run_s + dt_s : 0.0;
-    if (turn_start) {
-      m_cog_start = m_cog_end = -1.0;
-      m_cog_at = -1.0;
-      if (in.sentence_remaining_s >= 0.f) {
-        m_cog_at = m_t + m_p.cognitive_offset_s;  // decided then, from what the network sees
-      } else if (in.turn_length_s >= 0.f && in.turn_length_s >= m_p.cognitive_min_turn_s) {
-        m_cog_start = m_t + m_p.cognitive_offset_s;
-        m_cog_end = m_cog_start + clamp(m_p.cognitive_fraction * in.turn_length_s, m_p.cognitive_min_s,
-                                        m_p.cognitive_max_s);
-      }
-    }
-    if (m_cog_at >= 0.0 && m_t >= m_cog_at) {
-      m_cog_at = -1.0;
-      const double rest = in.sentence_remaining_s;
-      if (in.own_speaking && rest >= m_p.cognitive_min_rest_s) {
-        m_cog_start = m_t;
-        m_cog_end = m_t + clamp(m_p.cognitive_fraction * (m_p.cognitive_offset_s + rest), m_p.cognitive_min_s,
-                                m_p.cognitive_max_s);
-      }
-    }
+    const speech_ends ends = track_speech(in, dt_s);
+    if (turn_start) plan_cognitive(in);
+    confirm_cognitive(in);
     const bool lookback = in.own_turn && in.s_until_turn_end >= 0.f && in.s_until_turn_end < m_p.lookback_s &&
                           in.turn_length_s >= m_p.lookback_min_turn_s;
-    if (m_averted) {
-      bool end = lookback;
-      if (m_kind == teacher_kind::cognitive) {
-        end = end || m_t >= m_cog_end;
-      } else if (m_watch >= 0) {
-        const bool speech = m_watch == 0 ? in.own_speaking
-                            : m_watch == 1 ? in.partner_speaking
-                                           : (in.own_speaking || in.partner_speaking);
-        if (speech && m_resume < 0.0) m_resume = m_t;
-        const double since = m_t - m_start;
-        if (since >= m_p.regulating_max_s) end = true;
-        const double hold = m_watch == 0 ? m_p.hold_speaking_s
-                            : m_watch == 1 ? m_p.hold_listening_s
-                                           : m_p.hold_silence_s;
-        if (m_resume >= 0.0 && m_t >= m_resume + hold && since >= m_p.regulating_min_s)
-          end = true;
-        // The context changed: the partner took the floor under an own-pause aversion, or
-        // the agent takes the turn under a listening aversion (unless a cognitive one takes
-        // over).
-        if (m_watch == 0 && m_partner_run_s >= m_p.yield_s) end = true;
-        if (m_watch == 1 && in.own_turn) end = true;
-      } else {
-        end = end || m_t - m_start >= m_p.fallback_s;
-      }
-      if (end) {
-        m_averted = false;
-        m_kind = teacher_kind::focus;
-        m_last_end = m_t;
-      }
+    if (m_averted && aversion_ends(in, lookback)) {
+      m_averted = false;
+      m_kind = teacher_kind::focus;
+      m_last_end = m_t;
     }
-    if (!m_averted && !lookback) {
-      const double since_end = m_t - m_last_end;
-      if (m_cog_start >= 0.0 && in.own_turn && m_t >= m_cog_start && m_t < m_cog_end) {
-        begin(teacher_kind::cognitive, -1);
-      } else if (own_run_end && since_end >= m_p.gap_speaking_s) {
-        begin(teacher_kind::regulating, 0);
-      } else if (partner_run_end && since_end >= m_p.gap_listening_s) {
-        begin(teacher_kind::regulating, 1);
-      } else if (!in.own_speaking && !in.partner_speaking && m_t - m_last_speech_t >= m_p.silence_s) {
-        begin(teacher_kind::regulating, 2);
-      } else if (since_end >= (in.own_turn ? m_p.max_focus_speaking_s : m_p.max_focus_listening_s)) {
-        begin(teacher_kind::regulating, -1);
-      }
-    }
+    if (!m_averted && !lookback) maybe_begin(in, ends);
     teacher_output o;
     o.averted = m_averted;
     o.p_avert = m_averted ? 1.f : 0.f;
@@ -750,10 +676,104 @@ class cue_gaze_teacher {
   }
 
  private:
-  void begin(teacher_kind k, int watch) noexcept {
+  /// Which speech a regulating aversion waits for (it ends that speech's hold after it resumes).
+  enum class watch : std::uint8_t { own, partner, either, timed };
+  struct speech_ends {
+    bool own_run = false;      ///< an own pause (inside the sentence, or confirmed by shared silence)
+    bool partner_run = false;  ///< the partner stopped while the agent is silent
+  };
+
+  // The ends of speech runs of this frame, and the running speech state.
+  speech_ends track_speech(const teacher_input& in, double dt_s) noexcept {
+    speech_ends e;
+    if (m_prev_own && !in.own_speaking) {
+      if (m_prev_rest >= m_p.boundary_min_rest_s)
+        e.own_run = true;                            // a pause inside the sentence
+      else
+        m_pause_at = m_t + m_p.pause_delay_s;        // the sentence ended (or unknown): wait and see
+    }
+    if (in.own_speaking || in.partner_speaking) {
+      m_pause_at = -1.0;
+    } else if (m_pause_at >= 0.0 && m_t >= m_pause_at) {
+      m_pause_at = -1.0;
+      e.own_run = true;
+    }
+    m_prev_rest = in.sentence_remaining_s;
+    e.partner_run = m_prev_partner_speaking && !in.partner_speaking && !in.own_speaking;
+    m_prev_turn = in.own_turn;
+    m_prev_own = in.own_speaking;
+    m_prev_partner_speaking = in.partner_speaking;
+    if (in.own_speaking || in.partner_speaking) m_last_speech_t = m_t;
+    m_partner_run_s = in.partner_speaking ? m_partner_run_s + dt_s : 0.0;
+    return e;
+  }
+
+  // At an own turn onset: the cognitive aversion, decided cognitive_offset_s later from what the
+  // network sees ([133]), or now from the turn length when [133] is unknown.
+  void plan_cognitive(const teacher_input& in) noexcept {
+    m_cog_start = m_cog_end = -1.0;
+    m_cog_at = -1.0;
+    if (in.sentence_remaining_s >= 0.f) {
+      m_cog_at = m_t + m_p.cognitive_offset_s;
+    } else if (in.turn_length_s >= 0.f && in.turn_length_s >= m_p.cognitive_min_turn_s) {
+      m_cog_start = m_t + m_p.cognitive_offset_s;
+      m_cog_end = m_cog_start + clamp(m_p.cognitive_fraction * in.turn_length_s, m_p.cognitive_min_s,
+                                      m_p.cognitive_max_s);
+    }
+  }
+  void confirm_cognitive(const teacher_input& in) noexcept {
+    if (!(m_cog_at >= 0.0 && m_t >= m_cog_at)) return;
+    m_cog_at = -1.0;
+    const double rest = in.sentence_remaining_s;
+    if (in.own_speaking && rest >= m_p.cognitive_min_rest_s) {
+      m_cog_start = m_t;
+      m_cog_end = m_t + clamp(m_p.cognitive_fraction * (m_p.cognitive_offset_s + rest), m_p.cognitive_min_s,
+                              m_p.cognitive_max_s);
+    }
+  }
+
+  // Whether the running aversion ends this frame.
+  bool aversion_ends(const teacher_input& in, bool lookback) noexcept {
+    bool end = lookback;
+    if (m_kind == teacher_kind::cognitive) return end || m_t >= m_cog_end;
+    if (m_watch == watch::timed) return end || m_t - m_start >= m_p.fallback_s;
+    const bool speech = m_watch == watch::own       ? in.own_speaking
+                        : m_watch == watch::partner ? in.partner_speaking
+                                                    : (in.own_speaking || in.partner_speaking);
+    if (speech && m_resume < 0.0) m_resume = m_t;
+    const double since = m_t - m_start;
+    if (since >= m_p.regulating_max_s) end = true;
+    const double hold = m_watch == watch::own       ? m_p.hold_speaking_s
+                        : m_watch == watch::partner ? m_p.hold_listening_s
+                                                    : m_p.hold_silence_s;
+    if (m_resume >= 0.0 && m_t >= m_resume + hold && since >= m_p.regulating_min_s) end = true;
+    // The context changed: the partner took the floor under an own-pause aversion, or the agent
+    // takes the turn under a listening aversion (unless a cognitive one takes over).
+    if (m_watch == watch::own && m_partner_run_s >= m_p.yield_s) end = true;
+    if (m_watch == watch::partner && in.own_turn) end = true;
+    return end;
+  }
+
+  // While focused (and not in the look-back): the first rule whose cue came begins an aversion.
+  void maybe_begin(const teacher_input& in, const speech_ends& ends) noexcept {
+    const double since_end = m_t - m_last_end;
+    if (m_cog_start >= 0.0 && in.own_turn && m_t >= m_cog_start && m_t < m_cog_end) {
+      begin(teacher_kind::cognitive, watch::timed);
+    } else if (ends.own_run && since_end >= m_p.gap_speaking_s) {
+      begin(teacher_kind::regulating, watch::own);
+    } else if (ends.partner_run && since_end >= m_p.gap_listening_s) {
+      begin(teacher_kind::regulating, watch::partner);
+    } else if (!in.own_speaking && !in.partner_speaking && m_t - m_last_speech_t >= m_p.silence_s) {
+      begin(teacher_kind::regulating, watch::either);
+    } else if (since_end >= (in.own_turn ? m_p.max_focus_speaking_s : m_p.max_focus_listening_s)) {
+      begin(teacher_kind::regulating, watch::timed);
+    }
+  }
+
+  void begin(teacher_kind k, watch w) noexcept {
     m_averted = true;
     m_kind = k;
-    m_watch = watch;
+    m_watch = w;
     m_start = m_t;
     m_resume = -1.0;
   }
@@ -765,7 +785,7 @@ class cue_gaze_teacher {
   bool m_averted = false, m_prev_turn = false, m_prev_own = false, m_prev_partner_speaking = false;
   teacher_kind m_kind = teacher_kind::focus;
   float m_prev_rest = -1.f;
-  int m_watch = -1;  ///< 0 own speech, 1 partner speech, 2 either, -1 a timed aversion
+  watch m_watch = watch::timed;
 };
 
 // ---------------------------------------------------------------------------------------

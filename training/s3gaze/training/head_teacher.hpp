@@ -1,10 +1,13 @@
-// motion/head_teacher.hpp: a statistical, prosody-driven head-motion teacher.
+// training/head_teacher.hpp (training kit, not installed): a statistical, prosody-driven
+// head-motion teacher, and the realism statistics of head tracks (CALIBRATION §5).
 //
 // What it is. Head rotation offsets (pitch, yaw, roll; radians; conventions.md signs) made
 // of four layers, each a superposition of minimum-jerk sub-movements or smooth noise:
-//   1. a slow drift per axis (a critically damped second-order filtered noise, time constant
-//      drift_tau_s) with a larger spread while speaking than while listening;
-//   2. speech-locked movements: at prominent energy peaks (syllable nuclei; prominence from
+//   1. a slow drift per axis (motion::drift_process of motion/speech_cues.hpp: a critically
+//      damped second-order filtered noise, time constant drift_tau_s) with a larger spread
+//      while speaking than while listening;
+//   2. speech-locked movements (the cue law of motion/speech_cues.hpp, which the runtime's
+//      rhythm slot runs causally): at prominent energy peaks (syllable nuclei; prominence from
 //      the local energy contrast and the pitch above the speaker's running median) a nod
 //      (pitch down, then back) with small yaw/roll components, leading the energy peak by
 //      lead_s (CALIBRATION.md §5: the head leads the energy by about 0.18 s);
@@ -39,48 +42,18 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "../core/math.hpp"
-#include "../core/rng.hpp"
-#include "../core/span.hpp"
-#include "../core/status.hpp"
-#include "f0_reference.hpp"
+#include <s3gaze/core/math.hpp>
+#include <s3gaze/core/rng.hpp>
+#include <s3gaze/core/span.hpp>
+#include <s3gaze/core/status.hpp>
+#include <s3gaze/motion/f0_reference.hpp>
+#include <s3gaze/motion/speech_cues.hpp>
 
 namespace s3gaze::motion {
 
-/// Per-frame prosody of one agent (from audio::feature_frame: energy_db, f0_hz, voiced,
-/// speech) plus the partner's speech flag.
-struct prosody_frame {
-  float energy_db = -80.f;
-  float f0_hz = 0.f;
-  bool voiced = false;
-  bool speaking = false;
-  bool partner_speaking = false;
-};
-
-/// Head rotation offset (radians), conventions.md signs (pitch positive down).
-struct head_offset {
-  float pitch = 0.f, yaw = 0.f, roll = 0.f;
-};
-
-struct head_teacher_params {
-  // Drift: sd per axis (degrees) while speaking / listening, time constant.
-  double drift_tau_s = 0.36;
-  double drift_sd_speaking_deg[3] = {0.8, 3.1, 2.7};   // pitch, yaw, roll
-  double drift_sd_listening_deg[3] = {0.6, 1.9, 1.7};
-  double gain_smoothing_s = 0.5;
-  // Energy-peak nods.
-  double peak_min_prominence_db = 4.0;   ///< energy above the local minimum within +-0.15 s
-  double peak_min_separation_s = 0.22;
-  double p_nod = 0.55;                   ///< per prominent peak, scaled by its strength
-  double nod_amp_deg = 1.5;              ///< median pitch amplitude of a nod
-  double nod_amp_sigma = 0.45;           ///< log-normal spread of the amplitude
-  double nod_yaw_roll_fraction = 0.35;   ///< sd of yaw/roll components relative to pitch
-  double nod_down_s = 0.22, nod_up_s = 0.35, nod_hold_s = 0.05;
-  double lead_s = 0.18;                  ///< the nod's fastest point precedes the peak by this
-  double accent_semitones = 2.0;         ///< f0 this far above the running median doubles p
-  // Phrase-final movement at the end of a speech run of at least min_phrase_s.
-  double p_phrase_final = 0.6, min_phrase_s = 0.8;
-  double phrase_final_amp_deg = 1.6, phrase_final_s = 0.6;
+/// The teacher's parameters: the drift (layer 1) and the speech cues (layer 2) of
+/// motion/speech_cues.hpp, plus the layers only the teacher has.
+struct head_teacher_params : drift_params, speech_cue_params {
   // Listener nods at the partner's phrase ends.
   double p_listener_nod = 0.35, listener_nod_amp_deg = 2.0;
   // Visual prosody (layer 4): accent steps. At each pitch accent of the agent's own speech (a
@@ -107,13 +80,6 @@ struct head_teacher_params {
 };
 
 namespace detail {
-/// Minimum-jerk position profile 10u^3 - 15u^4 + 6u^5 on [0, 1].
-inline double min_jerk(double u) noexcept {
-  if (u <= 0.0) return 0.0;
-  if (u >= 1.0) return 1.0;
-  const double u3 = u * u * u;
-  return u3 * (10.0 + u * (-15.0 + 6.0 * u));
-}
 /// A pulse: rise over `up` s from t0, hold, fall back over `down` s. Cost O(pulse length).
 inline void add_pulse(span<head_offset> out, double fps, double t0, double rise, double hold,
                       double fall, double dp, double dy, double dr) noexcept {
@@ -124,234 +90,224 @@ inline void add_pulse(span<head_offset> out, double fps, double t0, double rise,
   for (; k < n; ++k) {
     const double t = k / fps;
     if (t >= t_end) break;
-    const double s = min_jerk((t - t0) / rise) - min_jerk((t - t0 - rise - hold) / fall);
+    const double s = pulse_shape(t, t0, rise, hold, fall);
     out[static_cast<std::size_t>(k)].pitch += static_cast<float>(dp * s);
     out[static_cast<std::size_t>(k)].yaw += static_cast<float>(dy * s);
     out[static_cast<std::size_t>(k)].roll += static_cast<float>(dr * s);
   }
 }
-/// The energy-peak test of the teacher's cues (layers 2 and 4) and of the rhythm slot's event
-/// layer: frame c is a peak of energy(i) over the window i = first ... last (it contains c;
-/// the caller clips it to the frames that exist) if it is above every earlier frame of the
-/// window and not below any later one. Also gives the lowest energy of the window and of its
-/// part before c (both energy(c) if there is none); they are meaningful only for a peak.
-struct energy_peak {
-  bool is_peak = true;
-  float lo = 0.f, lo_before = 0.f;
-};
-template <class Energy>
-energy_peak test_energy_peak(const Energy& energy, long c, long first, long last) noexcept {
-  energy_peak r;
-  const float ec = energy(c);
-  r.lo = r.lo_before = ec;
-  for (long i = first; i <= last; ++i) {
-    if (i == c) continue;
-    const float e = energy(i);
-    if (e > ec || (e == ec && i < c)) {
-      r.is_peak = false;
-      return r;
-    }
-    r.lo = std::min(r.lo, e);
-    if (i < c) r.lo_before = std::min(r.lo_before, e);
-  }
-  return r;
-}
 }  // namespace detail
 
-/// The teacher's layer 1 as a causal process, one step per frame: critically damped filtered
-/// noise per axis whose sd follows a smoothed speaking flag. run_head_teacher uses it, and so
-/// does pipeline::net_rhythm (which adds it to the network's speech-locked output).
-class drift_process {
+namespace detail {
+/// Layer 1: the drift, one step per frame.
+inline void teacher_drift(span<const prosody_frame> in, double fps, const head_teacher_params& p, rng& r,
+                          span<head_offset> out) noexcept {
+  drift_process drift;
+  drift.reset(p, fps);
+  for (std::size_t k = 0; k < in.size(); ++k) out[k] = drift.step(in[k].speaking, r);
+}
+
+/// Layers 2 and 3: the speech-locked movements of own speech (energy-peak nods, phrase-final
+/// movements) and the listener nods at the partner's phrase ends, added to `out`. One pass over
+/// the track; the random draws come from `r` in frame order.
+class teacher_speech_events {
  public:
-  /// Constants for `fps` frames per second from p (drift_tau_s, gain_smoothing_s, the sds).
-  void reset(const head_teacher_params& p, double fps) noexcept {
-    m_phi = det_exp(-1.0 / (fps * p.drift_tau_s));
-    m_innov = std::sqrt((1.0 - m_phi * m_phi) * (1.0 - m_phi * m_phi) * (1.0 - m_phi * m_phi) /
-                        (1.0 + m_phi * m_phi));
-    m_ga = 1.0 - det_exp(-1.0 / (fps * p.gain_smoothing_s));
-    for (int a = 0; a < 3; ++a) {
-      m_sd_speaking[a] = p.drift_sd_speaking_deg[a];
-      m_sd_listening[a] = p.drift_sd_listening_deg[a];
-      m_y1[a] = m_y2[a] = 0.0;
-    }
-    m_gain = 0.0;
+  teacher_speech_events(span<const prosody_frame> in, double fps, const head_teacher_params& p, rng& r,
+                        span<head_offset> out) noexcept
+      : m_in(in), m_fps(fps), m_p(p), m_r(r), m_out(out) {
+    m_half = peak_window_frames(fps);
+    m_sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
+    m_f0_ref.reset(fps);
   }
-  /// One frame: three normal draws from r (pitch, yaw, roll), radians out.
-  head_offset step(bool speaking, rng& r) noexcept {
-    m_gain += m_ga * ((speaking ? 1.0 : 0.0) - m_gain);
-    double v[3];
-    for (int a = 0; a < 3; ++a) {
-      m_y1[a] = m_phi * m_y1[a] + m_innov * r.normal();
-      m_y2[a] = m_phi * m_y2[a] + m_y1[a];
-      const double sd = m_gain * m_sd_speaking[a] + (1.0 - m_gain) * m_sd_listening[a];
-      v[a] = deg2rad(sd) * m_y2[a];
+
+  void run() noexcept {
+    for (std::size_t kk = 0; kk < m_in.size(); ++kk) {
+      const long k = static_cast<long>(kk);
+      const prosody_frame& f = m_in[kk];
+      m_f0_ref.update(f.voiced, f.f0_hz);
+      const bool prev_speaking = kk > 0 && m_in[kk - 1].speaking;
+      phrase_final(k, f, prev_speaking);
+      listener_nod(k, f);
+      energy_peak_nod(k, f);
     }
-    head_offset o;
-    o.pitch = static_cast<float>(v[0]);
-    o.yaw = static_cast<float>(v[1]);
-    o.roll = static_cast<float>(v[2]);
-    return o;
   }
 
  private:
-  double m_phi = 0.0, m_innov = 0.0, m_ga = 0.0, m_gain = 0.0;
-  double m_sd_speaking[3] = {0, 0, 0}, m_sd_listening[3] = {0, 0, 0};
-  double m_y1[3] = {0, 0, 0}, m_y2[3] = {0, 0, 0};
-};
-
-/// Runs the head teacher over a whole prosody track sampled at `fps`; writes one offset per
-/// frame into out (out.size() == in.size()).
-inline status run_head_teacher(span<const prosody_frame> in, double fps, std::uint64_t seed,
-                               span<head_offset> out, const head_teacher_params& p = {}) noexcept {
-  if (!(fps > 0.0) || out.size() != in.size()) return status::invalid_argument;
-  const std::size_t n = in.size();
-  rng r_drift(seed), r_event = rng(seed).fork(1);
-  // ---- 1. drift --------------------------------------------------------------------
-  drift_process drift;
-  drift.reset(p, fps);
-  for (std::size_t k = 0; k < n; ++k) out[k] = drift.step(in[k].speaking, r_drift);
-  // ---- 2. energy-peak nods and phrase-final movements ------------------------------
-  const long half = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
-  const long sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
-  const auto energy = [&](long i) { return in[static_cast<std::size_t>(i)].energy_db; };
-  f0_reference f0_ref;  // the speaker's running pitch reference (accents are above it)
-  f0_ref.reset(fps);
-  long last_peak = -1000000;
-  long run_start = -1;
-  bool partner_prev = false;
-  long partner_run_start = -1;
-  for (std::size_t kk = 0; kk < n; ++kk) {
-    const long k = static_cast<long>(kk);
-    const prosody_frame& f = in[kk];
-    f0_ref.update(f.voiced, f.f0_hz);
-    // Speech runs (for phrase-final movements).
-    const bool prev_speaking = kk > 0 && in[kk - 1].speaking;
-    if (f.speaking && !prev_speaking) run_start = k;
-    if (!f.speaking && prev_speaking && run_start >= 0) {
-      const double len = (k - run_start) / fps;
-      const double u = r_event.uniform();
-      const double dy = r_event.normal(0.0, 1.0), dr = r_event.normal(0.0, 1.0);
-      if (len >= p.min_phrase_s && u < p.p_phrase_final) {
-        const double a = deg2rad(p.phrase_final_amp_deg);
-        detail::add_pulse(out, fps, k / fps - 0.25, p.phrase_final_s * 0.5, 0.1, p.phrase_final_s, 0.4 * a,
-                  a * dy * 0.8, a * dr * 0.8);
-      }
-      run_start = -1;
+  // Speech runs: a phrase-final movement where one of at least min_phrase_s ends.
+  void phrase_final(long k, const prosody_frame& f, bool prev_speaking) noexcept {
+    if (f.speaking && !prev_speaking) m_run_start = k;
+    if (f.speaking || !prev_speaking || m_run_start < 0) return;
+    const double len = (k - m_run_start) / m_fps;
+    const double u = m_r.uniform();
+    const double dy = m_r.normal(0.0, 1.0), dr = m_r.normal(0.0, 1.0);
+    if (len >= m_p.min_phrase_s && u < m_p.p_phrase_final) {
+      const double a = deg2rad(m_p.phrase_final_amp_deg);
+      add_pulse(m_out, m_fps, k / m_fps - k_phrase_final_lead_s, m_p.phrase_final_s * 0.5, k_phrase_final_hold_s,
+                m_p.phrase_final_s, k_phrase_final_pitch_share * a, a * dy * k_phrase_final_yaw_roll_sd,
+                a * dr * k_phrase_final_yaw_roll_sd);
     }
-    // Listener nods at the partner's phrase ends.
-    if (f.partner_speaking && !partner_prev) partner_run_start = k;
-    if (!f.partner_speaking && partner_prev && !f.speaking && partner_run_start >= 0) {
-      const double len = (k - partner_run_start) / fps;
-      const double u = r_event.uniform();
-      const double amp = deg2rad(p.listener_nod_amp_deg) * r_event.lognormal(0.0, 0.4);
-      if (len >= p.min_phrase_s && u < p.p_listener_nod)
-        detail::add_pulse(out, fps, k / fps + 0.1, p.nod_down_s, p.nod_hold_s, p.nod_up_s, amp,
-                  0.2 * amp * r_event.normal(), 0.2 * amp * r_event.normal());
+    m_run_start = -1;
+  }
+  // Listener nods at the partner's phrase ends.
+  void listener_nod(long k, const prosody_frame& f) noexcept {
+    if (f.partner_speaking && !m_partner_prev) m_partner_run_start = k;
+    if (!f.partner_speaking && m_partner_prev && !f.speaking && m_partner_run_start >= 0) {
+      const double len = (k - m_partner_run_start) / m_fps;
+      const double u = m_r.uniform();
+      const double amp = deg2rad(m_p.listener_nod_amp_deg) * m_r.lognormal(0.0, 0.4);
+      if (len >= m_p.min_phrase_s && u < m_p.p_listener_nod)
+        add_pulse(m_out, m_fps, k / m_fps + 0.1, m_p.nod_down_s, m_p.nod_hold_s, m_p.nod_up_s, amp,
+                  0.2 * amp * m_r.normal(), 0.2 * amp * m_r.normal());
     }
-    partner_prev = f.partner_speaking;
-    // Energy peaks in own speech.
-    if (!f.speaking || k - last_peak < sep) continue;
-    const detail::energy_peak pk =
-        detail::test_energy_peak(energy, k, std::max(0L, k - half), std::min(static_cast<long>(n) - 1, k + half));
-    if (!pk.is_peak) continue;
+    m_partner_prev = f.partner_speaking;
+  }
+  // Energy peaks in own speech: a nod whose down stroke's fastest point leads the peak by lead_s.
+  void energy_peak_nod(long k, const prosody_frame& f) noexcept {
+    if (!f.speaking || k - m_last_peak < m_sep) return;
+    const long n = static_cast<long>(m_in.size());
+    const auto energy = [this](long i) { return m_in[static_cast<std::size_t>(i)].energy_db; };
+    const energy_peak pk = test_energy_peak(energy, k, std::max(0L, k - m_half), std::min(n - 1, k + m_half));
+    if (!pk.is_peak) return;
     const double prom = static_cast<double>(f.energy_db - pk.lo);
-    if (prom < p.peak_min_prominence_db) continue;
-    last_peak = k;
-    double strength = std::min(2.0, prom / (2.0 * p.peak_min_prominence_db));
-    if (f.voiced && f.f0_hz > 40.f && f0_ref.ready()) {
-      const double st = f0_ref.semitones(f.f0_hz);
-      strength *= 1.0 + clamp(st / p.accent_semitones, 0.0, 1.5);
-    }
-    const double u = r_event.uniform();
-    const double amp = deg2rad(p.nod_amp_deg) * r_event.lognormal(0.0, p.nod_amp_sigma) *
-                       std::sqrt(strength);
-    const double dy = r_event.normal(0.0, p.nod_yaw_roll_fraction);
-    const double dr = r_event.normal(0.0, p.nod_yaw_roll_fraction);
-    if (u < clamp(p.p_nod * strength, 0.0, 0.95)) {
-      // Fastest point of the down stroke (its middle) at peak - lead.
-      const double t0 = k / fps - p.lead_s - 0.5 * p.nod_down_s;
-      detail::add_pulse(out, fps, t0, p.nod_down_s, p.nod_hold_s, p.nod_up_s, amp, amp * dy, amp * dr);
+    if (prom < m_p.peak_min_prominence_db) return;
+    m_last_peak = k;
+    const double strength = cue_strength(prom, f, m_f0_ref, m_p);
+    const double u = m_r.uniform();
+    const double amp = deg2rad(m_p.nod_amp_deg) * m_r.lognormal(0.0, m_p.nod_amp_sigma) * std::sqrt(strength);
+    const double dy = m_r.normal(0.0, m_p.nod_yaw_roll_fraction);
+    const double dr = m_r.normal(0.0, m_p.nod_yaw_roll_fraction);
+    if (u < clamp(m_p.p_nod * strength, 0.0, k_max_nod_probability)) {
+      const double t0 = k / m_fps - m_p.lead_s - 0.5 * m_p.nod_down_s;
+      add_pulse(m_out, m_fps, t0, m_p.nod_down_s, m_p.nod_hold_s, m_p.nod_up_s, amp, amp * dy, amp * dr);
     }
   }
-  // ---- 4. visual prosody: accent steps ------------------------------------------------
-  {
-    const long confirm = std::max(1L, static_cast<long>(std::lround(p.accent_confirm_s * fps)));
+
+  span<const prosody_frame> m_in;
+  double m_fps;
+  const head_teacher_params& m_p;
+  rng& m_r;
+  span<head_offset> m_out;
+  long m_half = 1, m_sep = 0;
+  f0_reference m_f0_ref;  // the speaker's running pitch reference (accents are above it)
+  long m_last_peak = -1000000, m_run_start = -1, m_partner_run_start = -1;
+  bool m_partner_prev = false;
+};
+
+/// Layer 4: visual prosody as accent steps (see head_teacher_params), added to `out`. Frame k
+/// is read while output frame j = k - adv is written (adv = confirm + lead frames).
+class teacher_accent_steps {
+ public:
+  teacher_accent_steps(span<const prosody_frame> in, double fps, const head_teacher_params& p,
+                       span<head_offset> out) noexcept
+      : m_in(in), m_p(p), m_out(out) {
+    m_confirm = std::max(1L, static_cast<long>(std::lround(p.accent_confirm_s * fps)));
     const long lead = std::max(0L, static_cast<long>(std::lround(p.accent_lead_s * fps)));
-    const long back = std::max(1L, static_cast<long>(std::lround(0.15 * fps)));
-    const long adv = confirm + lead;  // output frame j = k - adv while frame k is read
-    const long sep = static_cast<long>(std::lround(p.accent_min_separation_s * fps));
-    const double step_frames = std::max(1.0, p.accent_step_s * fps);
-    const double return_frames = std::max(1.0, p.accent_return_s * fps);
-    const double relax = det_exp(-1.0 / (fps * p.accent_relax_s));
-    const double level_rate = 1.0 - det_exp(-p.accent_level_rate * 100.0 / fps);
-    const long nn = static_cast<long>(n);
-    f0_reference ref;
-    ref.reset(fps);
-    double level = 0.0;
-    bool have_level = false;
-    double from[3] = {0, 0, 0}, to[3] = {0, 0, 0};  // degrees: the current step
-    double t0 = -1e9, dur = step_frames;            // its start (output frame) and length
-    long last = -1000000;
-    auto pose = [&](long j, int a) { return from[a] + (to[a] - from[a]) * detail::min_jerk((j - t0) / dur); };
-    for (long k = 0; k < nn + adv; ++k) {
-      const long j = k - adv;
-      if (k < nn) {
-        const prosody_frame& f = in[static_cast<std::size_t>(k)];
-        ref.update(f.voiced, f.f0_hz);
-        if (f.speaking) {
-          const double e = static_cast<double>(f.energy_db);
-          level = have_level ? level + level_rate * (e - level) : e;
-          have_level = true;
-        }
-      }
-      const long c = k - confirm;  // the accent candidate, confirmed by frames up to k
-      if (c >= 0 && c < nn) {
-        const prosody_frame& f = in[static_cast<std::size_t>(c)];
-        bool step = f.speaking && f.voiced && f.f0_hz > 40.f && c - last >= sep;
-        float lo = f.energy_db;
-        if (step) {
-          const detail::energy_peak pk = detail::test_energy_peak(energy, c, std::max(0L, c - back), std::min(k, nn - 1));
-          step = pk.is_peak;
-          lo = pk.lo_before;
-        }
-        double st = 0.0;
-        if (step) {
-          st = clamp(ref.semitones(f.f0_hz), -p.accent_st_clip, p.accent_st_clip);
-          step = static_cast<double>(f.energy_db - lo) >= p.accent_min_prominence_db &&
-                 std::fabs(st) >= p.accent_min_semitones;
-        }
-        if (step) {
-          const double de = clamp(static_cast<double>(f.energy_db) - level, -p.accent_db_clip, p.accent_db_clip);
-          const double target[3] = {-p.accent_pitch_deg_per_st * st, p.accent_yaw_deg_per_st * st,
-                                    p.accent_roll_deg_per_st * st + p.accent_roll_deg_per_db * de};
-          for (int a = 0; a < 3; ++a) {
-            from[a] = pose(j, a);
-            to[a] = target[a];
-          }
-          t0 = static_cast<double>(j);
-          dur = step_frames;
-          last = c;
-        } else if (!f.speaking && c > 0 && in[static_cast<std::size_t>(c - 1)].speaking) {  // the run ended: back to neutral
-          for (int a = 0; a < 3; ++a) {
-            from[a] = pose(j, a);
-            to[a] = 0.0;
-          }
-          t0 = static_cast<double>(j);
-          dur = return_frames;
-        }
-      }
+    m_back = peak_window_frames(fps);
+    m_adv = m_confirm + lead;
+    m_sep = static_cast<long>(std::lround(p.accent_min_separation_s * fps));
+    m_step_frames = std::max(1.0, p.accent_step_s * fps);
+    m_return_frames = std::max(1.0, p.accent_return_s * fps);
+    m_relax = det_exp(-1.0 / (fps * p.accent_relax_s));
+    m_level_rate = 1.0 - det_exp(-p.accent_level_rate * 100.0 / fps);
+    m_dur = m_step_frames;
+    m_ref.reset(fps);
+  }
+
+  void run() noexcept {
+    const long nn = static_cast<long>(m_in.size());
+    for (long k = 0; k < nn + m_adv; ++k) {
+      const long j = k - m_adv;
+      if (k < nn) track_reference(m_in[static_cast<std::size_t>(k)]);
+      const long c = k - m_confirm;  // the accent candidate, confirmed by frames up to k
+      if (c >= 0 && c < nn) decide(c, j, k);
       for (int a = 0; a < 3; ++a) {
-        from[a] *= relax;
-        to[a] *= relax;
+        m_from[a] *= m_relax;
+        m_to[a] *= m_relax;
       }
       if (j >= 0) {
-        head_offset& o = out[static_cast<std::size_t>(j)];
+        head_offset& o = m_out[static_cast<std::size_t>(j)];
         o.pitch += static_cast<float>(deg2rad(pose(j, 0)));
         o.yaw += static_cast<float>(deg2rad(pose(j, 1)));
         o.roll += static_cast<float>(deg2rad(pose(j, 2)));
       }
     }
   }
+
+ private:
+  double pose(long j, int a) const noexcept {
+    return m_from[a] + (m_to[a] - m_from[a]) * min_jerk((j - m_t0) / m_dur);
+  }
+  // The speaker's running f0 reference and speech level.
+  void track_reference(const prosody_frame& f) noexcept {
+    m_ref.update(f.voiced, f.f0_hz);
+    if (f.speaking) {
+      const double e = static_cast<double>(f.energy_db);
+      m_level = m_have_level ? m_level + m_level_rate * (e - m_level) : e;
+      m_have_level = true;
+    }
+  }
+  // Candidate c (read up to frame k): a step to its accent's pose, or back to neutral where
+  // the speech run ends.
+  void decide(long c, long j, long k) noexcept {
+    const long nn = static_cast<long>(m_in.size());
+    const prosody_frame& f = m_in[static_cast<std::size_t>(c)];
+    bool step = f.speaking && f.voiced && f.f0_hz > k_min_f0_hz && c - m_last >= m_sep;
+    float lo = f.energy_db;
+    if (step) {
+      const auto energy = [this](long i) { return m_in[static_cast<std::size_t>(i)].energy_db; };
+      const energy_peak pk = test_energy_peak(energy, c, std::max(0L, c - m_back), std::min(k, nn - 1));
+      step = pk.is_peak;
+      lo = pk.lo_before;
+    }
+    double st = 0.0;
+    if (step) {
+      st = clamp(m_ref.semitones(f.f0_hz), -m_p.accent_st_clip, m_p.accent_st_clip);
+      step = static_cast<double>(f.energy_db - lo) >= m_p.accent_min_prominence_db &&
+             std::fabs(st) >= m_p.accent_min_semitones;
+    }
+    if (step) {
+      const double de = clamp(static_cast<double>(f.energy_db) - m_level, -m_p.accent_db_clip, m_p.accent_db_clip);
+      const double target[3] = {-m_p.accent_pitch_deg_per_st * st, m_p.accent_yaw_deg_per_st * st,
+                                m_p.accent_roll_deg_per_st * st + m_p.accent_roll_deg_per_db * de};
+      move_to(j, target, m_step_frames);
+      m_last = c;
+    } else if (!f.speaking && c > 0 && m_in[static_cast<std::size_t>(c - 1)].speaking) {
+      const double neutral[3] = {0.0, 0.0, 0.0};
+      move_to(j, neutral, m_return_frames);
+    }
+  }
+  void move_to(long j, const double (&target)[3], double frames) noexcept {
+    for (int a = 0; a < 3; ++a) {
+      m_from[a] = pose(j, a);
+      m_to[a] = target[a];
+    }
+    m_t0 = static_cast<double>(j);
+    m_dur = frames;
+  }
+
+  span<const prosody_frame> m_in;
+  const head_teacher_params& m_p;
+  span<head_offset> m_out;
+  long m_confirm = 1, m_back = 1, m_adv = 1, m_sep = 0;
+  double m_step_frames = 1.0, m_return_frames = 1.0, m_relax = 1.0, m_level_rate = 0.0;
+  f0_reference m_ref;
+  double m_level = 0.0;
+  bool m_have_level = false;
+  double m_from[3] = {0, 0, 0}, m_to[3] = {0, 0, 0};  // degrees: the current step
+  double m_t0 = -1e9, m_dur = 1.0;                    // its start (output frame) and length
+  long m_last = -1000000;
+};
+}  // namespace detail
+
+/// Runs the head teacher over a whole prosody track sampled at `fps`; writes one offset per
+/// frame into out (out.size() == in.size()).
+inline status run_head_teacher(span<const prosody_frame> in, double fps, std::uint64_t seed,
+                               span<head_offset> out, const head_teacher_params& p = {}) noexcept {
+  if (!(fps > 0.0) || out.size() != in.size()) return status::invalid_argument;
+  rng r_drift(seed), r_event = rng(seed).fork(1);
+  detail::teacher_drift(in, fps, p, r_drift, out);                       // layer 1
+  detail::teacher_speech_events(in, fps, p, r_event, out).run();         // layers 2 and 3
+  detail::teacher_accent_steps(in, fps, p, out).run();                   // layer 4
   return status::ok;
 }
 

@@ -1,13 +1,13 @@
-// s3gaze dump-features: the training inputs and teacher labels of one two-party dialogue.
+// s3gaze-train dump_features: the training inputs and teacher labels of one two-party dialogue.
 //
 // Runs the library's own audio front end (audio::feature_extractor), turn tracker and
 // aversion-feature assembler (gaze/aversion_features.hpp) and rhythm-feature builder
 // (motion/rhythm_features.hpp) over both tracks, so the trainer sees exactly what the
 // pipeline feeds the networks at inference; and runs the statistical teachers
-// (gaze/teacher.hpp on the dialogue's speech timing: by default the deterministic
+// (training/gaze_teacher.hpp on the dialogue's speech timing: by default the deterministic
 // cue_gaze_teacher, `--teacher statistical` for statistical_gaze_teacher; on the speech
 // activity the network sees, the extractor's VAD, by default, `--labels-from timing` for the
-// corpus's exact speech times; motion/head_teacher.hpp on the
+// corpus's exact speech times; training/head_teacher.hpp on the
 // extracted prosody) for the labels. Writes NumPy .npy files per agent (x = a, b):
 //   x_aversion.npy  float32 [N, 134]   aversion-network input per 10 ms frame
 //   x_avert.npy     uint8   [N]        teacher label (1 = averted)
@@ -30,11 +30,11 @@
 #include "command.hpp"
 #include "s3gaze/audio/features.hpp"
 #include "s3gaze/gaze/aversion_features.hpp"
-#include "s3gaze/gaze/teacher.hpp"
 #include "s3gaze/io/file.hpp"
 #include "s3gaze/io/wav.hpp"
-#include "s3gaze/motion/head_teacher.hpp"
 #include "s3gaze/motion/rhythm_features.hpp"
+#include "s3gaze/training/gaze_teacher.hpp"
+#include "s3gaze/training/head_teacher.hpp"
 
 namespace {
 
@@ -301,5 +301,5 @@ int run_dump(cli::args& a) {
 }  // namespace
 
 S3GAZE_REGISTER_COMMAND(dump_features, "write aversion/rhythm network inputs and teacher labels of a dialogue",
-                        "s3gaze dump-features DIALOGUE_DIR --out DIR [--seed N] [--teacher cue|statistical] [--labels-from vad|timing] [--no-sentences] [--prefix P]",
+                        "s3gaze-train dump_features DIALOGUE_DIR --out DIR [--seed N] [--teacher cue|statistical] [--labels-from vad|timing] [--no-sentences] [--prefix P]",
                         run_dump);
