@@ -54,7 +54,8 @@ PARAMS = [
 ]
 
 # The cue teacher (deterministic): name, start (the hand-picked point the corpus fit started from;
-# the fitted values are cue_teacher_params in include/s3gaze/gaze/teacher.hpp), lower, upper.
+# the fitted values become cue_teacher_params' defaults through models/data/teacher_fit_cue.json and
+# the generated training/s3gaze/training/cue_teacher_fit.hpp), lower, upper.
 PARAMS_CUE = [
     ("cognitive_min_rest_s", 0.6, 0.0, 4.0),
     ("cognitive_offset_s", 0.532, 0.0, 1.2),

@@ -3,7 +3,7 @@
 
 Each dialogue: two speakers with different espeak-ng voices (language variant x voice
 variant), speaking rates and pitches; turn-taking that mirrors the library's timing model
-(include/s3gaze/gaze/teacher.hpp, timing_params): turn lengths log-normal (median 2 s, sigma
+(training/s3gaze/training/gaze_teacher.hpp, timing_params): turn lengths log-normal (median 2 s, sigma
 1.1), phrases separated by within-turn pauses (median 0.35 s, 0.15-1.0 s), floor-transfer
 offsets N(0.2, 0.45) s clamped to [-0.8, 2.0] (negative = overlap), the same speaker going
 on after a long pause with probability 0.12, one-word backchannels from the listener;

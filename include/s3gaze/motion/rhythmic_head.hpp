@@ -20,7 +20,8 @@
 // last frame to drain it), so offline and streamed outputs are the same bits and a trained
 // model must be trained on the same truncated context (the net runtime's streaming form; see
 // net/bidirectional.hpp and net/attention.hpp for the exact truncation).
-// Training target: the models engineer distils motion/head_teacher.hpp; inputs are built with
+// Training target: the models engineer distils the training kit's head teacher
+// (training/s3gaze/training/head_teacher.hpp); inputs are built with
 // build_rhythm_features(); the weights may carry the input normalisation (net::model applies
 // input_mean/input_std).
 //
