@@ -81,7 +81,6 @@ struct speech_cue_params {
   double phrase_final_amp_deg = 1.6, phrase_final_s = 0.6;
 };
 
-namespace detail {
 /// Minimum-jerk position profile 10u^3 - 15u^4 + 6u^5 on [0, 1].
 inline double min_jerk(double u) noexcept {
   if (u <= 0.0) return 0.0;
@@ -136,7 +135,6 @@ inline double cue_strength(double prom_db, const prosody_frame& f, const f0_refe
 inline long peak_window_frames(double fps) noexcept {
   return std::max(1L, static_cast<long>(std::lround(k_peak_window_s * fps)));
 }
-}  // namespace detail
 
 /// The drift as a causal process, one step per frame: critically damped filtered noise per
 /// axis whose sd follows a smoothed speaking flag. The head teacher runs it over a track, the

@@ -83,7 +83,7 @@ class rhythm_events {
     m_fps = fps;
     m_delay = delay;
     m_rng.reseed(seed);
-    m_half = motion::detail::peak_window_frames(fps);
+    m_half = motion::peak_window_frames(fps);
     if (m_half > k_max_half) m_half = k_max_half;
     m_sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
     m_ring.clear();
@@ -150,13 +150,13 @@ class rhythm_events {
     m_f0_ref.update(f.voiced, f.f0_hz);
     if (!f.speaking || k - m_last_peak < m_sep) return;
     const auto energy = [this](long i) { return at(i).energy_db; };
-    const motion::detail::energy_peak pk =
-        motion::detail::test_energy_peak(energy, k, k - m_half < 0 ? 0 : k - m_half, k + m_half);
+    const motion::energy_peak pk =
+        motion::test_energy_peak(energy, k, k - m_half < 0 ? 0 : k - m_half, k + m_half);
     if (!pk.is_peak) return;
     const double prom = static_cast<double>(f.energy_db - pk.lo);
     if (prom < m_p.peak_min_prominence_db) return;
     m_last_peak = k;
-    const double strength = motion::detail::cue_strength(prom, f, m_f0_ref, m_p);
+    const double strength = motion::cue_strength(prom, f, m_f0_ref, m_p);
     const double u = m_rng.uniform();
     const double base = deg2rad(m_p.nod_amp_deg) * std::sqrt(strength);
     const double amp = base * m_rng.lognormal(0.0, m_p.nod_amp_sigma);
@@ -183,7 +183,7 @@ class rhythm_events {
       if (t >= q.t0 + q.rise + q.hold + q.fall) continue;  // over: dropped
       m_pulses[keep++] = q;
       if (t < q.t0) continue;
-      const double s = motion::detail::pulse_shape(t, q.t0, q.rise, q.hold, q.fall);
+      const double s = motion::pulse_shape(t, q.t0, q.rise, q.hold, q.fall);
       for (int a = 0; a < 3; ++a) v[a] += q.d[a] * s;
     }
     m_n_pulses = keep;
