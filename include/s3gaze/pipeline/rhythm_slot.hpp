@@ -72,7 +72,8 @@ struct rhythm_event_params : motion::speech_cue_params {
 
 /// Streaming speech-event layer (see rhythm_event_params). push() takes frame j's prosody and
 /// returns the offset of frame j - delay (`delay` frames of lookahead, >= 16 at 100 fps so that
-/// a peak's +-0.15 s window is complete when its movement starts). noexcept, no allocation.
+/// a peak's +-motion::k_peak_window_s window is complete when its movement starts). noexcept, no
+/// allocation.
 class rhythm_events {
  public:
   static constexpr std::size_t k_max_pulses = 12;
