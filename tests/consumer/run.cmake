@@ -19,7 +19,8 @@ list(LENGTH _installed _n_installed)
 foreach(expected include/s3gaze/pipeline/pipeline.hpp include/s3gaze/motion/speech_cues.hpp
                  include/s3gaze/models/aversion_v1.hpp include/s3gaze/models/rhythm_v1.hpp
                  include/s3gaze/models/rhythm_slot_fit.hpp include/s3gaze/models/dwell_fit.hpp)
-  if(NOT expected IN_LIST _installed)
+  list(FIND _installed ${expected} _at)
+  if(_at EQUAL -1)
     message(FATAL_ERROR "packaging: ${expected} is not installed (${_n_installed} files installed)")
   endif()
 endforeach()
@@ -42,7 +43,7 @@ if(_forbidden)
   string(REPLACE ";" "\n  " _forbidden "${_forbidden}")
   message(FATAL_ERROR "packaging: the installed tree holds training code, test weights or the viewer bundle:\n  ${_forbidden}")
 endif()
-message(STATUS "packaging: ${_n_installed} files installed, no teacher, no test weights, no viewer bundle")
+message(STATUS "packaging: ${_n_installed} files installed, no teacher, no training kit, no test weights")
 # 2. find_package
 run(${CMAKE_COMMAND} -S ${SRC}/tests/consumer -B ${WORK}/pkg -G ${GENERATOR}
     -DS3GAZE_CONSUME=package -DCMAKE_PREFIX_PATH=${WORK}/prefix)
