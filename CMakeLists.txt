@@ -1,5 +1,17 @@
 cmake_minimum_required(VERSION 3.25)
-project(s3gaze VERSION 0.1.0 LANGUAGES CXX
+# The version is written once, in include/s3gaze/version.hpp (semantic versioning; CHANGELOG.md).
+file(STRINGS ${CMAKE_CURRENT_LIST_DIR}/include/s3gaze/version.hpp _s3gaze_version_defs
+     REGEX "^#define S3GAZE_VERSION_(MAJOR|MINOR|PATCH) +[0-9]+$")
+set(_s3gaze_version "")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX MATCH "S3GAZE_VERSION_${_part} +([0-9]+)" _m "${_s3gaze_version_defs}")
+  if(NOT _m)
+    message(FATAL_ERROR "include/s3gaze/version.hpp: no '#define S3GAZE_VERSION_${_part} N' line")
+  endif()
+  list(APPEND _s3gaze_version ${CMAKE_MATCH_1})
+endforeach()
+list(JOIN _s3gaze_version "." _s3gaze_version)
+project(s3gaze VERSION ${_s3gaze_version} LANGUAGES CXX
         DESCRIPTION "Speech, script and scene driven head and eye animation (header-only)")
 
 # Top-level or add_subdirectory()?

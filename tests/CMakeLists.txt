@@ -69,3 +69,23 @@ foreach(mode none handler abort)
   endif()
   set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
 endforeach()
+
+# Repository basics (tests/docs/): the names docs/architecture.md cites exist, markdown links
+# resolve, and the version is the same everywhere. Scripts only; a few seconds in all.
+if(NOT CMAKE_CROSSCOMPILING)
+  find_program(S3GAZE_PYTHON3 NAMES python3 HINTS /usr/bin NO_CACHE)
+  if(S3GAZE_PYTHON3)
+    add_test(NAME "docs: architecture.md names exist"
+      COMMAND ${S3GAZE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_architecture.py ${PROJECT_SOURCE_DIR})
+    add_test(NAME "docs: markdown links resolve"
+      COMMAND ${S3GAZE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
+    set_tests_properties("docs: architecture.md names exist" "docs: markdown links resolve"
+      PROPERTIES LABELS docs TIMEOUT 60)
+  endif()
+  if(TARGET s3gaze_tool)
+    add_test(NAME "docs: one version everywhere"
+      COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DTOOL=$<TARGET_FILE:s3gaze_tool>
+              -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_version.cmake)
+    set_tests_properties("docs: one version everywhere" PROPERTIES LABELS docs TIMEOUT 60)
+  endif()
+endif()
