@@ -8,6 +8,8 @@ Rules (exit 1 with one line per problem, 0 when everything resolves):
   every markdown link target must exist (links relative to docs/, code paths to the root);
 - in a table with a "file(s)" and a "symbols" column, each symbol of a row must occur as a
   whole word in one of that row's files;
+- in a section whose first paragraph names exactly one file (e.g. the data-flow section,
+  pipeline.hpp), every identifier of the section's prose must occur in that file;
 - every other `code` span that is an identifier (optionally qualified, with a template
   argument list or a call) must occur as a whole word in a source file of the tree
   (include/, training/, models/, examples/, tests/, CMake files).
@@ -145,6 +147,38 @@ def main():
             if not any(has_word(t, sym) for t in texts):
                 problems.append(f"docs/architecture.md:{n}: symbol `{tok}` not found in {', '.join(files) or '(no file)'}")
 
+    # Sections scoped to one file: the single file path of the section's first paragraph.
+    scope = {}
+    current = None
+    first_par = []
+    state = "none"
+    for n, line in enumerate(lines, 1):
+        if line.startswith("## "):
+            current, first_par, state = n, [], "head"
+            continue
+        if current is None:
+            continue
+        if state == "head" and line.strip() and not line.lstrip().startswith("|"):
+            state = "par"
+        if state == "par":
+            if not line.strip():
+                state = "done"
+                files = [t for t in re.findall(r"`([^`]+)`", " ".join(first_par))
+                         if is_path(t) and not t.endswith("/")]
+                if len(set(files)) == 1 and resolve(files[0]):
+                    scope[current] = (files[0], read(resolve(files[0])))
+            else:
+                first_par.append(line)
+        elif state == "head" and line.lstrip().startswith("|"):
+            state = "done"
+    section_of = {}
+    current = None
+    for n, line in enumerate(lines, 1):
+        if line.startswith("## "):
+            current = n
+        section_of[n] = current
+    scoped_symbols = 0
+
     # Every code span.
     for n, line in enumerate(lines, 1):
         for tok in re.findall(r"`([^`]+)`", line):
@@ -158,6 +192,12 @@ def main():
             sym = symbol_of(tok)
             if not sym:
                 continue  # commands, flags, tag names, signatures in words
+            sc = scope.get(section_of.get(n)) if not line.lstrip().startswith("|") else None
+            if sc:
+                scoped_symbols += 1
+                if not has_word(sc[1], sym):
+                    problems.append(f"docs/architecture.md:{n}: `{tok}` not found in {sc[0]}, the file this section describes")
+                continue
             checked_symbols += 1
             if not has_word(tree_text(), sym):
                 problems.append(f"docs/architecture.md:{n}: `{tok}` is not a name found in the tree")
@@ -167,8 +207,9 @@ def main():
     for p in problems:
         print(p)
     print(f"check_architecture: {checked_paths} paths, {strict_symbols} symbols checked in their files, "
+          f"{scoped_symbols} in the file their section describes, "
           f"{checked_symbols} other names checked in the tree: {len(problems)} problem(s)")
-    if strict_symbols < 20 or checked_paths < 20:
+    if strict_symbols < 20 or checked_paths < 20 or scoped_symbols < 10:
         print("check_architecture: too few names found: the table format was not recognised")
         return 1
     return 1 if problems else 0
