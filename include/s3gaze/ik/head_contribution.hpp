@@ -29,6 +29,7 @@
 #pragma once
 
 #include <type_traits>
+#include <utility>
 
 #include "../core/math.hpp"
 #include "angles.hpp"
@@ -168,6 +169,22 @@ class head_contribution {
     return limits.clamped(h);
   }
 };
+
+namespace detail {
+/// A head-contribution solver (the animator's head_ik; pipeline/contract.hpp): const
+/// solve(head_query) -> yaw_pitch, noexcept, and members eye_reach (eye_limits) and limits
+/// (head_limits). head_contribution<Policy> is one.
+template <class H, class = void>
+struct is_head_solver : std::false_type {};
+template <class H>
+struct is_head_solver<H, std::void_t<decltype(std::declval<const H&>().solve(std::declval<const head_query&>())),
+                                     decltype(std::declval<H&>().eye_reach), decltype(std::declval<H&>().limits)>>
+    : std::integral_constant<
+          bool, std::is_same<decltype(std::declval<const H&>().solve(std::declval<const head_query&>())), yaw_pitch>::value &&
+                    std::is_same<std::decay_t<decltype(std::declval<H&>().eye_reach)>, eye_limits>::value &&
+                    std::is_same<std::decay_t<decltype(std::declval<H&>().limits)>, head_limits>::value &&
+                    noexcept(std::declval<const H&>().solve(std::declval<const head_query&>()))> {};
+}  // namespace detail
 
 }  // namespace ik
 }  // namespace s3gaze

@@ -2,16 +2,17 @@
 //
 // One controller per agent (S3 paper Sections 3, 5.4, 5.7, plus gestures and blinks):
 //  * Gaze state: the gaze direction relative to the body, seen from the head pivot, and the
-//    log of the look-at distance: (yaw, pitch, ln r). It moves as a sum of minimum-jerk
-//    sub-movements (motion/submovement.hpp): at each gaze command an eye sub-movement of gain α
+//    log of the look-at distance: (yaw, pitch, ln r). It moves as a sum of sub-movements of
+//    the settings' velocity profile (minimum jerk by default, motion/submovement.hpp): at each gaze command an eye sub-movement of gain α
 //    toward a noisy target (σ = (1 − α)‖Δθ‖/3 per axis), main-sequence duration (≥ 100 ms);
 //    then every 200 ms a new one toward the remaining error, exact once the error is under
 //    `eye_exact_below`. Sub-movements superpose, so a new command during a shift never makes
 //    a velocity step.
-//  * Head: ik::head_contribution<> gives the head target (closed form of the paper's
-//    objective, then refined with the real eye positions so the eyes end inside the eye reach,
-//    then the head range). One sub-movement (α = 0: no noise, no corrections) of
-//    max(600 ms, 1.875·|Δ|/head_peak_velocity), starting U(100, 200) ms after the eyes.
+//  * Head: the settings' head solver (ik::head_contribution<> by default) gives the head target
+//    (closed form of the paper's objective, then refined with the real eye positions so the
+//    eyes end inside the eye reach, then the head range). One sub-movement (α = 0: no noise,
+//    no corrections) of max(600 ms, k·|Δ|/head_peak_velocity), k the profile's peak factor
+//    (1.875 for minimum jerk), starting U(100, 200) ms after the eyes.
 //  * Eyes: each frame the look-at point is rebuilt from the gaze state and each eye's angles
 //    are computed from it in that eye's frame (ik::eye_angles), so the eyes hold a world point
 //    while the head moves (vestibulo-ocular reflex) and converge on near points. Eye angles
@@ -41,6 +42,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "../core/math.hpp"
 #include "../core/ring_buffer.hpp"
@@ -102,17 +104,55 @@ struct controller_params {
   }
 };
 
-/// Compile-time settings. Derive and override what you need.
+/// Compile-time settings. Derive and override what you need:
+///   head_policy       θ_p policy of the default head solver (ik/head_contribution.hpp)
+///   head_ik           (optional) the whole head-contribution solver; default
+///                     ik::head_contribution<head_policy>. Any type with
+///                     yaw_pitch solve(const ik::head_query&) const noexcept and members
+///                     ik::eye_limits eye_reach, ik::head_limits limits. Its default-constructed
+///                     value (weights, policy parameters, eye reach) is the controller's start.
+///   velocity_profile  the shape of every sub-movement (eye, head, microsaccade):
+///                     motion/submovement.hpp (default minimum_jerk)
+///   params()          the run-time parameters pipeline::s3_animator starts from
 struct controller_defaults {
   using head_policy = ik::default_head_policy;
+  using velocity_profile = minimum_jerk;
   static constexpr std::size_t max_queued_targets = 128;
   static constexpr std::size_t max_gestures = 64;
+  static controller_params params() noexcept { return controller_params{}; }
 };
+
+namespace detail {
+template <class S, class = void>
+struct head_ik_of {
+  using type = ik::head_contribution<typename S::head_policy>;
+};
+template <class S>
+struct head_ik_of<S, std::void_t<typename S::head_ik>> {
+  using type = typename S::head_ik;
+};
+template <class S, class = void>
+struct velocity_profile_of {
+  using type = minimum_jerk;
+};
+template <class S>
+struct velocity_profile_of<S, std::void_t<typename S::velocity_profile>> {
+  using type = typename S::velocity_profile;
+};
+}  // namespace detail
 
 template <class Settings = controller_defaults>
 class gaze_controller {
  public:
-  using head_ik_type = ik::head_contribution<typename Settings::head_policy>;
+  using head_ik_type = typename detail::head_ik_of<Settings>::type;
+  using velocity_profile = typename detail::velocity_profile_of<Settings>::type;
+  static_assert(ik::detail::is_head_solver<head_ik_type>::value,
+                "head_ik: needs `ik::yaw_pitch solve(const ik::head_query& q) const noexcept` and members "
+                "`ik::eye_limits eye_reach` and `ik::head_limits limits` (pipeline/contract.hpp)");
+  static_assert(detail::is_velocity_profile<velocity_profile>::value,
+                "velocity_profile: needs `static double position(double tau) noexcept` (s(0) = 0, s(1) = 1), "
+                "`static double velocity(double t0, double tf, double t) noexcept` and "
+                "`static constexpr double k_peak_velocity` (pipeline/contract.hpp)");
   static constexpr std::size_t k_max_targets = Settings::max_queued_targets;
   static constexpr std::size_t k_max_gestures = Settings::max_gestures;
 
@@ -153,8 +193,6 @@ class gaze_controller {
     m_ms_count = 0;
     m_ms_last_amp = 0.0;
     m_blink.reset(params.blink, root.fork(4), 0.0);
-    m_prev_eyes = ik::eye_pair{};
-    m_initialised = true;
     return status::ok;
   }
 
@@ -349,7 +387,7 @@ class gaze_controller {
       d[1] = g * d[1] + m_rng_eye.normal(0.0, sd);
     }
     const double amp = norm2(d[0], d[1]);
-    m_eye.add(te, main_sequence_duration_s(amp, m_p.eye_min_duration_s), d);
+    m_eye.add(te, main_sequence_duration_s(amp, m_p.eye_min_duration_s, velocity_profile::k_peak_velocity), d);
   }
 
   void shift(double te, const gaze_command& c) noexcept {
@@ -423,7 +461,7 @@ class gaze_controller {
     const double d[2] = {m_head_target.yaw - h[0], m_head_target.pitch - h[1]};
     const double a = norm2(d[0], d[1]);
     if (a == 0.0) return;
-    double dur = 1.875 * a / m_p.head_peak_velocity;
+    double dur = velocity_profile::k_peak_velocity * a / m_p.head_peak_velocity;
     if (dur < m_p.head_duration_s) dur = m_p.head_duration_s;
     m_head.add(te, dur, d);
   }
@@ -536,7 +574,6 @@ class gaze_controller {
     ik::eye_pair eyes;
     eyes.left = m_p.eye_limits.soft_clamped(l, m_p.eye_soft_margin);
     eyes.right = m_p.eye_limits.soft_clamped(r, m_p.eye_soft_margin);
-    m_prev_eyes = eyes;
     f.eye_left = eyes.left;
     f.eye_right = eyes.right;
     f.blink = m_p.blinks ? static_cast<float>(m_blink.closure(t)) : 0.0f;
@@ -548,9 +585,9 @@ class gaze_controller {
   rng m_rng_eye{}, m_rng_head{}, m_rng_ms{};
   ring_buffer<gaze_command, k_max_targets> m_targets;
   static_vector<gesture_curve, k_max_gestures> m_gestures;
-  submovement_sum<3, 16> m_eye;
-  submovement_sum<2, 8> m_head;
-  submovement_sum<2, 8> m_ms;
+  submovement_sum<3, 16, velocity_profile> m_eye;
+  submovement_sum<2, 8, velocity_profile> m_head;
+  submovement_sum<2, 8, velocity_profile> m_ms;
   blink_generator m_blink;
   gaze_command m_cmd{};
   vec3d m_target_point{0.0, 0.0, 1.0};
@@ -558,14 +595,12 @@ class gaze_controller {
   double m_drift[2] = {0.0, 0.0};  // pursuit since the last head plan
   double m_track_t = 0.0;           // time of the last pursuit check
   ik::yaw_pitch m_head_target{};
-  ik::eye_pair m_prev_eyes{};
   gaze_kind m_kind = gaze_kind::focus;
   double m_t = 0.0;
   double m_tick_t = k_never, m_head_t = k_never, m_ms_t = k_never;
   long long m_ms_count = 0;
   double m_ms_last_amp = 0.0;
   bool m_have_target = false;
-  bool m_initialised = false;
 };
 
 }  // namespace motion

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 
 #include "../core/math.hpp"
 #include "../core/static_vector.hpp"
@@ -38,6 +39,29 @@ inline double minjerk_velocity(double t0, double tf, double t) noexcept {
   return 30.0 / (d * d * d * d * d) * a * a * b * b;
 }
 
+/// The default velocity profile of a sub-movement (the paper's minimum-jerk bell). A velocity
+/// profile is any type with
+///   static double position(double tau) noexcept;                  s(tau), s(0) = 0, s(1) = 1
+///   static double velocity(double t0, double tf, double t) noexcept; ds/dt of the unit movement
+///   static constexpr double k_peak_velocity;                      max ds/dtau (peak = k * D / T)
+/// (pipeline/contract.hpp, slot velocity_profile); submovement_sum and gaze_controller take one.
+struct minimum_jerk {
+  static constexpr double k_peak_velocity = 1.875;
+  static double position(double tau) noexcept { return minjerk_position(tau); }
+  static double velocity(double t0, double tf, double t) noexcept { return minjerk_velocity(t0, tf, t); }
+};
+
+namespace detail {
+template <class V, class = void>
+struct is_velocity_profile : std::false_type {};
+template <class V>
+struct is_velocity_profile<V, std::void_t<decltype(V::position(0.0)), decltype(V::velocity(0.0, 1.0, 0.5)),
+                                          decltype(V::k_peak_velocity)>>
+    : std::integral_constant<bool, std::is_convertible<decltype(V::position(0.0)), double>::value &&
+                                       std::is_convertible<decltype(V::velocity(0.0, 1.0, 0.5)), double>::value &&
+                                       noexcept(V::position(0.0)) && noexcept(V::velocity(0.0, 1.0, 0.5))> {};
+}  // namespace detail
+
 /// Main-sequence peak velocity (rad/s) for a saccade of amplitude a (rad).
 inline double main_sequence_peak_velocity(double amplitude_rad) noexcept {
   const double a = amplitude_rad < 0.0 ? -amplitude_rad : amplitude_rad;
@@ -46,25 +70,33 @@ inline double main_sequence_peak_velocity(double amplitude_rad) noexcept {
 
 /// Eye sub-movement duration (s) for amplitude a (rad): at least `min_s` (paper: 100 ms),
 /// the main-sequence duration, and long enough for the peak velocity to stay on the main
-/// sequence.
-inline double main_sequence_duration_s(double amplitude_rad, double min_s = 0.1) noexcept {
+/// sequence (peak_factor: the velocity profile's k_peak_velocity, 1.875 for minimum jerk).
+inline double main_sequence_duration_s(double amplitude_rad, double min_s = 0.1,
+                                       double peak_factor = minimum_jerk::k_peak_velocity) noexcept {
   const double a = amplitude_rad < 0.0 ? -amplitude_rad : amplitude_rad;
   double d = 2.2e-3 * rad2deg(a) + 0.021;
   const double v = main_sequence_peak_velocity(a);
   if (v > 0.0) {
-    const double dv = 1.875 * a / v;
+    const double dv = peak_factor * a / v;
     if (dv > d) d = dv;
   }
   return d > min_s ? d : min_s;
 }
 
-/// A sum of minimum-jerk sub-movements in Dim dimensions, at most N in flight.
+/// A sum of sub-movements (shape: Profile, minimum jerk by default) in Dim dimensions, at
+/// most N in flight.
 /// Completed sub-movements are folded into a base value by retire(); position(t) and
 /// velocity(t) are exact closed forms (no integration, so any frame rate samples the same
 /// curve).
-template <int Dim, std::size_t N>
+template <int Dim, std::size_t N, class Profile = minimum_jerk>
 class submovement_sum {
+  static_assert(detail::is_velocity_profile<Profile>::value,
+                "velocity profile: needs `static double position(double tau) noexcept` (s(0) = 0, s(1) = 1), "
+                "`static double velocity(double t0, double tf, double t) noexcept` and "
+                "`static constexpr double k_peak_velocity` (pipeline/contract.hpp)");
+
  public:
+  using profile_type = Profile;
   struct sub {
     double t0 = 0.0, tf = 0.0;
     double delta[Dim] = {};
@@ -115,14 +147,14 @@ class submovement_sum {
   void position(double t, double* out) const noexcept {
     for (int i = 0; i < Dim; ++i) out[i] = m_base[i];
     for (const sub& s : m_active) {
-      const double f = minjerk_position((t - s.t0) / (s.tf - s.t0));
+      const double f = Profile::position((t - s.t0) / (s.tf - s.t0));
       for (int i = 0; i < Dim; ++i) out[i] += f * s.delta[i];
     }
   }
   void velocity(double t, double* out) const noexcept {
     for (int i = 0; i < Dim; ++i) out[i] = 0.0;
     for (const sub& s : m_active) {
-      const double v = minjerk_velocity(s.t0, s.tf, t);
+      const double v = Profile::velocity(s.t0, s.tf, t);
       for (int i = 0; i < Dim; ++i) out[i] += v * s.delta[i];
     }
   }

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "../audio/features.hpp"
 #include "../gaze/planner.hpp"
@@ -98,14 +99,35 @@ class s3_planner {
   std::size_t m_n = 0;
 };
 
+namespace detail {
+template <class S, class = void>
+struct settings_params {
+  static motion::controller_params get() noexcept { return motion::controller_params{}; }
+};
+template <class S>
+struct settings_params<S, std::void_t<decltype(S::params())>> {
+  static motion::controller_params get() noexcept { return S::params(); }
+};
+}  // namespace detail
+
 /// motion::gaze_controller as the animator slot: a gaze command at every planner shift,
-/// pursuit of moving targets in between, script gestures queued at reset().
+/// pursuit of moving targets in between, script gestures queued at reset(). Settings
+/// (motion::controller_defaults) chooses the head solver (head_ik / head_policy), the
+/// sub-movement shape (velocity_profile) and the starting run-time parameters (params()).
 template <class Settings = motion::controller_defaults>
 class s3_animator {
  public:
+  using settings = Settings;
   using controller_type = motion::gaze_controller<Settings>;
-  /// Run-time parameters handed to the controller at reset() (change before init()).
-  motion::controller_params params{};
+  using head_ik_type = typename controller_type::head_ik_type;
+  /// Run-time parameters handed to the controller at reset(): Settings::params() to start
+  /// with (change before init(), e.g. through pipeline::animator_slot(a)).
+  motion::controller_params params = detail::settings_params<Settings>::get();
+  /// The head-contribution solver (weights, policy parameters, eye reach): kept across
+  /// reset(), which only sets its head range from params.
+  head_ik_type& head_ik() noexcept { return m_ctl.head_ik; }
+  const head_ik_type& head_ik() const noexcept { return m_ctl.head_ik; }
+  const controller_type& controller() const noexcept { return m_ctl; }
 
   status reset(const gaze::agent& agent, std::size_t index, span<const tag_span> tags, std::uint64_t seed) noexcept {
     ik::eye_rig eyes;

@@ -17,6 +17,10 @@
 
 namespace s3gaze::pipeline {
 
+/// The most agents any configuration holds (max_agents <= k_agent_limit): the size of the
+/// per-agent arrays that do not depend on the configuration.
+inline constexpr std::size_t k_agent_limit = 8;
+
 /// One recognised or scripted word of one agent.
 struct timed_word {
   double start_s = 0.0;
@@ -49,7 +53,7 @@ struct run_inputs {
   double fps = 30.0;                 ///< output frames per second, (0, 1000]
   std::uint64_t seed = 1;            ///< all randomness derives from it
   audio_mode mode = audio_mode::per_agent;
-  span<const timed_word> words[8];   ///< per agent (index < agent count), sorted by start
+  span<const timed_word> words[k_agent_limit];  ///< per agent (index < agent count), sorted by start
   span<const tag_span> tags;         ///< any order
   span<const speech_span> speech;    ///< mixed mode: any order
   /// Extra capacity for words/tags pushed while streaming (beyond those given here).

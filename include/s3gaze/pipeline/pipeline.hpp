@@ -4,15 +4,18 @@
 // pipeline"): audio features -> aversion probability -> gaze planner -> head/eye IK ->
 // rhythmic head, gestures and blinks -> agent_frame per agent at the output fps.
 //
-//   struct my_config : s3gaze::pipeline::default_config {
-//     static constexpr std::size_t max_agents = 2;
-//     using aversion = my_aversion;            // any type with reset(rng) and step(input)
-//   };
+//   using my_config = s3gaze::pipeline::default_config::with<
+//       s3gaze::pipeline::slot::max_agents<2>,
+//       s3gaze::pipeline::slot::aversion<my_aversion>>;   // any slot, by name
 //   s3gaze::pipeline::pipeline<my_config> p;   // fine on the stack or static
 //   p.init(scene, inputs);                     // validates; the only place that allocates
 //   p.run(tracks, frames);                     // offline, whole tracks
 //   // or streaming:
 //   p.process(blocks, out);  ...  p.finish(out);
+//
+// What each slot must provide, and how configurations are composed, is the contract of
+// pipeline/contract.hpp (checked at compile time); the data the slots exchange is in
+// pipeline/slots.hpp.
 //
 // Offline and streaming give bit-identical frames: run() is process() over the whole tracks
 // followed by finish(), and every stage advances per 10 ms tick, never per call.
@@ -39,25 +42,7 @@
 // mixed mode each agent's features see the mix gated by its speech spans and its speaking
 // flag is the spans'.
 //
-// Slots (types in Config; defaults in default_config):
-//   features      per agent: frame_type (mfcc[13], logfbank[26], ssc[26], energy_db, speech,
-//                 ...), k_lookahead_samples, reset(), push(x, n) (n <= 160), pull(frame&)
-//   turn_tracker  per agent: k_lookahead_frames, reset(), set_sentences(span<interval>),
-//                 bool push(own, partner, gaze::turn_timing&)   (gaze::turn_tracker)
-//   aversion      per agent: reset(seed), float operator()(const float* x134) - the 134
-//                 inputs of gaze/aversion_features.hpp (own + partner features, timing)
-//   planner       template <class Scene>: k_lookahead_ticks, status reset(scene, tags, seed),
-//                 step(const planner_input<max_agents>&, gaze_decision*)
-//   animator      per agent: status reset(agent, index, tags, seed),
-//                 step(const animator_input&, agent_pose&)   (IK + motion: head, eyes, blinks)
-//   (planner and animator, for push_tag: status append_tags(span<const tag_span> all,
-//    size_t first_new) - the tag list grew in place, all[first_new..] are new; without it
-//    push_tag returns status::unsupported)
-//   rhythm        per agent: reset(), step(const frame_type&, head_offset); or, for a slot
-//                 with a lookahead (static k_lookahead_frames, e.g. pipeline::net_rhythm),
-//                 reset(seed), push_ahead(const frame_type&) as each feature frame arrives
-//                 and step(frame, head_offset) when that frame is decided
-// Each slot's randomness is forked from the run's seed with a fixed stream id.
+// Each slot's randomness is forked from the run's seed with a fixed stream id (stream_id).
 //
 // Not guaranteed: the same bits across CPUs/compilers for the trigonometry in the IK (the
 // same build gives the same bits for every block size, which is what is tested).
@@ -85,6 +70,7 @@
 #include "../gaze/aversion_policy.hpp"
 #include "../gaze/net_aversion.hpp"
 #include "components.hpp"
+#include "contract.hpp"
 #include "placeholders.hpp"
 #include "rhythm_slot.hpp"
 #include "slots.hpp"
@@ -112,7 +98,7 @@ struct takes_stream_tags<S, std::void_t<decltype(std::declval<S&>().append_tags(
 /// through gaze::net_aversion_policy; models::rhythm_v1 with its calibrated gain, speech events
 /// and drift through pipeline::net_rhythm; docs/models.md), the S3 planner with the minimum
 /// bout durations calibrated for aversion_v1 (gaze::dwell_state_machine) and the gaze controller.
-/// pipeline/placeholders.hpp keeps small stand-ins for custom configs.
+/// Compose from it with default_config::with<slot::NAME<...>...> (pipeline/contract.hpp).
 struct default_config {
   static constexpr std::size_t max_agents = 4;
   static constexpr std::size_t max_hotspots = 16;
@@ -126,7 +112,20 @@ struct default_config {
   using planner = s3_planner<Scene, gaze::dwell_state_machine<120, 90>>;
   using animator = s3_animator<>;                          // motion::gaze_controller: IK, motion, blinks, gestures
   using rhythm = net_rhythm<models::rhythm_v1>;            // trained network + teacher drift
+
+  /// This configuration with the named slots replaced (checked; pipeline/contract.hpp).
+  template <class... Slots>
+  using with = configure<default_config, Slots...>;
 };
+
+/// Random stream ids: each slot's rng is forked from the run's seed with its id (per-agent
+/// slots: id + agent index). Fixed: changing one changes every output.
+namespace stream_id {
+inline constexpr std::uint64_t aversion = 100;  ///< + agent
+inline constexpr std::uint64_t planner = 200;
+inline constexpr std::uint64_t animator = 300;  ///< + agent
+inline constexpr std::uint64_t rhythm = 400;    ///< + agent
+}  // namespace stream_id
 
 /// Result of process()/finish()/run(): a status and the number of frames written (each
 /// frame is agent_count() consecutive agent_frame values, frame-major).
@@ -136,10 +135,9 @@ struct process_result {
 };
 
 template <class Config = default_config>
-class pipeline {
+class pipeline : private checked_config<Config> {
  public:
   static constexpr std::size_t k_max_agents = Config::max_agents;
-  static_assert(k_max_agents >= 1 && k_max_agents <= 8, "max_agents must be in [1, 8]");
   using scene_type = gaze::scene<Config::max_agents, Config::max_hotspots, Config::max_hotspot_keys>;
   using features_type = typename Config::features;
   using feature_frame = typename features_type::frame_type;
@@ -181,7 +179,7 @@ class pipeline {
     release();
     m_ready = false;
     if (status s = scene.validate(); !ok(s)) return s;
-    if (scene.agents.size() > 8) return status::capacity_exceeded;
+    if (scene.agents.size() > k_max_agents) return status::capacity_exceeded;
     if (!(in.fps > 0.0 && in.fps <= 1000.0) || !std::isfinite(in.fps)) return status::invalid_argument;
     m_scene = scene;
     m_n = scene.agents.size();
@@ -225,17 +223,17 @@ class pipeline {
       m_features[a].reset();
       m_tracker[a].reset();
       m_tracker[a].set_sentences(m_sentences[a].view());
-      m_aversion[a].reset(root.fork(100 + a).next_u64());
+      m_aversion[a].reset(root.fork(stream_id::aversion + a).next_u64());
       if constexpr (k_rhythm_feeds_ahead)
-        m_rhythm[a].reset(root.fork(400 + a).next_u64());
+        m_rhythm[a].reset(root.fork(stream_id::rhythm + a).next_u64());
       else
         m_rhythm[a].reset();
       m_delay[a].clear();
       m_partner[a] = m_scene.default_partner(a);
     }
-    if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(200).next_u64()); !ok(s)) return s;
+    if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(stream_id::planner).next_u64()); !ok(s)) return s;
     for (std::size_t a = 0; a < m_n; ++a)
-      if (status s = m_animator[a].reset(m_scene.agents[a], a, m_tags.view(), root.fork(300 + a).next_u64()); !ok(s))
+      if (status s = m_animator[a].reset(m_scene.agents[a], a, m_tags.view(), root.fork(stream_id::animator + a).next_u64()); !ok(s))
         return s;
     m_samples = 0;
     m_pushed = 0;
@@ -248,6 +246,15 @@ class pipeline {
     m_ready = true;
     return status::ok;
   }
+
+  /// The slot objects (per agent; one planner for all). Slots keep their run-time parameters
+  /// in public members read by reset(): set them here before init(), which resets every slot
+  /// and keeps them (e.g. animator_slot(a).params, animator_slot(a).head_ik().weights).
+  features_type& features_slot(std::size_t a) noexcept { return m_features[a]; }
+  aversion_type& aversion_slot(std::size_t a) noexcept { return m_aversion[a]; }
+  planner_type& planner_slot() noexcept { return m_planner; }
+  animator_type& animator_slot(std::size_t a) noexcept { return m_animator[a]; }
+  rhythm_type& rhythm_slot(std::size_t a) noexcept { return m_rhythm[a]; }
 
   std::size_t agent_count() const noexcept { return m_n; }
   double fps() const noexcept { return m_fps; }
@@ -363,7 +370,7 @@ class pipeline {
     if (out.size() < frames_left() * m_n) return {status::capacity_exceeded, 0};
     begin_output(out, total);
     static constexpr float zeros[k_hop_samples] = {};
-    span<const float> zb[8];
+    span<const float> zb[k_max_agents];
     const std::size_t tracks = m_mode == audio_mode::mixed ? 1 : m_n;
     // Bounded: the slots' lookahead is at most k_latency_samples, so this many hops of
     // silence complete every frame (the guard only protects against a broken slot).
@@ -447,7 +454,7 @@ class pipeline {
 
   void release() noexcept {
     if (!m_alloc) return;
-    for (std::size_t a = 0; a < 8; ++a) {
+    for (std::size_t a = 0; a < k_max_agents; ++a) {
       m_words[a].free(*m_alloc);
       m_sentences[a].free(*m_alloc);
     }
@@ -646,9 +653,9 @@ class pipeline {
   audio_mode m_mode = audio_mode::per_agent;
   allocator* m_alloc = nullptr;
   bool m_ready = false, m_finished = false;
-  store<timed_word> m_words[8];
-  store<gaze::interval> m_sentences[8];
-  double m_sentence_open[8] = {};
+  store<timed_word> m_words[k_max_agents];
+  store<gaze::interval> m_sentences[k_max_agents];
+  double m_sentence_open[k_max_agents] = {};
   store<tag_span> m_tags;
   store<speech_span> m_speech;
 

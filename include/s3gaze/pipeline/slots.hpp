@@ -1,13 +1,16 @@
 // pipeline/slots.hpp: what the pipeline hands each slot and what it expects back, per agent
 // and per control tick (100 Hz, one tick per 10 ms feature hop). Core: no allocation.
 //
-// A slot is a type named in the pipeline's config (pipeline/pipeline.hpp). The pipeline
-// calls, for every tick j (time t = j * 0.01 s), in this order:
-//   features[a].push()/pull()            -> feature frame of agent a for tick j
-//   aversion[a].step(aversion_input)     -> p_avert of agent a
-//   planner.step(planner_input)          -> gaze_decision per agent
-//   rhythm[a].step(...)                  -> rhythmic head offsets
-//   animator[a].step(animator_input)     -> head and eye angles, blinks, gestures
+// A slot is a type named in the pipeline's config; the members each slot must have are the
+// contract of pipeline/contract.hpp. For every tick j (time t = j * 0.01 s) the pipeline calls,
+// in this order (stage 1 per feature frame, stage 2 when the turn trackers release tick j):
+//   features[a].push() / pull()           -> the feature frame of agent a
+//   turn_tracker[a].push(own, partner)    -> gaze::turn_timing of agent a
+//   rhythm[a].push_ahead(frame)           (rhythm slots with a lookahead only)
+//   aversion[a](x)                        -> p_avert of agent a (x: gaze/aversion_features.hpp)
+//   planner.step(planner_input, out)      -> a gaze_decision per agent
+//   rhythm[a].step(frame, head_offset)    -> rhythmic head offsets (animator_input::head_offset)
+//   animator[a].step(animator_input, agent_pose&) -> head and eye angles, blink
 // Each slot keeps its own state and randomness (an s3gaze::rng forked from the run's seed
 // with a fixed stream id), so the same inputs and seed give the same bits however the audio
 // is split into blocks.
