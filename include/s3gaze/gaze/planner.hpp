@@ -1,8 +1,8 @@
 // gaze/planner.hpp: the look-at-point planner of S3 (paper §5.1–5.3, §5.6, §5.8).
 //
 // Speech decides WHEN a character looks away from its partner (p_avert per agent and
-// frame, from the aversion network or gaze::placeholder_aversion_policy, through the state
-// machine), the scene decides WHERE (target walk over hotspots, other agents and ambient
+// frame, from the aversion network (gaze::net_aversion_policy) or any aversion policy, through
+// the state machine), the scene decides WHERE (target walk over hotspots, other agents and ambient
 // points), and the script's tags override both.
 //
 // Input per frame (100 Hz, frame n at t = n / 100 s): for every agent its p_avert and its
@@ -50,6 +50,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
 #include "../core/math.hpp"
 #include "../core/rng.hpp"
@@ -88,8 +90,9 @@ struct planner_params {
   ambient_targets ambient;
 };
 
-/// What one agent does at one frame.
-struct agent_frame {
+/// What one agent's gaze does at one frame (the planner's output per agent; the pipeline's
+/// animation frame is pipeline::agent_frame).
+struct agent_gaze {
   std::uint8_t state = 0;    ///< 0 focus (on the partner), 1 averted (anything else)
   float p_avert = 0.0f;      ///< as given (before the style remap)
   target_kind kind = target_kind::focus;
@@ -111,8 +114,25 @@ struct gaze_target {
   fixed_name name;  ///< agent or hotspot name, or "ambient-up|down|left|right"
 };
 
+namespace detail {
+template <class M, class = void>
+struct is_state_machine : std::false_type {};
+template <class M>
+struct is_state_machine<M, std::void_t<decltype(std::declval<M&>().reset()), decltype(std::declval<M&>().step(0.5f)),
+                                       decltype(std::declval<M&>().force(true, 0.5f)),
+                                       decltype(std::declval<const M&>().averted())>>
+    : std::integral_constant<bool, std::is_convertible<decltype(std::declval<M&>().step(0.5f)), bool>::value &&
+                                       noexcept(std::declval<M&>().reset()) && noexcept(std::declval<M&>().step(0.5f)) &&
+                                       noexcept(std::declval<M&>().force(true, 0.5f))> {};
+}  // namespace detail
+
 template <class Config = planner_defaults>
 class planner {
+  static_assert(detail::is_state_machine<typename Config::state_machine>::value,
+                "state_machine: needs `void reset() noexcept`, `bool step(float p) noexcept` (true = averted), "
+                "`void force(bool averted, float p) noexcept` and `bool averted() const noexcept` "
+                "(pipeline/contract.hpp)");
+
  public:
   static constexpr std::size_t k_max_agents = Config::max_agents;
   static constexpr std::size_t k_max_hotspots = Config::max_hotspots;
@@ -128,7 +148,7 @@ class planner {
   struct output {
     std::int64_t frame = 0;
     double t_s = 0.0;
-    agent_frame agents[k_max_agents];
+    agent_gaze agents[k_max_agents];
   };
 
   planner() noexcept = default;
@@ -188,7 +208,18 @@ class planner {
     bool partner_changed = false;
   };
 
+  // What the rules chose for an agent at a frame (agent / hotspot for look_at).
+  struct choice {
+    target_kind mode = target_kind::focus;
+    int agent = -1, hotspot = -1;
+  };
   void process(std::size_t a, const input& in, output& out) noexcept;
+  static float style_remap(float p, float frequency) noexcept;
+  bool override_rules(std::size_t a, const active_tags& tags, double t, choice& c) noexcept;
+  target_kind conversation_rules(std::size_t a, float pe, target_kind prev_mode) noexcept;
+  bool choose_target(std::size_t a, const choice& c, target_kind prev_mode, int prev_ta, int prev_th,
+                     const active_tags& tags, double t) noexcept;
+  void write_output(std::size_t a, float p, bool new_target, const vec3& pt, output& out) const noexcept;
   vec3 focus_point(std::size_t a) const noexcept;
   vec3 current_point(std::size_t a, double t) const noexcept;
   void begin_walk_step(std::size_t a, const active_tags& tags, double t) noexcept;

@@ -8,8 +8,8 @@
 //   s3_animator<Settings>   motion::gaze_controller (minimum-jerk eye and head sub-movements,
 //                           head contribution IK, vergence, VOR, microsaccades, blinks,
 //                           gestures from nod/shake/tilt/eye-roll/look-up tags)
-// The aversion slot takes a gaze aversion policy directly (reset(seed), operator()(const
-// float* features134)); the turn-timing slot a gaze::turn_tracker<L>.
+// The aversion slot takes a gaze aversion policy directly (gaze::net_aversion_policy), the
+// turn-timing slot a gaze::turn_tracker<L>. What every slot must provide: pipeline/contract.hpp.
 #pragma once
 
 #include <cstddef>
@@ -81,7 +81,7 @@ class s3_planner {
       return;
     }
     for (std::size_t a = 0; a < m_n; ++a) {
-      const gaze::agent_frame& g = m_out.agents[a];
+      const gaze::agent_gaze& g = m_out.agents[a];
       gaze_decision& d = out[a];
       d.look_at = g.point;
       d.state = g.state;

@@ -71,7 +71,6 @@
 #include "../gaze/net_aversion.hpp"
 #include "components.hpp"
 #include "contract.hpp"
-#include "placeholders.hpp"
 #include "rhythm_slot.hpp"
 #include "slots.hpp"
 

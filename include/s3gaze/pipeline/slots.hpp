@@ -57,13 +57,6 @@ struct planner_input {
   bool speaking[MaxAgents] = {};
 };
 
-/// Input of the IK slot for one agent.
-struct ik_input {
-  const gaze::agent* agent;
-  vec3 look_at;
-  float head_offset[3];  ///< added to the head (pitch, yaw, roll): rhythm and gestures
-};
-
 /// Input of the animator slot (IK + motion: gaze target -> head, eyes, blinks) for one agent.
 struct animator_input {
   double t_s = 0.0;

@@ -156,86 +156,83 @@ void planner<Config>::begin_walk_step(std::size_t a, const active_tags& tags, do
 }
 
 template <class Config>
-void planner<Config>::process(std::size_t a, const input& in, output& out) noexcept {
+float planner<Config>::style_remap(float p, float f) noexcept {
+  if (f == 1.0f) return p;
+  if (!(f > 0.0f)) return 0.0f;
+  if (p >= 1.0f) return 1.0f;
+  return static_cast<float>(1.0 - det_pow(1.0 - static_cast<double>(p), static_cast<double>(f)));
+}
+
+template <class Config>
+bool planner<Config>::override_rules(std::size_t a, const active_tags& tags, double t, choice& c) noexcept {
   agent_state& s = m_agents[a];
-  const agent& me = m_scene->agents[a];
-  const std::int64_t n = m_frame;
-  const double t = static_cast<double>(n) / m_params.frame_rate_hz;
-  const active_tags tags = tags_at(m_tags, static_cast<int>(a), t);
-
-  float p = in.p_avert[a];
-  if (!(p >= 0.0f)) p = 0.0f;  // also NaN
-  if (p > 1.0f) p = 1.0f;
-  const float f = me.style.aversion_frequency;
-  float pe;
-  if (f == 1.0f) pe = p;
-  else if (!(f > 0.0f)) pe = 0.0f;
-  else if (p >= 1.0f) pe = 1.0f;
-  else pe = static_cast<float>(1.0 - det_pow(1.0 - static_cast<double>(p), static_cast<double>(f)));
-
-  const target_kind prev_mode = s.mode;
-  const int prev_ta = s.tgt_agent, prev_th = s.tgt_hotspot;
-  target_kind mode = target_kind::focus;
-  bool override_now = true;
-  int ta = -1, th = -1;
-
-  if (tags.look_hotspot >= 0 || tags.look_agent >= 0) {
-    mode = target_kind::look_at;
-    th = tags.look_hotspot;
-    ta = tags.look_hotspot >= 0 ? -1 : tags.look_agent;
+  if (tags.look_hotspot >= 0 || tags.look_agent >= 0) {  // rule 1
+    c.mode = target_kind::look_at;
+    c.hotspot = tags.look_hotspot;
+    c.agent = tags.look_hotspot >= 0 ? -1 : tags.look_agent;
     s.capture_hotspot = -1;
-  } else if (tags.no_aversion) {
-    mode = target_kind::focus;
-  } else if (tags.aversion) {
-    mode = target_kind::avert;
-  } else {
-    const float tau = m_params.capture_tau;
-    if (s.capture_hotspot >= 0 &&
-        (t >= s.capture_until_s || !(m_sal[static_cast<std::size_t>(s.capture_hotspot)] > tau)))
-      s.capture_hotspot = -1;
-    int best = -1;
-    float best_s = -1.0f;
-    for (std::size_t h = 0; h < m_scene->hotspots.size(); ++h) {
-      if (!m_jump[h] || !(m_sal[h] > best_s)) continue;
-      if (opposite(a, tags, m_scene->hotspots[h].position_at(t))) continue;
-      best = static_cast<int>(h);
-      best_s = m_sal[h];
-    }
-    if (best >= 0 && best != s.capture_hotspot) {
-      s.capture_hotspot = best;
-      s.capture_until_s = t + m_params.capture_hold_s;
-    }
-    if (s.capture_hotspot >= 0) {
-      mode = target_kind::look_at;
-      th = s.capture_hotspot;
-    } else {
-      override_now = false;
-    }
+    return true;
   }
-
-  if (!override_now) {
-    if (s.overridden) s.sm.force(pe > 0.5f, pe);  // resume after an override at the current p'
-    bool mutual = false;
-    if (!s.speaking && prev_mode == target_kind::avert && s.partner >= 0) {
-      const agent_state& sp = m_agents[static_cast<std::size_t>(s.partner)];
-      const std::int64_t react =
-          static_cast<std::int64_t>(m_params.mutual_reaction_s * m_params.frame_rate_hz + 0.5);
-      mutual = sp.speaking && sp.mode == target_kind::focus && sp.partner == static_cast<int>(a) &&
-               sp.focus_partner_since > s.aversion_start && n - sp.focus_partner_since >= react;
-    }
-    if (s.partner_changed || mutual) {
-      s.sm.force(false, pe);
-      mode = target_kind::focus;
-    } else if (s.overridden) {
-      mode = s.sm.averted() ? target_kind::avert : target_kind::focus;
-    } else {
-      mode = s.sm.step(pe) ? target_kind::avert : target_kind::focus;
-    }
+  if (tags.no_aversion) {  // rule 2
+    c.mode = target_kind::focus;
+    return true;
   }
+  if (tags.aversion) {
+    c.mode = target_kind::avert;
+    return true;
+  }
+  // rule 3: scene capture
+  const float tau = m_params.capture_tau;
+  if (s.capture_hotspot >= 0 &&
+      (t >= s.capture_until_s || !(m_sal[static_cast<std::size_t>(s.capture_hotspot)] > tau)))
+    s.capture_hotspot = -1;
+  int best = -1;
+  float best_s = -1.0f;
+  for (std::size_t h = 0; h < m_scene->hotspots.size(); ++h) {
+    if (!m_jump[h] || !(m_sal[h] > best_s)) continue;
+    if (opposite(a, tags, m_scene->hotspots[h].position_at(t))) continue;
+    best = static_cast<int>(h);
+    best_s = m_sal[h];
+  }
+  if (best >= 0 && best != s.capture_hotspot) {
+    s.capture_hotspot = best;
+    s.capture_until_s = t + m_params.capture_hold_s;
+  }
+  if (s.capture_hotspot >= 0) {
+    c.mode = target_kind::look_at;
+    c.hotspot = s.capture_hotspot;
+    return true;
+  }
+  return false;
+}
 
+template <class Config>
+target_kind planner<Config>::conversation_rules(std::size_t a, float pe, target_kind prev_mode) noexcept {
+  agent_state& s = m_agents[a];
+  if (s.overridden) s.sm.force(pe > 0.5f, pe);  // resume after an override at the current p'
+  bool mutual = false;  // rule 5
+  if (!s.speaking && prev_mode == target_kind::avert && s.partner >= 0) {
+    const agent_state& sp = m_agents[static_cast<std::size_t>(s.partner)];
+    const std::int64_t react = static_cast<std::int64_t>(m_params.mutual_reaction_s * m_params.frame_rate_hz + 0.5);
+    mutual = sp.speaking && sp.mode == target_kind::focus && sp.partner == static_cast<int>(a) &&
+             sp.focus_partner_since > s.aversion_start && m_frame - sp.focus_partner_since >= react;
+  }
+  if (s.partner_changed || mutual) {  // rules 4, 5
+    s.sm.force(false, pe);
+    return target_kind::focus;
+  }
+  if (s.overridden) return s.sm.averted() ? target_kind::avert : target_kind::focus;
+  return s.sm.step(pe) ? target_kind::avert : target_kind::focus;  // rule 6
+}
+
+template <class Config>
+bool planner<Config>::choose_target(std::size_t a, const choice& c, target_kind prev_mode, int prev_ta, int prev_th,
+                                    const active_tags& tags, double t) noexcept {
+  agent_state& s = m_agents[a];
+  const std::int64_t n = m_frame;
   bool new_target = false;
-  s.mode = mode;
-  if (mode == target_kind::focus) {
+  s.mode = c.mode;
+  if (c.mode == target_kind::focus) {
     const bool fresh = prev_mode != target_kind::focus || prev_ta != s.partner || s.partner_changed;
     s.tgt_agent = s.partner;
     s.tgt_hotspot = -1;
@@ -253,7 +250,7 @@ void planner<Config>::process(std::size_t a, const input& in, output& out) noexc
     }
   } else {
     s.focus_partner_since = -1;
-    if (mode == target_kind::avert) {
+    if (c.mode == target_kind::avert) {
       if (prev_mode != target_kind::avert) s.aversion_start = n;
       const bool leave = prev_mode != target_kind::avert || t >= s.fixation_end_s ||
                          opposite(a, tags, current_point(a, t));
@@ -262,28 +259,55 @@ void planner<Config>::process(std::size_t a, const input& in, output& out) noexc
         new_target = true;
       }
     } else {  // look_at
-      s.tgt_agent = ta;
-      s.tgt_hotspot = th;
-      new_target = prev_mode != target_kind::look_at || prev_ta != ta || prev_th != th;
+      s.tgt_agent = c.agent;
+      s.tgt_hotspot = c.hotspot;
+      new_target = prev_mode != target_kind::look_at || prev_ta != c.agent || prev_th != c.hotspot;
     }
   }
-  s.overridden = override_now;
-  const vec3 pt = current_point(a, t);
-  s.last_point = pt;
+  return new_target;
+}
 
-  agent_frame& o = out.agents[a];
+template <class Config>
+void planner<Config>::write_output(std::size_t a, float p, bool new_target, const vec3& pt, output& out) const noexcept {
+  const agent_state& s = m_agents[a];
+  agent_gaze& o = out.agents[a];
   o.p_avert = p;
-  o.kind = mode;
+  o.kind = s.mode;
   o.partner = s.partner;
   o.target_agent = s.tgt_agent;
   o.target_hotspot = s.tgt_hotspot;
   o.ambient_direction = s.amb_dir;
   o.point = pt;
   o.new_target = new_target;
-  o.state = (mode == target_kind::focus ||
-             (mode == target_kind::look_at && s.tgt_agent >= 0 && s.tgt_agent == s.partner))
+  o.state = (s.mode == target_kind::focus ||
+             (s.mode == target_kind::look_at && s.tgt_agent >= 0 && s.tgt_agent == s.partner))
                 ? 0
                 : 1;
+}
+
+// One agent at frame m_frame: the style remap of p, the override rules 1-3, else the
+// conversation rules 4-6 (state machine), then the target of the chosen mode.
+template <class Config>
+void planner<Config>::process(std::size_t a, const input& in, output& out) noexcept {
+  agent_state& s = m_agents[a];
+  const double t = static_cast<double>(m_frame) / m_params.frame_rate_hz;
+  const active_tags tags = tags_at(m_tags, static_cast<int>(a), t);
+
+  float p = in.p_avert[a];
+  if (!(p >= 0.0f)) p = 0.0f;  // also NaN
+  if (p > 1.0f) p = 1.0f;
+  const float pe = style_remap(p, m_scene->agents[a].style.aversion_frequency);
+
+  const target_kind prev_mode = s.mode;
+  const int prev_ta = s.tgt_agent, prev_th = s.tgt_hotspot;
+  choice c;
+  const bool override_now = override_rules(a, tags, t, c);
+  if (!override_now) c.mode = conversation_rules(a, pe, prev_mode);
+  const bool new_target = choose_target(a, c, prev_mode, prev_ta, prev_th, tags, t);
+  s.overridden = override_now;
+  const vec3 pt = current_point(a, t);
+  s.last_point = pt;
+  write_output(a, p, new_target, pt, out);
 }
 
 template <class Config>
@@ -340,7 +364,7 @@ status planner<Config>::step(const input& in, output& out) noexcept {
     if (m_agents[a].speaking) process(a, in, out);
   for (std::size_t a = 0; a < na; ++a)
     if (!m_agents[a].speaking) process(a, in, out);
-  for (std::size_t a = na; a < k_max_agents; ++a) out.agents[a] = agent_frame{};
+  for (std::size_t a = na; a < k_max_agents; ++a) out.agents[a] = agent_gaze{};
   for (std::size_t h = 0; h < m_scene->hotspots.size(); ++h) m_sal_prev[h] = m_sal[h];
   ++m_frame;
   return status::ok;
@@ -349,7 +373,7 @@ status planner<Config>::step(const input& in, output& out) noexcept {
 template <class Config>
 gaze_target planner<Config>::target_of(const output& o, std::size_t a) const noexcept {
   gaze_target g;
-  const agent_frame& f = o.agents[a];
+  const agent_gaze& f = o.agents[a];
   g.t_s = o.t_s;
   g.point = f.point;
   g.kind = f.kind;
