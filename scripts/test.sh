@@ -44,8 +44,9 @@ for s in "${stages[@]}"; do
       cmake --build --preset asan -j"$jobs"
       stamp "ASan+UBSan tests"
       # The packaging test (a consumer project built and installed with the default flags) and
-      # the viewer's browser tests run no sanitized code: the release stage runs them.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): "
+      # the viewer's browser tests run no sanitized code, nor do the compile-only checks of the
+      # configuration contract: the release stage runs them.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail): "
       ;;
     fuzz)
       stamp "fuzz (short runs)"

@@ -18,7 +18,7 @@ endif()
 set(S3GAZE_TEST_AREAS "" CACHE STRING "Only build these test folders (empty = all)")
 file(GLOB _entries RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area IN LISTS _entries)
-  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area} OR area MATCHES "^(support|data|consumer|fuzz|embedded|assert_modes)$")
+  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area} OR area MATCHES "^(support|data|consumer|fuzz|embedded|assert_modes|compile_fail)$")
     continue()
   endif()
   if(S3GAZE_TEST_AREAS AND NOT area IN_LIST S3GAZE_TEST_AREAS)
@@ -69,3 +69,17 @@ foreach(mode none handler abort)
   endif()
   set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
 endforeach()
+
+# Compile-only checks of the configuration contract, GCC and Clang (tests/compile_fail/).
+if(NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/compile_checks.cmake)
+endif()
+
+# examples/custom_policy.cpp swaps an aversion policy, a state machine and a head-contribution
+# IK on the full pipeline and checks what each swap changes (exits 1 when a check fails).
+if(TARGET example_custom_policy)
+  add_test(NAME "pipeline: example_custom_policy (three slot swaps on the full animator)"
+    COMMAND example_custom_policy ${PROJECT_SOURCE_DIR}/examples/data/demo/scene.json)
+  set_tests_properties("pipeline: example_custom_policy (three slot swaps on the full animator)"
+    PROPERTIES LABELS pipeline TIMEOUT 600)
+endif()
