@@ -5,11 +5,14 @@
 //   1. aversion policy   a character who never looks away       -> state 0 in every frame
 //   2. state machine     p' > 0.5 each frame, no hysteresis/dwell -> the state follows p_avert
 //   3. head-contribution IK: the head takes the whole gaze shift  -> eyes centred in the head
-// The script's tags are dropped (a <look-at> or <aversion> tag overrides any policy).
+//                        once the head has arrived
+// The script's tags are dropped (a <look-at> or <aversion> tag overrides any policy); the IK
+// swap is run with the first character turned 40 degrees away from its partner.
 //   example_custom_policy examples/data/demo/scene.json
 // Exit 0 when every check holds, 1 when one fails, 2 on bad input. CTest runs it.
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include <s3gaze/io/pipeline_inputs.hpp>
@@ -36,7 +39,9 @@ struct threshold_machine {
 
 // 3. A head-contribution IK (slot `head_ik`, inside the gaze controller): the most probable
 // head angle is the gaze direction itself, with all the weight on it (w_p = 1, w_h = w_e = 0),
-// so the head turns all the way and the eyes stay near the centre of the head.
+// so the head turns all the way and the eyes end near the centre of the head (what is left:
+// vergence, the eyes' offset from the head's pivot, microsaccades, and holding the target while
+// the rhythmic head moves; the eyes still lead every shift, the head follows in 0.6 s or more).
 struct gaze_is_head_policy {
   using params_type = ik::head_policy_params;
   static ik::yaw_pitch most_probable(const ik::yaw_pitch& gaze, ik::gaze_kind, const params_type&) noexcept {
@@ -51,8 +56,10 @@ using never_config = sp::default_config::with<sp::slot::aversion<never_avert>>;
 using threshold_config = sp::default_config::with<sp::slot::state_machine<threshold_machine>>;
 using head_only_config = sp::default_config::with<sp::slot::head_ik<head_only_ik>>;
 
+// Animates SCENE at 100 fps without its tags; turn_deg turns the first agent's body about the
+// vertical (positive: to its left), away from its partner.
 template <class Config>
-bool animate(const char* scene, s3gaze::io::animation& out) {
+bool animate_with(const char* scene, s3gaze::io::animation& out, double turn_deg = 0.0) {
   using pipe_t = sp::pipeline<Config>;
   auto job = s3gaze::io::load_pipeline_job<pipe_t>(scene);
   if (!job) {
@@ -60,6 +67,12 @@ bool animate(const char* scene, s3gaze::io::animation& out) {
     return false;
   }
   job->tags.clear();
+  if (turn_deg != 0.0) {
+    s3gaze::vec3& f = job->scene.scene.agents[0].facing;
+    const float c = static_cast<float>(std::cos(s3gaze::deg2rad(turn_deg)));
+    const float s = static_cast<float>(std::sin(s3gaze::deg2rad(turn_deg)));
+    f = s3gaze::vec3(c * f.x() + s * f.z(), f.y(), -s * f.x() + c * f.z());
+  }
   s3gaze::io::animate_options opt;
   opt.fps = 100.0;  // one frame per planner tick: frames are the ticks, not interpolations
   auto anim = s3gaze::io::animate(*job, opt);
@@ -73,12 +86,39 @@ bool animate(const char* scene, s3gaze::io::animation& out) {
 
 struct summary {
   std::size_t frames = 0, averted = 0, follows_p = 0, changes = 0;
-  double eye_deg = 0.0, head_deg = 0.0;  // mean |eye-in-head| and |head| angle, degrees
 };
+
+// The first agent once its head has arrived: frames whose look-at point has not changed for
+// the last second. Means in degrees of |conjugate eye yaw| (both eyes' yaw in the head,
+// averaged, so vergence cancels) and |head yaw|.
+struct settled {
+  std::size_t frames = 0;
+  double eye_deg = 0.0, head_deg = 0.0;
+};
+
+settled settle(const s3gaze::io::animation& a) {
+  settled s;
+  const auto& fr = a.agents[0].frames;
+  std::size_t still = 0;
+  for (std::size_t k = 1; k < fr.size(); ++k) {
+    const bool same = fr[k].look_at[0] == fr[k - 1].look_at[0] && fr[k].look_at[1] == fr[k - 1].look_at[1] &&
+                      fr[k].look_at[2] == fr[k - 1].look_at[2];
+    still = same ? still + 1 : 0;
+    if (still < 100) continue;
+    ++s.frames;
+    s.eye_deg += std::fabs(0.5 * (fr[k].eye_left[1] + fr[k].eye_right[1]));
+    s.head_deg += std::fabs(fr[k].head[1]);
+  }
+  const double deg = 180.0 / 3.14159265358979323846;
+  if (s.frames) {
+    s.eye_deg *= deg / static_cast<double>(s.frames);
+    s.head_deg *= deg / static_cast<double>(s.frames);
+  }
+  return s;
+}
 
 summary summarise(const s3gaze::io::animation& a) {
   summary s;
-  double eye = 0.0, head = 0.0;
   for (const auto& track : a.agents) {
     for (std::size_t k = 0; k < track.frames.size(); ++k) {
       const sp::agent_frame& f = track.frames[k];
@@ -86,13 +126,8 @@ summary summarise(const s3gaze::io::animation& a) {
       s.averted += f.state != 0;
       s.follows_p += (f.state != 0) == (f.p_avert > 0.5f);
       if (k > 0 && f.state != track.frames[k - 1].state) ++s.changes;
-      eye += std::hypot(f.eye_left[0], f.eye_left[1]);
-      head += std::hypot(f.head[0], f.head[1]);
     }
   }
-  const double deg = 180.0 / 3.14159265358979323846;
-  s.eye_deg = s.frames ? eye / s.frames * deg : 0.0;
-  s.head_deg = s.frames ? head / s.frames * deg : 0.0;
   return s;
 }
 
@@ -107,29 +142,36 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: example_custom_policy SCENE.json\n");
     return 2;
   }
-  s3gaze::io::animation base, never, threshold, head_only;
-  if (!animate<sp::default_config>(argv[1], base) || !animate<never_config>(argv[1], never) ||
-      !animate<threshold_config>(argv[1], threshold) || !animate<head_only_config>(argv[1], head_only))
+  // The IK swap is seen best on a character turned 40 degrees away from its partner: its gaze
+  // at the partner needs a 40-degree turn that the default IK shares between head and eyes.
+  s3gaze::io::animation base, never, threshold, turned, turned_head_only;
+  if (!animate_with<sp::default_config>(argv[1], base) || !animate_with<never_config>(argv[1], never) ||
+      !animate_with<threshold_config>(argv[1], threshold) ||
+      !animate_with<sp::default_config>(argv[1], turned, 40.0) ||
+      !animate_with<head_only_config>(argv[1], turned_head_only, 40.0))
     return 2;
-  const summary b = summarise(base), n = summarise(never), t = summarise(threshold), h = summarise(head_only);
+  const summary b = summarise(base), n = summarise(never), t = summarise(threshold);
   auto show = [](const char* name, const summary& s) {
-    std::printf("%-10s frames %zu  averted %5.1f%%  state == (p_avert > 0.5) %5.1f%%  state changes %zu  "
-                "mean |eye| %5.2f deg  mean |head| %5.2f deg\n",
-                name, s.frames, 100.0 * s.averted / s.frames, 100.0 * s.follows_p / s.frames, s.changes, s.eye_deg,
-                s.head_deg);
+    std::printf("%-10s frames %zu  averted %5.1f%%  state == (p_avert > 0.5) %5.1f%%  state changes %zu\n", name,
+                s.frames, 100.0 * s.averted / s.frames, 100.0 * s.follows_p / s.frames, s.changes);
   };
   show("default", b);
   show("never", n);
   show("threshold", t);
-  show("head-only", h);
-  check(b.frames > 0 && b.frames == n.frames && b.frames == t.frames && b.frames == h.frames,
-        "every configuration animates the same frames");
+  const settled d = settle(turned), h = settle(turned_head_only);
+  std::printf("turned 40 deg, head arrived (%zu / %zu frames): default IK mean |eye yaw| %5.2f deg, |head yaw| %5.2f "
+              "deg; head_only_ik %5.2f deg, %5.2f deg\n",
+              d.frames, h.frames, d.eye_deg, d.head_deg, h.eye_deg, h.head_deg);
+  check(b.frames > 0 && b.frames == n.frames && b.frames == t.frames, "every configuration animates the same frames");
   check(b.averted > 0, "the default looks away at times (so the swaps below have something to change)");
   check(n.averted == 0, "never_avert: state 0 (focus) in every frame");
   check(t.follows_p >= t.frames - t.frames / 100,
         "threshold_machine: the state is p_avert > 0.5 in at least 99% of the frames (forced frames aside)");
   check(t.changes > b.changes, "threshold_machine: more state changes than the default's dwell/hysteresis machine");
-  check(h.eye_deg < 0.5 * b.eye_deg, "head_only_ik: mean eye-in-head angle under half the default's");
-  check(h.head_deg > b.head_deg, "head_only_ik: the head turns more than with the default IK");
+  check(d.frames > 1000 && h.frames > 1000, "both turned runs hold a target for long stretches (so the next checks "
+                                           "have data)");
+  check(d.eye_deg > 10.0, "default IK: the eyes take a good part of the 40-degree turn (over 10 degrees)");
+  check(h.eye_deg < 3.0, "head_only_ik: the eyes are centred in the head once it has arrived (under 3 degrees)");
+  check(h.head_deg > d.head_deg + 10.0, "head_only_ik: the head turns over 10 degrees further than with the default");
   return failures == 0 ? 0 : 1;
 }
