@@ -3,6 +3,7 @@
 #include "../config.hpp"
 #include "../version.hpp"
 #include "allocator.hpp"
+#include "interval.hpp"
 #include "math.hpp"
 #include "ring_buffer.hpp"
 #include "rng.hpp"

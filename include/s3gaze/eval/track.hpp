@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "../core/interval.hpp"
+
 namespace s3gaze::eval {
 
 /// One tracker frame.
@@ -46,10 +48,7 @@ struct label_track {
   std::size_t size() const noexcept { return state.size(); }
 };
 
-/// A focus interval [start_s, end_s).
-struct interval {
-  double start_s = 0.0;
-  double end_s = 0.0;
-};
+/// A focus interval [start_s, end_s) (core/interval.hpp).
+using interval = s3gaze::interval;
 
 }  // namespace s3gaze::eval

@@ -35,6 +35,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "../core/interval.hpp"
 #include "../core/ring_buffer.hpp"
 #include "../core/span.hpp"
 #include "../core/status.hpp"
@@ -111,11 +112,8 @@ inline status assemble_aversion_features(const Frame& own, const Frame& partner,
   return status::ok;
 }
 
-/// A time interval [start_s, end_s).
-struct interval {
-  double start_s = 0.0;
-  double end_s = 0.0;
-};
+/// A time interval [start_s, end_s) (core/interval.hpp).
+using interval = s3gaze::interval;
 
 /// Causal-with-lookahead turn timing of ONE agent (the agent's own flag; the partner flag
 /// is copied through with the same delay). Allocation-free; push one frame at a time.
