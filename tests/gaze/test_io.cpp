@@ -1,11 +1,19 @@
-// Scene / transcript / script readers and the script aligner.
+// Scene / transcript / script readers, the script aligner, and the one-call io::animate.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "s3gaze/core/rng.hpp"
+#include "s3gaze/io/pipeline_inputs.hpp"
 #include "s3gaze/io/scene.hpp"
 #include "s3gaze/io/script.hpp"
 #include "s3gaze/io/whisper.hpp"
@@ -331,19 +339,141 @@ TEST_CASE("alignment without a transcript uses voice-activity segments", "[gaze]
   // line 2 of alice on segment 2: "three four" spread by length (6 and 5 characters)
   REQUIRE((*tags)[0].start_s == Approx(5.0));
   REQUIRE((*tags)[0].end_s == Approx(5.0 + 6.0 / 11.0));
-  // counts disagree: character share over concatenated speech time
+  // more segments than lines: the shortest pause (5.5 .. 7.0) is bridged, line 2 on 5.0 .. 7.5
   sp[0].vad = {{1.0, 2.0}, {5.0, 5.5}, {7.0, 7.5}};
   tags = io::align_script(*ps, sp);
   REQUIRE(tags.ok());
+  REQUIRE((*tags)[0].start_s == Approx(5.0));
+  REQUIRE((*tags)[0].end_s == Approx(5.0 + 2.5 * 6.0 / 11.0));
+  // fewer segments than lines: character share over the concatenated speech time
+  sp[0].vad = {{1.0, 2.0}};
+  tags = io::align_script(*ps, sp);
+  REQUIRE(tags.ok());
   const double total_chars = 4 + 4 + 6 + 5;  // "one " "two " "three " "four "
-  const double f0 = 8.0 / total_chars, f1 = 14.0 / total_chars;  // of 2 s of speech
-  auto at = [](double f) {
-    double w = f * 2.0;
-    if (w <= 1.0) return 1.0 + w;
-    w -= 1.0;
-    if (w <= 0.5) return 5.0 + w;
-    return 7.0 + (w - 0.5);
-  };
-  REQUIRE((*tags)[0].start_s == Approx(at(f0)));
-  REQUIRE((*tags)[0].end_s == Approx(at(f1)));
+  REQUIRE((*tags)[0].start_s == Approx(1.0 + 8.0 / total_chars));
+  REQUIRE((*tags)[0].end_s == Approx(1.0 + 14.0 / total_chars));
+}
+
+TEST_CASE("<tag/> with no open tag: an instantaneous gesture at the next word", "[gaze][io][script]") {
+  auto sc = io::parse_scene<scene_t>(k_two, "s.json");
+  REQUIRE(sc.ok());
+  auto ps = io::parse_script("alice: yes <nod/>indeed, <nod>quite</nod> <shake amp=5/>no\n", sc->scene, "d.txt");
+  INFO((ps ? std::string() : ps.err().message()));
+  REQUIRE(ps.ok());
+  REQUIRE(ps->tags.size() == 3);
+  CHECK(ps->tags[0].kind == gaze::tag_kind::nod);
+  CHECK(ps->tags[0].first_word == 1);  // at "indeed,"
+  CHECK(ps->tags[0].end_word == 1);    // encloses no word: a point
+  CHECK(ps->tags[1].first_word == 2);
+  CHECK(ps->tags[1].end_word == 3);
+  CHECK(ps->tags[2].kind == gaze::tag_kind::shake);
+  REQUIRE(ps->tags[2].attributes.size() == 1);
+  CHECK(ps->tags[2].first_word == 3);
+  CHECK(ps->tags[2].end_word == 3);
+  // <tag/> still closes an open <tag> of the speaker
+  ps = io::parse_script("alice: <nod>yes indeed<nod/> so\n", sc->scene, "d.txt");
+  REQUIRE(ps.ok());
+  REQUIRE(ps->tags.size() == 1);
+  CHECK(ps->tags[0].end_word == 2);
+  // a gaze tag's <tag/> with nothing open is still an error naming the speaker
+  ps = io::parse_script("alice: yes <avert-up/>indeed\n", sc->scene, "d.txt");
+  REQUIRE_FALSE(ps.ok());
+  CHECK(ps.err().where == "line 1, column 12");
+  CHECK(contains(ps.err().problem, "of alice"));
+  // timed: the point sits at the start of its word
+  std::vector<io::agent_speech> sp(2);
+  sp[0].words = {{"yes", 1.0, 1.2}, {"indeed", 1.3, 1.8}, {"quite", 2.0, 2.4}, {"no", 2.6, 2.9}};
+  auto ps2 = io::parse_script("alice: yes <nod/>indeed quite no\n", sc->scene, "d.txt");
+  REQUIRE(ps2.ok());
+  auto tags = io::align_script(*ps2, sp);
+  REQUIRE(tags.ok());
+  REQUIRE(tags->size() == 1);
+  CHECK((*tags)[0].start_s == Approx(1.3));
+  CHECK((*tags)[0].end_s == Approx(1.3));
+}
+
+TEST_CASE("no transcript: the script is laid on each agent's own voice activity", "[gaze][io][align][vad]") {
+  namespace fs = std::filesystem;
+  using pipe_t = pipeline::pipeline<>;
+  const std::string demo = std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo/";
+  auto with = io::load_pipeline_job<pipe_t>(demo + "scene.json");
+  INFO((with ? std::string() : with.err().message()));
+  REQUIRE(with.ok());
+  REQUIRE(with->tags.size() == 4);
+  // The same scene without transcripts, written beside the demo's media (absolute paths).
+  auto j = nlohmann::json::parse(std::ifstream(demo + "scene.json"));
+  j["script"] = demo + "script.txt";
+  for (auto& a : j["agents"]) {
+    a.erase("transcript");
+    a["audio"] = demo + a["audio"].get<std::string>();
+  }
+  const fs::path dir = fs::temp_directory_path() / ("s3gaze_io_vad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "scene.json") << j.dump();
+  auto without = io::load_pipeline_job<pipe_t>((dir / "scene.json").string());
+  fs::remove_all(dir);
+  INFO((without ? std::string() : without.err().message()));
+  REQUIRE(without.ok());
+  REQUIRE(without->tags.size() == 4);
+  // Each agent's voice activity: the front end's VAD over its track, 4 and 5 script lines.
+  const auto va = io::voice_activity_segments<pipe_t>(without->tracks[0]);
+  const auto vb = io::voice_activity_segments<pipe_t>(without->tracks[1]);
+  CHECK(va.size() >= 3);
+  CHECK(vb.size() >= 3);
+  for (std::size_t i = 0; i < 4; ++i) {
+    CAPTURE(i, (*with).tags[i].start_s, (*without).tags[i].start_s);
+    const auto& t = without->tags[i];
+    const auto& vad = t.agent == 0 ? va : vb;
+    bool inside = false;
+    for (const auto& s : vad) inside = inside || (t.start_s >= s.start_s - 1e-9 && t.start_s <= s.end_s + 1e-9);
+    CHECK(inside);  // placed on the agent's own speech
+    // and close to where the transcript puts it (lines match VAD segments or share speech time)
+    CHECK(std::fabs(t.start_s - with->tags[i].start_s) < 1.5);
+    CHECK(t.agent == with->tags[i].agent);
+  }
+}
+
+TEST_CASE("io::animate(scene path) in one call; init()/run() say what is wrong", "[gaze][io][api]") {
+  using pipe_t = pipeline::pipeline<>;
+  const std::string demo = std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo/";
+  auto anim = io::animate(demo + "scene_mix.json");
+  INFO((anim ? std::string() : anim.err().message()));
+  REQUIRE(anim.ok());
+  CHECK(anim->agents.size() == 2);
+  CHECK(anim->frame_count == 906);
+  CHECK_FALSE(io::animate(demo + "no_such_scene.json").ok());
+  // The README's old snippet: a mixed job run without in.mode and in.speech.
+  auto job = io::load_pipeline_job<pipe_t>(demo + "scene_mix.json");
+  REQUIRE(job.ok());
+  REQUIRE(job->mode == pipeline::audio_mode::mixed);
+  auto p = std::make_unique<pipe_t>();
+  pipeline::run_inputs in;
+  in.fps = 30;
+  REQUIRE(p->init(job->scene.scene, in) == status::ok);
+  CHECK(std::string(p->problem()).empty());
+  std::vector<span<const float>> one{span<const float>(job->tracks[0].data(), job->samples)};
+  std::vector<pipeline::agent_frame> frames(p->frame_count(job->samples) * 2);
+  auto r = p->run(span<const span<const float>>(one.data(), 1), frames);
+  CHECK(r.st == status::invalid_argument);
+  CHECK(std::string(p->problem()) ==
+        "run(): expected 2 tracks, one per agent (run_inputs::mode is per_agent), got 1 (a mix needs in.mode = "
+        "audio_mode::mixed and in.speech)");
+  // mixed mode with two tracks
+  in.mode = job->mode;
+  in.speech = job->speech;
+  REQUIRE(p->init(job->scene.scene, in) == status::ok);
+  std::vector<span<const float>> two{one[0], one[0]};
+  r = p->run(span<const span<const float>>(two.data(), 2), frames);
+  CHECK(r.st == status::invalid_argument);
+  CHECK(std::string(p->problem()) == "run(): expected 1 mixed track (run_inputs::mode is mixed), got 2");
+  // a bad fps at init
+  in.fps = 0;
+  CHECK(p->init(job->scene.scene, in) == status::invalid_argument);
+  CHECK(contains(p->problem(), "run_inputs::fps"));
+  // and the mixed run as documented succeeds
+  in.fps = 30;
+  REQUIRE(p->init(job->scene.scene, in) == status::ok);
+  r = p->run(span<const span<const float>>(one.data(), 1), frames);
+  CHECK(r.st == status::ok);
+  CHECK(r.frames == 906);
 }

@@ -28,12 +28,21 @@
 #include <utility>
 #include <vector>
 
+#include "../gaze/scene.hpp"  // gaze::rig_offsets: the default eye offsets
 #include "../pipeline/animation.hpp"
 #include "error.hpp"
 
 namespace s3gaze::io {
 
 using pipeline::agent_frame;
+
+/// An eye's rotation centre in head-local coordinates (relative to the head pivot), metres:
+/// (+-interocular/2, 0, 0) - pivot_from_eyes. The one source of the eye offsets: io::make_animation
+/// uses each agent's rig, agent_track's defaults the default rig's, (+-0.0315, 0.09, 0.08) m.
+inline std::array<float, 3> eye_offset(const gaze::rig_offsets& rig, bool left) {
+  const vec3 e = vec3((left ? 0.5f : -0.5f) * rig.interocular_m, 0.f, 0.f) - rig.pivot_from_eyes;
+  return {{e.x(), e.y(), e.z()}};
+}
 
 /// One agent: its frames and where it stands.
 struct agent_track {
@@ -43,15 +52,16 @@ struct agent_track {
 
   std::string name;                 ///< unique, non-empty; used for joint/node names (sanitised)
   std::vector<agent_frame> frames;  ///< frame_count frames
-  /// World position of the head's rotation centre (metres). The skeleton's root sits
+  /// World position of the head's rotation centre, the head pivot (metres): the scene's
+  /// `position` (the eye midpoint) plus the facing-rotated rig.pivot_from_eyes. The skeleton's root sits
   /// k_root_to_neck + k_neck_length below it (see docs/output-formats.md, "Skeleton").
   std::array<float, 3> position{{0.f, 1.6f, 0.f}};
   /// Body facing: rotation about +Y (radians) of the agent's local frame; 0 faces world +Z.
   /// From a facing vector f: facing_yaw = atan2(f.x, f.z).
   float facing_yaw = 0.f;
   /// Eye rotation centres in head-local coordinates (metres). Left = the character's left = +X.
-  std::array<float, 3> eye_left_offset{{0.032f, 0.035f, 0.085f}};
-  std::array<float, 3> eye_right_offset{{-0.032f, 0.035f, 0.085f}};
+  std::array<float, 3> eye_left_offset = eye_offset(gaze::rig_offsets{}, true);
+  std::array<float, 3> eye_right_offset = eye_offset(gaze::rig_offsets{}, false);
   std::string audio;  ///< optional: this agent's audio file (as written into the output; may be relative)
 };
 

@@ -2,10 +2,12 @@
 // mixed WAV + RTTM, Whisper transcripts, the tagged script) into pipeline inputs, runs the
 // pipeline offline or streamed, and turns its frames into an io::animation for the exporters.
 //
-//   auto job = s3gaze::io::load_pipeline_job<s3gaze::pipeline::pipeline<>>("scene.json");
-//   if (!job) die(job.err().message());            // "FILE: PLACE: PROBLEM"
-//   auto anim = s3gaze::io::animate(*job, {});     // offline; opt.stream_block > 0 streams
+//   auto anim = s3gaze::io::animate("scene.json");  // one call: load, run, animation
+//   if (!anim) die(anim.err().message());            // "FILE: PLACE: PROBLEM"
 //   s3gaze::io::write_animation(*anim, "out.glb");
+// or, in steps:
+//   auto job = s3gaze::io::load_pipeline_job<s3gaze::pipeline::pipeline<>>("scene.json");
+//   auto anim = s3gaze::io::animate(*job, {});       // offline; opt.stream_block > 0 streams
 //
 // Input rules (README, "Inputs"):
 //  - Per-agent mode: every agent has `audio`. Mixed mode: the scene has `mix` and `rttm`, and
@@ -15,11 +17,15 @@
 //  - Tracks of different lengths are an ERROR by default (names both files and lengths);
 //    with `pad_tracks` shorter tracks are padded with silence to the longest.
 //  - Transcripts give timed words; the script's tags are aligned to them (io::align_script),
-//    or to voice activity when an agent has no transcript.
+//    or, for an agent without a transcript, to its voice activity: its RTTM spans (mixed
+//    mode) or the front end's VAD over its own track (per-agent mode,
+//    io::voice_activity_segments).
 //  - fps: options.fps if > 0, else the scene's `fps`, else 30.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -40,7 +46,14 @@ namespace s3gaze::io {
 
 struct pipeline_load_options {
   bool pad_tracks = false;  ///< pad shorter audio tracks with silence instead of failing
+  bool strict = false;      ///< a warning (pipeline_job::warnings) is an error: the first one is returned
 };
+
+/// Script words of an agent of which fewer than this share align to its transcript draw a
+/// warning (the script and the transcript are probably not the same text).
+inline constexpr double k_script_match_warning_share = 0.5;
+/// Agents whose positions (eye midpoints) are closer than this draw a warning, metres.
+inline constexpr double k_agent_distance_warning_m = 0.2;
 
 struct animate_options {
   double fps = 0.0;              ///< > 0 overrides the scene's fps
@@ -59,6 +72,10 @@ struct pipeline_job {
   std::vector<pipeline::tag_span> tags;
   std::vector<pipeline::speech_span> speech;       ///< mixed mode
   std::size_t samples = 0;                         ///< length of every track (16 kHz)
+  /// Valid but probably wrong input (the tool prints them on stderr, --strict makes them
+  /// errors): script words that align badly with the transcript, an RTTM that is empty, is
+  /// not an RTTM or never names an agent's rttm_speaker, agents closer than 0.2 m.
+  std::vector<error> warnings;
 };
 
 namespace detail {
@@ -77,6 +94,49 @@ inline std::string seconds(double s) {
 
 }  // namespace detail
 
+/// Voice-activity segments of one 16 kHz track, from the pipeline's own audio front end
+/// (Pipeline::features_type, the same VAD the pipeline runs): each run of speech frames k0..k1
+/// gives [0.0075 + 0.01 k0, 0.0175 + 0.01 k1) s (the frames' centres +- half a hop). This is
+/// what a script is laid on for an agent without a timed transcript (io::align_script).
+template <class Pipeline>
+std::vector<gaze::interval> voice_activity_segments(const std::vector<float>& track) {
+  using features_t = typename Pipeline::features_type;
+  using frame_t = typename features_t::frame_type;
+  auto fx = std::make_unique<features_t>();  // large: ring buffers inside
+  fx->reset();
+  std::vector<gaze::interval> out;
+  long run_start = -1, last = -1;
+  auto take = [&](const frame_t& f) {
+    const long k = static_cast<long>(f.index);
+    if (f.speech) {
+      if (run_start < 0) run_start = k;
+      last = k;
+    } else if (run_start >= 0) {
+      out.push_back({0.0075 + 0.01 * static_cast<double>(run_start), 0.0175 + 0.01 * static_cast<double>(last)});
+      run_start = -1;
+    }
+  };
+  frame_t f;
+  const std::size_t n = track.size();
+  const std::size_t frames = n <= 400 ? 1 : 1 + (n - 400 + 159) / 160;
+  std::size_t seen = 0;
+  static const float zeros[160] = {};
+  // Push the track, then silence until every frame of the track has been released.
+  const std::size_t tail = static_cast<std::size_t>(features_t::k_lookahead_samples) + 800;
+  for (std::size_t off = 0; off < n + tail && seen < frames; off += 160) {
+    const std::size_t m = off < n ? std::min<std::size_t>(160, n - off) : 160;
+    fx->push(off < n ? track.data() + off : zeros, m);
+    while (fx->pull(f))
+      if (seen < frames) {
+        take(f);
+        ++seen;
+      }
+  }
+  if (run_start >= 0)
+    out.push_back({0.0075 + 0.01 * static_cast<double>(run_start), 0.0175 + 0.01 * static_cast<double>(last)});
+  return out;
+}
+
 /// Loads a scene file and its media (see the file comment for the rules).
 template <class Pipeline>
 result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
@@ -90,6 +150,18 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   }
   const auto& sc = job.scene.scene;
   const std::size_t n = sc.agents.size();
+  auto agent_name = [&](std::size_t a) { return std::string(sc.agents[a].name.c_str()); };
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b) {
+      const double d = (sc.agents[a].position - sc.agents[b].position).norm();
+      if (d < k_agent_distance_warning_m) {
+        char m[64];
+        std::snprintf(m, sizeof m, "%.3f m", d);
+        job.warnings.push_back(make_error(scene_path, "/agents/" + std::to_string(b) + "/position",
+                                          "agents '" + agent_name(a) + "' and '" + agent_name(b) + "' are " + m +
+                                              " apart (closer than 0.2 m: probably a wrong position)"));
+      }
+    }
   bool all_audio = true;
   for (std::size_t a = 0; a < n; ++a) all_audio = all_audio && !job.scene.media[a].audio.empty();
   if (all_audio) {
@@ -110,6 +182,22 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
     job.track_paths.push_back(job.scene.mix);
     auto rttm = read_rttm(job.scene.rttm);
     if (!rttm) return rttm.err();
+    if (rttm->segments.empty() && rttm->other_lines > 0)
+      job.warnings.push_back(make_error(job.scene.rttm, "line " + std::to_string(rttm->first_other_line),
+                                        "not an RTTM: " + std::to_string(rttm->other_lines) +
+                                            " line(s) and no SPEAKER record (SPEAKER file chnl tbeg tdur <NA> <NA> name <NA> <NA>)"));
+    else if (rttm->segments.empty())
+      job.warnings.push_back(make_error(job.scene.rttm, "", "the RTTM is empty: no one speaks in the mix"));
+    else
+      for (std::size_t a = 0; a < n; ++a) {
+        const std::string& spk = job.scene.media[a].rttm_speaker;
+        if (std::find(rttm->speakers.begin(), rttm->speakers.end(), spk) == rttm->speakers.end())
+          job.warnings.push_back(make_error(job.scene.rttm, "",
+                                            spk.empty() ? "agent '" + agent_name(a) + "' has no rttm_speaker in " + scene_path +
+                                                              ": it never speaks"
+                                                        : "names no segment of agent '" + agent_name(a) + "' (rttm_speaker '" +
+                                                              spk + "' in " + scene_path + "): it never speaks"));
+      }
     for (const auto& e : rttm->segments) {
       int agent = -1;
       for (std::size_t a = 0; a < n; ++a)
@@ -145,15 +233,27 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   if (longest == 0 && !job.tracks.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
   job.samples = longest;
 
+  // The script (parsed before the transcripts: an agent without a transcript needs its
+  // voice activity only when the script gives it words).
+  result<parsed_script> ps = parsed_script{};
+  if (!job.scene.script.empty()) {
+    ps = load_script(job.scene.script, sc);
+    if (!ps) return ps.err();
+  }
   // Transcripts -> timed words.
   job.words.resize(n);
   std::vector<agent_speech> speech(n);
   for (std::size_t a = 0; a < n; ++a) {
     const std::string& tp = job.scene.media[a].transcript;
     if (tp.empty()) {
-      // Voice-activity stand-in for script alignment: the RTTM spans (mixed mode).
-      for (const auto& s : job.speech)
-        if (s.agent == a) speech[a].vad.push_back({s.start_s, s.end_s});
+      // Voice-activity stand-in for script alignment: the RTTM spans (mixed mode), or the
+      // front end's VAD over the agent's own track (per-agent mode).
+      if (job.mode == pipeline::audio_mode::mixed) {
+        for (const auto& s : job.speech)
+          if (s.agent == a) speech[a].vad.push_back({s.start_s, s.end_s});
+      } else if (a < ps->words.size() && !ps->words[a].empty()) {
+        speech[a].vad = voice_activity_segments<Pipeline>(job.tracks[a]);
+      }
       continue;
     }
     auto tr = load_whisper(tp);
@@ -172,11 +272,27 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   }
   // Script -> aligned tags.
   if (!job.scene.script.empty()) {
-    auto ps = load_script(job.scene.script, sc);
-    if (!ps) return ps.err();
-    auto tags = align_script(*ps, speech);
+    std::vector<script_alignment_stats> stats;
+    auto tags = align_script(*ps, speech, &stats);
     if (!tags) return tags.err();
     job.tags = std::move(*tags);
+    for (std::size_t a = 0; a < stats.size() && a < n; ++a) {
+      const auto& st = stats[a];
+      if (!st.timed || st.words == 0 ||
+          static_cast<double>(st.matched) >= k_script_match_warning_share * static_cast<double>(st.words))
+        continue;
+      const auto& w = ps->words[a].front();
+      job.warnings.push_back(make_error(
+          job.scene.script, "line " + std::to_string(w.line) + ", column " + std::to_string(w.column),
+          "only " + std::to_string(st.matched) + " of agent '" + agent_name(a) + "''s " + std::to_string(st.words) +
+              " script words found a match in its transcript " + job.scene.media[a].transcript +
+              " (is it the same text?); the others are spread between them"));
+    }
+  }
+  if (opt.strict && !job.warnings.empty()) {
+    error e = job.warnings.front();
+    e.problem += " (an error with --strict)";
+    return e;
   }
   return job;
 }
@@ -208,10 +324,8 @@ animation make_animation(const pipeline_job<Pipeline>& job, double fps, const st
     t.position = {pivot.x(), pivot.y(), pivot.z()};
     const vec3 f = g.forward();
     t.facing_yaw = std::atan2(f.x(), f.z());
-    const vec3 el = vec3(0.5f * g.rig.interocular_m, 0.f, 0.f) - g.rig.pivot_from_eyes;
-    const vec3 er = vec3(-0.5f * g.rig.interocular_m, 0.f, 0.f) - g.rig.pivot_from_eyes;
-    t.eye_left_offset = {el.x(), el.y(), el.z()};
-    t.eye_right_offset = {er.x(), er.y(), er.z()};
+    t.eye_left_offset = eye_offset(g.rig, true);
+    t.eye_right_offset = eye_offset(g.rig, false);
     if (job.mode == pipeline::audio_mode::per_agent && i < job.track_paths.size()) t.audio = rel(job.track_paths[i]);
     a.agents.push_back(std::move(t));
   }
@@ -249,7 +363,8 @@ result<animation> animate(const pipeline_job<Pipeline>& job, const animate_optio
   in.speech = job.speech;
   auto p = std::make_unique<Pipeline>();
   const status st = p->init(job.scene.scene, in);
-  if (!ok(st)) return make_error(job.scene.path, "", std::string("pipeline set-up failed: ") + to_string(st));
+  if (!ok(st))
+    return make_error(job.scene.path, "", std::string("pipeline set-up failed: ") + to_string(st) + ": " + p->problem());
   const std::size_t n = p->agent_count();
   const std::size_t nt = job.tracks.size();
   std::vector<agent_frame> frames;
@@ -258,7 +373,7 @@ result<animation> animate(const pipeline_job<Pipeline>& job, const animate_optio
     frames.resize(p->frame_count(job.samples) * n);
     for (std::size_t i = 0; i < nt; ++i) tr[i] = span<const float>(job.tracks[i].data(), job.samples);
     const auto r = p->run(span<const span<const float>>(tr.data(), nt), frames);
-    if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st));
+    if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st) + ": " + p->problem());
     frames.resize(r.frames * n);
   } else {
     std::vector<agent_frame> buf(p->max_frames(opt.stream_block) * n);
@@ -266,15 +381,27 @@ result<animation> animate(const pipeline_job<Pipeline>& job, const animate_optio
       const std::size_t m = std::min(opt.stream_block, job.samples - off);
       for (std::size_t i = 0; i < nt; ++i) tr[i] = span<const float>(job.tracks[i].data() + off, m);
       const auto r = p->process(span<const span<const float>>(tr.data(), nt), buf);
-      if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st));
+      if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st) + ": " + p->problem());
       frames.insert(frames.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * n));
     }
     buf.resize(std::max(buf.size(), p->frames_left() * n));
     const auto r = p->finish(buf);
-    if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st));
+    if (!ok(r.st)) return make_error(job.scene.path, "", std::string("pipeline failed: ") + to_string(r.st) + ": " + p->problem());
     frames.insert(frames.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * n));
   }
   return make_animation(job, fps, frames, output_path);
+}
+
+/// The one-call path: loads the scene file and its media, runs the pipeline (offline, or
+/// streamed when opt.stream_block > 0) and returns the animation, ready for the exporters
+/// (io::write_animation). Errors name the file, the place and the problem.
+///   auto anim = s3gaze::io::animate("scene.json");
+template <class Pipeline = pipeline::pipeline<>>
+result<animation> animate(const std::string& scene_path, const animate_options& opt = {},
+                          const pipeline_load_options& load = {}, const std::string& output_path = "") {
+  auto job = load_pipeline_job<Pipeline>(scene_path, load);
+  if (!job) return job.err();
+  return animate(*job, opt, output_path);
 }
 
 }  // namespace s3gaze::io

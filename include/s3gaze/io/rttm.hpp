@@ -37,6 +37,8 @@ struct rttm_segment {
 struct rttm_data {
   std::vector<rttm_segment> segments;  ///< in file order
   std::vector<std::string> speakers;   ///< in order of first appearance
+  std::size_t other_lines = 0;         ///< non-empty, non-comment lines that are not SPEAKER records
+  int first_other_line = 0;            ///< the first of them (1-based), 0 if none
 };
 
 inline result<rttm_data> parse_rttm(const std::string& text, const std::string& name) {
@@ -52,7 +54,10 @@ inline result<rttm_data> parse_rttm(const std::string& text, const std::string& 
     std::string tok;
     while (ls >> tok) f.push_back(tok);
     if (f.empty() || f[0][0] == '#' || f[0][0] == ';') continue;
-    if (f[0] != "SPEAKER") continue;
+    if (f[0] != "SPEAKER") {
+      if (d.other_lines++ == 0) d.first_other_line = lineno;
+      continue;
+    }
     const std::string where = "line " + std::to_string(lineno);
     if (f.size() < 8) return make_error(name, where, "SPEAKER record has " + std::to_string(f.size()) + " fields, needs 10 (SPEAKER file chnl tbeg tdur <NA> <NA> name <NA> <NA>)");
     rttm_segment s;

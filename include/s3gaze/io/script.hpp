@@ -13,10 +13,12 @@
 //             `key=value` on the opening tag (passed to the motion layer uninterpreted)
 //   closing:  <tag/> (the paper's form) or </tag>; </look-at> closes the innermost look-at,
 //             <look-at:NAME/> and </look-at:NAME> the one naming NAME.
+//   instant:  a gesture <tag/> with no open <tag> of its speaker (XML style: <nod/>) is an
+//             instantaneous gesture at the next word (a point tag, as a tag enclosing no word).
 // A tag may stay open over several lines of its speaker; it belongs to the speaker of the
 // line that opens it and spans the words of that speaker it encloses. Errors (with "line L,
 // column C"): unknown speaker, unknown tag, unknown NAME, unclosed tag, closing a tag that is
-// not open, malformed attributes, a line without "name:".
+// not open (other than a gesture's <tag/>), malformed attributes, a line without "name:".
 //
 // Alignment (align_script): per agent, the script's words are aligned to the timed words of
 // that agent's transcript (io/whisper.hpp) by global sequence alignment (Needleman–Wunsch)
@@ -25,9 +27,10 @@
 // take the transcript word's times; unaligned script words share the gap between their
 // aligned neighbours evenly. So recognition errors (insertions, deletions, misspellings)
 // shift nothing but the words concerned. Without a timed transcript, the agent's script
-// lines are laid on its voice-activity segments: line i on segment i when the counts agree,
-// otherwise by cumulative character share over the concatenated speech time; within a line
-// words are spread by length. A tag takes [start of its first word, end of its last word);
+// lines are laid on its voice-activity segments: with more segments than lines the shortest
+// pauses are bridged until the counts agree, then line i goes on segment i; with fewer
+// segments than lines, by cumulative character share over the concatenated speech time;
+// within a line words are spread by length. A tag takes [start of its first word, end of its last word);
 // a tag enclosing no word is a point at the start of the next word (or the end of the
 // previous one).
 #pragma once
@@ -36,6 +39,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -73,6 +77,7 @@ struct parsed_script {
   std::vector<std::vector<script_word>> words;  ///< per agent, in script order
   std::vector<script_line> lines;
   std::vector<script_tag> tags;
+  std::vector<std::string> agent_names;  ///< the scene's agent names, for messages
   std::string path;
 };
 
@@ -95,51 +100,65 @@ inline bool is_name_char(char c) {
 
 }  // namespace detail
 
-/// Parses a tagged script against a scene (agent and hotspot names).
+namespace detail {
+
+/// parse_script's steps, one line at a time: split "speaker: text" (speaker), read its words
+/// and tags (words_and_tags), each tag's name and target (tag_head), then either close the
+/// innermost matching open tag (close_tag) or open a new one with its attributes
+/// (open_tag, attributes); at the end every tag must be closed (finish). The first problem
+/// stops the parse and is kept in `problem` ("line L, column C" + what is wrong).
 template <class Scene>
-result<parsed_script> parse_script(const std::string& text, const Scene& sc, const std::string& file) {
+struct script_parser {
+  const Scene& sc;
+  std::string file;
   parsed_script out;
-  out.path = file;
-  out.words.resize(sc.agents.size());
-  struct open_tag {
-    std::size_t tag;  // index in out.tags
-  };
-  std::vector<open_tag> open;
-  auto err = [&](int line, int col, const std::string& problem) -> result<parsed_script> {
-    return make_error(file, "line " + std::to_string(line) + ", column " + std::to_string(col), problem);
-  };
-  std::size_t pos = 0;
+  std::vector<std::size_t> open;  ///< indices into out.tags of the tags still open
+  std::optional<error> problem;
   int line_no = 0;
-  while (pos <= text.size()) {
-    std::size_t eol = text.find('\n', pos);
-    if (eol == std::string::npos) eol = text.size();
-    std::string line = text.substr(pos, eol - pos);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    ++line_no;
-    const std::size_t next = eol + 1;
-    // skip blank / comment
+
+  bool fail(int line, int col, const std::string& what) {
+    if (!problem)
+      problem = make_error(file, "line " + std::to_string(line) + ", column " + std::to_string(col), what);
+    return false;
+  }
+  std::string agent_name(int a) const { return sc.agents[static_cast<std::size_t>(a)].name.c_str(); }
+
+  /// One line of the script (without its newline).
+  bool line(const std::string& text) {
     std::size_t i = 0;
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    if (i == line.size() || line[i] == '#') {
-      pos = next;
-      if (eol == text.size()) break;
-      continue;
-    }
-    const std::size_t colon = line.find(':', i);
-    const std::size_t lt = line.find('<', i);
-    if (colon == std::string::npos || (lt != std::string::npos && lt < colon))
-      return err(line_no, static_cast<int>(i) + 1, "expected 'speaker: text'");
-    std::size_t ne = colon;
-    while (ne > i && std::isspace(static_cast<unsigned char>(line[ne - 1]))) --ne;
-    const std::string speaker = line.substr(i, ne - i);
-    const int agent = sc.find_agent(speaker.c_str(), speaker.size());
-    if (agent < 0) return err(line_no, static_cast<int>(i) + 1, "unknown speaker '" + speaker + "'");
-    auto& words = out.words[static_cast<std::size_t>(agent)];
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    if (i == text.size() || text[i] == '#') return true;  // blank or comment
+    int agent = -1;
+    std::size_t body = 0;
+    if (!speaker(text, i, agent, body)) return false;
     script_line sl;
     sl.agent = agent;
     sl.line = line_no;
-    sl.first_word = words.size();
-    std::size_t k = colon + 1;
+    sl.first_word = out.words[static_cast<std::size_t>(agent)].size();
+    if (!words_and_tags(text, body, agent)) return false;
+    sl.end_word = out.words[static_cast<std::size_t>(agent)].size();
+    out.lines.push_back(sl);
+    return true;
+  }
+
+  /// "name:" at the start of a line -> the agent; `body` is the first byte after the colon.
+  bool speaker(const std::string& text, std::size_t i, int& agent, std::size_t& body) {
+    const std::size_t colon = text.find(':', i);
+    const std::size_t lt = text.find('<', i);
+    if (colon == std::string::npos || (lt != std::string::npos && lt < colon))
+      return fail(line_no, static_cast<int>(i) + 1, "expected 'speaker: text'");
+    std::size_t ne = colon;
+    while (ne > i && std::isspace(static_cast<unsigned char>(text[ne - 1]))) --ne;
+    const std::string name = text.substr(i, ne - i);
+    agent = sc.find_agent(name.c_str(), name.size());
+    if (agent < 0) return fail(line_no, static_cast<int>(i) + 1, "unknown speaker '" + name + "'");
+    body = colon + 1;
+    return true;
+  }
+
+  /// The words (split at white space and tags) and the tags of one line's text.
+  bool words_and_tags(const std::string& text, std::size_t k, int agent) {
+    auto& words = out.words[static_cast<std::size_t>(agent)];
     std::string cur;
     int cur_col = 0;
     auto flush_word = [&]() {
@@ -152,112 +171,15 @@ result<parsed_script> parse_script(const std::string& text, const Scene& sc, con
       if (!w.norm.empty()) words.push_back(std::move(w));
       cur.clear();
     };
-    while (k < line.size()) {
-      const char c = line[k];
+    while (k < text.size()) {
+      const char c = text[k];
       if (c == '<') {
         flush_word();
-        const std::size_t close = line.find('>', k);
+        const std::size_t close = text.find('>', k);
         const int col = static_cast<int>(k) + 1;
-        if (close == std::string::npos) return err(line_no, col, "'<' without '>'");
-        std::string body = line.substr(k + 1, close - k - 1);
+        if (close == std::string::npos) return fail(line_no, col, "'<' without '>'");
+        if (!tag(text, text.substr(k + 1, close - k - 1), col, agent)) return false;
         k = close + 1;
-        bool closing = false;
-        if (!body.empty() && body[0] == '/') {
-          closing = true;
-          body.erase(0, 1);
-        } else if (!body.empty() && body.back() == '/') {
-          closing = true;
-          body.pop_back();
-        }
-        // name [:target] then attributes
-        std::size_t b = 0;
-        while (b < body.size() && std::isspace(static_cast<unsigned char>(body[b]))) ++b;
-        std::size_t e = b;
-        while (e < body.size() && (detail::is_name_char(body[e]) || body[e] == ':')) ++e;
-        std::string name = body.substr(b, e - b);
-        std::string target;
-        const std::size_t tc = name.find(':');
-        if (tc != std::string::npos) {
-          target = name.substr(tc + 1);
-          name = name.substr(0, tc);
-        }
-        gaze::tag_kind kind;
-        if (!gaze::tag_from_name(name.data(), name.size(), kind))
-          return err(line_no, col, "unknown tag '" + name + "'");
-        if (kind == gaze::tag_kind::look_at && target.empty() && !closing)
-          return err(line_no, col, "look-at needs a target: <look-at:NAME>");
-        if (kind != gaze::tag_kind::look_at && !target.empty())
-          return err(line_no, col, "tag '" + name + "' takes no ':NAME'");
-        int th = -1, ta = -1;
-        if (!target.empty()) {
-          th = sc.find_hotspot(target.c_str(), target.size());
-          if (th < 0) ta = sc.find_agent(target.c_str(), target.size());
-          if (th < 0 && ta < 0) {
-            const std::size_t tcol = line.find(':', static_cast<std::size_t>(col - 1));
-            return err(line_no, tcol != std::string::npos ? static_cast<int>(tcol) + 2 : col,
-                       "unknown name '" + target + "' (not a hotspot or agent of the scene)");
-          }
-          if (ta == agent) return err(line_no, col, "an agent cannot look at itself");
-        }
-        if (closing) {
-          std::size_t rest = e;
-          while (rest < body.size() && std::isspace(static_cast<unsigned char>(body[rest]))) ++rest;
-          if (rest != body.size()) return err(line_no, col, "a closing tag takes no attributes");
-          // innermost open tag of this kind (and target) for this speaker
-          std::size_t found = open.size();
-          for (std::size_t q = open.size(); q-- > 0;) {
-            const script_tag& t = out.tags[open[q].tag];
-            if (t.kind != kind || t.agent != agent) continue;
-            if (!target.empty() && (t.target_hotspot != th || t.target_agent != ta)) continue;
-            found = q;
-            break;
-          }
-          if (found == open.size())
-            return err(line_no, col, "closing tag '" + name + "' has no open <" + name + "> of " + speaker);
-          out.tags[open[found].tag].end_word = words.size();
-          open.erase(open.begin() + static_cast<std::ptrdiff_t>(found));
-        } else {
-          script_tag t;
-          t.kind = kind;
-          t.agent = agent;
-          t.target_hotspot = th;
-          t.target_agent = ta;
-          t.first_word = words.size();
-          t.line = line_no;
-          t.column = col;
-          // attributes: key=value (numbers)
-          std::size_t q = e;
-          while (q < body.size()) {
-            while (q < body.size() && std::isspace(static_cast<unsigned char>(body[q]))) ++q;
-            if (q >= body.size()) break;
-            const std::size_t eq = body.find('=', q);
-            if (eq == std::string::npos) return err(line_no, col, "attribute without '=': " + body.substr(q));
-            std::string key = body.substr(q, eq - q);
-            while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
-            std::size_t v = eq + 1;
-            while (v < body.size() && std::isspace(static_cast<unsigned char>(body[v]))) ++v;
-            std::size_t ve = v;
-            while (ve < body.size() && !std::isspace(static_cast<unsigned char>(body[ve]))) ++ve;
-            std::string val = body.substr(v, ve - v);
-            if (!val.empty() && val.front() == '"' && val.back() == '"' && val.size() >= 2)
-              val = val.substr(1, val.size() - 2);
-            char* endp = nullptr;
-            const double d = std::strtod(val.c_str(), &endp);
-            if (val.empty() || endp != val.c_str() + val.size() || !std::isfinite(d))
-              return err(line_no, col, "attribute '" + key + "' needs a finite number, got '" + val + "'");
-            if (!gaze::is_gesture(kind))
-              return err(line_no, col, "tag '" + name + "' takes no attributes");
-            gaze::tag_attribute at;
-            if (key.empty() || !at.key.assign(key.data(), key.size()))
-              return err(line_no, col, "bad attribute name '" + key + "'");
-            at.value = static_cast<float>(d);
-            if (!t.attributes.push_back(at))
-              return err(line_no, col, "at most " + std::to_string(gaze::k_max_tag_attributes) + " attributes");
-            q = ve;
-          }
-          out.tags.push_back(t);
-          open.push_back({out.tags.size() - 1});
-        }
         continue;
       }
       if (std::isspace(static_cast<unsigned char>(c))) {
@@ -269,16 +191,175 @@ result<parsed_script> parse_script(const std::string& text, const Scene& sc, con
       ++k;
     }
     flush_word();
-    sl.end_word = words.size();
-    out.lines.push_back(sl);
-    pos = next;
+    return true;
+  }
+
+  /// What a tag's head says: kind, target, where the attributes start, and its form.
+  struct head {
+    gaze::tag_kind kind = gaze::tag_kind::no_aversion;
+    std::string name, target;
+    int target_hotspot = -1, target_agent = -1;
+    std::size_t rest = 0;         ///< first byte of the attributes in the body
+    bool leading_slash = false;   ///< </tag>
+    bool trailing_slash = false;  ///< <tag/>
+  };
+
+  /// The body between '<' and '>' at column `col` of `text`.
+  bool tag(const std::string& text, std::string body, int col, int agent) {
+    head h;
+    if (!tag_head(text, body, col, agent, h)) return false;
+    if (h.leading_slash) return close_tag(h, body, col, agent);
+    if (h.trailing_slash) {
+      // <tag/> closes an open <tag> of this speaker; with none open it is an instantaneous
+      // gesture at the next word (<nod/>); any other kind needs an open tag.
+      if (find_open(h, agent) < open.size()) return close_tag(h, body, col, agent);
+      if (!gaze::is_gesture(h.kind) || !h.target.empty())
+        return close_tag(h, body, col, agent);  // reports "has no open <tag>"
+      if (!open_tag(h, body, col, agent)) return false;
+      out.tags.back().end_word = out.tags.back().first_word;  // encloses no word: a point
+      open.pop_back();
+      return true;
+    }
+    return open_tag(h, body, col, agent);
+  }
+
+  bool tag_head(const std::string& text, std::string& body, int col, int agent, head& h) {
+    if (!body.empty() && body[0] == '/') {
+      h.leading_slash = true;
+      body.erase(0, 1);
+    } else if (!body.empty() && body.back() == '/') {
+      h.trailing_slash = true;
+      body.pop_back();
+    }
+    std::size_t b = 0;
+    while (b < body.size() && std::isspace(static_cast<unsigned char>(body[b]))) ++b;
+    std::size_t e = b;
+    while (e < body.size() && (is_name_char(body[e]) || body[e] == ':')) ++e;
+    h.name = body.substr(b, e - b);
+    h.rest = e;
+    const std::size_t tc = h.name.find(':');
+    if (tc != std::string::npos) {
+      h.target = h.name.substr(tc + 1);
+      h.name = h.name.substr(0, tc);
+    }
+    if (!gaze::tag_from_name(h.name.data(), h.name.size(), h.kind))
+      return fail(line_no, col, "unknown tag '" + h.name + "'");
+    const bool closing = h.leading_slash || h.trailing_slash;
+    if (h.kind == gaze::tag_kind::look_at && h.target.empty() && !closing)
+      return fail(line_no, col, "look-at needs a target: <look-at:NAME>");
+    if (h.kind != gaze::tag_kind::look_at && !h.target.empty())
+      return fail(line_no, col, "tag '" + h.name + "' takes no ':NAME'");
+    if (h.target.empty()) return true;
+    h.target_hotspot = sc.find_hotspot(h.target.c_str(), h.target.size());
+    if (h.target_hotspot < 0) h.target_agent = sc.find_agent(h.target.c_str(), h.target.size());
+    if (h.target_hotspot < 0 && h.target_agent < 0) {
+      const std::size_t tcol = text.find(':', static_cast<std::size_t>(col - 1));
+      return fail(line_no, tcol != std::string::npos ? static_cast<int>(tcol) + 2 : col,
+                  "unknown name '" + h.target + "' (not a hotspot or agent of the scene)");
+    }
+    if (h.target_agent == agent) return fail(line_no, col, "an agent cannot look at itself");
+    return true;
+  }
+
+  /// The innermost open tag of this kind (and target) of this speaker; open.size() if none.
+  std::size_t find_open(const head& h, int agent) const {
+    for (std::size_t q = open.size(); q-- > 0;) {
+      const script_tag& t = out.tags[open[q]];
+      if (t.kind != h.kind || t.agent != agent) continue;
+      if (!h.target.empty() && (t.target_hotspot != h.target_hotspot || t.target_agent != h.target_agent)) continue;
+      return q;
+    }
+    return open.size();
+  }
+
+  bool close_tag(const head& h, const std::string& body, int col, int agent) {
+    std::size_t rest = h.rest;
+    while (rest < body.size() && std::isspace(static_cast<unsigned char>(body[rest]))) ++rest;
+    if (rest != body.size()) return fail(line_no, col, "a closing tag takes no attributes");
+    const std::size_t found = find_open(h, agent);
+    if (found == open.size())
+      return fail(line_no, col, "closing tag '" + h.name + "' has no open <" + h.name + "> of " + agent_name(agent));
+    out.tags[open[found]].end_word = out.words[static_cast<std::size_t>(agent)].size();
+    open.erase(open.begin() + static_cast<std::ptrdiff_t>(found));
+    return true;
+  }
+
+  bool open_tag(const head& h, const std::string& body, int col, int agent) {
+    script_tag t;
+    t.kind = h.kind;
+    t.agent = agent;
+    t.target_hotspot = h.target_hotspot;
+    t.target_agent = h.target_agent;
+    t.first_word = out.words[static_cast<std::size_t>(agent)].size();
+    t.line = line_no;
+    t.column = col;
+    if (!attributes(h, body, col, t)) return false;
+    out.tags.push_back(t);
+    open.push_back(out.tags.size() - 1);
+    return true;
+  }
+
+  /// key=value pairs (finite numbers) after the tag's name; only gestures take them.
+  bool attributes(const head& h, const std::string& body, int col, script_tag& t) {
+    std::size_t q = h.rest;
+    while (q < body.size()) {
+      while (q < body.size() && std::isspace(static_cast<unsigned char>(body[q]))) ++q;
+      if (q >= body.size()) break;
+      const std::size_t eq = body.find('=', q);
+      if (eq == std::string::npos) return fail(line_no, col, "attribute without '=': " + body.substr(q));
+      std::string key = body.substr(q, eq - q);
+      while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+      std::size_t v = eq + 1;
+      while (v < body.size() && std::isspace(static_cast<unsigned char>(body[v]))) ++v;
+      std::size_t ve = v;
+      while (ve < body.size() && !std::isspace(static_cast<unsigned char>(body[ve]))) ++ve;
+      std::string val = body.substr(v, ve - v);
+      if (!val.empty() && val.front() == '"' && val.back() == '"' && val.size() >= 2) val = val.substr(1, val.size() - 2);
+      char* endp = nullptr;
+      const double d = std::strtod(val.c_str(), &endp);
+      if (val.empty() || endp != val.c_str() + val.size() || !std::isfinite(d))
+        return fail(line_no, col, "attribute '" + key + "' needs a finite number, got '" + val + "'");
+      if (!gaze::is_gesture(h.kind)) return fail(line_no, col, "tag '" + h.name + "' takes no attributes");
+      gaze::tag_attribute at;
+      if (key.empty() || !at.key.assign(key.data(), key.size())) return fail(line_no, col, "bad attribute name '" + key + "'");
+      at.value = static_cast<float>(d);
+      if (!t.attributes.push_back(at))
+        return fail(line_no, col, "at most " + std::to_string(gaze::k_max_tag_attributes) + " attributes");
+      q = ve;
+    }
+    return true;
+  }
+
+  /// After the last line: no tag may stay open.
+  bool finish() {
+    if (open.empty()) return true;
+    const script_tag& t = out.tags[open.front()];
+    return fail(t.line, t.column, std::string("unclosed tag <") + gaze::tag_name(t.kind) + "> of " + agent_name(t.agent));
+  }
+};
+
+}  // namespace detail
+
+/// Parses a tagged script against a scene (agent and hotspot names).
+template <class Scene>
+result<parsed_script> parse_script(const std::string& text, const Scene& sc, const std::string& file) {
+  detail::script_parser<Scene> p{sc, file, {}, {}, {}, 0};
+  p.out.path = file;
+  p.out.words.resize(sc.agents.size());
+  for (std::size_t a = 0; a < sc.agents.size(); ++a) p.out.agent_names.push_back(sc.agents[a].name.c_str());
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) eol = text.size();
+    std::string line = text.substr(pos, eol - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++p.line_no;
+    if (!p.line(line)) return *p.problem;
     if (eol == text.size()) break;
+    pos = eol + 1;
   }
-  if (!open.empty()) {
-    const script_tag& t = out.tags[open.front().tag];
-    return err(t.line, t.column, std::string("unclosed tag <") + gaze::tag_name(t.kind) + ">");
-  }
-  return out;
+  if (!p.finish()) return *p.problem;
+  return std::move(p.out);
 }
 
 template <class Scene>
@@ -388,10 +469,20 @@ struct agent_speech {
   std::vector<gaze::interval> vad;
 };
 
-/// Times of every script word of every agent: [agent][word] -> interval.
+/// How one agent's script words met its transcript (align_script's report).
+struct script_alignment_stats {
+  std::size_t words = 0;    ///< script words of the agent
+  std::size_t matched = 0;  ///< of them, aligned to a transcript word (exact or near miss)
+  bool timed = false;       ///< aligned to a timed transcript (else laid on voice activity)
+};
+
+/// Times of every script word of every agent: [agent][word] -> interval. `stats`, when
+/// given, receives one entry per agent.
 inline result<std::vector<std::vector<gaze::interval>>> time_script_words(
-    const parsed_script& ps, const std::vector<agent_speech>& speech) {
+    const parsed_script& ps, const std::vector<agent_speech>& speech,
+    std::vector<script_alignment_stats>* stats = nullptr) {
   std::vector<std::vector<gaze::interval>> times(ps.words.size());
+  if (stats) stats->assign(ps.words.size(), script_alignment_stats{});
   for (std::size_t a = 0; a < ps.words.size(); ++a) {
     const auto& sw = ps.words[a];
     auto& tw = times[a];
@@ -403,6 +494,11 @@ inline result<std::vector<std::vector<gaze::interval>>> time_script_words(
       for (const auto& w : sw) ta.push_back(w.norm);
       for (const auto& w : sp->words) tb.push_back(normalize_token(w.text));
       const std::vector<long> map = align_tokens(ta, tb);
+      if (stats) {
+        (*stats)[a].words = sw.size();
+        (*stats)[a].timed = true;
+        for (long m : map) (*stats)[a].matched += m >= 0 ? 1u : 0u;
+      }
       // fill aligned, then spread the unaligned runs between neighbours
       for (std::size_t i = 0; i < sw.size(); ++i)
         if (map[i] >= 0) tw[i] = {sp->words[static_cast<std::size_t>(map[i])].start_s,
@@ -425,9 +521,12 @@ inline result<std::vector<std::vector<gaze::interval>>> time_script_words(
       }
       continue;
     }
-    if (!sp || sp->vad.empty())
-      return make_error(ps.path, "", "no timed transcript and no voice activity for agent " + std::to_string(a) +
-                                         ": cannot place its script lines in time");
+    if (!sp || sp->vad.empty()) {
+      const std::string name = a < ps.agent_names.size() ? ps.agent_names[a] : "#" + std::to_string(a);
+      return make_error(ps.path, "line " + std::to_string(sw.front().line) + ", column " + std::to_string(sw.front().column),
+                        "agent '" + name + "' has no timed transcript and no voice activity (its audio is silent)" +
+                            ": cannot place its script lines in time");
+    }
     // lines of this agent
     std::vector<const script_line*> lines;
     for (const auto& l : ps.lines)
@@ -442,9 +541,19 @@ inline result<std::vector<std::vector<gaze::interval>>> time_script_words(
         t += d;
       }
     };
-    if (lines.size() == sp->vad.size()) {
+    // More segments than lines (pauses inside lines): bridge the shortest pauses until the
+    // counts agree; the pauses between lines (turns of the other speakers) are the long ones.
+    std::vector<gaze::interval> segs = sp->vad;
+    while (segs.size() > lines.size() && segs.size() > 1) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i + 1 < segs.size(); ++i)
+        if (segs[i + 1].start_s - segs[i].end_s < segs[best + 1].start_s - segs[best].end_s) best = i;
+      segs[best].end_s = segs[best + 1].end_s;
+      segs.erase(segs.begin() + static_cast<std::ptrdiff_t>(best) + 1);
+    }
+    if (lines.size() == segs.size()) {
       for (std::size_t l = 0; l < lines.size(); ++l)
-        spread(lines[l]->first_word, lines[l]->end_word, sp->vad[l].start_s, sp->vad[l].end_s);
+        spread(lines[l]->first_word, lines[l]->end_word, segs[l].start_s, segs[l].end_s);
     } else {
       // cumulative character share over the concatenated speech time
       double total_speech = 0.0;
@@ -475,8 +584,9 @@ inline result<std::vector<std::vector<gaze::interval>>> time_script_words(
 /// Aligns the script and returns its tags with times (gaze::tag_span, ready for the
 /// planner and the motion layer). speech[a] describes agent a (missing entries = none).
 inline result<std::vector<gaze::tag_span>> align_script(const parsed_script& ps,
-                                                        const std::vector<agent_speech>& speech) {
-  auto times = time_script_words(ps, speech);
+                                                        const std::vector<agent_speech>& speech,
+                                                        std::vector<script_alignment_stats>* stats = nullptr) {
+  auto times = time_script_words(ps, speech, stats);
   if (!times) return times.err();
   std::vector<gaze::tag_span> out;
   for (const script_tag& t : ps.tags) {

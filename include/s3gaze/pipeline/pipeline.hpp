@@ -106,6 +106,30 @@ struct takes_stream_tags : std::false_type {};
 template <class S>
 struct takes_stream_tags<S, std::void_t<decltype(std::declval<S&>().append_tags(
                                 std::declval<span<const tag_span>>(), std::size_t{}))>> : std::true_type {};
+/// The words behind a failing status of init()/run()/process()/finish() (pipeline::problem()):
+/// literal text and unsigned numbers joined into a fixed buffer, no allocation, no printf.
+class problem_text {
+ public:
+  void clear() noexcept { m_len = 0, m_buf[0] = '\0'; }
+  problem_text& operator<<(const char* s) noexcept {
+    while (*s && m_len + 1 < sizeof m_buf) m_buf[m_len++] = *s++;
+    m_buf[m_len] = '\0';
+    return *this;
+  }
+  problem_text& operator<<(std::size_t v) noexcept {
+    char d[24];
+    std::size_t n = 0;
+    do d[n++] = static_cast<char>('0' + v % 10); while ((v /= 10) != 0 && n < sizeof d);
+    while (n > 0 && m_len + 1 < sizeof m_buf) m_buf[m_len++] = d[--n];
+    m_buf[m_len] = '\0';
+    return *this;
+  }
+  const char* c_str() const noexcept { return m_buf; }
+
+ private:
+  char m_buf[192] = {};
+  std::size_t m_len = 0;
+};
 }  // namespace detail
 
 /// The default slots: the audio front end, the trained default models (models::aversion_v1
@@ -180,9 +204,11 @@ class pipeline {
               allocator& alloc = default_allocator::instance()) noexcept {
     release();
     m_ready = false;
-    if (status s = scene.validate(); !ok(s)) return s;
-    if (scene.agents.size() > 8) return status::capacity_exceeded;
-    if (!(in.fps > 0.0 && in.fps <= 1000.0) || !std::isfinite(in.fps)) return status::invalid_argument;
+    m_problem.clear();
+    if (status s = scene.validate(); !ok(s)) return fail(s, "the scene does not validate (gaze::scene::validate)");
+    if (scene.agents.size() > 8) return fail(status::capacity_exceeded, "more than 8 agents");
+    if (!(in.fps > 0.0 && in.fps <= 1000.0) || !std::isfinite(in.fps))
+      return fail(status::invalid_argument, "run_inputs::fps must be in (0, 1000] (set in.fps, e.g. to the scene's fps)");
     m_scene = scene;
     m_n = scene.agents.size();
     m_fps = in.fps;
@@ -192,25 +218,32 @@ class pipeline {
     for (std::size_t a = 0; a < m_n; ++a) {
       const span<const timed_word> w = in.words[a];
       for (std::size_t i = 0; i < w.size(); ++i) {
-        if (!std::isfinite(w[i].start_s) || !std::isfinite(w[i].end_s)) return status::non_finite;
-        if (w[i].end_s < w[i].start_s || (i > 0 && w[i].start_s < w[i - 1].start_s)) return status::out_of_range;
+        if (!std::isfinite(w[i].start_s) || !std::isfinite(w[i].end_s))
+          return fail(status::non_finite, "run_inputs::words[", a, "][", i, "] has a non-finite time");
+        if (w[i].end_s < w[i].start_s || (i > 0 && w[i].start_s < w[i - 1].start_s))
+          return fail(status::out_of_range, "run_inputs::words[", a, "][", i, "] ends before it starts or starts before the previous word");
       }
-      if (!m_words[a].allocate(alloc, w.size() + in.stream_word_capacity)) return status::capacity_exceeded;
-      if (!m_sentences[a].allocate(alloc, w.size() + in.stream_word_capacity)) return status::capacity_exceeded;
+      if (!m_words[a].allocate(alloc, w.size() + in.stream_word_capacity) ||
+          !m_sentences[a].allocate(alloc, w.size() + in.stream_word_capacity))
+        return fail(status::capacity_exceeded, "the allocator refused the word store of agent ", a);
       m_sentence_open[a] = -1.0;
       for (std::size_t i = 0; i < w.size(); ++i) add_word(a, w[i]);
     }
     for (std::size_t i = 0; i < in.tags.size(); ++i)
-      if (status s = check_tag(in.tags[i]); !ok(s)) return s;
-    if (!m_tags.allocate(alloc, in.tags.size() + in.stream_tag_capacity)) return status::capacity_exceeded;
+      if (status s = check_tag(in.tags[i]); !ok(s))
+        return fail(s, "run_inputs::tags[", i, "]: bad agent, target, times or hotspot index");
+    if (!m_tags.allocate(alloc, in.tags.size() + in.stream_tag_capacity))
+      return fail(status::capacity_exceeded, "the allocator refused the tag store");
     for (std::size_t i = 0; i < in.tags.size(); ++i) m_tags.push(in.tags[i]);
     if (m_mode == audio_mode::mixed) {
       for (std::size_t i = 0; i < in.speech.size(); ++i) {
         const speech_span& s = in.speech[i];
-        if (!std::isfinite(s.start_s) || !std::isfinite(s.end_s)) return status::non_finite;
-        if (s.agent >= m_n || s.end_s < s.start_s) return status::invalid_argument;
+        if (!std::isfinite(s.start_s) || !std::isfinite(s.end_s))
+          return fail(status::non_finite, "run_inputs::speech[", i, "] has a non-finite time");
+        if (s.agent >= m_n) return fail(status::invalid_argument, "run_inputs::speech[", i, "] names agent ", std::size_t{s.agent}, " of ", m_n);
+        if (s.end_s < s.start_s) return fail(status::invalid_argument, "run_inputs::speech[", i, "] ends before it starts");
       }
-      if (!m_speech.allocate(alloc, in.speech.size())) return status::capacity_exceeded;
+      if (!m_speech.allocate(alloc, in.speech.size())) return fail(status::capacity_exceeded, "the allocator refused the speech-span store");
       for (std::size_t i = 0; i < in.speech.size(); ++i) m_speech.push(in.speech[i]);
       // Sort by start (insertion sort: set-up only, spans are few hundred at most).
       for (std::size_t i = 1; i < m_speech.size; ++i)
@@ -233,10 +266,11 @@ class pipeline {
       m_delay[a].clear();
       m_partner[a] = m_scene.default_partner(a);
     }
-    if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(200).next_u64()); !ok(s)) return s;
+    if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(200).next_u64()); !ok(s))
+      return fail(s, "the planner slot refused the scene or the tags");
     for (std::size_t a = 0; a < m_n; ++a)
       if (status s = m_animator[a].reset(m_scene.agents[a], a, m_tags.view(), root.fork(300 + a).next_u64()); !ok(s))
-        return s;
+        return fail(s, "the animator slot of agent ", a, " refused its agent or the tags");
     m_samples = 0;
     m_pushed = 0;
     m_ticks = 0;
@@ -250,6 +284,9 @@ class pipeline {
   }
 
   std::size_t agent_count() const noexcept { return m_n; }
+  /// What the last failing init()/run()/process()/finish() found wrong, in words (e.g.
+  /// "run(): expected 1 mixed track (run_inputs::mode is mixed), got 2"); "" after success.
+  const char* problem() const noexcept { return m_problem.c_str(); }
   double fps() const noexcept { return m_fps; }
   const scene_type& scene() const noexcept { return m_scene; }
   /// Number of output frames for a stream of n samples: ceil(n * fps / 16000).
@@ -342,14 +379,12 @@ class pipeline {
   /// agent_count() entries per frame). `out` must hold max_frames(n) * agent_count() entries,
   /// else capacity_exceeded is returned before anything is consumed. noexcept, no allocation.
   process_result process(span<const span<const float>> blocks, span<agent_frame> out) noexcept {
-    if (!m_ready) return {status::not_initialized, 0};
-    if (m_finished) return {status::invalid_argument, 0};
-    const std::size_t tracks = m_mode == audio_mode::mixed ? 1 : m_n;
-    if (blocks.size() != tracks) return {status::invalid_argument, 0};
+    if (!m_ready) return {fail(status::not_initialized, "process() before a successful init()"), 0};
+    if (m_finished) return {fail(status::invalid_argument, "process() after finish(): call init() to start again"), 0};
+    if (status s = check_tracks(blocks, "process()"); !ok(s)) return {s, 0};
     const std::size_t n = blocks[0].size();
-    for (std::size_t a = 0; a < tracks; ++a)
-      if (blocks[a].size() != n) return {status::invalid_argument, 0};
-    if (out.size() < max_frames(n) * m_n) return {status::capacity_exceeded, 0};
+    if (out.size() < max_frames(n) * m_n)
+      return {fail(status::capacity_exceeded, "process(): out holds ", out.size(), " agent frames, max_frames(n) * agent_count() = ", max_frames(n) * m_n), 0};
     return consume(blocks, out);
   }
 
@@ -357,10 +392,11 @@ class pipeline {
   /// the rest into `out` (which must hold frames_left() * agent_count() entries). After
   /// finish(), call init() to start a new stream.
   process_result finish(span<agent_frame> out) noexcept {
-    if (!m_ready) return {status::not_initialized, 0};
+    if (!m_ready) return {fail(status::not_initialized, "finish() before a successful init()"), 0};
     if (m_finished) return {status::ok, 0};
     const std::size_t total = frame_count(m_samples);
-    if (out.size() < frames_left() * m_n) return {status::capacity_exceeded, 0};
+    if (out.size() < frames_left() * m_n)
+      return {fail(status::capacity_exceeded, "finish(): out holds ", out.size(), " agent frames, frames_left() * agent_count() = ", frames_left() * m_n), 0};
     begin_output(out, total);
     static constexpr float zeros[k_hop_samples] = {};
     span<const float> zb[8];
@@ -387,14 +423,13 @@ class pipeline {
   /// hold frame_count(n) * agent_count() entries. Identical to process() over any split of
   /// the same tracks followed by finish(). noexcept, no allocation.
   process_result run(span<const span<const float>> tracks, span<agent_frame> out) noexcept {
-    if (!m_ready) return {status::not_initialized, 0};
-    if (m_finished || m_samples != 0) return {status::invalid_argument, 0};
-    const std::size_t nt = m_mode == audio_mode::mixed ? 1 : m_n;
-    if (tracks.size() != nt) return {status::invalid_argument, 0};
+    if (!m_ready) return {fail(status::not_initialized, "run() before a successful init()"), 0};
+    if (m_finished || m_samples != 0)
+      return {fail(status::invalid_argument, "run() on a pipeline that has already consumed audio: call init() first"), 0};
+    if (status s = check_tracks(tracks, "run()"); !ok(s)) return {s, 0};
     const std::size_t n = tracks[0].size();
-    for (std::size_t a = 0; a < nt; ++a)
-      if (tracks[a].size() != n) return {status::invalid_argument, 0};
-    if (out.size() < frame_count(n) * m_n) return {status::capacity_exceeded, 0};
+    if (out.size() < frame_count(n) * m_n)
+      return {fail(status::capacity_exceeded, "run(): out holds ", out.size(), " agent frames, frame_count(n) * agent_count() = ", frame_count(n) * m_n), 0};
     // A stream never emits frame k before it has audio past k / fps, so the whole output
     // fits in frame_count(n) frames at every step.
     process_result a = consume(tracks, out);
@@ -442,6 +477,28 @@ class pipeline {
       if (t.target_agent >= 0 && static_cast<std::size_t>(t.target_agent) >= m_n) return status::out_of_range;
       if (t.target_hotspot < 0 && t.target_agent < 0) return status::invalid_argument;
     }
+    return status::ok;
+  }
+
+  template <class... Parts>
+  status fail(status s, const Parts&... parts) noexcept {
+    m_problem.clear();
+    (void)(m_problem << ... << parts);
+    return s;
+  }
+  status check_tracks(span<const span<const float>> tracks, const char* call) noexcept {
+    const bool mixed = m_mode == audio_mode::mixed;
+    const std::size_t nt = mixed ? 1 : m_n;
+    if (tracks.size() != nt) {
+      if (mixed)
+        return fail(status::invalid_argument, call, ": expected 1 mixed track (run_inputs::mode is mixed), got ", tracks.size());
+      return fail(status::invalid_argument, call, ": expected ", nt, " tracks, one per agent (run_inputs::mode is per_agent), got ",
+                  tracks.size(), tracks.size() == 1 ? " (a mix needs in.mode = audio_mode::mixed and in.speech)" : "");
+    }
+    for (std::size_t a = 0; a < nt; ++a)
+      if (tracks[a].size() != tracks[0].size())
+        return fail(status::invalid_argument, call, ": track ", a, " has ", tracks[a].size(), " samples, track 0 has ",
+                    tracks[0].size(), " (tracks must have equal lengths)");
     return status::ok;
   }
 
@@ -644,6 +701,7 @@ class pipeline {
   std::size_t m_n = 0;
   double m_fps = 30.0;
   audio_mode m_mode = audio_mode::per_agent;
+  detail::problem_text m_problem;
   allocator* m_alloc = nullptr;
   bool m_ready = false, m_finished = false;
   store<timed_word> m_words[8];
