@@ -5,7 +5,8 @@ set_target_properties(s3gaze_tool PROPERTIES OUTPUT_NAME s3gaze RUNTIME_OUTPUT_D
 target_include_directories(s3gaze_tool PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/s3gaze)
 target_link_libraries(s3gaze_tool PRIVATE s3gaze::io s3gaze_dev_flags)
 find_package(Threads REQUIRED)
-target_link_libraries(s3gaze_tool PRIVATE Threads::Threads)
+target_link_libraries(s3gaze_tool PRIVATE Threads::Threads s3gaze_viewer_page)
+add_dependencies(s3gaze_tool s3gaze_viewer_page_gen)
 # `s3gaze demo` finds the shipped dialogue here in the build tree, or in
 # <prefix>/share/s3gaze/demo once installed.
 target_compile_definitions(s3gaze_tool PRIVATE S3GAZE_DEMO_DIR="${PROJECT_SOURCE_DIR}/examples/data/demo")

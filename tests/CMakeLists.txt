@@ -33,6 +33,10 @@ foreach(area IN LISTS _entries)
   if(TARGET s3gaze_tool)
     add_dependencies(test_${area} s3gaze_tool)
   endif()
+  if(area STREQUAL "export")  # io::write_viewer_html tests use the page
+    target_link_libraries(test_${area} PRIVATE s3gaze_viewer_page)
+    add_dependencies(test_${area} s3gaze_viewer_page_gen)
+  endif()
   catch_discover_tests(test_${area} TEST_PREFIX "${area}: "
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     PROPERTIES LABELS ${area} TIMEOUT 600)

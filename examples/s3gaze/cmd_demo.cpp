@@ -10,7 +10,6 @@
 #include <s3gaze/io/file.hpp>
 
 #include "animate_common.hpp"
-#include <s3gaze/io/export_viewer.hpp>
 
 #include "command.hpp"
 
@@ -111,9 +110,10 @@ static int run_demo(s3gaze::cli::args& a) {
       for (const auto& p : *w) std::printf("wrote %s\n", p.c_str());
   }
 
-  // The viewer page: the bundled three.js page compiled into the library
-  // (io/export_viewer_page.hpp), with this animation embedded so it opens from file://
-  // with no server and no file picking. --viewer FILE copies another page instead.
+  // The viewer page: the bundled three.js page embedded into the tool at build time
+  // (viewer/dist/viewer.html, cmake/viewer_page.cmake), with this animation and its audio
+  // embedded so it opens from file:// with no server and no file picking. --viewer FILE
+  // copies another page instead.
   const std::string dst = (fs::path(out_dir) / "viewer.html").string();
   if (a.has("--viewer")) {
     const std::string viewer = a.get("--viewer");
@@ -122,7 +122,7 @@ static int run_demo(s3gaze::cli::args& a) {
     auto w = io::atomic_write_file(dst, *bytes);
     if (!w) return cli::bad_input(w.err().message());
   } else {
-    auto w = io::write_viewer_html(dst, &*anim);
+    auto w = io::write_viewer_html(dst, s3gaze_viewer_page::page(), &*anim);
     if (!w) return cli::bad_input(w.err().message());
   }
   if (!quiet) std::printf("wrote %s  (open it in a browser: heads, gaze rays, timeline, audio)\n", dst.c_str());

@@ -14,6 +14,7 @@
 #include <s3gaze/core/math.hpp>
 #include <s3gaze/io/animation.hpp>
 #include <s3gaze/io/export_viewer.hpp>
+#include <s3gaze_viewer_page.hpp>  // generated from viewer/dist/viewer.html
 
 #include "synthetic.hpp"
 
@@ -749,8 +750,7 @@ TEST_CASE("write node-side fixtures", "[.][export-fixture]") {
   io::export_options o;
   o.gltf_embed_buffer = true;
   REQUIRE(io::write_animation(a, (d / "fixture_embedded.gltf").string(), io::format::gltf, o));
-  REQUIRE(io::write_viewer_html((d / "viewer.html").string(), &a));
-  REQUIRE(io::write_viewer_html((d / "viewer_empty.html").string()));
+  REQUIRE(io::write_viewer_html((d / "viewer_empty.html").string(), s3gaze_viewer_page::page()));
   // The audio files the synthetic animation names: quiet 220 Hz tones, 8 kHz mono 16-bit.
   auto wav = [&](const std::string& name, double amp) {
     const std::uint32_t rate = 8000, n = static_cast<std::uint32_t>(a.duration_s() * rate);
@@ -768,18 +768,20 @@ TEST_CASE("write node-side fixtures", "[.][export-fixture]") {
   };
   wav(a.audio, 0.05);
   for (const auto& t : a.agents) wav(t.audio, 0.02);
+  // after the audio: the page embeds it
+  REQUIRE(io::write_viewer_html((d / "viewer.html").string(), s3gaze_viewer_page::page(), &a));
 }
 
 TEST_CASE("viewer page: embedded asset and the animation inside", "[export][viewer]") {
-  const std::string page = io::viewer_page();
-  REQUIRE(page.size() == io::detail::viewer::k_page_size);
+  const std::string page = s3gaze_viewer_page::page();
+  REQUIRE(page.size() == s3gaze_viewer_page::k_size);
   CHECK(page.rfind("<!DOCTYPE html>", 0) == 0);
   CHECK(page.find("<!--S3GAZE_ANIMATION-->") != std::string::npos);
   CHECK(page.find("window.s3gaze") != std::string::npos);
   auto a = synthetic_animation(12);
   a.agents[0].name = "x</script><b>";  // must not end the JSON script element
   const std::string json = *io::encode_json(a);
-  const std::string with = io::viewer_page_with_json(json);
+  const std::string with = io::viewer_page_with_json(page, json);
   const std::string open_tag = "<script type=\"application/json\" id=\"s3gaze-animation\">";
   const std::size_t at = with.find(open_tag);
   REQUIRE(at != std::string::npos);
@@ -791,8 +793,10 @@ TEST_CASE("viewer page: embedded asset and the animation inside", "[export][view
   CHECK(back->agents[0].name == "x</script><b>");
   CHECK(back->frame_count == 12);
   const fs::path d = fresh_dir("viewer");
-  REQUIRE(io::write_viewer_html((d / "viewer.html").string(), &a));
-  CHECK(slurp(d / "viewer.html") == with);
+  a.audio.clear();
+  for (auto& t : a.agents) t.audio.clear();
+  REQUIRE(io::write_viewer_html((d / "viewer.html").string(), page, &a));
+  CHECK(slurp(d / "viewer.html") == io::viewer_page_with_json(page, *io::encode_json(a)));
   CHECK(temp_files_in(d) == 0);
   fs::remove_all(d);
 }

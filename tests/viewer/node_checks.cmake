@@ -49,3 +49,20 @@ if(TARGET s3gaze_tool)
   set_tests_properties("viewer: demo output in headless Chromium" PROPERTIES
     FIXTURES_REQUIRED s3gaze_demo_files LABELS viewer TIMEOUT 300 RUN_SERIAL ON)
 endif()
+
+# A user's own output: `s3gaze animate` on a three-agent scene with a moving hotspot writes
+# the page (.html); the browser test checks it, the query-string override (over a local http
+# server on 127.0.0.1), the file picker, orbit and zoom (tests/viewer/user_page_test.mjs).
+if(TARGET s3gaze_tool)
+  set(_s3_user ${CMAKE_CURRENT_BINARY_DIR}/viewer_user_page)
+  add_test(NAME "viewer: s3gaze animate writes a user's page (.html)"
+    COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:s3gaze_tool> -DSRC=${PROJECT_SOURCE_DIR} -DDIR=${_s3_user}
+            -P ${PROJECT_SOURCE_DIR}/tests/viewer/make_user_page.cmake)
+  set_tests_properties("viewer: s3gaze animate writes a user's page (.html)" PROPERTIES
+    FIXTURES_SETUP s3gaze_user_page LABELS viewer TIMEOUT 300)
+  add_test(NAME "viewer: a user's three-agent page in headless Chromium, query string and file picker"
+    COMMAND ${S3GAZE_NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/user_page_test.mjs ${_s3_user}
+            --shot ${_s3_user}/user_page.png)
+  set_tests_properties("viewer: a user's three-agent page in headless Chromium, query string and file picker" PROPERTIES
+    FIXTURES_REQUIRED s3gaze_user_page LABELS viewer TIMEOUT 300 RUN_SERIAL ON)
+endif()

@@ -4,6 +4,13 @@
 // characters face local +Z; head R = Ry(yaw) Rx(pitch) Rz(roll) (three.js Euler order 'YXZ'),
 // eyes R = Ry(yaw) Rx(pitch). Angles in the file are degrees.
 //
+// What is shown: the animation embedded in the page (s3gaze animate -o OUT.html), unless the
+// query string names another (viewer.html?anim=URL&audio=URL; fetched, so the page must be
+// served over http: browsers block fetches from file://), or the file pickers / drag and
+// drop load one (they always replace what is shown). Hotspots are drawn with their names, a
+// moving one with its path; the camera frames agents and hotspots; the mouse orbits (left
+// button), pans (right) and zooms (wheel).
+//
 // window.s3gaze is the page's test/automation interface (see tests/viewer/viewer_test.mjs):
 //   ready, error, load(json), seek(t), play(), pause(), time(), duration(), agents(),
 //   shownHead(i) / shownEyes(i): the rotation the scene graph shows, read back from the
@@ -31,11 +38,16 @@ const api = {
   shownEyes: (i) => ({ left: shownAngles(state.views[i].eyeL, 'YXZ'), right: shownAngles(state.views[i].eyeR, 'YXZ') }),
   expectedHead: (i, t) => { const s = sample(state.anim.agents[i], t); return { pitch: s.head[0], yaw: s.head[1], roll: s.head[2] }; },
   frameAt: (t) => frameIndex(t),
+  source: () => state.source,
+  camera: () => ({ position: camera.position.toArray(), target: controls ? controls.target.toArray() : null }),
+  hotspotNames: () => state.hotspots.map((h) => h.h.name),
+  hotspotPathPoints: (i) => (state.hotspots[i].path ? state.hotspots[i].path.geometry.attributes.position.count : 0),
+  inView: (p) => { _p.set(...p).project(camera); return Math.abs(_p.x) <= 1 && Math.abs(_p.y) <= 1 && _p.z < 1; },
   audioTracks: () => state.audio.map((a) => ({ src: a.currentSrc || a.src, readyState: a.readyState, duration: a.duration, error: a.error ? a.error.code : 0 })),
 };
 window.s3gaze = api;
 
-const state = { anim: null, t: 0, playing: false, views: [], hotspots: [], audio: [], lastNow: 0, speed: 1, rays: true };
+const state = { source: '', anim: null, t: 0, playing: false, views: [], hotspots: [], audio: [], lastNow: 0, speed: 1, rays: true };
 
 // ---------------------------------------------------------------- three.js scene
 const stage = $('stage');
@@ -55,6 +67,7 @@ try {
 }
 const controls = renderer ? new OrbitControls(camera, renderer.domElement) : null;
 if (controls) controls.addEventListener('change', () => renderOnce());
+if (controls) controls.addEventListener('start', () => { state.userCamera = true; });
 scene.add(new HemisphereLight(0xffffff, 0x404050, 1.6));
 const sun = new DirectionalLight(0xffffff, 1.6);
 sun.position.set(2, 4, 3);
@@ -94,7 +107,8 @@ function makeAgent(a, i) {
   head.add(nose);
   const eyes = [];
   for (const side of ['left', 'right']) {
-    const off = a[`eye_${side}_offset`] || [side === 'left' ? 0.032 : -0.032, 0.035, 0.085];
+    // the writer always gives the offsets; the fallback is io::eye_offset of the default rig
+    const off = a[`eye_${side}_offset`] || [side === 'left' ? 0.0315 : -0.0315, 0.09, 0.08];
     const eye = new Group();
     eye.position.set(...off);
     const ball = new Mesh(sphere, matWhite);
@@ -128,11 +142,20 @@ function makeHotspot(h) {
   const m = new Mesh(sphere, matHot);
   m.scale.setScalar(0.04);
   scene.add(m);
+  // a moving hotspot: its path as a line through every frame's position
+  let path = null;
+  if (h.positions && h.positions.length > 1) {
+    const g = new BufferGeometry();
+    g.setAttribute('position', new Float32BufferAttribute(new Float32Array(h.positions.flat()), 3));
+    path = new Line(g, new LineBasicMaterial({ color: 0xffd54f, transparent: true, opacity: 0.55 }));
+    path.frustumCulled = false;
+    scene.add(path);
+  }
   const label = document.createElement('div');
   label.className = 'label hotspot';
   label.textContent = h.name;
   $('labels').appendChild(label);
-  return { mesh: m, label, h };
+  return { mesh: m, label, h, path };
 }
 
 function clearScene() {
@@ -143,6 +166,7 @@ function clearScene() {
   }
   for (const h of state.hotspots) {
     scene.remove(h.mesh);
+    if (h.path) scene.remove(h.path);
     h.label.remove();
   }
   for (const a of state.audio) a.pause();
@@ -195,7 +219,7 @@ function shownAngles(obj, order) {
   return { pitch: _e.x / DEG, yaw: _e.y / DEG, roll: _e.z / DEG };
 }
 
-function load(j) {
+function load(j, source = 'file', audioOverride = null) {
   try {
     checkAnimation(j);
   } catch (e) {
@@ -204,6 +228,7 @@ function load(j) {
     throw e;
   }
   clearScene();
+  state.userCamera = false;
   state.anim = j;
   api.anim = j;
   api.error = null;
@@ -213,8 +238,10 @@ function load(j) {
   $('msg').textContent = renderer ? '' : $('msg').textContent;
   // audio: the mixed track and/or per-agent tracks, relative to this page
   const srcs = [];
-  if (j.audio) srcs.push(j.audio);
+  if (audioOverride) srcs.push(audioOverride);
+  else if (j.audio) srcs.push(j.audio);
   else for (const a of j.agents) if (a.audio) srcs.push(a.audio);
+  state.source = source;
   state.audio = srcs.map((s) => { const el = new Audio(); el.preload = 'auto'; el.src = s; return el; });
   frameCamera();
   seek(0);
@@ -224,16 +251,36 @@ function load(j) {
 }
 
 function frameCamera() {
-  // frame the agents (hotspots may lie outside the view; orbit with the mouse)
+  // frame the agents and every hotspot position (a moving hotspot's whole path), seen from the
+  // side the agents face on average (along +Z when they face each other), a little from
+  // above: the nearest distance at which every point projects inside 85 % of the view
   const pts = state.anim.agents.map((a) => new Vector3(...(a.position || [0, 1.6, 0])));
-  const c = new Vector3();
-  for (const p of pts) c.add(p);
-  c.divideScalar(Math.max(1, pts.length));
-  let r = 0.5;
-  for (const p of pts) r = Math.max(r, p.distanceTo(c));
-  c.y -= 0.1;
-  camera.position.set(c.x + 0.15 * r, c.y + 0.45 * r + 0.2, c.z + 2.3 * r + 0.5);
-  camera.lookAt(c);
+  for (const h of state.anim.hotspots || []) for (const p of h.positions || []) pts.push(new Vector3(...p));
+  const lo = new Vector3(Infinity, Infinity, Infinity), hi = new Vector3(-Infinity, -Infinity, -Infinity);
+  for (const p of pts) { lo.min(p); hi.max(p); }
+  const c = lo.clone().add(hi).multiplyScalar(0.5);
+  const f = new Vector3();
+  for (const a of state.anim.agents) { const y = (a.facing_yaw_deg || 0) * DEG; f.x += Math.sin(y); f.z += Math.cos(y); }
+  if (f.length() < 0.3) f.set(0, 0, 1);
+  f.normalize();
+  const dir = f.clone().add(new Vector3(0, 0.38, 0)).normalize();
+  const fits = (d) => {
+    camera.position.copy(c).addScaledVector(dir, d);
+    camera.lookAt(c);
+    camera.updateMatrixWorld(true);
+    for (const p of pts) {
+      _p.copy(p).project(camera);
+      if (!(_p.z < 1) || Math.abs(_p.x) > 0.85 || Math.abs(_p.y) > 0.85) return false;
+    }
+    return true;
+  };
+  let near = 0.6, far = 0.6;
+  while (!fits(far) && far < 2000) far *= 2;
+  for (let i = 0; i < 30; i++) { const m = 0.5 * (near + far); if (fits(m)) far = m; else near = m; }
+  camera.near = Math.max(0.01, far / 300);
+  camera.far = far * 10 + 10;
+  camera.updateProjectionMatrix();
+  fits(far);
   grid.position.set(c.x, 0, c.z);
   if (controls) { controls.target.copy(c); controls.update(); }
 }
@@ -314,6 +361,7 @@ function resize() {
   camera.aspect = w / Math.max(1, h);
   camera.updateProjectionMatrix();
   if (renderer) renderer.setSize(w, h);
+  if (state.anim && !state.userCamera) frameCamera();  // keep everything framed until the user moves the camera
   const c = $('tl');
   c.width = c.clientWidth * (window.devicePixelRatio || 1);
   c.height = c.clientHeight * (window.devicePixelRatio || 1);
@@ -445,7 +493,7 @@ function loadAudioFile(f) {
 $('file-anim').addEventListener('change', async (e) => {
   const f = e.target.files[0];
   if (!f) return;
-  try { load(JSON.parse(await readFileAsText(f))); } catch (err) { $('msg').textContent = 'Cannot load ' + f.name + ': ' + err.message; }
+  try { load(JSON.parse(await readFileAsText(f)), 'file'); } catch (err) { $('msg').textContent = 'Cannot load ' + f.name + ': ' + err.message; }
 });
 $('file-audio').addEventListener('change', (e) => { const f = e.target.files[0]; if (f) loadAudioFile(f); });
 window.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('drag'); });
@@ -455,22 +503,37 @@ window.addEventListener('drop', async (e) => {
   document.body.classList.remove('drag');
   for (const f of e.dataTransfer.files) {
     if (f.type.startsWith('audio/')) loadAudioFile(f);
-    else { try { load(JSON.parse(await readFileAsText(f))); } catch (err) { $('msg').textContent = 'Cannot load ' + f.name + ': ' + err.message; } }
+    else { try { load(JSON.parse(await readFileAsText(f)), 'file'); } catch (err) { $('msg').textContent = 'Cannot load ' + f.name + ': ' + err.message; } }
   }
 });
 window.addEventListener('resize', resize);
+// the tool bar wraps (e.g. a longer title after loading): the stage changes size without a window resize
+if (window.ResizeObserver) new ResizeObserver(() => resize()).observe(stage);
 
 // ---------------------------------------------------------------- start
 async function start() {
   resize();
   const embedded = document.getElementById('s3gaze-animation');
-  const q = new URLSearchParams(location.search).get('anim');
+  const query = new URLSearchParams(location.search);
+  const q = query.get('anim'), qa = query.get('audio');
   try {
-    if (embedded) load(JSON.parse(embedded.textContent));
-    else if (q) load(await (await fetch(q)).json());
+    // ?anim=URL wins over the embedded animation; ?audio=URL over the animation's audio
+    if (q) {
+      if (location.protocol === 'file:') throw new Error('?anim= needs the page served over http (browsers block fetches from file://)');
+      const r = await fetch(q);
+      if (!r.ok) throw new Error(q + ': HTTP ' + r.status);
+      load(await r.json(), 'query', qa);
+    } else if (embedded) {
+      load(JSON.parse(embedded.textContent), 'embedded', qa);
+    }
   } catch (e) {
     api.error = e.message;
     $('msg').textContent = 'Cannot load the animation: ' + e.message;
+    if (embedded && q) {
+      try { load(JSON.parse(embedded.textContent), 'embedded', qa); } catch (e2) { /* reported below */ }
+      api.error = e.message;
+      $('msg').textContent = 'Cannot load ?anim=' + q + ': ' + e.message + ' (showing the embedded animation)';
+    }
   }
   requestAnimationFrame(tick);
 }
