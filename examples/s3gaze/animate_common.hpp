@@ -8,7 +8,9 @@
 #include <vector>
 
 #include <s3gaze/io/animation.hpp>
+#include <s3gaze/io/export_viewer.hpp>
 #include <s3gaze/io/pipeline_inputs.hpp>
+#include <s3gaze_viewer_page.hpp>  // generated from viewer/dist/viewer.html (cmake/viewer_page.cmake)
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "command.hpp"
@@ -21,6 +23,7 @@ struct animate_request {
   std::string scene;
   std::string output;
   io::format format = io::format::automatic;
+  bool viewer = false;  ///< write the viewer page (--format viewer, or OUT ending in .html)
   io::animate_options run;
   io::pipeline_load_options load;
 };
@@ -29,7 +32,16 @@ struct animate_outcome {
   int code = k_exit_ok;
   std::string message;               ///< error message (file: place: problem)
   std::vector<std::string> written;  ///< files written
+  std::vector<std::string> warnings; ///< valid but probably wrong input (file: place: problem)
+  std::vector<std::string> notes;    ///< e.g. audio the viewer page links instead of embedding
 };
+
+/// OUT ends in .html / .htm (any case): the viewer page.
+inline bool is_html_path(const std::string& p) {
+  std::string t = p.substr(p.size() > 5 ? p.size() - 5 : 0);
+  for (char& c : t) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return t == ".html" || (t.size() >= 4 && t.substr(t.size() - 4) == ".htm");
+}
 
 inline bool parse_u64(const std::string& s, std::uint64_t& v) {
   if (s.empty() || s[0] == '-' || s[0] == '+') return false;
@@ -43,7 +55,9 @@ inline bool parse_u64(const std::string& s, std::uint64_t& v) {
 
 /// --format/--fps/--seed/--stream/--pad into `req`; false + err on a bad value.
 inline bool parse_animate_options(const args& a, animate_request& req, std::string& err) {
-  if (a.has("--format")) {
+  if (a.has("--format") && a.get("--format") == "viewer") {
+    req.viewer = true;
+  } else if (a.has("--format")) {
     auto f = io::parse_format(a.get("--format"));
     if (!f) {
       err = "--format: " + f.err().problem;
@@ -74,6 +88,7 @@ inline bool parse_animate_options(const args& a, animate_request& req, std::stri
     req.run.stream_block = static_cast<std::size_t>(b);
   }
   req.load.pad_tracks = a.has("--pad");
+  req.load.strict = a.has("--strict");
   return true;
 }
 
@@ -81,7 +96,8 @@ inline bool parse_animate_options(const args& a, animate_request& req, std::stri
 inline animate_outcome animate_one(const animate_request& req) {
   animate_outcome out;
   io::format fmt = req.format;
-  if (fmt == io::format::automatic) {
+  const bool viewer = req.viewer || (fmt == io::format::automatic && is_html_path(req.output));
+  if (fmt == io::format::automatic && !viewer) {
     auto f = io::format_from_path(req.output);
     if (!f) {
       out.code = k_exit_bad_input;
@@ -90,16 +106,37 @@ inline animate_outcome animate_one(const animate_request& req) {
     }
     fmt = *f;
   }
-  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, req.load);
+  // Warnings first (so --strict can name them all), then the load proper.
+  io::pipeline_load_options lenient = req.load;
+  lenient.strict = false;
+  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, lenient);
   if (!job) {
     out.code = k_exit_bad_input;
     out.message = job.err().message();
+    return out;
+  }
+  for (const auto& w : job->warnings) out.warnings.push_back(w.message());
+  if (req.load.strict && !job->warnings.empty()) {
+    out.code = k_exit_bad_input;
+    out.message = job->warnings.front().message() + " (--strict makes warnings errors)";
     return out;
   }
   auto anim = io::animate(*job, req.run, req.output);
   if (!anim) {
     out.code = k_exit_failure;
     out.message = anim.err().message();
+    return out;
+  }
+  if (viewer) {
+    auto v = io::write_viewer_html(req.output, s3gaze_viewer_page::page(), &*anim);
+    if (!v) {
+      out.code = k_exit_bad_input;
+      out.message = v.err().message();
+      return out;
+    }
+    out.written.push_back(req.output);
+    for (const auto& l : v->linked)
+      out.notes.push_back(req.output + ": links " + l + " (audio over the embedding limit: keep it beside the page)");
     return out;
   }
   auto w = io::write_animation_files(*anim, req.output, fmt);

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -15,22 +16,25 @@
 #include "command.hpp"
 
 static const char* k_batch_usage =
-    "usage: s3gaze batch MANIFEST [-j N] [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [-q]\n"
+    "usage: s3gaze batch MANIFEST [-j N] [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [--strict] [-q]\n"
     "\n"
     "Animates every scene listed in MANIFEST: one job per line, 'SCENE.json OUTPUT' separated\n"
     "by whitespace (paths relative to the manifest's directory; wrap a path containing spaces\n"
     "in double quotes); blank lines and lines starting with '#' are skipped. Each output's\n"
-    "format comes from its extension unless --format is given.\n"
+    "format comes from its extension unless --format is given. Output folders that do not exist\n"
+    "are created before the work starts (a folder that cannot be created fails its jobs at once).\n"
     "\n"
     "options:\n"
     "  -j, --jobs N       worker threads (default: the number of cores)\n"
-    "  --format, --fps, --seed, --stream, --pad   as for s3gaze animate, applied to every job\n"
+    "  --format, --fps, --seed, --stream, --pad, --strict   as for s3gaze animate, for every job\n"
     "  -q, --quiet        no progress bar and no per-job lines\n"
     "\n"
-    "A progress bar is drawn on stderr when it is a terminal. Failures do not stop the other\n"
-    "jobs; at the end a summary lists every failed job with its message. Exit code: 0 when all\n"
-    "jobs succeed, 2 when any job (or the manifest) has bad input, 1 when a job failed\n"
-    "internally.\n"
+    "Progress: when stdout is a terminal, a progress bar on stderr; otherwise (CI, cluster jobs,\n"
+    "a pipe) one line per finished job on stdout: 'ok LINE SCENE -> OUTPUT (S s)' or\n"
+    "'FAILED LINE SCENE -> OUTPUT: MESSAGE'. Warnings of a job go to stderr. Failures do not\n"
+    "stop the other jobs; at the end a summary lists every failed job with its message.\n"
+    "Exit code: 0 when every job succeeds, 1 when any job failed, 2 when the manifest (or the\n"
+    "command line) is bad and nothing ran.\n"
     "\n"
     "Large manifests split across machines, e.g. with GNU parallel or a cluster array job:\n"
     "  split -n l/8 -d big.txt part_          # 8 parts: part_00 .. part_07\n"
@@ -74,7 +78,7 @@ bool split_line(const std::string& line, std::vector<std::string>& f, std::strin
 static int run_batch(s3gaze::cli::args& a) {
   using namespace s3gaze;
   std::string err;
-  if (!a.parse({"-j", "--jobs", "--format", "--fps", "--seed", "--stream"}, {"--pad", "-q", "--quiet"}, err))
+  if (!a.parse({"-j", "--jobs", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "-q", "--quiet"}, err))
     return cli::bad_input(err + " (see s3gaze help batch)");
   if (a.positional().size() != 1) return cli::bad_input("batch needs exactly one MANIFEST (see s3gaze help batch)");
   const std::string manifest = a.positional()[0];
@@ -115,9 +119,24 @@ static int run_batch(s3gaze::cli::args& a) {
   if (threads > jobs.size()) threads = static_cast<unsigned>(jobs.size());
 
   std::vector<cli::animate_outcome> results(jobs.size());
+  // Output folders: created before the work starts; a folder that cannot be made fails its
+  // jobs now instead of after their run.
+  std::vector<bool> skip(jobs.size(), false);
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const std::filesystem::path parent = std::filesystem::path(jobs[i].output).parent_path();
+    if (parent.empty()) continue;
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec || !std::filesystem::is_directory(parent)) {
+      skip[i] = true;
+      results[i].code = cli::k_exit_failure;
+      results[i].message = parent.string() + ": cannot create the output folder" + (ec ? ": " + ec.message() : std::string());
+    }
+  }
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print_mutex;
-  const bool tty = !quiet && ::isatty(::fileno(stderr));
+  const bool tty = !quiet && ::isatty(::fileno(stdout)) && ::isatty(::fileno(stderr));
+  const bool lines = !quiet && !::isatty(::fileno(stdout));  // CI, cluster jobs, pipes
   const auto t0 = std::chrono::steady_clock::now();
   auto draw = [&](std::size_t d) {
     const std::size_t n = jobs.size(), width = 30;
@@ -134,14 +153,28 @@ static int run_batch(s3gaze::cli::args& a) {
       cli::animate_request req = base;
       req.scene = jobs[i].scene;
       req.output = jobs[i].output;
-      try {
-        results[i] = cli::animate_one(req);
-      } catch (const std::exception& e) {  // e.g. out of memory: report, carry on
-        results[i].code = cli::k_exit_failure;
-        results[i].message = std::string("internal error: ") + e.what();
+      const auto j0 = std::chrono::steady_clock::now();
+      if (!skip[i]) {
+        try {
+          results[i] = cli::animate_one(req);
+        } catch (const std::exception& e) {  // e.g. out of memory: report, carry on
+          results[i].code = cli::k_exit_failure;
+          results[i].message = std::string("internal error: ") + e.what();
+        }
       }
+      const double js = std::chrono::duration<double>(std::chrono::steady_clock::now() - j0).count();
       const std::size_t d = done.fetch_add(1) + 1;
       std::lock_guard<std::mutex> lock(print_mutex);
+      for (const auto& w : results[i].warnings)
+        std::fprintf(stderr, "s3gaze: warning: %s: line %d: %s\n", manifest.c_str(), jobs[i].line, w.c_str());
+      if (lines) {
+        if (results[i].code == cli::k_exit_ok)
+          std::printf("ok %d %s -> %s (%.2f s)\n", jobs[i].line, jobs[i].scene.c_str(), jobs[i].output.c_str(), js);
+        else
+          std::printf("FAILED %d %s -> %s: %s\n", jobs[i].line, jobs[i].scene.c_str(), jobs[i].output.c_str(),
+                      results[i].message.c_str());
+        std::fflush(stdout);
+      }
       if (tty) draw(d);
     }
   };
@@ -152,13 +185,10 @@ static int run_batch(s3gaze::cli::args& a) {
   if (tty) std::fprintf(stderr, "\n");
 
   std::size_t failed = 0;
-  int code = cli::k_exit_ok;
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    if (results[i].code == cli::k_exit_ok) continue;
-    ++failed;
-    if (results[i].code == cli::k_exit_bad_input) code = cli::k_exit_bad_input;
-    else if (code == cli::k_exit_ok) code = results[i].code;
-  }
+  for (std::size_t i = 0; i < jobs.size(); ++i)
+    if (results[i].code != cli::k_exit_ok) ++failed;
+  // Any failed job: 1 (2 is kept for a bad manifest or command line, where nothing ran).
+  const int code = failed ? cli::k_exit_failure : cli::k_exit_ok;
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!quiet || failed)
     std::fprintf(stderr, "s3gaze batch: %zu job(s), %zu ok, %zu failed, %.2f s on %u thread(s)\n", jobs.size(),

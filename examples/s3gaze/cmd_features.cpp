@@ -94,7 +94,8 @@ int run_features(s3gaze::cli::args& a) {
 S3GAZE_REGISTER_COMMAND(features, "extract speech features (100 frames/s) to JSON",
                         "usage: s3gaze features IN.wav -o OUT.json [--channel N] [--float-scale]\n"
                         "  Reads a WAV (PCM 8/16/24/32, float 32/64, any rate: resampled to 16 kHz;\n"
-                        "  all channels averaged unless --channel N) and writes frame_rate, mfcc [F][13],\n"
+                        "  all channels averaged unless --channel N, 0-based: 0 is the first channel)\n"
+                        "  and writes frame_rate, mfcc [F][13],\n"
                         "  logfbank [F][26], ssc [F][26], mel [F][64], energy_db, f0_hz, voiced, speech.\n"
                         "  --float-scale: psf features of samples in [-1, 1] instead of int16 scale.\n"
                         "  Exit codes: 0 ok, 2 bad input (message names file, place, problem), 1 failure.",
