@@ -1,5 +1,7 @@
-// example_offline: a scene file in, a glTF out, with the pipeline driven by hand.
+// example_offline: a scene file in, a glTF out, with the pipeline driven by hand (the one-call
+// path is io::animate(scene_path): see README.md, API).
 //   example_offline examples/data/demo/scene.json out.glb
+//   example_offline examples/data/demo/scene_mix.json out.glb   (one mix + RTTM)
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -20,20 +22,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", job.err().message().c_str());
     return 2;
   }
-  // 2. Tell the pipeline what else is known: fps, seed, words, tags.
+  // 2. Tell the pipeline what else is known: fps, seed, the audio mode (one track per agent,
+  //    or one mix with who-speaks-when spans from the RTTM), words, tags.
   s3gaze::pipeline::run_inputs in;
   in.fps = job->scene.fps;
   in.seed = 42;
+  in.mode = job->mode;
+  in.speech = job->speech;
   for (std::size_t a = 0; a < job->words.size(); ++a) in.words[a] = job->words[a];
   in.tags = job->tags;
   // 3. init() validates and allocates; run() is noexcept and allocation-free.
   auto p = std::make_unique<pipe_t>();  // a plain object (large: it holds every slot's state)
-  if (p->init(job->scene.scene, in) != s3gaze::status::ok) return 1;
+  if (const auto st = p->init(job->scene.scene, in); st != s3gaze::status::ok) {
+    std::fprintf(stderr, "init: %s: %s\n", s3gaze::to_string(st), p->problem());
+    return 1;
+  }
   std::vector<s3gaze::span<const float>> tracks;
   for (const auto& t : job->tracks) tracks.emplace_back(t.data(), t.size());
   std::vector<s3gaze::pipeline::agent_frame> frames(p->frame_count(job->samples) * p->agent_count());
   const auto r = p->run(s3gaze::span<const s3gaze::span<const float>>(tracks.data(), tracks.size()), frames);
-  if (r.st != s3gaze::status::ok) return 1;
+  if (r.st != s3gaze::status::ok) {
+    std::fprintf(stderr, "run: %s: %s\n", s3gaze::to_string(r.st), p->problem());
+    return 1;
+  }
   // frames[k * agents + a] is agent a at t = k / fps (radians inside; degrees in the files).
   const auto& f = frames[(r.frames / 2) * p->agent_count()];
   std::printf("%zu frames; agent 0 mid-way: head yaw %.1f deg, state %d, p_avert %.2f\n", r.frames,

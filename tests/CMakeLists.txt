@@ -73,3 +73,8 @@ foreach(mode none handler abort)
   endif()
   set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
 endforeach()
+
+# Every C++ block of README.md compiles and runs on the shipped dialogue (tests/readme/).
+if(S3GAZE_BUILD_API_EXAMPLES AND NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/readme/readme.cmake)
+endif()
