@@ -40,6 +40,10 @@ foreach(area IN LISTS _entries)
   if(TARGET s3gaze_train_tool)
     add_dependencies(test_${area} s3gaze_train_tool)
   endif()
+  if(area STREQUAL "export")  # io::write_viewer_html tests use the page
+    target_link_libraries(test_${area} PRIVATE s3gaze_viewer_page)
+    add_dependencies(test_${area} s3gaze_viewer_page_gen)
+  endif()
   catch_discover_tests(test_${area} TEST_PREFIX "${area}: "
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     PROPERTIES LABELS ${area} TIMEOUT 600)
@@ -109,4 +113,9 @@ if(TARGET example_custom_policy)
     COMMAND example_custom_policy ${PROJECT_SOURCE_DIR}/examples/data/demo/scene.json)
   set_tests_properties("pipeline: example_custom_policy (three slot swaps on the full animator)"
     PROPERTIES LABELS pipeline TIMEOUT 600)
+endif()
+
+# Every C++ block of README.md compiles and runs on the shipped dialogue (tests/readme/).
+if(S3GAZE_BUILD_API_EXAMPLES AND NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/readme/readme.cmake)
 endif()
