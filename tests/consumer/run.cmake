@@ -27,18 +27,11 @@ endforeach()
 set(_forbidden "")
 foreach(f IN LISTS _installed)
   get_filename_component(_name ${f} NAME)
-  if(_name MATCHES "teacher" OR _name MATCHES "^test_" OR _name STREQUAL "export_viewer_page.hpp"
+  if(_name MATCHES "teacher" OR _name MATCHES "^test_" OR _name MATCHES "viewer_page"
      OR _name MATCHES "three" OR f MATCHES "(^|/)training/" OR _name MATCHES "dump_features")
     list(APPEND _forbidden ${f})
   endif()
 endforeach()
-# Until the viewer bundle leaves include/ (the viewer's own branch of this step), it is
-# reported, not failed; once include/s3gaze/io/export_viewer_page.hpp is gone from the source
-# tree, an installed bundle fails like the rest.
-if(EXISTS ${SRC}/include/s3gaze/io/export_viewer_page.hpp)
-  list(FILTER _forbidden EXCLUDE REGEX "export_viewer_page\\.hpp$")
-  message(WARNING "packaging: include/s3gaze/io/export_viewer_page.hpp (the viewer bundle) is still a public header and installed")
-endif()
 if(_forbidden)
   string(REPLACE ";" "\n  " _forbidden "${_forbidden}")
   message(FATAL_ERROR "packaging: the installed tree holds training code, test weights or the viewer bundle:\n  ${_forbidden}")
