@@ -1,0 +1,1 @@
+# blender binding tests (see bindings/blender/README.md)

@@ -1,0 +1,445 @@
+/* capi_test_c SCENE REFERENCE.bin WORKDIR: the C API from a strict C99 program.
+ *
+ *  1. ABI version; offline frames (library-owned and caller-provided) byte-identical to the C++
+ *     pipeline's (REFERENCE.bin, written by capi_reference with seed 7 at 30 fps).
+ *  2. Streaming: the scene's two WAVs pushed per agent in different block sizes (one agent as
+ *     int16, the other as float32, one running ahead of the other), frames pulled in between:
+ *     byte-identical to the reference.
+ *  3. A session from plain structs with a moving hotspot, audio declared at 48 kHz: streamed
+ *     (resampled inside) equals offline s3gaze_animate on the same 48 kHz tracks.
+ *  4. Stall rules: WAIT refuses with S3GAZE_ERR_QUEUE_FULL; SILENCE fills the late agent.
+ *  5. Errors: codes and messages naming the file and the place; nothing aborts.
+ *  6. Export: WORKDIR/capi_7.json (CTest compares it with the tool's JSON).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "s3gaze.h"
+
+static int g_failures = 0;
+#define CHECK(cond)                                                                   \
+  do {                                                                                \
+    if (!(cond)) {                                                                    \
+      fprintf(stderr, "%s:%d: CHECK failed: %s (last error: %s)\n", __FILE__, __LINE__, #cond, \
+              s3gaze_last_error());                                                   \
+      ++g_failures;                                                                   \
+    }                                                                                 \
+  } while (0)
+#define REQUIRE(cond)                                                                 \
+  do {                                                                                \
+    CHECK(cond);                                                                      \
+    if (!(cond)) return;                                                              \
+  } while (0)
+
+static s3gaze_frame* read_reference(const char* path, size_t* count) {
+  FILE* f = fopen(path, "rb");
+  long bytes;
+  s3gaze_frame* p;
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  bytes = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  p = (s3gaze_frame*)malloc((size_t)bytes + 1);
+  *count = fread(p, sizeof(s3gaze_frame), (size_t)bytes / sizeof(s3gaze_frame), f);
+  fclose(f);
+  return p;
+}
+
+static size_t first_difference(const s3gaze_frame* a, const s3gaze_frame* b, size_t n) {
+  size_t i;
+  for (i = 0; i < n; ++i)
+    if (memcmp(a + i, b + i, sizeof *a) != 0) return i;
+  return n;
+}
+
+static s3gaze_frame* g_ref = NULL;
+static size_t g_ref_n = 0; /* entries (frames * agents) */
+
+static void test_offline(const char* scene, const char* workdir) {
+  s3gaze_options o;
+  s3gaze_session* s = NULL;
+  const s3gaze_frame* owned = NULL;
+  s3gaze_frame* mine;
+  size_t n = 0, frames = 0, cap;
+  char path[1024];
+  CHECK(s3gaze_abi_version() == S3GAZE_ABI_VERSION);
+  CHECK(strlen(s3gaze_version()) > 0);
+  s3gaze_options_init(&o);
+  o.seed = 7;
+  o.fps = 30;
+  REQUIRE(s3gaze_session_open(scene, &o, &s) == S3GAZE_OK);
+  REQUIRE(s3gaze_agent_count(s) == 2);
+  CHECK(strcmp(s3gaze_agent_name(s, 0), "alice") == 0);
+  CHECK(s3gaze_agent_name(s, 2) == NULL);
+  CHECK(s3gaze_target_count(s) >= 2);
+  REQUIRE(s3gaze_animate(s, NULL, NULL, 0, &frames) == S3GAZE_OK);
+  REQUIRE(s3gaze_frames(s, &owned, &n) == S3GAZE_OK);
+  CHECK(n == frames);
+  printf("offline: %lu frames; reference %lu entries\n", (unsigned long)n, (unsigned long)g_ref_n);
+  REQUIRE(n * 2 == g_ref_n && n > 800);
+  CHECK(first_difference(owned, g_ref, g_ref_n) == g_ref_n);
+  /* caller-provided array; too small first */
+  cap = s3gaze_frame_count_for(s, s3gaze_media_samples(s), 16000);
+  CHECK(cap == n);
+  mine = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * cap * 2);
+  CHECK(s3gaze_animate(s, NULL, mine, cap - 1, &frames) == S3GAZE_ERR_CAPACITY);
+  CHECK(strstr(s3gaze_last_error(), "needed") != NULL);
+  REQUIRE(s3gaze_animate(s, NULL, mine, cap, &frames) == S3GAZE_OK);
+  CHECK(frames == n);
+  CHECK(first_difference(mine, g_ref, g_ref_n) == g_ref_n);
+  /* export for the CTest comparison with the tool */
+  sprintf(path, "%s/capi_7.json", workdir);
+  CHECK(s3gaze_export(s, mine, frames, path, NULL) == S3GAZE_OK);
+  sprintf(path, "%s/capi_7.bvh", workdir);
+  CHECK(s3gaze_export(s, mine, frames, path, "bvh") == S3GAZE_OK);
+  sprintf(path, "%s/capi_7.xyz", workdir);
+  CHECK(s3gaze_export(s, mine, frames, path, NULL) != S3GAZE_OK);
+  CHECK(strstr(s3gaze_last_error(), "capi_7.xyz") != NULL);
+  free(mine);
+  s3gaze_session_close(s);
+}
+
+/* Streams tracks[a] (16 kHz floats) with per-agent block sizes; agent 0 as int16. */
+static size_t stream_all(s3gaze_session* s, float* const* tracks, size_t samples, const int32_t* rates,
+                         const size_t* blocks, s3gaze_frame* out, size_t out_cap) {
+  size_t pos[2] = {0, 0}, got = 0, k;
+  int16_t* i16 = (int16_t*)malloc(sizeof(int16_t) * 8192);
+  int busy = 1;
+  while (busy) {
+    size_t a;
+    busy = 0;
+    for (a = 0; a < 2; ++a) {
+      size_t m = blocks[a];
+      int st;
+      if (pos[a] >= samples) continue;
+      busy = 1;
+      if (m > samples - pos[a]) m = samples - pos[a];
+      if (a == 0) {
+        size_t i;
+        for (i = 0; i < m; ++i) {
+          const double v = floor((double)tracks[0][pos[0] + i] * 32768.0 + 0.5);
+          i16[i] = (int16_t)(v > 32767 ? 32767 : v < -32768 ? -32768 : v);
+        }
+        st = s3gaze_push_i16(s, 0, i16, m, rates[0]);
+      } else {
+        st = s3gaze_push_f32(s, 1, tracks[1] + pos[1], m, rates[1]);
+      }
+      if (st == S3GAZE_ERR_QUEUE_FULL) continue; /* the other agent must catch up */
+      if (st != S3GAZE_OK) {
+        fprintf(stderr, "push failed: %s\n", s3gaze_last_error());
+        free(i16);
+        return 0;
+      }
+      pos[a] += m;
+      /* pull now and then */
+      if (s3gaze_pull(s, out + got * 2, out_cap - got, &k) != S3GAZE_OK) {
+        free(i16);
+        return 0;
+      }
+      got += k;
+    }
+  }
+  free(i16);
+  while (s3gaze_stream_finish(s) == S3GAZE_ERR_QUEUE_FULL) {
+    if (s3gaze_pull(s, out + got * 2, out_cap - got, &k) != S3GAZE_OK) return 0;
+    got += k;
+  }
+  do {
+    if (s3gaze_pull(s, out + got * 2, out_cap - got, &k) != S3GAZE_OK) return 0;
+    got += k;
+  } while (k > 0);
+  return got;
+}
+
+static void test_streaming(const char* scene) {
+  s3gaze_options o;
+  s3gaze_session* s = NULL;
+  float* tr[2] = {NULL, NULL};
+  size_t n[2] = {0, 0}, got, k;
+  int32_t rate[2] = {0, 0};
+  s3gaze_frame* out;
+  const size_t blocks[2] = {441, 1000};
+  char path[1024];
+  const char* slash = strrchr(scene, '/');
+  int a;
+  s3gaze_stream_stats stats;
+  for (a = 0; a < 2; ++a) {
+    sprintf(path, "%.*s/%s.wav", (int)(slash ? slash - scene : 1), slash ? scene : ".", a == 0 ? "alice" : "bob");
+    REQUIRE(s3gaze_read_wav(path, &tr[a], &n[a], &rate[a]) == S3GAZE_OK);
+    CHECK(rate[a] == 16000);
+  }
+  REQUIRE(n[0] == n[1]);
+  s3gaze_options_init(&o);
+  o.seed = 7;
+  o.fps = 30;
+  REQUIRE(s3gaze_session_open(scene, &o, &s) == S3GAZE_OK);
+  out = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * (g_ref_n + 64));
+  got = stream_all(s, tr, n[0], rate, blocks, out, g_ref_n / 2 + 32);
+  printf("streamed: %lu frames\n", (unsigned long)got);
+  CHECK(got * 2 == g_ref_n);
+  CHECK(first_difference(out, g_ref, g_ref_n) == g_ref_n);
+  CHECK(s3gaze_stream_get_stats(s, &stats) == S3GAZE_OK);
+  CHECK(stats.samples_in[0] == n[0] && stats.samples_in[1] == n[1] && stats.silence_filled[0] == 0);
+  /* after finish: pushes refused until reset */
+  CHECK(s3gaze_push_f32(s, 0, tr[0], 160, 16000) == S3GAZE_ERR_STATE);
+  CHECK(s3gaze_stream_reset(s) == S3GAZE_OK);
+  CHECK(s3gaze_push_f32(s, 0, tr[0], 160, 16000) == S3GAZE_OK);
+  /* bad calls: codes and messages */
+  CHECK(s3gaze_push_f32(s, 5, tr[0], 160, 16000) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(s3gaze_last_error(), "agent 5") != NULL);
+  CHECK(s3gaze_push_f32(s, 0, tr[0], 160, 44100) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(s3gaze_last_error(), "44100") != NULL);
+  {
+    float bad[4] = {0.f, 0.f, 0.f, 0.f};
+    bad[2] = (float)HUGE_VAL;
+    CHECK(s3gaze_push_f32(s, 0, bad, 4, 16000) == S3GAZE_ERR_NON_FINITE);
+    CHECK(strstr(s3gaze_last_error(), "sample 2") != NULL);
+  }
+  {
+    s3gaze_tag t;
+    memset(&t, 0, sizeof t);
+    t.kind = S3GAZE_TAG_NOD;
+    t.agent = 0;
+    t.target_hotspot = t.target_agent = -1;
+    t.start_s = t.end_s = 20.0;
+    CHECK(s3gaze_push_tag(s, &t) == S3GAZE_OK);
+    t.start_s = t.end_s = -5.0;
+    CHECK(s3gaze_push_tag(s, &t) == S3GAZE_ERR_OUT_OF_RANGE);
+    t.kind = 99;
+    CHECK(s3gaze_push_tag(s, &t) == S3GAZE_ERR_INVALID_ARGUMENT);
+  }
+  CHECK(s3gaze_push_word(s, 1, 30.0, 30.2, 1) == S3GAZE_OK);
+  CHECK(s3gaze_push_word(s, 1, 29.0, 29.2, 1) == S3GAZE_ERR_OUT_OF_RANGE);
+  CHECK(s3gaze_pull(s, out, 4, &k) == S3GAZE_OK);
+  s3gaze_session_close(s);
+  free(out);
+  s3gaze_free(tr[0]);
+  s3gaze_free(tr[1]);
+}
+
+static void test_structs_resampled(void) {
+  s3gaze_agent_desc ag[2];
+  s3gaze_hotspot_key keys[3];
+  s3gaze_hotspot_desc hs;
+  s3gaze_options o;
+  s3gaze_session* s = NULL;
+  const size_t samples = 48000 * 6;
+  float* tr[2];
+  s3gaze_audio au;
+  const void* ptr[2];
+  s3gaze_frame *off, *str;
+  size_t nf = 0, got;
+  const int32_t rates[2] = {48000, 48000};
+  const size_t blocks[2] = {480, 1777};
+  size_t i;
+  int a;
+  memset(ag, 0, sizeof ag);
+  ag[0].name = "ann";
+  ag[0].position[0] = -0.5f; ag[0].position[1] = 1.6f;
+  ag[0].facing[0] = 1.f;
+  ag[0].partner = 1;
+  ag[0].aversion_frequency = ag[0].aversion_amplitude = 1.f;
+  ag[1] = ag[0];
+  ag[1].name = "ben";
+  ag[1].position[0] = 0.5f;
+  ag[1].facing[0] = -1.f;
+  ag[1].partner = 0;
+  for (i = 0; i < 3; ++i) {
+    keys[i].t = 2.0 * (double)i;
+    keys[i].position[0] = -1.f + (float)i;
+    keys[i].position[1] = 1.8f;
+    keys[i].position[2] = 2.f;
+    keys[i].salience = 0.7f;
+  }
+  hs.name = "bird";
+  hs.keys = keys;
+  hs.key_count = 3;
+  s3gaze_options_init(&o);
+  o.seed = 3;
+  o.fps = 60;
+  o.sample_rate[0] = o.sample_rate[1] = 48000;
+  REQUIRE(s3gaze_session_from_structs(ag, 2, &hs, 1, &o, &s) == S3GAZE_OK);
+  CHECK(s3gaze_target_count(s) == 3 && strcmp(s3gaze_target_name(s, 2), "bird") == 0);
+  for (a = 0; a < 2; ++a) {
+    tr[a] = (float*)malloc(sizeof(float) * samples);
+    for (i = 0; i < samples; ++i) {
+      /* alternating turns of a buzzy vowel-like tone */
+      const double t = (double)i / 48000.0;
+      const int on = ((int)(t / 1.5) % 2) == a;
+      tr[a][i] = on ? (float)(0.3 * sin(2 * 3.14159265 * 140 * t) * (0.6 + 0.4 * sin(2 * 3.14159265 * 4 * t))) : 0.f;
+    }
+    ptr[a] = tr[a];
+  }
+  au.tracks = ptr;
+  au.samples = samples;
+  au.sample_rate = 48000;
+  au.sample_format = S3GAZE_SAMPLES_F32;
+  nf = s3gaze_frame_count_for(s, samples, 48000);
+  off = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
+  str = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
+  REQUIRE(s3gaze_animate(s, &au, off, nf, &nf) == S3GAZE_OK);
+  CHECK(nf == 360);
+  /* the streamed path: agent 0 is pushed as int16 by stream_all, so quantise it offline too */
+  for (i = 0; i < samples; ++i) {
+    const double v = floor((double)tr[0][i] * 32768.0 + 0.5);
+    tr[0][i] = (float)(v / 32768.0);
+  }
+  REQUIRE(s3gaze_animate(s, &au, off, nf, &nf) == S3GAZE_OK);
+  got = stream_all(s, tr, samples, rates, blocks, str, nf + 8);
+  printf("structs at 48 kHz: offline %lu frames, streamed %lu\n", (unsigned long)nf, (unsigned long)got);
+  CHECK(got == nf);
+  CHECK(first_difference(off, str, 2 * nf) == 2 * nf);
+  {
+    int moved = 0, bird = 0;
+    for (i = 1; i < 2 * nf; ++i) {
+      moved += fabs(off[i].head[1] - off[i - 1].head[1]) > 1e-6;
+      bird += off[i].target == 2;
+    }
+    CHECK(moved > 50);
+    printf("structs: head yaw changes on %d entries, looks at the bird on %d\n", moved, bird);
+  }
+  /* bad structs */
+  ag[1].name = "ann";
+  CHECK(s3gaze_session_from_structs(ag, 2, &hs, 1, &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(s3gaze_last_error(), "used twice") != NULL);
+  ag[1].name = "ben";
+  keys[1].salience = 2.f;
+  {
+    s3gaze_session* s2 = NULL;
+    CHECK(s3gaze_session_from_structs(ag, 2, &hs, 1, &o, &s2) == S3GAZE_ERR_OUT_OF_RANGE);
+    CHECK(strstr(s3gaze_last_error(), "bird") != NULL && strstr(s3gaze_last_error(), "key 1") != NULL);
+    CHECK(s2 == NULL);
+  }
+  s3gaze_session_close(s);
+  free(off);
+  free(str);
+  free(tr[0]);
+  free(tr[1]);
+}
+
+static void test_stall_rules(void) {
+  s3gaze_agent_desc ag[2];
+  s3gaze_options o;
+  s3gaze_session* s = NULL;
+  float block[1600];
+  size_t i, k, pushed = 0;
+  int st = S3GAZE_OK;
+  s3gaze_stream_stats stats;
+  s3gaze_frame fr[64];
+  memset(ag, 0, sizeof ag);
+  ag[0].name = "a";
+  ag[0].facing[2] = 1.f;
+  ag[0].position[1] = 1.6f;
+  ag[0].partner = -1;
+  ag[0].aversion_frequency = ag[0].aversion_amplitude = 1.f;
+  ag[1] = ag[0];
+  ag[1].name = "b";
+  ag[1].position[2] = 1.5f;
+  ag[1].facing[2] = -1.f;
+  for (i = 0; i < 1600; ++i) block[i] = (float)(0.1 * sin((double)i * 0.05));
+  /* WAIT: only agent 0 pushes; its queue (2 s) fills, then QUEUE_FULL, nothing consumed. */
+  s3gaze_options_init(&o);
+  o.queue_seconds = 2.0;
+  REQUIRE(s3gaze_session_from_structs(ag, 2, NULL, 0, &o, &s) == S3GAZE_OK);
+  for (i = 0; i < 40 && st == S3GAZE_OK; ++i) {
+    st = s3gaze_push_f32(s, 0, block, 1600, 16000);
+    if (st == S3GAZE_OK) pushed += 1600;
+  }
+  CHECK(st == S3GAZE_ERR_QUEUE_FULL);
+  CHECK(strstr(s3gaze_last_error(), "agent 0") != NULL);
+  CHECK(pushed >= 32000 && pushed <= 32000 + 4096 + 1600);
+  CHECK(s3gaze_frames_ready(s) == 0);
+  /* agent 1 catches up: frames come */
+  for (i = 0; i * 1600 < pushed; ++i) CHECK(s3gaze_push_f32(s, 1, block, 1600, 16000) == S3GAZE_OK);
+  CHECK(s3gaze_frames_ready(s) > 0);
+  s3gaze_session_close(s);
+  /* SILENCE: agent 1 never pushes; after 0.25 s of lag it is assumed silent. */
+  o.stall_rule = S3GAZE_STALL_SILENCE;
+  o.max_lag_seconds = 0.25;
+  REQUIRE(s3gaze_session_from_structs(ag, 2, NULL, 0, &o, &s) == S3GAZE_OK);
+  for (i = 0; i < 40; ++i) {
+    CHECK(s3gaze_push_f32(s, 0, block, 1600, 16000) == S3GAZE_OK);
+    while (s3gaze_pull(s, fr, 32, &k) == S3GAZE_OK && k > 0) {
+    }
+  }
+  CHECK(s3gaze_stream_get_stats(s, &stats) == S3GAZE_OK);
+  CHECK(stats.silence_filled[1] == 40 * 1600 - 4000);
+  CHECK(stats.samples_processed == 40 * 1600 - 4000);
+  /* late audio of agent 1 for the filled stretch is dropped */
+  CHECK(s3gaze_push_f32(s, 1, block, 1600, 16000) == S3GAZE_OK);
+  CHECK(s3gaze_stream_get_stats(s, &stats) == S3GAZE_OK);
+  CHECK(stats.samples_dropped[1] == 1600);
+  printf("stall: WAIT refused after %lu samples; SILENCE filled %lu, dropped %lu\n", (unsigned long)pushed,
+         (unsigned long)stats.silence_filled[1], (unsigned long)stats.samples_dropped[1]);
+  s3gaze_session_close(s);
+}
+
+static void test_errors(const char* workdir) {
+  s3gaze_session* s = (s3gaze_session*)&g_failures; /* must be overwritten with NULL */
+  s3gaze_options o;
+  const char* bad_json = "{\n  \"agents\": [\n    {\"name\": \"x\", \"position\": [0, 1.6, oops]}\n  ]\n}";
+  const char* bad_field = "{\"agents\": [{\"name\": \"x\", \"position\": [0, 1.6]}]}";
+  char path[1024];
+  s3gaze_options_init(&o);
+  CHECK(s3gaze_session_open("/nonexistent/scene.json", &o, &s) == S3GAZE_ERR_IO);
+  CHECK(s == NULL);
+  CHECK(strstr(s3gaze_last_error(), "/nonexistent/scene.json") != NULL);
+  CHECK(s3gaze_session_from_json(bad_json, workdir, "inline.json", &o, &s) == S3GAZE_ERR_BAD_INPUT);
+  CHECK(strstr(s3gaze_last_error(), "inline.json") != NULL && strstr(s3gaze_last_error(), "line 3") != NULL);
+  printf("bad json: %s\n", s3gaze_last_error());
+  CHECK(s3gaze_session_from_json(bad_field, NULL, NULL, &o, &s) == S3GAZE_ERR_BAD_INPUT);
+  CHECK(strstr(s3gaze_last_error(), "/agents/0/position") != NULL);
+  printf("bad field: %s\n", s3gaze_last_error());
+  /* a scene whose WAV is missing: the message names the WAV */
+  CHECK(s3gaze_session_from_json("{\"agents\": [{\"name\": \"x\", \"position\": [0, 1.6, 0], \"facing\": [0, 0, 1], \"audio\": \"missing.wav\"}]}", workdir, "s.json", &o, &s) ==
+        S3GAZE_ERR_IO);
+  CHECK(strstr(s3gaze_last_error(), "missing.wav") != NULL);
+  o.struct_size = 3;
+  CHECK(s3gaze_session_open("x.json", &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(s3gaze_last_error(), "struct_size") != NULL);
+  s3gaze_options_init(&o);
+  o.queue_seconds = 1.0;
+  o.max_lag_seconds = 2.0;
+  CHECK(s3gaze_session_open("x.json", &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(s3gaze_session_open(NULL, NULL, &s) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(s3gaze_push_f32(NULL, 0, NULL, 0, 16000) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strcmp(s3gaze_status_name(S3GAZE_ERR_QUEUE_FULL), "queue full") == 0);
+  s3gaze_session_close(NULL);
+  /* a valid scene from JSON text without media: animate needs audio */
+  s3gaze_options_init(&o);
+  CHECK(s3gaze_session_from_json("{\"agents\": [{\"name\": \"x\", \"position\": [0, 1.6, 0], \"facing\": [0, 0, 1]}, {\"name\": \"y\", \"position\": [0, 1.6, 1.2], \"facing\": [0, 0, -1]}]}",
+                                 NULL, NULL, &o, &s) == S3GAZE_OK);
+  {
+    size_t nf = 0;
+    CHECK(s3gaze_animate(s, NULL, NULL, 0, &nf) == S3GAZE_ERR_STATE);
+    sprintf(path, "%s/no/such/dir/out.json", workdir);
+    CHECK(s3gaze_export(s, NULL, 0, path, NULL) != S3GAZE_OK);
+  }
+  s3gaze_session_close(s);
+}
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    fprintf(stderr, "usage: capi_test_c SCENE REFERENCE.bin WORKDIR\n");
+    return 2;
+  }
+  g_ref = read_reference(argv[2], &g_ref_n);
+  if (!g_ref || g_ref_n == 0) {
+    fprintf(stderr, "cannot read the reference frames %s\n", argv[2]);
+    return 1;
+  }
+  test_offline(argv[1], argv[3]);
+  test_streaming(argv[1]);
+  test_structs_resampled();
+  test_stall_rules();
+  test_errors(argv[3]);
+  free(g_ref);
+  if (g_failures) {
+    fprintf(stderr, "%d check(s) failed\n", g_failures);
+    return 1;
+  }
+  printf("all C API checks passed\n");
+  return 0;
+}

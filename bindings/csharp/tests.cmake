@@ -1,0 +1,1 @@
+# csharp binding tests (see bindings/csharp/README.md)
