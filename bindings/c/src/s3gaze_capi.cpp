@@ -10,6 +10,7 @@
 // common prefix of all queues (the time every agent has reached), as long as the frame ring
 // has room for what it releases. Everything is sized at creation / s3gaze_stream_reset().
 #include "s3gaze.h"
+#include "win32_compat.hpp"
 
 #include <algorithm>
 #include <cmath>

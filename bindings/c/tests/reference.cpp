@@ -6,6 +6,8 @@
 #include <memory>
 #include <vector>
 
+#include "../src/win32_compat.hpp"
+
 #include <s3gaze/io/pipeline_inputs.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 

@@ -1,0 +1,198 @@
+// S3GazeTest SCENE REFERENCE.bin: the C# binding under mono.
+//  1. Streams the scene's two WAVs through S3Gaze.Session (alice as int16 in 10 ms blocks, bob as
+//     float in 37 ms blocks), pulling as it goes: the frames are byte-identical to REFERENCE.bin
+//     (the C++ pipeline's frames for seed 7 at 30 fps, which the C test shows equal the C API's),
+//     and to the binding's offline Animate().
+//  2. Errors arrive as S3GazeException with the library's code and message.
+//  3. UnityFrame: the conversion to Unity's left-handed Y-up frame, checked against rotation
+//     matrices built from the conventions (docs/conventions.md) and Unity's Euler order.
+using System;
+using System.IO;
+using System.Runtime.InteropServices;
+using S3Gaze;
+
+static class S3GazeTest {
+  static int failures = 0;
+  static void Check(bool ok, string what) {
+    if (!ok) {
+      Console.Error.WriteLine("FAILED: " + what);
+      ++failures;
+    }
+  }
+
+  static byte[] Bytes(Frame[] f, int count) {
+    int size = Marshal.SizeOf(typeof(Frame));
+    var b = new byte[size * count];
+    var h = GCHandle.Alloc(f, GCHandleType.Pinned);
+    try { Marshal.Copy(h.AddrOfPinnedObject(), b, 0, b.Length); } finally { h.Free(); }
+    return b;
+  }
+
+  static bool Same(byte[] a, byte[] b) {
+    if (a.Length != b.Length) return false;
+    for (int i = 0; i < a.Length; ++i) if (a[i] != b[i]) return false;
+    return true;
+  }
+
+  static void Streaming(string scene, string reference) {
+    byte[] refBytes = File.ReadAllBytes(reference);
+    Check(Marshal.SizeOf(typeof(Frame)) == 60, "Frame is 60 bytes");
+    Check(refBytes.Length > 60 * 1000, "the reference loaded");
+    string dir = Path.GetDirectoryName(scene);
+    int ra, rb;
+    float[] a = Session.ReadWav(Path.Combine(dir, "alice.wav"), out ra);
+    float[] b = Session.ReadWav(Path.Combine(dir, "bob.wav"), out rb);
+    var a16 = new short[a.Length];
+    for (int i = 0; i < a.Length; ++i) a16[i] = (short)Math.Round(a[i] * 32768.0);
+    using (var s = Session.Open(scene, new Options { Seed = 7, Fps = 30 })) {
+      Check(s.AgentCount == 2 && s.AgentName(0) == "alice", "agents");
+      var all = new Frame[refBytes.Length / 60 + 64];
+      var buf = new Frame[2 * 64];
+      int got = 0, pa = 0, pb = 0;
+      while (pa < a.Length || pb < b.Length) {
+        if (pa < a.Length) {
+          int m = Math.Min(160, a.Length - pa);
+          var blk = new short[m];
+          Array.Copy(a16, pa, blk, 0, m);
+          if (s.PushI16(0, blk, ra)) pa += m;
+        }
+        if (pb < b.Length) {
+          int m = Math.Min(592, b.Length - pb);
+          var blk = new float[m];
+          Array.Copy(b, pb, blk, 0, m);
+          if (s.PushF32(1, blk, rb)) pb += m;
+        }
+        int k;
+        while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; }
+      }
+      while (!s.Finish()) { int k = s.Pull(buf); Array.Copy(buf, 0, all, got * 2, k * 2); got += k; }
+      { int k; while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; } }
+      Console.WriteLine("streamed " + got + " frames; reference " + refBytes.Length / 120);
+      Check(Same(Bytes(all, got * 2), refBytes), "streamed frames byte-identical to the C API / C++ pipeline");
+      Frame[] off = s.Animate();
+      Check(Same(Bytes(off, off.Length), refBytes), "offline Animate() byte-identical");
+      int averted = 0;
+      foreach (var f in off) averted += f.State;
+      Check(averted > 0 && averted < off.Length, "both gaze states occur");
+    }
+  }
+
+  static void Errors(string scene) {
+    try {
+      Session.Open(scene + ".missing.json");
+      Check(false, "a missing scene throws");
+    } catch (S3GazeException e) {
+      Check(e.Code == Status.IoError && e.Message.Contains(".missing.json"), "missing scene: " + e.Message);
+    }
+    try {
+      Session.FromJson("{\"agents\": [{\"name\": \"a\", \"position\": [0, 1], \"facing\": [0, 0, 1]}]}");
+      Check(false, "a bad scene throws");
+    } catch (S3GazeException e) {
+      Check(e.Code == Status.BadInput && e.Message.Contains("/agents/0/position"), "bad scene: " + e.Message);
+    }
+    using (var s = Session.Open(scene)) {
+      try {
+        s.PushF32(5, new float[160], 16000);
+        Check(false, "bad agent throws");
+      } catch (S3GazeException e) {
+        Check(e.Code == Status.InvalidArgument && e.Message.Contains("agent 5"), "bad agent: " + e.Message);
+      }
+    }
+  }
+
+  // ---- Unity conversion ------------------------------------------------------------------
+  // Component rotation matrices (the same formulas in both frames; handedness only changes
+  // what a positive angle looks like).
+  static double[,] Rx(double a) { double c = Math.Cos(a), s = Math.Sin(a); return new double[,] { { 1, 0, 0 }, { 0, c, -s }, { 0, s, c } }; }
+  static double[,] Ry(double a) { double c = Math.Cos(a), s = Math.Sin(a); return new double[,] { { c, 0, s }, { 0, 1, 0 }, { -s, 0, c } }; }
+  static double[,] Rz(double a) { double c = Math.Cos(a), s = Math.Sin(a); return new double[,] { { c, -s, 0 }, { s, c, 0 }, { 0, 0, 1 } }; }
+  static double[,] Mul(double[,] a, double[,] b) {
+    var r = new double[3, 3];
+    for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) for (int k = 0; k < 3; ++k) r[i, j] += a[i, k] * b[k, j];
+    return r;
+  }
+  static double[] Apply(double[,] m, double x, double y, double z) {
+    return new[] { m[0, 0] * x + m[0, 1] * y + m[0, 2] * z, m[1, 0] * x + m[1, 1] * y + m[1, 2] * z, m[2, 0] * x + m[2, 1] * y + m[2, 2] * z };
+  }
+  // Unity's Quaternion.Euler(x, y, z) in degrees: z about Z, then x about X, then y about Y.
+  static double[,] UnityEuler(double xd, double yd, double zd) {
+    const double r = Math.PI / 180;
+    return Mul(Ry(yd * r), Mul(Rx(xd * r), Rz(zd * r)));
+  }
+  static double[,] FromQuat(double x, double y, double z, double w) {
+    return new double[,] {
+      { 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w) },
+      { 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w) },
+      { 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y) } };
+  }
+  static double MaxDiff(double[,] a, double[,] b) {
+    double d = 0;
+    for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) d = Math.Max(d, Math.Abs(a[i, j] - b[i, j]));
+    return d;
+  }
+
+  static void Unity() {
+    var M = new double[,] { { -1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+    var rng = new Random(5);
+    double worst = 0, worstQ = 0;
+    for (int t = 0; t < 1000; ++t) {
+      var f = new Frame { HeadPitch = (float)(rng.NextDouble() - 0.5), HeadYaw = (float)(2 * rng.NextDouble() - 1),
+                          HeadRoll = (float)(rng.NextDouble() - 0.5) };
+      // s3gaze's head rotation (docs/conventions.md), mirrored into Unity's frame: M R M
+      var R = Mul(Ry(f.HeadYaw), Mul(Rx(f.HeadPitch), Rz(f.HeadRoll)));
+      var expected = Mul(M, Mul(R, M));
+      float ex, ey, ez;
+      UnityFrame.HeadEuler(f, out ex, out ey, out ez);
+      worst = Math.Max(worst, MaxDiff(UnityEuler(ex, ey, ez), expected));
+      double qx, qy, qz, qw;
+      UnityFrame.HeadQuaternion(f, out qx, out qy, out qz, out qw);
+      worstQ = Math.Max(worstQ, MaxDiff(FromQuat(qx, qy, qz, qw), R));  // the quaternion is s3gaze's R
+      float ux, uy, uz, uw;
+      UnityFrame.Rotation(qx, qy, qz, qw, out ux, out uy, out uz, out uw);
+      worstQ = Math.Max(worstQ, MaxDiff(FromQuat(ux, uy, uz, uw), expected));
+    }
+    Console.WriteLine("unity: max |Euler - M R M| = " + worst.ToString("E2") + ", quaternion " + worstQ.ToString("E2"));
+    Check(worst < 1e-5 && worstQ < 1e-5, "UnityFrame rotations equal the mirrored s3gaze rotations");
+    // Meaning: a head yawed +30 deg (to the character's left) faces Unity's -X (the character's
+    // left in Unity, whose right is +X); pitch +20 deg (down) lowers the forward vector.
+    {
+      var f = new Frame { HeadYaw = (float)(30 * Math.PI / 180) };
+      float ex, ey, ez;
+      UnityFrame.HeadEuler(f, out ex, out ey, out ez);
+      var fw = Apply(UnityEuler(ex, ey, ez), 0, 0, 1);
+      Check(fw[0] < -0.49 && fw[0] > -0.51 && Math.Abs(fw[1]) < 1e-9, "yaw left -> Unity -X");
+      f = new Frame { HeadPitch = (float)(20 * Math.PI / 180) };
+      UnityFrame.HeadEuler(f, out ex, out ey, out ez);
+      fw = Apply(UnityEuler(ex, ey, ez), 0, 0, 1);
+      Check(fw[1] < -0.34 && Math.Abs(fw[0]) < 1e-9, "pitch down -> Unity forward goes down");
+      float px, py, pz;
+      UnityFrame.Point(1, 1.6f, 2, out px, out py, out pz);  // 1 m to the left of a character at the origin facing +Z
+      Check(px == -1 && py == 1.6f && pz == 2, "points mirror X");
+      // The eye ray toward a look-at point: eye yaw to the left, Unity's eye forward points at the mirrored point.
+      double yaw = Math.Atan2(1, 2);
+      var e = new Frame { EyeLeftYaw = (float)yaw };
+      float eyx, eyy;
+      UnityFrame.EyeLeftEuler(e, out eyx, out eyy);
+      var d = Apply(UnityEuler(eyx, eyy, 0), 0, 0, 1);
+      double n = Math.Sqrt(px * px + pz * pz);
+      Check(Math.Abs(d[0] - px / n) < 1e-6 && Math.Abs(d[2] - pz / n) < 1e-6, "eye ray hits the mirrored look-at point");
+    }
+  }
+
+  static int Main(string[] args) {
+    if (args.Length != 2) {
+      Console.Error.WriteLine("usage: S3GazeTest SCENE REFERENCE.bin");
+      return 2;
+    }
+    Console.WriteLine("s3gaze " + Session.Version + ", latency " + Session.LatencySeconds + " s");
+    Streaming(args[0], args[1]);
+    Errors(args[0]);
+    Unity();
+    if (failures > 0) {
+      Console.Error.WriteLine(failures + " check(s) failed");
+      return 1;
+    }
+    Console.WriteLine("all C# checks passed");
+    return 0;
+  }
+}

@@ -1,0 +1,89 @@
+// S3GazeHumanoid.cs: a MonoBehaviour sample for a Unity Humanoid avatar (head and eye bones,
+// blink blendshapes) fed from an AudioSource. DOCUMENTATION ONLY: no Unity runs on the machine
+// that tests s3gaze, so this file is not compiled by CI (S3Gaze.cs, which it uses, is; see
+// bindings/csharp/README.md). Copy S3Gaze.cs and this file into Assets/, and the native library
+// (s3gaze.dll / libs3gaze.so / libs3gaze.dylib) into Assets/Plugins/.
+//
+// Two agents: the character (agent 0, its voice from `voice`) and the user (agent 1, the
+// microphone through `micSource`, or silence). Audio reaches OnAudioFilterRead on Unity's
+// audio thread; it is copied into a lock-free ring and pushed from Update() (the session
+// belongs to one thread). Frames arrive s3gaze.Session.LatencySeconds (~1.3 s) after their
+// audio: delay the character's voice by that much (or push its TTS audio ahead) to stay in sync.
+using System.Threading;
+using UnityEngine;
+
+public class S3GazeHumanoid : MonoBehaviour {
+  public Animator animator;                 // Humanoid avatar
+  public SkinnedMeshRenderer face;          // with eyeBlinkLeft / eyeBlinkRight blendshapes
+  public TextAsset sceneJson;               // an s3gaze scene (two agents; see docs/scene-schema.md)
+  public ulong seed = 1;
+
+  S3Gaze.Session session;
+  S3Gaze.Frame[] frames = new S3Gaze.Frame[2 * 64];
+  Transform head, eyeL, eyeR;
+  Quaternion headRest, eyeLRest, eyeRRest;
+  int blinkL = -1, blinkR = -1;
+  int rate;
+  // audio thread -> main thread ring (single producer, single consumer)
+  float[] ring = new float[1 << 16];
+  int written, read;
+
+  void Start() {
+    rate = AudioSettings.outputSampleRate;
+    session = S3Gaze.Session.FromJson(sceneJson.text, null,
+        new S3Gaze.Options { Seed = seed, Fps = 0, SampleRates = new[] { rate, rate }, Stall = S3Gaze.StallRule.Silence });
+    head = animator.GetBoneTransform(HumanBodyBones.Head);
+    eyeL = animator.GetBoneTransform(HumanBodyBones.LeftEye);
+    eyeR = animator.GetBoneTransform(HumanBodyBones.RightEye);
+    headRest = head.localRotation;
+    eyeLRest = eyeL ? eyeL.localRotation : Quaternion.identity;
+    eyeRRest = eyeR ? eyeR.localRotation : Quaternion.identity;
+    blinkL = face.sharedMesh.GetBlendShapeIndex("eyeBlinkLeft");
+    blinkR = face.sharedMesh.GetBlendShapeIndex("eyeBlinkRight");
+  }
+
+  // Unity's audio thread: the character's voice as it plays (mono mix of the channels).
+  void OnAudioFilterRead(float[] data, int channels) {
+    int w = written;
+    for (int i = 0; i < data.Length; i += channels) {
+      float s = 0;
+      for (int c = 0; c < channels; ++c) s += data[i + c];
+      ring[w++ & (ring.Length - 1)] = s / channels;
+    }
+    Volatile.Write(ref written, w);
+  }
+
+  float[] block = new float[4096];
+  float[] silence = new float[4096];
+
+  void Update() {
+    int w = Volatile.Read(ref written);
+    while (read < w) {
+      int n = Mathf.Min(block.Length, w - read);
+      for (int i = 0; i < n; ++i) block[i] = ring[(read + i) & (ring.Length - 1)];
+      var b = n == block.Length ? block : System.Array.ConvertAll(new float[n], x => x);  // (sample: allocation-free in a real project)
+      if (b != block) System.Array.Copy(block, b, n);
+      session.PushF32(0, b, rate);
+      // the user's microphone would go to agent 1; silence here
+      var z = n == silence.Length ? silence : new float[n];
+      session.PushF32(1, z, rate);
+      read += n;
+    }
+    int k;
+    S3Gaze.Frame last = default(S3Gaze.Frame);
+    bool any = false;
+    while ((k = session.Pull(frames)) > 0) { last = frames[2 * (k - 1)]; any = true; }
+    if (!any) return;
+    float x, y, z2;
+    S3Gaze.UnityFrame.HeadEuler(last, out x, out y, out z2);
+    head.localRotation = headRest * Quaternion.Euler(x, y, z2);   // rotation in the bone's rest frame
+    S3Gaze.UnityFrame.EyeLeftEuler(last, out x, out y);
+    if (eyeL) eyeL.localRotation = eyeLRest * Quaternion.Euler(x, y, 0);
+    S3Gaze.UnityFrame.EyeRightEuler(last, out x, out y);
+    if (eyeR) eyeR.localRotation = eyeRRest * Quaternion.Euler(x, y, 0);
+    if (blinkL >= 0) face.SetBlendShapeWeight(blinkL, 100f * last.Blink);
+    if (blinkR >= 0) face.SetBlendShapeWeight(blinkR, 100f * last.Blink);
+  }
+
+  void OnDestroy() { if (session != null) session.Dispose(); }
+}

@@ -1,0 +1,176 @@
+"""pytest suite of the Python binding (run by CTest: "bindings: python pytest").
+
+Environment (set by bindings/python/tests.cmake): S3GAZE_LIBRARY, S3GAZE_DEMO_DIR, S3GAZE_TOOL,
+S3GAZE_WORK, S3GAZE_README.
+"""
+import json
+import os
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+import s3gaze
+
+DEMO = os.environ["S3GAZE_DEMO_DIR"]
+TOOL = os.environ["S3GAZE_TOOL"]
+SCENE = os.path.join(DEMO, "scene.json")
+JSON_TOL = 0.5e-4 + 1e-9  # the JSON output has 4 decimals
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory):
+    return tmp_path_factory.mktemp("s3gaze")
+
+
+@pytest.fixture(scope="module")
+def tool_json(work):
+    out = work / "tool.json"
+    subprocess.run([TOOL, "animate", SCENE, "-o", str(out), "--seed", "3"], check=True)
+    with open(out) as f:
+        return json.load(f), out
+
+
+@pytest.fixture(scope="module")
+def anim():
+    return s3gaze.animate(SCENE, seed=3)
+
+
+def test_animate_equals_tool_json(anim, tool_json):
+    j, _ = tool_json
+    assert j["frame_count"] > 800 and len(j["agents"]) == 2  # the reference loaded
+    assert anim.frame_count == j["frame_count"]
+    assert anim.fps == pytest.approx(j["fps"])
+    assert anim.target_names == j["targets"]
+    for ja in j["agents"]:
+        a = anim[ja["name"]]
+        for key in ("head", "eye_left", "eye_right", "look_at", "p_avert", "blink", "speech"):
+            ref = np.asarray(ja[key], dtype=np.float64)
+            assert a[key].shape == ref.shape, key
+            assert np.max(np.abs(a[key] - ref)) <= JSON_TOL, key
+        for key in ("state", "target"):
+            assert np.array_equal(a[key], np.asarray(ja[key])), key
+        assert a["state"].any() and (a["state"] == 0).any()  # the demo has both states
+
+
+def test_export_json_is_the_tools_file(anim, tool_json, work):
+    _, tool_path = tool_json
+    out = work / "py.json"
+    anim.export(out)
+    # the tool names the WAVs relative to the output; so does the exporter: same directory
+    assert out.read_bytes() == tool_path.read_bytes()
+    anim.export(work / "py.gltf")
+    assert (work / "py.bin").stat().st_size > 0
+    anim.export(work / "py_any", format="bvh")
+    assert (work / "py_any").read_text().startswith("HIERARCHY")
+
+
+def test_dict_scene_equals_path(anim):
+    with open(SCENE) as f:
+        d = json.load(f)
+    b = s3gaze.animate(d, seed=3, base_dir=DEMO)
+    assert b.raw.tobytes() == anim.raw.tobytes()
+
+
+def _stream(st, tracks, blocks, rate):
+    pos = [0] * len(tracks)
+    got = []
+    while any(p < len(t) for p, t in zip(pos, tracks)):
+        for a, t in enumerate(tracks):
+            if pos[a] >= len(t):
+                continue
+            x = t[pos[a]:pos[a] + blocks[a]]
+            try:
+                st.push(a, x, rate)
+            except s3gaze.QueueFull:
+                continue
+            pos[a] += len(x)
+            got.append(st.frames().raw)
+    st.finish()
+    got.append(st.frames().raw)
+    return np.concatenate(got)
+
+
+def test_streaming_equals_offline(anim):
+    tracks = [s3gaze.read_wav(os.path.join(DEMO, n + ".wav"))[0] for n in ("alice", "bob")]
+    st = s3gaze.Stream(SCENE, seed=3)
+    raw = _stream(st, tracks, [320, 1111], 16000)
+    assert len(raw) == len(anim.raw)
+    assert raw.tobytes() == anim.raw.tobytes()
+    assert st.stats()["samples_in"] == [len(tracks[0]), len(tracks[1])]
+
+
+def test_streaming_int16_and_resampled_equals_offline():
+    # 12 s of the demo at 48 kHz (sample-and-hold upsampling: any signal will do), int16
+    tracks = []
+    for n in ("alice", "bob"):
+        x, _ = s3gaze.read_wav(os.path.join(DEMO, n + ".wav"))
+        tracks.append(np.round(np.repeat(x[:16000 * 12], 3) * 32767).astype(np.int16))
+    off = s3gaze.animate(SCENE, seed=9, fps=25, audio=tracks, sample_rate=48000)
+    assert off.frame_count == 300
+    st = s3gaze.Stream(SCENE, seed=9, fps=25, sample_rates={"alice": 48000, "bob": 48000})
+    raw = _stream(st, tracks, [4800, 777], 48000)
+    assert raw.tobytes() == off.raw.tobytes()
+
+
+def test_stream_redeclares_rate_on_first_push():
+    x, _ = s3gaze.read_wav(os.path.join(DEMO, "alice.wav"))
+    st = s3gaze.Stream(SCENE)
+    st.push("alice", np.repeat(x[:16000], 2), 32000)  # first push: the rate is re-declared
+    assert st.rates == [32000, 16000]
+    with pytest.raises(s3gaze.Error) as e:
+        st.push("alice", x[:160], 44100)  # later: refused with the library's message
+    assert "44100" in e.value.message and "declared" in e.value.message
+
+
+def test_bad_scene_raises_with_file_and_place(tmp_path):
+    bad = tmp_path / "bad_scene.json"
+    bad.write_text('{\n  "agents": [\n    {"name": "a", "position": [0, 1.6, 0], "facing": [0, 0, 1], "salience": 2}\n  ]\n}\n')
+    with pytest.raises(s3gaze.Error) as e:
+        s3gaze.animate(bad)
+    msg = str(e.value)
+    assert str(bad) in msg and "/agents/0" in msg, msg
+    assert e.value.status == "bad input"
+    bad.write_text('{\n  "agents": [\n    {"name": "a",, }\n  ]\n}\n')
+    with pytest.raises(s3gaze.Error) as e:
+        s3gaze.animate(bad)
+    assert str(bad) in str(e.value) and "line 3" in str(e.value), str(e.value)
+    with pytest.raises(s3gaze.Error) as e:
+        s3gaze.animate(str(tmp_path / "nope.json"))
+    assert e.value.status == "i/o error" and "nope.json" in str(e.value)
+    with pytest.raises(s3gaze.Error) as e:
+        s3gaze.animate({"agents": [{"name": "a", "position": [0, 1.6, 0], "facing": [0, 0, 1], "audio": "gone.wav"}]},
+                       base_dir=str(tmp_path))
+    assert "gone.wav" in str(e.value)
+
+
+def test_features_equal_the_tool(work):
+    wav = os.path.join(DEMO, "bob.wav")
+    out = work / "bob.features.json"
+    subprocess.run([TOOL, "features", wav, "-o", str(out)], check=True)
+    with open(out) as f:
+        j = json.load(f)
+    a = s3gaze.features(wav)
+    assert len(a["mfcc"]) == j["num_frames"] > 1000
+    for key in ("mfcc", "logfbank", "ssc", "mel", "energy_db", "f0_hz"):
+        assert np.array_equal(a[key], np.asarray(j[key], dtype=np.float32)), key
+    assert np.array_equal(a["voiced"], np.asarray(j["voiced"])) and np.array_equal(a["speech"], np.asarray(j["speech"]))
+    x, rate = s3gaze.read_wav(wav)
+    b = s3gaze.features(x, rate)
+    assert np.array_equal(b["mfcc"], a["mfcc"])
+
+
+def test_readme_example(tmp_path):
+    text = open(os.environ["S3GAZE_README"]).read()
+    sec = text.split("## Bindings", 1)[1].split("\n## ", 1)[0]
+    m = re.search(r"### Python.*?```python\n(.*?)```", sec, re.S)
+    assert m, "README has no Python example under ## Bindings"
+    code = m.group(1)
+    assert len(code.strip().splitlines()) <= 6
+    os.symlink(os.path.dirname(os.path.dirname(os.path.dirname(DEMO))) + "/examples", tmp_path / "examples")
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(os.path.abspath(s3gaze.__file__))))
+    r = subprocess.run([os.sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split()[0] == "906", r.stdout  # the demo's frame count at 30 fps
+    assert (tmp_path / "demo.bvh").read_text().startswith("HIERARCHY")
