@@ -18,7 +18,7 @@ if(WIN32)
   # s3gaze.dll (no "lib" prefix), self-contained: the GCC runtime linked in statically.
   set_target_properties(s3gaze_capi PROPERTIES PREFIX "" IMPORT_PREFIX "")
   if(MINGW)
-    target_link_options(s3gaze_capi PRIVATE -static-libgcc -static-libstdc++ -Wl,-Bstatic -lwinpthread -Wl,-Bdynamic)
+    target_link_options(s3gaze_capi PRIVATE -static-libgcc -static-libstdc++ -static)
   endif()
 elseif(APPLE)
   set_target_properties(s3gaze_capi PROPERTIES INSTALL_NAME_DIR "@rpath")
