@@ -7,7 +7,9 @@ pkgs=(build-essential cmake ninja-build git pkg-config
       libeigen3-dev libxsimd-dev nlohmann-json3-dev catch2 libbenchmark-dev
       python3 python3-numpy python3-torch espeak-ng sox
       g++-aarch64-linux-gnu qemu-user gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
-      clang libclang-rt-14-dev chromium)
+      clang libclang-rt-14-dev chromium
+      python3-pytest python3-venv python3-pip python3-setuptools python3-wheel
+      mono-mcs mono-runtime blender wine wine64 gcc-mingw-w64-x86-64-posix g++-mingw-w64-x86-64-posix)
 command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)
 missing=()
 for p in "${pkgs[@]}"; do

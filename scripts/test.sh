@@ -44,8 +44,11 @@ for s in "${stages[@]}"; do
       cmake --build --preset asan -j"$jobs"
       stamp "ASan+UBSan tests"
       # The packaging test (a consumer project built and installed with the default flags) and
-      # the viewer's browser tests run no sanitized code: the release stage runs them.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): "
+      # the viewer's browser tests run no sanitized code: the release stage runs them. So do the
+      # bindings' Python, C#, Blender and Windows tests (their hosts - python3, mono, blender,
+      # wine - would need the ASan runtime preloaded; the C program covers the same C API code
+      # under ASan+UBSan here), and the C API's real-time test, which interposes malloc as ASan does.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): |^bindings: (python|csharp|blender|windows|c realtime)"
       ;;
     fuzz)
       stamp "fuzz (short runs)"

@@ -45,8 +45,10 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(capi_test_c PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic)
 endif()
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=([a-z,]+)")
-  # the asan preset sets sanitizers for C++ only: the C test gets the same
+  # the asan preset sets sanitizers for C++ compiling and executables only: the C test and the
+  # shared library's link get the same
   target_compile_options(capi_test_c PRIVATE -fsanitize=${CMAKE_MATCH_1} -fno-omit-frame-pointer)
+  target_link_options(s3gaze_capi PRIVATE -fsanitize=${CMAKE_MATCH_1})
 endif()
 
 # The C++ reference: the same scene through pipeline::pipeline<> directly.
@@ -74,6 +76,13 @@ if(TARGET s3gaze_tool AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties("bindings: c export equals the tool's json" PROPERTIES
     FIXTURES_REQUIRED "capi_json;capi_tool" LABELS bindings)
 endif()
+
+# The README's C example, compiled as C99 and run on the demo.
+add_test(NAME "bindings: c readme example"
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md -DHEADING=C -DFENCE=c -DSRC=${PROJECT_SOURCE_DIR}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/readme -DCC=${CMAKE_C_COMPILER} -DINCLUDE=${CMAKE_CURRENT_SOURCE_DIR}/include
+          -DLIBDIR=$<TARGET_FILE_DIR:s3gaze_capi> -P ${PROJECT_SOURCE_DIR}/bindings/readme_example.cmake)
+set_tests_properties("bindings: c readme example" PROPERTIES LABELS bindings)
 
 # Real-time rules: no allocation (counting malloc) and no system call (seccomp strict) in
 # push/pull/finish. Interposes malloc, so not under ASan (the asan stage excludes it).

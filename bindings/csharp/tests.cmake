@@ -15,6 +15,12 @@ if(S3GAZE_MCS AND S3GAZE_MONO)
   set_tests_properties("bindings: csharp streams a WAV, frames equal the C API's; Unity frame conversion" PROPERTIES
     FIXTURES_REQUIRED "cs_exe;capi_ref" LABELS "bindings;csharp" TIMEOUT 600
     ENVIRONMENT "LD_LIBRARY_PATH=$<TARGET_FILE_DIR:s3gaze_capi>")
+  add_test(NAME "bindings: csharp readme example"
+    COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md "-DHEADING=C# (Unity, mono)" -DFENCE=csharp
+            -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${_cs}/readme -DMCS=${S3GAZE_MCS} -DMONO=${S3GAZE_MONO}
+            -DCS=${CMAKE_CURRENT_LIST_DIR}/S3Gaze.cs -DLIBDIR=$<TARGET_FILE_DIR:s3gaze_capi>
+            -P ${PROJECT_SOURCE_DIR}/bindings/readme_example.cmake)
+  set_tests_properties("bindings: csharp readme example" PROPERTIES LABELS "bindings;csharp")
 else()
   message(STATUS "s3gaze bindings: mono (mcs, mono) not found; the C# tests are not registered")
 endif()

@@ -247,6 +247,26 @@ try:
 except RuntimeError as e:  # background mode turns the operator's ERROR report into an exception
     check("missing.wav" in str(e) and "cannot open" in str(e), "the report names the WAV: %s" % e)
 
+# The README's example (section "### Blender add-on"), run in WORK with "examples" linked
+readme = open(os.path.join(os.path.dirname(os.path.dirname(DEMO)), "..", "README.md")).read()
+sec = readme.split("## Bindings", 1)[1].split("### Blender add-on", 1)[1]
+code = sec.split("```python\n", 1)[1].split("```", 1)[0]
+check(len(code.strip().splitlines()) <= 5, "the README's Blender example has five lines")
+link = os.path.join(WORK, "examples")
+if not os.path.exists(link):
+    os.symlink(os.path.dirname(os.path.dirname(DEMO)), link)
+os.chdir(WORK)
+st.characters.clear()
+st.script = ""
+for ob in (alice, bob):
+    ob.animation_data.action = None
+    ob.select_set(False)
+exec(compile(code, "README.md (Blender example)", "exec"), {})
+for ob in (alice, bob):
+    act = ob.animation_data.action if ob.animation_data else None
+    check(act is not None and len(act.fcurves) == 12 and len(act.fcurves[0].keyframe_points) == N,
+          "the README example keyed %s" % ob.name)
+
 if failures:
     print("%d check(s) failed" % len(failures))
     sys.exit(1)

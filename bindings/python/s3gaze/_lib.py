@@ -2,7 +2,8 @@
 
 Where it looks, in order:
   1. the file named by the environment variable S3GAZE_LIBRARY;
-  2. next to this module (``pip install ./bindings/python`` copies the library here);
+  2. next to this module (``pip install ./bindings/python`` copies the library here), or next to
+     the package folder (e.g. both copied into Blender's add-on folder);
   3. the build trees of the source checkout this module lives in (``<repo>/build/*/lib``,
      the most recently built first), so ``PYTHONPATH=bindings/python`` works from a build tree.
 """
@@ -28,6 +29,7 @@ def candidates():
         return
     here = os.path.dirname(os.path.abspath(__file__))
     yield os.path.join(here, LIBRARY_NAME)
+    yield os.path.join(os.path.dirname(here), LIBRARY_NAME)
     repo = os.path.dirname(os.path.dirname(os.path.dirname(here)))  # bindings/python/s3gaze -> repo
     found = glob.glob(os.path.join(repo, "build", "*", "lib", LIBRARY_NAME))
     found.sort(key=lambda p: os.path.getmtime(p), reverse=True)
