@@ -200,6 +200,11 @@ public sealed class Session : IDisposable {
   public bool PushI16(int agent, short[] samples, int sampleRate) {
     return Push(Native.s3gaze_push_i16(h, (UIntPtr)agent, samples, (UIntPtr)samples.Length, sampleRate));
   }
+  /// The first `count` samples of a reused buffer (no allocation per block).
+  public bool PushF32(int agent, float[] samples, int count, int sampleRate) {
+    if (count < 0 || count > samples.Length) throw new ArgumentOutOfRangeException("count");
+    return Push(Native.s3gaze_push_f32(h, (UIntPtr)agent, samples, (UIntPtr)count, sampleRate));
+  }
   static bool Push(int code) {
     if (code == (int)Status.QueueFull) return false;
     Native.Check(code);

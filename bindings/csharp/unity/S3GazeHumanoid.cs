@@ -6,7 +6,7 @@
 //
 // Two agents: the character (agent 0, its voice from `voice`) and the user (agent 1, the
 // microphone through `micSource`, or silence). Audio reaches OnAudioFilterRead on Unity's
-// audio thread; it is copied into a lock-free ring and pushed from Update() (the session
+// audio thread; it is copied into a lock-free ring and pushed from LateUpdate() (the session
 // belongs to one thread). Frames arrive s3gaze.Session.LatencySeconds (~1.3 s) after their
 // audio: delay the character's voice by that much (or push its TTS audio ahead) to stay in sync.
 using System.Threading;
@@ -56,17 +56,13 @@ public class S3GazeHumanoid : MonoBehaviour {
   float[] block = new float[4096];
   float[] silence = new float[4096];
 
-  void Update() {
+  void LateUpdate() {
     int w = Volatile.Read(ref written);
     while (read < w) {
       int n = Mathf.Min(block.Length, w - read);
       for (int i = 0; i < n; ++i) block[i] = ring[(read + i) & (ring.Length - 1)];
-      var b = n == block.Length ? block : System.Array.ConvertAll(new float[n], x => x);  // (sample: allocation-free in a real project)
-      if (b != block) System.Array.Copy(block, b, n);
-      session.PushF32(0, b, rate);
-      // the user's microphone would go to agent 1; silence here
-      var z = n == silence.Length ? silence : new float[n];
-      session.PushF32(1, z, rate);
+      session.PushF32(0, block, n, rate);      // the character's voice
+      session.PushF32(1, silence, n, rate);    // the user's microphone would go here (agent 1)
       read += n;
     }
     int k;
@@ -74,13 +70,19 @@ public class S3GazeHumanoid : MonoBehaviour {
     bool any = false;
     while ((k = session.Pull(frames)) > 0) { last = frames[2 * (k - 1)]; any = true; }
     if (!any) return;
+    // s3gaze's angles are in the character's frame (the avatar root, facing +Z): turn them into
+    // world rotations about the root, then apply them on top of the bones' rest pose (so the
+    // bones' own axes and rolls do not matter). Run in LateUpdate when an Animator also moves them.
+    Quaternion root = animator.transform.rotation, inv = Quaternion.Inverse(root);
     float x, y, z2;
     S3Gaze.UnityFrame.HeadEuler(last, out x, out y, out z2);
-    head.localRotation = headRest * Quaternion.Euler(x, y, z2);   // rotation in the bone's rest frame
+    Quaternion qh = root * Quaternion.Euler(x, y, z2) * inv;
+    Quaternion headRestWorld = head.parent.rotation * headRest;
+    head.rotation = qh * headRestWorld;
     S3Gaze.UnityFrame.EyeLeftEuler(last, out x, out y);
-    if (eyeL) eyeL.localRotation = eyeLRest * Quaternion.Euler(x, y, 0);
+    if (eyeL) eyeL.rotation = qh * (root * Quaternion.Euler(x, y, 0) * inv) * headRestWorld * eyeLRest;
     S3Gaze.UnityFrame.EyeRightEuler(last, out x, out y);
-    if (eyeR) eyeR.localRotation = eyeRRest * Quaternion.Euler(x, y, 0);
+    if (eyeR) eyeR.rotation = qh * (root * Quaternion.Euler(x, y, 0) * inv) * headRestWorld * eyeRRest;
     if (blinkL >= 0) face.SetBlendShapeWeight(blinkL, 100f * last.Blink);
     if (blinkR >= 0) face.SetBlendShapeWeight(blinkR, 100f * last.Blink);
   }
