@@ -37,7 +37,11 @@
  * s3gaze_stream_finish and the query functions neither allocate, lock nor make system calls
  * (tested: an allocation-counting test and a seccomp-strict test in bindings/c/tests).
  * Everything that allocates happens in s3gaze_session_*() creation, s3gaze_stream_reset(),
- * s3gaze_animate(), s3gaze_export() and s3gaze_features().
+ * s3gaze_animate(), s3gaze_export() and s3gaze_features(). (The per-thread error buffer is
+ * thread-local storage; when the library is loaded with dlopen - Python, C# - the first touch
+ * on a thread may allocate it: creating the session on the streaming thread touches it.)
+ *
+ * Web builds: the API uses no threads, no locks and only plain C types, for an emscripten build.
  */
 #ifndef S3GAZE_H
 #define S3GAZE_H
