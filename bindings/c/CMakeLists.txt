@@ -77,12 +77,14 @@ if(TARGET s3gaze_tool AND NOT CMAKE_CROSSCOMPILING)
     FIXTURES_REQUIRED "capi_json;capi_tool" LABELS bindings)
 endif()
 
-# The README's C example, compiled as C99 and run on the demo.
+# The README's C example, compiled as C99 and run on the demo (native builds).
+if(NOT CMAKE_CROSSCOMPILING)
 add_test(NAME "bindings: c readme example"
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md -DHEADING=C -DFENCE=c -DSRC=${PROJECT_SOURCE_DIR}
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/readme -DCC=${CMAKE_C_COMPILER} -DINCLUDE=${CMAKE_CURRENT_SOURCE_DIR}/include
           -DLIBDIR=$<TARGET_FILE_DIR:s3gaze_capi> -P ${PROJECT_SOURCE_DIR}/bindings/readme_example.cmake)
 set_tests_properties("bindings: c readme example" PROPERTIES LABELS bindings)
+endif()
 
 # Real-time rules: no allocation (counting malloc) and no system call (seccomp strict) in
 # push/pull/finish. Interposes malloc, so not under ASan (the asan stage excludes it).

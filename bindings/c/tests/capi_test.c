@@ -29,8 +29,9 @@ static int g_failures = 0;
   } while (0)
 #define REQUIRE(cond)                                                                 \
   do {                                                                                \
-    CHECK(cond);                                                                      \
-    if (!(cond)) return;                                                              \
+    const int required_ok_ = (cond) ? 1 : 0; /* evaluated once */                     \
+    CHECK(required_ok_);                                                              \
+    if (!required_ok_) return;                                                        \
   } while (0)
 
 static s3gaze_frame* read_reference(const char* path, size_t* count) {
@@ -302,7 +303,11 @@ static void test_structs_resampled(void) {
   }
   /* bad structs */
   ag[1].name = "ann";
-  CHECK(s3gaze_session_from_structs(ag, 2, &hs, 1, &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT);
+  {
+    s3gaze_session* s1 = NULL;
+    CHECK(s3gaze_session_from_structs(ag, 2, &hs, 1, &o, &s1) == S3GAZE_ERR_INVALID_ARGUMENT);
+    CHECK(s1 == NULL);
+  }
   CHECK(strstr(s3gaze_last_error(), "used twice") != NULL);
   ag[1].name = "ben";
   keys[1].salience = 2.f;
