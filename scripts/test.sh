@@ -47,8 +47,9 @@ for s in "${stages[@]}"; do
       # the viewer's browser tests run no sanitized code: the release stage runs them. So do the
       # bindings' Python, C#, Blender and Windows tests (their hosts - python3, mono, blender,
       # wine - would need the ASan runtime preloaded; the C program covers the same C API code
-      # under ASan+UBSan here), and the C API's real-time test, which interposes malloc as ASan does.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): |^bindings: (python|csharp|blender|windows|c realtime)"
+      # under ASan+UBSan here), the README C example (built without sanitizers), and the C API's
+      # real-time test, which interposes malloc as ASan does.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): |^bindings: (python|csharp|blender|windows|c realtime|c readme)"
       ;;
     fuzz)
       stamp "fuzz (short runs)"
