@@ -88,7 +88,7 @@ endif()
 
 # Real-time rules: no allocation (counting malloc) and no system call (seccomp strict) in
 # push/pull/finish. Interposes malloc, so not under ASan (the asan stage excludes it).
-if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_executable(capi_realtime_test tests/realtime.cpp)
   target_link_libraries(capi_realtime_test PRIVATE s3gaze_capi)
   set_target_properties(capi_realtime_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
