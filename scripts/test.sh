@@ -45,8 +45,12 @@ for s in "${stages[@]}"; do
       stamp "ASan+UBSan tests"
       # The packaging test (a consumer project built and installed with the default flags) and
       # the viewer's browser tests run no sanitized code, nor do the compile-only checks of the
-      # configuration contract: the release stage runs them.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail): "
+      # configuration contract: the release stage runs them. So do the bindings' Python, C#,
+      # Blender and Windows tests (their hosts - python3, mono, blender, wine - would need the ASan
+      # runtime preloaded; the C program covers the same C API code under ASan+UBSan here), the
+      # README C example (built without sanitizers), and the C API's real-time test, which
+      # interposes malloc as ASan does.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)"
       ;;
     fuzz)
       stamp "fuzz (short runs)"
