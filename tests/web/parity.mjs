@@ -15,8 +15,8 @@ import { pathToFileURL } from "node:url";
 // native x86-64 build (SSE2 -> SIMD128 translation is exact per instruction); what differs is
 // the C library's elementary functions (musl vs glibc sin/cos/atan2/exp, a few ulp), Eigen
 // unvectorised in wasm, which perturb the IK's last float bits. Those differences do not
-// accumulate into decisions (state/target identical is asserted); angles stay within 1e-3 deg.
-const ANGLE_TOL_DEG = 1e-3, LOOK_TOL_M = 1e-4, BLINK_TOL = 1e-4;
+// accumulate into decisions (state/target identical is asserted); angles stay within 1e-4 deg (measured 3.4e-6 on the demo).
+const ANGLE_TOL_DEG = 1e-4, LOOK_TOL_M = 1e-4, BLINK_TOL = 1e-4;
 
 const [entry, demo, refPath] = process.argv.slice(2);
 const benchOut = process.argv.includes("--bench") ? process.argv[process.argv.indexOf("--bench") + 1] : null;

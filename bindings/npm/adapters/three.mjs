@@ -140,6 +140,8 @@ export function talkingHeadRig(avatar, { mode = "bones" } = {}) {
  * copies those onto the raw rig in vrm.update()); blinks through vrm.expressionManager
  * ("blinkLeft"/"blinkRight", or "blink"). A VRM whose eyes are not bones (expression look-at)
  * gets vrm.lookAt.yaw/pitch (degrees) set from the mean of both eyes instead.
+ * three-vrm sets its normalized bones up in the world axes at load time, while the model's root
+ * is unrotated (as its loader does); placing or turning vrm.scene afterwards is fine.
  */
 export function vrmRig(vrm) {
   const h = vrm.humanoid;
