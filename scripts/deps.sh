@@ -11,6 +11,7 @@ pkgs=(build-essential cmake ninja-build git pkg-config
       python3-pytest python3-venv python3-pip python3-setuptools python3-wheel
       mono-mcs mono-runtime blender wine wine64 gcc-mingw-w64-x86-64-posix g++-mingw-w64-x86-64-posix)
 command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)
+pkgs+=(emscripten)  # bindings/wasm/build.sh (runs on Debian's /usr/bin/node, which it pulls in)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -28,6 +29,12 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 if [ -f "$here/viewer/package-lock.json" ]; then
   if [ ! -d "$here/viewer/node_modules" ] || [ "$here/viewer/package-lock.json" -nt "$here/viewer/node_modules/.package-lock.json" ]; then
     (cd "$here/viewer" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  fi
+fi
+# tests/web (three, @pixiv/three-vrm, playwright-core), pinned by tests/web/package-lock.json.
+if [ -f "$here/tests/web/package-lock.json" ]; then
+  if [ ! -d "$here/tests/web/node_modules" ] || [ "$here/tests/web/package-lock.json" -nt "$here/tests/web/node_modules/.package-lock.json" ]; then
+    (cd "$here/tests/web" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
   fi
 fi
 echo "dependencies ok"

@@ -24,6 +24,8 @@ for s in "${stages[@]}"; do
       cmake --build --preset release -j"$jobs"
       stamp "release tests"
       ctest --preset release -j"$jobs"
+      stamp "browser: wasm build, Node parity, npm pack + adapters, live microphone (tests/web/run.sh)"
+      bash tests/web/run.sh build/release
       ;;
     embedded)
       stamp "Cortex-M7 build"

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# tests/web/run.sh BUILD_DIR: the browser side, after a native build in BUILD_DIR (it needs its
+# lib/capi_reference, the C++ pipeline's frames):
+#   1. bindings/wasm/build.sh (emscripten: the wasm ES module into bindings/npm/dist)
+#   2. parity.mjs: wasm frames vs native on the demo (Node)
+#   3. pack_test.sh: npm pack, offline install in an empty folder, README example, adapters
+#   4. live_test.mjs: viewer/live.html in headless Chromium, fake microphone (S3GAZE_LIVE_SECONDS,
+#      default 20 s of audio)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+build=$(cd "${1:?usage: tests/web/run.sh BUILD_DIR}" && pwd)
+node=/usr/bin/node
+t0=$(date +%s)
+stamp() { echo "-- [$(( $(date +%s) - t0 ))s] $*"; }
+[ -x "$build/lib/capi_reference" ] || cmake --build "$build" --target capi_reference
+stamp "wasm build"
+bash "$root/bindings/wasm/build.sh"
+ref=$(mktemp -d)
+trap 'rm -rf "$ref"' EXIT
+"$build/lib/capi_reference" "$root/examples/data/demo/scene.json" 7 30 "$ref/reference_7.bin" >/dev/null
+stamp "parity (Node)"
+"$node" "$here/parity.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo" "$ref/reference_7.bin"
+stamp "npm pack + adapters"
+bash "$here/pack_test.sh"
+stamp "live microphone (headless Chromium)"
+"$node" "$here/live_test.mjs" "$build/lib/capi_reference" "$root/examples/data/demo/bob.wav" "${S3GAZE_LIVE_SECONDS:-20}"
+stamp "browser tests passed"
