@@ -53,6 +53,30 @@ try {
     null, { timeout: (seconds + 60) * 1000, polling: 500 });
   await page.screenshot({ path: join(tmpdir(), "s3gaze_live.png") });
   live = await page.evaluate(() => window.s3gazeLive);
+  // Throughput in the same page, off the real-time path: a fresh session fed the recorded PCM as
+  // fast as it goes, each 10 ms block (2 agents + frames()) timed, and 100-block batches timed
+  // (performance.now() is coarsened to 100 us in a page without cross-origin isolation, so the
+  // batch mean is the precise figure).
+  if (live.state === "done") live.bench = await page.evaluate(async () => {
+    const { S3Gaze } = await import("/bindings/npm/src/index.mjs");
+    const L = window.s3gazeLive, rate = L.rate, n = Math.round(rate / 100);
+    const mic = Float32Array.from(L.mic), tts = Float32Array.from(L.tts);
+    const g = await S3Gaze.create({ scene: { agents: [
+      { name: "user", position: [0, 1.6, 1.2], facing: [0, 0, -1] }, { name: "avatar", position: [0, 1.6, 0], facing: [0, 0, 1] }] },
+      sampleRate: rate });
+    const blocks = Math.floor(mic.length / n), per = new Float64Array(blocks), batches = [];
+    let tb = performance.now();
+    for (let b = 0; b < blocks; ++b) {
+      const t0 = performance.now();
+      g.pushAudio(0, mic.subarray(b * n, (b + 1) * n), rate);
+      g.pushAudio(1, tts.subarray(b * n, (b + 1) * n), rate);
+      while (g.frames().count === g.capacity);
+      per[b] = performance.now() - t0;
+      if ((b + 1) % 100 === 0) { const t = performance.now(); batches.push((t - tb) / 100); tb = t; }
+    }
+    g.close();
+    return { per: Array.from(per), batches };
+  });
 } finally {
   await browser.close();
   server.close();
@@ -115,9 +139,16 @@ try {
 const t = live.times.slice().sort((a, b) => a - b);
 const p = (x) => t[Math.min(t.length - 1, Math.floor(x * t.length))] * 1000;
 console.log(`info: Chromium wasm, 2 agents, per-10ms-block time over ${t.length} blocks: p50 ${p(0.5).toFixed(0)} us, p99 ${p(0.99).toFixed(0)} us, max ${p(1).toFixed(0)} us`);
+if (live.bench) {
+  const b = live.bench.per.slice().sort((x, y) => x - y), m = live.bench.batches.slice().sort((x, y) => x - y);
+  const pb = (x) => b[Math.min(b.length - 1, Math.floor(x * b.length))] * 1000;
+  const mean = live.bench.per.reduce((s, v) => s + v, 0) / b.length * 1000;
+  console.log(`info: Chromium wasm, 2 agents, as fast as it goes over ${b.length} blocks: per-block p50 ${pb(0.5).toFixed(0)} us, p99 ${pb(0.99).toFixed(0)} us (100 us timer); mean ${mean.toFixed(1)} us; 100-block batch means: median ${(m[m.length >> 1] * 1000).toFixed(1)} us, worst ${(m[m.length - 1] * 1000).toFixed(1)} us`);
+  live.benchSummary = { p50_us: pb(0.5), p99_us: pb(0.99), mean_us: mean, batch_median_us: m[m.length >> 1] * 1000, batch_worst_us: m[m.length - 1] * 1000 };
+}
 const size = statSync(join(root, "bindings/npm/dist/s3gaze_wasm.mjs")).size + statSync(join(root, "bindings/npm/src/index.mjs")).size;
 console.log(`info: wasm + JS (s3gaze_wasm.mjs with the wasm embedded + index.mjs): ${size} bytes`);
 console.log(`info: screenshot ${join(tmpdir(), "s3gaze_live.png")}`);
-if (benchOut) writeFileSync(benchOut, JSON.stringify({ p50_us: p(0.5), p99_us: p(0.99), max_us: p(1), blocks: t.length, size_bytes: size }));
+if (benchOut) writeFileSync(benchOut, JSON.stringify({ live: { p50_us: p(0.5), p99_us: p(0.99), max_us: p(1), blocks: t.length }, bench: live.benchSummary, size_bytes: size }));
 if (failures) { console.error(`${failures} check(s) failed`); process.exit(1); }
 console.log("live: all checks passed");
