@@ -2,7 +2,8 @@
 # tests/web/run.sh BUILD_DIR: the browser side, after a native build in BUILD_DIR (it needs its
 # lib/capi_reference, the C++ pipeline's frames):
 #   1. bindings/wasm/build.sh (emscripten: the wasm ES module into bindings/npm/dist)
-#   2. parity.mjs: wasm frames vs native on the demo (Node)
+#   2. parity.mjs: wasm frames vs native on the demo (Node); crosstalk.mjs: the character's voice
+#      at -20 dB in the microphone (with the package's gateLeak)
 #   3. pack_test.sh: npm pack, offline install in an empty folder, README example, adapters
 #   4. live_test.mjs: viewer/live.html in headless Chromium, fake microphone (S3GAZE_LIVE_SECONDS,
 #      default 20 s of audio)
@@ -21,6 +22,7 @@ trap 'rm -rf "$ref"' EXIT
 "$build/lib/capi_reference" "$root/examples/data/demo/scene.json" 7 30 "$ref/reference_7.bin" >/dev/null
 stamp "parity (Node)"
 "$node" "$here/parity.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo" "$ref/reference_7.bin"
+"$node" "$here/crosstalk.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo"
 stamp "npm pack + adapters"
 bash "$here/pack_test.sh"
 stamp "live microphone (headless Chromium)"

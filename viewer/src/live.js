@@ -3,11 +3,12 @@
 // a 2D drawing of the character's head and eyes, with the latency and per-block times.
 // window.s3gazeLive exposes the run for the browser test (tests/web/live_test.mjs): the PCM the
 // page received, every frame, the per-block times, dropped blocks and the worst queue delay.
-import { S3Gaze } from "../../bindings/npm/src/index.mjs";
+import { S3Gaze, gateLeak } from "../../bindings/npm/src/index.mjs";
 
 const q = new URLSearchParams(location.search);
 const seconds = Number(q.get("seconds") || 0);
 const ttsUrl = q.get("tts") || "../examples/data/demo/alice.wav";
+const gate = q.get("gate") !== "0"; // the residual-echo gate on the microphone (gateLeak)
 const statsEl = document.getElementById("stats");
 const canvas = document.getElementById("view");
 const g2 = canvas.getContext("2d");
@@ -81,6 +82,7 @@ async function start() {
       if (lastFrame >= 0 && d.frame !== lastFrame + n) dropped++;
       lastFrame = d.frame;
       // Timed: the library's calls only (pushes of both agents, frames()); not the page's copies.
+      if (gate) gateLeak(d.mic, d.tts); // the recorded PCM is the gated one (what was pushed)
       let t0 = performance.now();
       if (!gaze.pushAudio(0, d.mic, rate) || !gaze.pushAudio(1, d.tts, rate)) dropped++;
       let f = gaze.frames();

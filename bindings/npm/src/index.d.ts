@@ -97,6 +97,9 @@ export declare class S3GazeError extends Error {
   statusName: string;
 }
 
+/** Silences `mic` in place when `reference` is louder by more than marginDb (default 12). */
+export declare function gateLeak(mic: Float32Array, reference: Float32Array, marginDb?: number): boolean;
+
 export declare function loadModule(): Promise<unknown>;
 
 export declare class S3Gaze {

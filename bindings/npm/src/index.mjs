@@ -265,5 +265,22 @@ export class S3Gaze {
   }
 }
 
+/**
+ * A residual-echo gate for the microphone (in place; allocates nothing): when the character's
+ * audio of the same block (`reference`, what the page plays) is louder than the microphone by
+ * more than `marginDb` (default 12 dB), the microphone block is taken as the character's voice
+ * leaking in and silenced. Call it per block before pushAudio of the user's agent; it needs the
+ * two blocks time-aligned (the page's own playback, as viewer/live.html has them), and does not
+ * help when the user talks over the character more than marginDb below it.
+ * Returns true if the block was silenced.
+ */
+export function gateLeak(mic, reference, marginDb = 12) {
+  let em = 0, er = 0;
+  const n = Math.min(mic.length, reference.length);
+  for (let i = 0; i < n; ++i) { em += mic[i] * mic[i]; er += reference[i] * reference[i]; }
+  if (er > 1e-8 * n && em < er * Math.pow(10, -marginDb / 10)) { mic.fill(0); return true; }
+  return false;
+}
+
 export { TAG_KINDS };
 export default S3Gaze;
