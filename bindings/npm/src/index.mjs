@@ -87,8 +87,8 @@ export class S3Gaze {
         M.FS.writeFile(`${dir}/${name}`, bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes));
       }
     }
-    const n0 = typeof o.scene === "string" ? JSON.parse(o.scene).agents?.length ?? 0 : o.scene.agents?.length ?? 0;
-    const rates = Array.isArray(o.sampleRate) ? o.sampleRate : new Array(Math.max(n0, 1)).fill(o.sampleRate || 16000);
+    // One rate per agent slot (the library checks the scene; JSON errors are its messages).
+    const rates = Array.isArray(o.sampleRate) ? o.sampleRate : new Array(8).fill(o.sampleRate || 16000);
     const cap = o.capacity || 64;
     const stall = o.stall === "silence" ? 1 : 0;
     const textPtr = this._str(text);
