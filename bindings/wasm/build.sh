@@ -37,7 +37,9 @@ for p in "Eigen=/usr/include/eigen3/Eigen" "xsimd=/usr/include/xsimd" "nlohmann=
 done
 obj="$root/build/wasm/obj${simd:+-simd}"
 mkdir -p "$obj"
-cflags=(-O2 -ffp-contract=off "${simd[@]}" -I"$root/bindings/c/include")
+# -ffile-prefix-map: source paths in the module (assert messages) relative to the repository,
+# so the shipped file does not carry the build machine's paths and is the same from any clone.
+cflags=(-O2 -ffp-contract=off "${simd[@]}" -ffile-prefix-map="$root"=. -I"$root/bindings/c/include")
 cxxflags=(-std=c++17 "${cflags[@]}" -fexceptions -DEIGEN_DONT_VECTORIZE -DS3GAZE_BUILDING_CAPI -DS3GAZE_ASSERT_MODE=3
   -include "$here/compat/wasm_compat.hpp" -I"$inc" -I"$root/include" -I"$root/models")
 # Recompile only when a source is newer than the object (the C++ compile takes ~2 min).
