@@ -1,6 +1,13 @@
 #!/usr/bin/env bash
-# Compiles the core headers for a bare-metal Cortex-M7 (hard float, no exceptions, no RTTI,
-# scalar fallback) and links a tiny image with newlib's nosys stubs.
+# Bare-metal Cortex-M7 builds (hard float FPv5-D16, no exceptions, no RTTI, scalar kernels):
+#   1. tests/embedded/cm7_*.cpp: every core header compiled and linked into a small image;
+#   2. the qemu mps2-an500 image (embedded/): pipeline<embedded_config> streaming a clip over
+#      semihosting, linked into exactly 1 MB flash / 512 KB RAM (embedded/mps2_an500.ld), so an
+#      overflow fails the link; fails too if malloc (or any heap) is linked in.
+# Prints the image's flash (text + rodata + data init) and static RAM (data + bss + stack
+# reserve) and the largest symbols. With RUN=1 (and qemu-system-arm) it also runs the image on
+# a clip (tests/embedded/qemu_compare.cmake does that in CTest).
+#   scripts/build-embedded.sh [OUT_DIR]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$here/build/cm7}
@@ -8,14 +15,49 @@ mkdir -p "$out/deps"
 for d in Eigen:/usr/include/eigen3/Eigen xsimd:/usr/include/xsimd; do
   ln -sfn "${d#*:}" "$out/deps/${d%%:*}"
 done
-flags=(-std=gnu++17 -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard -O2
-       -fno-exceptions -fno-rtti -ffp-contract=off -Wall -Wextra -Wpedantic -Werror
+cxx=(arm-none-eabi-g++)
+cc=(arm-none-eabi-gcc)
+if command -v ccache >/dev/null 2>&1; then cxx=(ccache arm-none-eabi-g++); cc=(ccache arm-none-eabi-gcc); fi
+fpu=${S3GAZE_CM7_FPU:-fpv5-d16}
+arch=(-mcpu=cortex-m7 -mthumb -mfpu="$fpu" -mfloat-abi=hard)
+flags=(-std=gnu++17 "${arch[@]}" -O2
+       -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffp-contract=off -Wall -Wextra -Wpedantic -Werror
+       -ffunction-sections -fdata-sections
        -DEIGEN_NO_MALLOC -DNDEBUG
        -I"$here/include" -I"$here/models" -isystem "$out/deps")
-for src in "$here"/tests/embedded/*.cpp; do
-  arm-none-eabi-g++ "${flags[@]}" -c "$src" -o "$out/$(basename "${src%.cpp}").o"
+
+# 1. the core headers
+mkdir -p "$out/core"
+for src in "$here"/tests/embedded/cm7_*.cpp; do
+  "${cxx[@]}" "${flags[@]}" -c "$src" -o "$out/core/$(basename "${src%.cpp}").o"
 done
-arm-none-eabi-g++ -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard --specs=nosys.specs \
-  -Wl,--gc-sections "$out"/*.o -o "$out/s3gaze_cm7.elf"
+arm-none-eabi-g++ "${arch[@]}" --specs=nosys.specs -Wl,--gc-sections "$out"/core/*.o -o "$out/s3gaze_cm7.elf"
 arm-none-eabi-size "$out/s3gaze_cm7.elf"
 echo "cortex-m7: core headers compiled and linked"
+
+# 2. the qemu image
+img=$out/s3gaze_mps2_an500.elf
+"${cc[@]}" "${arch[@]}" -O2 -Wall -Wextra -Werror -ffunction-sections -c "$here/embedded/startup_cm7.c" -o "$out/startup_cm7.o"
+# arm-none-eabi-g++ 12 reports a false -Waggressive-loop-optimizations in dsp.hpp's
+# det_logf_clamped tail loop once it is inlined with n = 64 (the loop runs 64 times).
+"${cxx[@]}" "${flags[@]}" -Wno-aggressive-loop-optimizations -c "$here/embedded/main_cm7.cpp" -o "$out/main_cm7.o"
+# -nostartfiles: our reset handler; no nosys stubs: a heap (_sbrk) cannot link.
+arm-none-eabi-g++ "${arch[@]}" -nostartfiles -T "$here/embedded/mps2_an500.ld" -Wl,--gc-sections \
+  -Wl,-Map="$out/s3gaze_mps2_an500.map" "$out/startup_cm7.o" "$out/main_cm7.o" -lm -lc -lgcc -o "$img"
+if arm-none-eabi-nm "$img" | grep -Eq ' [TtWw] (malloc|_malloc_r|free|_free_r|_sbrk|_sbrk_r|realloc|calloc|_Znwj|_Znaj)$'; then
+  echo "embedded image links an allocator:" >&2
+  arm-none-eabi-nm "$img" | grep -E ' (malloc|_malloc_r|free|_free_r|_sbrk|_sbrk_r|realloc|calloc|_Znwj|_Znaj)$' >&2
+  exit 1
+fi
+# Section sizes (Berkeley: text = .text + .rodata + .ARM.* + init arrays, data, bss + stack).
+read -r text data bss _ < <(arm-none-eabi-size "$img" | tail -1)
+stack=$(( 0x$(arm-none-eabi-nm "$img" | awk '$3=="__stack_size"{print $1}') ))
+echo "mps2-an500 image ($fpu): flash $((text + data)) B of 1048576 (text+rodata $text, .data init $data);" \
+     "RAM $((data + bss)) B of 524288 (.data $data, .bss $((bss - stack)), stack reserve $stack)"
+echo "largest RAM symbols:"
+arm-none-eabi-nm --size-sort -S -C "$img" | awk '$3 ~ /[bBdD]/' | tail -5
+echo "largest flash symbols:"
+arm-none-eabi-nm --size-sort -S -C "$img" | awk '$3 ~ /[tTrR]/' | tail -5
+# Double-precision arithmetic in software would show as __aeabi_d* helpers (none with FPv5-D16).
+soft=$(arm-none-eabi-nm "$img" | grep -c ' __aeabi_d\(add\|sub\|mul\|div\|cmp\)' || true)
+echo "software double helpers linked: $soft"
