@@ -45,7 +45,9 @@ for s in "${stages[@]}"; do
       stamp "ASan+UBSan tests"
       # The packaging test (a consumer project built and installed with the default flags) and
       # the viewer's browser tests run no sanitized code: the release stage runs them.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer): "
+      # The Cortex-M7 image under qemu (embedded-qemu) runs no sanitized code either (its host
+      # side is the pipeline, sanitized by the pipeline and embedded tests): release runs it.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|embedded-qemu): "
       ;;
     fuzz)
       stamp "fuzz (short runs)"

@@ -69,3 +69,30 @@ foreach(mode none handler abort)
   endif()
   set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
 endforeach()
+
+# Embedded (docs/embedded.md): pipeline<embedded_config> on the host equals default_config
+# (tests/embedded/test_embedded_config.cpp), and the Cortex-M7 image under qemu-system-arm
+# matches the host build of the same configuration (tests/embedded/qemu_compare.cmake; needs
+# arm-none-eabi-g++ and qemu-system-arm, scripts/deps.sh installs both).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(test_embedded_config embedded/test_embedded_config.cpp)
+  target_link_libraries(test_embedded_config PRIVATE s3gaze_test_main)
+  target_compile_definitions(test_embedded_config PRIVATE S3GAZE_NET_NO_SIMD)
+  catch_discover_tests(test_embedded_config TEST_PREFIX "embedded: "
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS embedded TIMEOUT 600)
+  add_executable(embedded_host_reference embedded/host_reference.cpp)
+  target_link_libraries(embedded_host_reference PRIVATE s3gaze::io s3gaze_dev_flags)
+  target_compile_definitions(embedded_host_reference PRIVATE S3GAZE_NET_NO_SIMD)
+  find_program(S3GAZE_ARM_GXX arm-none-eabi-g++)
+  find_program(S3GAZE_QEMU_SYSTEM_ARM qemu-system-arm)
+  if(S3GAZE_ARM_GXX AND S3GAZE_QEMU_SYSTEM_ARM)
+    add_test(NAME "embedded-qemu: Cortex-M7 image streams a clip, frames match the host build"
+      COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/embedded_qemu
+              -DHOST=$<TARGET_FILE:embedded_host_reference> -DQEMU=${S3GAZE_QEMU_SYSTEM_ARM} -DSECONDS=14
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/embedded/qemu_compare.cmake)
+    set_tests_properties("embedded-qemu: Cortex-M7 image streams a clip, frames match the host build"
+      PROPERTIES LABELS embedded TIMEOUT 600)
+  else()
+    message(STATUS "embedded-qemu test skipped: arm-none-eabi-g++ or qemu-system-arm not found")
+  endif()
+endif()
