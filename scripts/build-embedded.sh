@@ -61,3 +61,12 @@ arm-none-eabi-nm --size-sort -S -C "$img" | awk '$3 ~ /[tTrR]/' | tail -5
 # Double-precision arithmetic in software would show as __aeabi_d* helpers (none with FPv5-D16).
 soft=$(arm-none-eabi-nm "$img" | grep -c ' __aeabi_d\(add\|sub\|mul\|div\|cmp\)' || true)
 echo "software double helpers linked: $soft"
+
+# 3. PROFILE=1: the per-stage profile image (embedded/profile_cm7.cpp), and with qemu a run on
+#    the first 14 s of the dialogue tracks (needs a host_reference: HOST_REFERENCE=path).
+if [ "${PROFILE:-0}" = 1 ]; then
+  "${cxx[@]}" "${flags[@]}" -Wno-aggressive-loop-optimizations -c "$here/embedded/profile_cm7.cpp" -o "$out/profile_cm7.o"
+  arm-none-eabi-g++ "${arch[@]}" -nostartfiles -T "$here/embedded/mps2_an500.ld" -Wl,--gc-sections \
+    "$out/startup_cm7.o" "$out/profile_cm7.o" -lm -lc -lgcc -o "$out/s3gaze_profile.elf"
+  echo "profile image: $out/s3gaze_profile.elf"
+fi

@@ -8,8 +8,9 @@
 //   features: the front end's ring sized for the pipeline's pushes (it pushes at most one hop,
 //             160 samples; max_block 160 instead of 8192)
 //   networks: offline block size k_chunk = 1 (only the streaming path runs; the default's 32-
-//             frame offline blocks are 32 x the input width of buffers per layer), scalar kernels
-//             (the reference kernels; bit-identical to what a Cortex-M7 computes, up to libm)
+//             frame offline blocks are 32 x the input width of buffers per layer), the kernels of
+//             net/cortex_m_kernels.hpp (bit-identical to the scalar reference kernels; a host
+//             build with S3GAZE_NET_NO_SIMD computes what the Cortex-M7 computes, up to libm)
 //   animator: a gesture queue of 16 (default 64), gaze targets 16 (default 128)
 // None of these capacities changes a frame: on the same input the pipeline gives the same
 // frames as default_config with scalar kernels (tests/embedded/test_embedded_config.cpp). The
@@ -18,16 +19,18 @@
 
 #include <cstddef>
 
+#include "../net/cortex_m_kernels.hpp"
 #include "pipeline.hpp"
 
 namespace s3gaze::pipeline {
 
 namespace embedded {
 
-/// Network options: streaming only (k_chunk 1), fp32 tables as generated, scalar kernels.
+/// Network options: streaming only (k_chunk 1), fp32 tables as generated, the register-
+/// blocked mat-vec of net::cortex_m_kernels (bit-identical to scalar_kernels).
 struct net_options : net::default_options {
   using storage = net::fp32;
-  using kernels = net::scalar_kernels;
+  using kernels = net::cortex_m_kernels;
   static constexpr std::size_t k_chunk = 1;
 };
 
