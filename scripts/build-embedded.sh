@@ -58,9 +58,9 @@ echo "largest RAM symbols:"
 arm-none-eabi-nm --size-sort -S -C "$img" | awk '$3 ~ /[bBdD]/' | tail -5
 echo "largest flash symbols:"
 arm-none-eabi-nm --size-sort -S -C "$img" | awk '$3 ~ /[tTrR]/' | tail -5
-# Double-precision arithmetic in software would show as __aeabi_d* helpers (none with FPv5-D16).
-soft=$(arm-none-eabi-nm "$img" | grep -c ' __aeabi_d\(add\|sub\|mul\|div\|cmp\)' || true)
-echo "software double helpers linked: $soft"
+# Double-precision arithmetic done in software shows as libgcc __aeabi_d* routines. With
+# FPv5-D16 only the int64 <-> double conversions are (their object file also holds dadd/dsub).
+echo "software double routines linked:" $(arm-none-eabi-nm "$img" | awk '$3 ~ /^__aeabi_d/ {print $3}')
 
 # 3. PROFILE=1: the per-stage profile image (embedded/profile_cm7.cpp), and with qemu a run on
 #    the first 14 s of the dialogue tracks (needs a host_reference: HOST_REFERENCE=path).

@@ -8,13 +8,16 @@
 // so a weight costs one load, one multiply, one add, and y is written once. The additions per
 // row run in exactly scalar_kernels' order (init, then columns 0..n1-1 of W1, then 0..n2-1 of
 // W2; one multiply and one add each, nothing fused under -ffp-contract=off), so the results are
-// bit-identical to scalar_kernels on every target (tests/net/test_cortex_m_kernels.cpp checks
-// it). Everything else (cells, activations) is scalar_kernels'. Plain C++, portable: on hosts it
-// runs too (and is what the host reference of the Cortex-M7 image uses).
+// bit-identical to scalar_kernels on every target (tests/embedded/test_embedded_config.cpp
+// checks it). Everything else (cells, activations) is scalar_kernels'. Plain C++, portable: it
+// runs on hosts too. There, net::attention's streaming path vectorises with xsimd for any
+// kernels but scalar_kernels; a host build with S3GAZE_NET_NO_SIMD computes exactly what the
+// Cortex-M7 computes (up to the C maths library), which the image's host reference uses.
 #pragma once
 
 #include <cstddef>
 
+#include "../config.hpp"
 #include "simd/kernels.hpp"
 
 namespace s3gaze::net {
@@ -49,8 +52,8 @@ struct cortex_m_kernels : scalar_kernels {
  private:
   // a[k] += W[j * Rows + k] x[j] for j < n, k < 16 (w points at the block's first row).
   template <class S, std::size_t Rows>
-  static inline __attribute__((always_inline)) void columns(float* a, const typename S::type* w,
-                                                            const float* x, std::size_t n) noexcept {
+  static S3GAZE_FORCE_INLINE void columns(float* a, const typename S::type* w, const float* x,
+                                          std::size_t n) noexcept {
     float a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5], a6 = a[6], a7 = a[7];
     float a8 = a[8], a9 = a[9], a10 = a[10], a11 = a[11], a12 = a[12], a13 = a[13], a14 = a[14], a15 = a[15];
     for (std::size_t j = 0; j < n; ++j, w += Rows) {
