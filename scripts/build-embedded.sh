@@ -11,9 +11,12 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$here/build/cm7}
-mkdir -p "$out/deps"
+# Eigen and xsimd (host packages) without the rest of /usr/include, in one fixed place so the
+# compile commands, and so ccache's hashes, are the same whatever OUT_DIR is.
+deps=$here/build/cm7-deps
+mkdir -p "$out" "$deps"
 for d in Eigen:/usr/include/eigen3/Eigen xsimd:/usr/include/xsimd; do
-  ln -sfn "${d#*:}" "$out/deps/${d%%:*}"
+  ln -sfn "${d#*:}" "$deps/${d%%:*}"
 done
 cxx=(arm-none-eabi-g++)
 cc=(arm-none-eabi-gcc)
@@ -24,7 +27,7 @@ flags=(-std=gnu++17 "${arch[@]}" -O2
        -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffp-contract=off -Wall -Wextra -Wpedantic -Werror
        -ffunction-sections -fdata-sections
        -DEIGEN_NO_MALLOC -DNDEBUG
-       -I"$here/include" -I"$here/models" -isystem "$out/deps")
+       -I"$here/include" -I"$here/models" -isystem "$deps")
 
 # 1. the core headers
 mkdir -p "$out/core"
