@@ -15,7 +15,19 @@
 
 namespace s3gaze::embedded_run {
 
+#if defined(S3GAZE_CM7_SCALAR_KERNELS)
+// Measurement variant (scripts/build-embedded.sh with S3GAZE_CM7_KERNELS=scalar): the networks
+// on the scalar reference kernels instead of net::cortex_m_kernels (the same bits, slower).
+struct scalar_net_options : pipeline::embedded::net_options {
+  using kernels = net::scalar_kernels;
+};
+struct config : pipeline::embedded_config {
+  using aversion = gaze::net_aversion_policy<pipeline::embedded::weights<models::aversion_v1, scalar_net_options>>;
+  using rhythm = pipeline::net_rhythm<pipeline::embedded::weights<models::rhythm_v1, scalar_net_options>>;
+};
+#else
 using config = pipeline::embedded_config;
+#endif
 using pipeline_type = pipeline::pipeline<config>;
 using scene_type = pipeline_type::scene_type;
 

@@ -23,7 +23,10 @@ cc=(arm-none-eabi-gcc)
 if command -v ccache >/dev/null 2>&1; then cxx=(ccache arm-none-eabi-g++); cc=(ccache arm-none-eabi-gcc); fi
 fpu=${S3GAZE_CM7_FPU:-fpv5-d16}
 arch=(-mcpu=cortex-m7 -mthumb -mfpu="$fpu" -mfloat-abi=hard)
-flags=(-std=gnu++17 "${arch[@]}" -O2
+# S3GAZE_CM7_KERNELS=scalar: the image's networks on the scalar reference kernels (timing only).
+kdef=()
+[ "${S3GAZE_CM7_KERNELS:-}" = scalar ] && kdef=(-DS3GAZE_CM7_SCALAR_KERNELS)
+flags=(-std=gnu++17 "${kdef[@]}" "${arch[@]}" -O2
        -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffp-contract=off -Wall -Wextra -Wpedantic -Werror
        -ffunction-sections -fdata-sections
        -DEIGEN_NO_MALLOC -DNDEBUG
