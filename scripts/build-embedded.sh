@@ -68,11 +68,15 @@ arm-none-eabi-nm --size-sort -S -C "$img" | awk '$3 ~ /[tTrR]/' | tail -5
 # FPv5-D16 only the int64 <-> double conversions are (their object file also holds dadd/dsub).
 echo "software double routines linked:" $(arm-none-eabi-nm "$img" | awk '$3 ~ /^__aeabi_d/ {print $3}')
 
-# 3. PROFILE=1: the per-stage profile image (embedded/profile_cm7.cpp), and with qemu a run on
-#    the first 14 s of the dialogue tracks (needs a host_reference: HOST_REFERENCE=path).
+# 3. PROFILE=1: the per-stage profile image (embedded/profile_cm7.cpp; docs/embedded.md runs it)
+#    and the sizeof table of the pipeline's members (embedded/sizes_cm7.cpp).
 if [ "${PROFILE:-0}" = 1 ]; then
   "${cxx[@]}" "${flags[@]}" -Wno-aggressive-loop-optimizations -c "$here/embedded/profile_cm7.cpp" -o "$out/profile_cm7.o"
   arm-none-eabi-g++ "${arch[@]}" -nostartfiles -T "$here/embedded/mps2_an500.ld" -Wl,--gc-sections \
     "$out/startup_cm7.o" "$out/profile_cm7.o" -lm -lc -lgcc -o "$out/s3gaze_profile.elf"
   echo "profile image: $out/s3gaze_profile.elf"
+  "${cxx[@]}" "${flags[@]}" -c "$here/embedded/sizes_cm7.cpp" -o "$out/sizes_cm7.o"
+  echo "sizeof (bytes, Cortex-M7):"
+  arm-none-eabi-nm -S "$out/sizes_cm7.o" | awk '$4 ~ /^size_/ {print $4, $2}' |
+    while read -r n s; do echo "  ${n#size_} $((16#$s))"; done
 fi
