@@ -2,7 +2,7 @@
 # Second README command: build and run every test.
 #   1. release build: unit tests, per-header checks (incl. -fno-exceptions -fno-rtti -Werror),
 #      tool, benchmarks (built, not run), then ctest
-#   2. bare-metal Cortex-M7 compile of the core
+#   2. bare-metal Cortex-M7 compile of the core and link of the qemu image (docs/embedded.md)
 #   3. aarch64 cross build of the unit tests, run under qemu-aarch64 (NEON path)
 #   4. AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests and the tool (not the
 #      API examples, which no test runs), run leak-checked
