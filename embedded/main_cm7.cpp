@@ -5,7 +5,7 @@
 //   out: s3gaze_out.bin     k_record_floats floats per agent per frame
 //        s3gaze_timing.bin  uint32s: the calibration loop's instructions and SysTick ticks,
 //                           then per hop the ticks of its process() call
-//   console: static memory used (stack high-water, arena), counts, the FPU check
+//   console: memory used (pipeline object, arena, stack high-water), counts, calibration
 // Timing: SysTick runs from the core clock; under `qemu -icount shift=0` each instruction
 // advances the virtual clock by 1 ns, so ticks convert to instructions at a fixed ratio, which
 // the image measures itself on a loop of known instruction count (calibrate()).
