@@ -9,7 +9,8 @@ pkgs=(build-essential cmake ninja-build git pkg-config
       g++-aarch64-linux-gnu qemu-user gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
       clang libclang-rt-14-dev chromium
       python3-pytest python3-venv python3-pip python3-setuptools python3-wheel
-      mono-mcs mono-runtime blender wine wine64 gcc-mingw-w64-x86-64-posix g++-mingw-w64-x86-64-posix)
+      mono-mcs mono-runtime blender wine wine64 gcc-mingw-w64-x86-64-posix g++-mingw-w64-x86-64-posix
+      qemu-system-arm)
 command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)
 pkgs+=(emscripten)  # bindings/wasm/build.sh (runs on Debian's /usr/bin/node, which it pulls in)
 missing=()

@@ -2,7 +2,7 @@
 # Second README command: build and run every test.
 #   1. release build: unit tests, per-header checks (incl. -fno-exceptions -fno-rtti -Werror),
 #      tool, benchmarks (built, not run), then ctest
-#   2. bare-metal Cortex-M7 compile of the core
+#   2. bare-metal Cortex-M7 compile of the core and link of the qemu image (docs/embedded.md)
 #   3. aarch64 cross build of the unit tests, run under qemu-aarch64 (NEON path)
 #   4. AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests and the tool (not the
 #      API examples, which no test runs), run leak-checked
@@ -52,7 +52,9 @@ for s in "${stages[@]}"; do
       # runtime preloaded; the C program covers the same C API code under ASan+UBSan here), the
       # README C example (built without sanitizers), and the C API's real-time test, which
       # interposes malloc as ASan does.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)"
+      # The Cortex-M7 image under qemu (embedded-qemu) runs no sanitized code either (its host
+      # side is the pipeline, sanitized by the pipeline and embedded tests): release runs it.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail|embedded-qemu): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)"
       ;;
     fuzz)
       stamp "fuzz (short runs)"
