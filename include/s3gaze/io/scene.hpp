@@ -29,6 +29,7 @@ struct agent_media {
   std::string audio;         ///< WAV of this agent's voice ("" = none; e.g. only a mix)
   std::string transcript;    ///< Whisper JSON ("" = none)
   std::string rttm_speaker;  ///< speaker label of this agent in the RTTM of the mix ("" = none)
+  int channel = -1;          ///< 0-based channel of `audio` that is this agent's voice; -1 = average all
 };
 
 /// A loaded scene file.
@@ -192,7 +193,7 @@ result<scene_file<Scene>> parse_scene(const std::string& text, const std::string
     const std::string w = "/agents/" + std::to_string(i);
     const nlohmann::json& ja = agents[i];
     if (!r.only_keys(ja, w, {"name", "position", "facing", "rig", "style", "audio",
-                             "transcript", "rttm_speaker", "partner", "extensions"}))
+                             "transcript", "rttm_speaker", "partner", "extensions", "channel"}))
       return bad();
     gaze::agent a;
     if (!ja.contains("name")) return make_error(file, w + "/name", "missing field 'name'");
@@ -249,6 +250,13 @@ result<scene_file<Scene>> parse_scene(const std::string& text, const std::string
     agent_media m;
     if (!path_field(ja, "audio", w, m.audio) || !path_field(ja, "transcript", w, m.transcript))
       return bad();
+    if (ja.contains("channel")) {
+      const nlohmann::json& jc = ja["channel"];
+      if (!jc.is_number_integer() || jc.get<long long>() < 0 || jc.get<long long>() > 255)
+        return make_error(file, w + "/channel", "expected a 0-based channel number (an integer in [0, 255])");
+      if (m.audio.empty()) return make_error(file, w + "/channel", "'channel' picks a channel of 'audio', and this agent has no 'audio'");
+      m.channel = static_cast<int>(jc.get<long long>());
+    }
     if (ja.contains("rttm_speaker") && !r.string(ja["rttm_speaker"], w + "/rttm_speaker",
                                                  m.rttm_speaker))
       return bad();
