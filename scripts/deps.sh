@@ -6,6 +6,7 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build git pkg-config
       libeigen3-dev libxsimd-dev nlohmann-json3-dev catch2 libbenchmark-dev
       python3 python3-numpy python3-torch espeak-ng sox
+      libsndfile1-dev ffmpeg
       g++-aarch64-linux-gnu qemu-user gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
       clang libclang-rt-14-dev chromium)
 command -v node >/dev/null 2>&1 || pkgs+=(nodejs npm)

@@ -69,3 +69,12 @@ foreach(mode none handler abort)
   endif()
   set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
 endforeach()
+
+# io::audio_reader without libsndfile, for the test of what a WAV-only build says about FLAC
+# (tests/audio/test_audio_file.cpp).
+if(TARGET test_audio)
+  add_executable(nosndfile_probe support/nosndfile_probe.cpp)
+  target_link_libraries(nosndfile_probe PRIVATE s3gaze::io)
+  add_dependencies(test_audio nosndfile_probe)
+  target_compile_definitions(test_audio PRIVATE S3GAZE_NOSNDFILE_PROBE="$<TARGET_FILE:nosndfile_probe>")
+endif()
