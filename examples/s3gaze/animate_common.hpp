@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <s3gaze/io/animate_stream.hpp>
 #include <s3gaze/io/animation.hpp>
 #include <s3gaze/io/pipeline_inputs.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
@@ -29,6 +30,7 @@ struct animate_outcome {
   int code = k_exit_ok;
   std::string message;               ///< error message (file: place: problem)
   std::vector<std::string> written;  ///< files written
+  std::vector<std::string> notes;    ///< not errors, for stderr (e.g. a WAV read from a pipe)
 };
 
 inline bool parse_u64(const std::string& s, std::uint64_t& v) {
@@ -90,21 +92,22 @@ inline animate_outcome animate_one(const animate_request& req) {
     }
     fmt = *f;
   }
-  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, req.load);
+  // The audio stays on disk and is read in blocks; frames are written as they come
+  // (io/animate_stream.hpp): memory does not grow with the audio's length.
+  io::pipeline_load_options lo = req.load;
+  lo.stream_audio = true;
+  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, lo);
   if (!job) {
     out.code = k_exit_bad_input;
     out.message = job.err().message();
     return out;
   }
-  auto anim = io::animate(*job, req.run, req.output);
-  if (!anim) {
-    out.code = k_exit_failure;
-    out.message = anim.err().message();
-    return out;
-  }
-  auto w = io::write_animation_files(*anim, req.output, fmt);
+  out.notes = job->notes;
+  auto w = io::animate_to_file(*job, req.run, req.output, fmt);
   if (!w) {
-    out.code = k_exit_bad_input;  // an unwritable output path is the user's input
+    // A file that cannot be read or written is the user's input; a pipeline failure is ours.
+    const bool ours = w.err().file == job->scene.path && w.err().problem.rfind("pipeline", 0) == 0;
+    out.code = ours ? k_exit_failure : k_exit_bad_input;
     out.message = w.err().message();
     return out;
   }

@@ -12,9 +12,11 @@ static const char* k_usage =
     "usage: s3gaze animate SCENE.json -o OUT [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad]\n"
     "\n"
     "Animates the heads and eyes of the agents of SCENE.json (schema: docs/scene-schema.md):\n"
-    "one WAV per agent (agent 'audio') or one mixed WAV plus an RTTM diarization (scene 'mix'\n"
-    "and 'rttm', agent 'rttm_speaker'); optional Whisper JSON transcripts (agent 'transcript')\n"
-    "and a tagged script (scene 'script'). Paths are relative to the scene file.\n"
+    "one WAV per agent (agent 'audio', or one 'channel' of a shared file) or one mixed WAV plus\n"
+    "an RTTM diarization (scene 'mix' and 'rttm', agent 'rttm_speaker'); optional Whisper JSON\n"
+    "transcripts (agent 'transcript') and a tagged script (scene 'script'). Paths are relative\n"
+    "to the scene file. FLAC, MP3, Ogg Vorbis and Opus are read too when built with\n"
+    "libsndfile; audio is read from disk in blocks and frames are written as they come.\n"
     "\n"
     "options:\n"
     "  -o, --output OUT   output file (required); written atomically (temporary file, then rename)\n"
@@ -46,6 +48,7 @@ static int run_animate(s3gaze::cli::args& a) {
   if (req.output.empty()) return cli::bad_input("animate needs -o OUT (see s3gaze help animate)");
   if (!cli::parse_animate_options(a, req, err)) return cli::bad_input(err);
   const cli::animate_outcome out = cli::animate_one(req);
+  for (const auto& note : out.notes) std::fprintf(stderr, "s3gaze: note: %s\n", note.c_str());
   if (out.code != cli::k_exit_ok) {
     std::fprintf(stderr, "s3gaze: error: %s\n", out.message.c_str());
     return out.code;

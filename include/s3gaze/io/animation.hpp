@@ -162,6 +162,21 @@ namespace detail::exp {
 
 inline constexpr double k_deg = 57.29577951308232087680;  // degrees per radian
 
+/// Bytes an encoder lets its output string grow to before it hands it to `flush` (which
+/// writes it out and clears it) when writing a file in pieces (emit_json, emit_csv, emit_bvh).
+inline constexpr std::size_t k_flush_bytes = std::size_t(1) << 20;
+
+/// The text of a (validated) animation into `o`, calling flush(o) whenever o holds
+/// k_flush_bytes or more (flush writes and clears it; false stops with false); the in-memory
+/// encoders pass a flush that does nothing, so both give the same bytes. Defined in
+/// export_json.hpp, export_csv.hpp, export_bvh.hpp.
+template <class Flush>
+bool emit_json(const animation& a, std::string& o, Flush&& flush);
+template <class Flush>
+bool emit_csv(const animation& a, std::string& o, Flush&& flush);
+template <class Flush>
+bool emit_bvh(const animation& a, std::string& o, Flush&& flush, bool reserve);
+
 /// Locale-independent fixed-point number with `decimals` digits, trailing zeros trimmed,
 /// "-0" written as "0".
 inline void append_fixed(std::string& out, double v, int decimals) {
@@ -384,7 +399,27 @@ inline result<format> format_from_path(const std::string& path) {
                               ".gltf .glb .livelink.csv .arkit.csv .anim .svg, or give the format)");
 }
 
-inline result<void> validate(const animation& a, const std::string& file) {
+namespace detail::exp {
+/// Checks one frame of agent `i` (frame k): finite values, target an index into `targets`
+/// target names, state 0 or 1.
+inline result<void> validate_frame(const agent_frame& f, std::size_t i, std::size_t k, std::size_t targets,
+                                   const std::string& file) {
+  const bool fin = finite3(f.head, 3) && finite3(f.eye_left, 2) && finite3(f.eye_right, 2) && finite3(f.look_at, 3) &&
+                   std::isfinite(f.p_avert) && std::isfinite(f.blink) && std::isfinite(f.speech);
+  const bool target_ok = f.target >= -1 && (f.target < 0 || static_cast<std::size_t>(f.target) < targets);
+  if (fin && target_ok && f.state <= 1) return {};  // the common case builds no strings
+  const std::string w = "agents[" + std::to_string(i) + "]";
+  if (!fin) return make_error(file, w + ".frames[" + std::to_string(k) + "]", "non-finite value");
+  if (f.target < -1 || (f.target >= 0 && static_cast<std::size_t>(f.target) >= targets))
+    return make_error(file, w + ".frames[" + std::to_string(k) + "].target",
+                      "target " + std::to_string(f.target) + " is not an index into the " + std::to_string(targets) +
+                          " target names");
+  if (f.state > 1) return make_error(file, w + ".frames[" + std::to_string(k) + "].state", "state must be 0 or 1");
+  return {};
+}
+/// validate() without the frames when `frames` is false (a writer that checks each frame as
+/// it comes, validate_frame).
+inline result<void> validate_impl(const animation& a, const std::string& file, bool frames) {
   if (!(a.fps > 0) || !std::isfinite(a.fps)) return make_error(file, "fps", "fps must be a finite number > 0");
   if (a.agents.empty()) return make_error(file, "agents", "the animation has no agents");
   for (std::size_t i = 0; i < a.agents.size(); ++i) {
@@ -394,27 +429,18 @@ inline result<void> validate(const animation& a, const std::string& file) {
     for (std::size_t j = 0; j < i; ++j)
       if (a.agents[j].name == t.name) return make_error(file, w + ".name", "duplicate agent name '" + t.name + "'");
     for (std::size_t j = 0; j < i; ++j)
-      if (detail::exp::sanitize(a.agents[j].name) == detail::exp::sanitize(t.name))
+      if (sanitize(a.agents[j].name) == sanitize(t.name))
         return make_error(file, w + ".name", "agent names '" + a.agents[j].name + "' and '" + t.name +
                                                  "' map to the same joint name");
-    if (t.frames.size() != a.frame_count)
+    if (frames && t.frames.size() != a.frame_count)
       return make_error(file, w + ".frames", "has " + std::to_string(t.frames.size()) + " frames, frame_count is " +
                                                  std::to_string(a.frame_count));
-    if (!detail::exp::finite3(t.position.data(), 3) || !std::isfinite(t.facing_yaw) ||
-        !detail::exp::finite3(t.eye_left_offset.data(), 3) || !detail::exp::finite3(t.eye_right_offset.data(), 3))
+    if (!finite3(t.position.data(), 3) || !std::isfinite(t.facing_yaw) || !finite3(t.eye_left_offset.data(), 3) ||
+        !finite3(t.eye_right_offset.data(), 3))
       return make_error(file, w, "non-finite position, facing or eye offset");
-    for (std::size_t k = 0; k < t.frames.size(); ++k) {
-      const agent_frame& f = t.frames[k];
-      const bool fin = detail::exp::finite3(f.head, 3) && detail::exp::finite3(f.eye_left, 2) &&
-                       detail::exp::finite3(f.eye_right, 2) && detail::exp::finite3(f.look_at, 3) &&
-                       std::isfinite(f.p_avert) && std::isfinite(f.blink) && std::isfinite(f.speech);
-      if (!fin) return make_error(file, w + ".frames[" + std::to_string(k) + "]", "non-finite value");
-      if (f.target < -1 || (f.target >= 0 && static_cast<std::size_t>(f.target) >= a.target_names.size()))
-        return make_error(file, w + ".frames[" + std::to_string(k) + "].target",
-                          "target " + std::to_string(f.target) + " is not an index into the " +
-                              std::to_string(a.target_names.size()) + " target names");
-      if (f.state > 1) return make_error(file, w + ".frames[" + std::to_string(k) + "].state", "state must be 0 or 1");
-    }
+    if (frames)
+      for (std::size_t k = 0; k < t.frames.size(); ++k)
+        if (auto v = validate_frame(t.frames[k], i, k, a.target_names.size(), file); !v) return v;
   }
   for (std::size_t i = 0; i < a.hotspots.size(); ++i) {
     const hotspot_track& h = a.hotspots[i];
@@ -423,9 +449,14 @@ inline result<void> validate(const animation& a, const std::string& file) {
       return make_error(file, w + ".positions", "needs 1 (static) or frame_count positions, has " +
                                                     std::to_string(h.positions.size()));
     for (const auto& p : h.positions)
-      if (!detail::exp::finite3(p.data(), 3)) return make_error(file, w + ".positions", "non-finite position");
+      if (!finite3(p.data(), 3)) return make_error(file, w + ".positions", "non-finite position");
   }
   return {};
+}
+}  // namespace detail::exp
+
+inline result<void> validate(const animation& a, const std::string& file) {
+  return detail::exp::validate_impl(a, file, true);
 }
 
 /// ARKit eye blendshape weights of one frame.

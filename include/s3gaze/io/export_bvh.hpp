@@ -15,10 +15,12 @@
 
 namespace s3gaze::io {
 
-inline result<std::string> encode_bvh(const animation& a, const export_options&) {
-  using namespace detail::exp;
-  if (auto v = validate(a); !v) return v.err();
-  std::string o = "HIERARCHY\nROOT scene\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n";
+namespace detail::exp {
+
+/// The BVH text of `a` (see the declaration in animation.hpp).
+template <class Flush>
+bool emit_bvh(const animation& a, std::string& o, Flush&& flush, bool reserve) {
+  o += "HIERARCHY\nROOT scene\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n";
   auto offset = [&](const std::string& ind, double x, double y, double z) {
     o += ind + "OFFSET " + fixed(x, 6) + " " + fixed(y, 6) + " " + fixed(z, 6) + "\n";
   };
@@ -44,7 +46,7 @@ inline result<std::string> encode_bvh(const animation& a, const export_options&)
     o += "      }\n    }\n  }\n";
   }
   o += "}\nMOTION\nFrames: " + std::to_string(a.frame_count) + "\nFrame Time: " + fixed(1.0 / a.fps, 7) + "\n";
-  o.reserve(o.size() + a.frame_count * (6 + a.agents.size() * 15 * 8));
+  if (reserve) o.reserve(o.size() + a.frame_count * (6 + a.agents.size() * 15 * 8));
   for (std::size_t k = 0; k < a.frame_count; ++k) {
     o += "0 0 0";
     for (const agent_track& t : a.agents) {
@@ -64,7 +66,17 @@ inline result<std::string> encode_bvh(const animation& a, const export_options&)
       ch(f.eye_right[1], f.eye_right[0], 0);
     }
     o += '\n';
+    if (o.size() >= k_flush_bytes && !flush(o)) return false;
   }
+  return flush(o);
+}
+
+}  // namespace detail::exp
+
+inline result<std::string> encode_bvh(const animation& a, const export_options&) {
+  if (auto v = validate(a); !v) return v.err();
+  std::string o;
+  detail::exp::emit_bvh(a, o, [](std::string&) { return true; }, true);
   return o;
 }
 

@@ -50,11 +50,33 @@ inline result<std::vector<std::string>> write_animation_files(const animation& a
     written.push_back(p);
     return {};
   };
+  // JSON, CSV and BVH go to the file in pieces of about k_flush_bytes (the same bytes as
+  // encode_json/csv/bvh, without the whole text in memory).
+  auto put_streamed = [&](const std::string& p, auto&& emit) -> result<void> {
+    atomic_file_writer w;
+    if (auto o = w.open(p); !o) return o;
+    std::string buf;
+    auto flush = [&](std::string& o) {
+      const bool ok = w.write(o);
+      o.clear();
+      return ok;
+    };
+    emit(buf, flush);
+    if (auto c = w.commit(); !c) return c;
+    written.push_back(p);
+    return {};
+  };
   result<void> r;
   switch (f) {
-    case format::json: r = put(path, encode_json(a, opt)); break;
-    case format::csv: r = put(path, encode_csv(a, opt)); break;
-    case format::bvh: r = put(path, encode_bvh(a, opt)); break;
+    case format::json:
+      r = put_streamed(path, [&](std::string& o, auto& fl) { emit_json(a, o, fl); });
+      break;
+    case format::csv:
+      r = put_streamed(path, [&](std::string& o, auto& fl) { emit_csv(a, o, fl); });
+      break;
+    case format::bvh:
+      r = put_streamed(path, [&](std::string& o, auto& fl) { emit_bvh(a, o, fl, false); });
+      break;
     case format::glb: r = put(path, encode_glb(a, opt)); break;
     case format::arkit: r = put(path, encode_arkit(a, opt)); break;
     case format::anim: r = put(path, encode_anim(a, opt)); break;

@@ -19,11 +19,11 @@ namespace s3gaze::io {
 inline constexpr const char* k_animation_json_format = "s3gaze-animation";
 inline constexpr int k_animation_json_version = 1;
 
-inline result<std::string> encode_json(const animation& a, const export_options&) {
-  using namespace detail::exp;
-  if (auto v = validate(a); !v) return v.err();
-  std::string o;
-  o.reserve(256 + a.agents.size() * a.frame_count * 160);
+namespace detail::exp {
+
+/// The JSON text of `a` (see the declaration in animation.hpp).
+template <class Flush>
+bool emit_json(const animation& a, std::string& o, Flush&& flush) {
   auto vec = [&](const float* v, int n, double scale, int dec) {
     o += '[';
     for (int i = 0; i < n; ++i) {
@@ -78,21 +78,34 @@ inline result<std::string> encode_json(const animation& a, const export_options&
       for (std::size_t k = 0; k < t.frames.size(); ++k) {
         if (k) o += ',';
         emit(t.frames[k]);
+        if (o.size() >= k_flush_bytes && !flush(o)) return false;
       }
       o += last ? "]\n" : "],\n";
+      return true;
     };
-    series("head", [&](const agent_frame& f) { vec(f.head, 3, k_deg, 4); });
-    series("eye_left", [&](const agent_frame& f) { vec(f.eye_left, 2, k_deg, 4); });
-    series("eye_right", [&](const agent_frame& f) { vec(f.eye_right, 2, k_deg, 4); });
-    series("look_at", [&](const agent_frame& f) { vec(f.look_at, 3, 1.0, 4); });
-    series("state", [&](const agent_frame& f) { o += static_cast<char>('0' + (f.state ? 1 : 0)); });
-    series("p_avert", [&](const agent_frame& f) { append_fixed(o, f.p_avert, 4); });
-    series("blink", [&](const agent_frame& f) { append_fixed(o, f.blink, 4); });
-    series("target", [&](const agent_frame& f) { append_int(o, f.target); });
-    series("speech", [&](const agent_frame& f) { append_fixed(o, f.speech, 4); }, true);
+    const bool ok = series("head", [&](const agent_frame& f) { vec(f.head, 3, k_deg, 4); }) &&
+                    series("eye_left", [&](const agent_frame& f) { vec(f.eye_left, 2, k_deg, 4); }) &&
+                    series("eye_right", [&](const agent_frame& f) { vec(f.eye_right, 2, k_deg, 4); }) &&
+                    series("look_at", [&](const agent_frame& f) { vec(f.look_at, 3, 1.0, 4); }) &&
+                    series("state", [&](const agent_frame& f) { o += static_cast<char>('0' + (f.state ? 1 : 0)); }) &&
+                    series("p_avert", [&](const agent_frame& f) { append_fixed(o, f.p_avert, 4); }) &&
+                    series("blink", [&](const agent_frame& f) { append_fixed(o, f.blink, 4); }) &&
+                    series("target", [&](const agent_frame& f) { append_int(o, f.target); }) &&
+                    series("speech", [&](const agent_frame& f) { append_fixed(o, f.speech, 4); }, true);
+    if (!ok) return false;
     o += "    }";
   }
   o += a.agents.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return flush(o);
+}
+
+}  // namespace detail::exp
+
+inline result<std::string> encode_json(const animation& a, const export_options&) {
+  if (auto v = validate(a); !v) return v.err();
+  std::string o;
+  o.reserve(256 + a.agents.size() * a.frame_count * 160);
+  detail::exp::emit_json(a, o, [](std::string&) { return true; });
   return o;
 }
 

@@ -3,6 +3,7 @@
 // atomic_write_file writes to "<path>.tmp.<pid>.<n>" in the same directory, flushes and
 // closes it, then renames it over <path>. A crash or a failed write never leaves a
 // half-written output: either the old file (or none) or the complete new one is there.
+// atomic_file_writer does the same for a file written in pieces.
 #pragma once
 
 #include <atomic>
@@ -32,32 +33,82 @@ inline result<std::string> read_file(const std::string& path) {
   return data;
 }
 
-/// Writes `data` to `path` atomically (temporary file in the same directory, then rename).
-inline result<void> atomic_write_file(const std::string& path, std::string_view data) {
-  static std::atomic<unsigned> counter{0};
-  namespace fs = std::filesystem;
-  const std::string tmp = path + ".tmp." + std::to_string(static_cast<long>(::getpid())) + "." +
-                          std::to_string(counter.fetch_add(1));
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) return make_error(path, "", std::string("cannot create file: ") + std::strerror(errno));
-    const bool wrote = data.empty() || std::fwrite(data.data(), 1, data.size(), f) == data.size();
-    const bool flushed = std::fflush(f) == 0;
-    const bool synced = ::fsync(::fileno(f)) == 0 || errno == EINVAL;
-    const bool closed = std::fclose(f) == 0;
-    if (!(wrote && flushed && synced && closed)) {
+/// Writes a file atomically in pieces: open() creates "<path>.tmp.<pid>.<n>" beside `path`,
+/// write() appends (buffered), commit() flushes, syncs, closes and renames it over `path`.
+/// Destroyed or abort()ed before commit(), it removes the temporary file: `path` is never
+/// half-written. Lets a writer stream a large output without holding it in memory.
+class atomic_file_writer {
+ public:
+  atomic_file_writer() = default;
+  atomic_file_writer(const atomic_file_writer&) = delete;
+  atomic_file_writer& operator=(const atomic_file_writer&) = delete;
+  ~atomic_file_writer() { abort(); }
+
+  result<void> open(const std::string& path) {
+    static std::atomic<unsigned> counter{0};
+    abort();
+    m_path = path;
+    m_tmp = path + ".tmp." + std::to_string(static_cast<long>(::getpid())) + "." +
+            std::to_string(counter.fetch_add(1));
+    m_f = std::fopen(m_tmp.c_str(), "wb");
+    if (!m_f) return make_error(path, "", std::string("cannot create file: ") + std::strerror(errno));
+    m_ok = true;
+    return {};
+  }
+  /// Appends bytes; false once a write has failed (commit() then reports it).
+  bool write(std::string_view data) {
+    if (!m_f || !m_ok) return false;
+    if (!data.empty() && std::fwrite(data.data(), 1, data.size(), m_f) != data.size()) m_ok = false;
+    return m_ok;
+  }
+  /// Finishes the file and renames it into place.
+  result<void> commit() {
+    namespace fs = std::filesystem;
+    if (!m_f) return make_error(m_path, "", "write failed (file not open)");
+    const bool flushed = std::fflush(m_f) == 0;
+    const bool synced = ::fsync(::fileno(m_f)) == 0 || errno == EINVAL;
+    const bool closed = std::fclose(m_f) == 0;
+    m_f = nullptr;
+    std::error_code ec;
+    if (!(m_ok && flushed && synced && closed)) {
+      fs::remove(m_tmp, ec);
+      m_tmp.clear();
+      return make_error(m_path, "", "write failed (disk full?)");
+    }
+    fs::rename(m_tmp, m_path, ec);
+    if (ec) {
+      std::error_code ec2;
+      fs::remove(m_tmp, ec2);
+      m_tmp.clear();
+      return make_error(m_path, "", "cannot rename temporary file into place: " + ec.message());
+    }
+    m_tmp.clear();
+    return {};
+  }
+  /// Drops the temporary file (no-op after commit()).
+  void abort() noexcept {
+    if (m_f) std::fclose(m_f);
+    m_f = nullptr;
+    if (!m_tmp.empty()) {
       std::error_code ec;
-      fs::remove(tmp, ec);
-      return make_error(path, "", "write failed (disk full?)");
+      std::filesystem::remove(m_tmp, ec);
+      m_tmp.clear();
     }
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    return make_error(path, "", "cannot rename temporary file into place: " + ec.message());
-  }
-  return {};
+  const std::string& path() const noexcept { return m_path; }
+
+ private:
+  std::string m_path, m_tmp;
+  std::FILE* m_f = nullptr;
+  bool m_ok = false;
+};
+
+/// Writes `data` to `path` atomically (temporary file in the same directory, then rename).
+inline result<void> atomic_write_file(const std::string& path, std::string_view data) {
+  atomic_file_writer w;
+  if (auto o = w.open(path); !o) return o;
+  w.write(data);
+  return w.commit();
 }
 
 /// Resolves `p` relative to the directory of `base_file` unless it is absolute.

@@ -11,7 +11,8 @@
 //  - Per-agent mode: every agent has `audio`. Mixed mode: the scene has `mix` and `rttm`, and
 //    agents name their RTTM label in `rttm_speaker`; an RTTM speaker that no agent names is
 //    an error (line of the RTTM). An agent with neither audio nor a mix is an error.
-//  - Audio at any rate is resampled to 16 kHz (io::read_wav_16k).
+//  - Audio (WAV; FLAC, MP3, Ogg Vorbis, Opus with libsndfile) at any rate is resampled to 16 kHz
+//    (io::read_audio_16k); an agent's `channel` picks one channel of its file.
 //  - Tracks of different lengths are an ERROR by default (names both files and lengths);
 //    with `pad_tracks` shorter tracks are padded with silence to the longest.
 //  - Transcripts give timed words; the script's tags are aligned to them (io::align_script),
@@ -28,6 +29,7 @@
 
 #include "../pipeline/pipeline.hpp"
 #include "animation.hpp"
+#include "audio_file.hpp"
 #include "error.hpp"
 #include "file.hpp"
 #include "rttm.hpp"
@@ -40,6 +42,16 @@ namespace s3gaze::io {
 
 struct pipeline_load_options {
   bool pad_tracks = false;  ///< pad shorter audio tracks with silence instead of failing
+  /// Leave the audio on disk: check and measure every track (pipeline_job::sources) but read
+  /// none into `tracks`; io::animate_to_file (io/animate_stream.hpp) then reads it in blocks.
+  bool stream_audio = false;
+};
+
+/// An audio track of a job: the file, the channel picked (-1: all averaged), its 16 kHz length.
+struct track_source {
+  std::string path;
+  int channel = -1;
+  std::size_t samples = 0;
 };
 
 struct animate_options {
@@ -59,6 +71,11 @@ struct pipeline_job {
   std::vector<pipeline::tag_span> tags;
   std::vector<pipeline::speech_span> speech;       ///< mixed mode
   std::size_t samples = 0;                         ///< length of every track (16 kHz)
+  /// Where each track comes from (same order as track_paths): file, channel, 16 kHz length.
+  /// With pipeline_load_options::stream_audio, `tracks` stays empty and these are read.
+  std::vector<track_source> sources;
+  /// Not errors, worth a line on stderr (e.g. a WAV read from a pipe: placeholder sizes).
+  std::vector<std::string> notes;
 };
 
 namespace detail {
@@ -92,22 +109,36 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   const std::size_t n = sc.agents.size();
   bool all_audio = true;
   for (std::size_t a = 0; a < n; ++a) all_audio = all_audio && !job.scene.media[a].audio.empty();
+  // One track: read it (or, streaming, just open and measure it).
+  auto add_track = [&](const std::string& path, int channel) -> result<void> {
+    wav_options wo;
+    wo.channel = channel;
+    track_source src{path, channel, 0};
+    if (opt.stream_audio) {
+      audio_reader_16k r;
+      if (auto o = r.open(path, wo); !o) return o.err();
+      src.samples = static_cast<std::size_t>(r.samples());
+      if (!r.note().empty()) job.notes.push_back(r.note());
+    } else {
+      auto w = read_audio_16k(path, wo);
+      if (!w) return w.err();
+      src.samples = w->samples.size();
+      if (!w->note.empty()) job.notes.push_back(w->note);
+      job.tracks.push_back(std::move(w->samples));
+    }
+    job.sources.push_back(src);
+    job.track_paths.push_back(path);
+    return {};
+  };
   if (all_audio) {
     job.mode = pipeline::audio_mode::per_agent;
-    for (std::size_t a = 0; a < n; ++a) {
-      auto w = read_wav_16k(job.scene.media[a].audio);
-      if (!w) return w.err();
-      job.tracks.push_back(std::move(w->samples));
-      job.track_paths.push_back(job.scene.media[a].audio);
-    }
+    for (std::size_t a = 0; a < n; ++a)
+      if (auto t = add_track(job.scene.media[a].audio, job.scene.media[a].channel); !t) return t.err();
   } else if (!job.scene.mix.empty()) {
     job.mode = pipeline::audio_mode::mixed;
     if (job.scene.rttm.empty())
       return make_error(scene_path, "/rttm", "the scene has a mix but no rttm saying who speaks when");
-    auto w = read_wav_16k(job.scene.mix);
-    if (!w) return w.err();
-    job.tracks.push_back(std::move(w->samples));
-    job.track_paths.push_back(job.scene.mix);
+    if (auto t = add_track(job.scene.mix, -1); !t) return t.err();
     auto rttm = read_rttm(job.scene.rttm);
     if (!rttm) return rttm.err();
     for (const auto& e : rttm->segments) {
@@ -128,21 +159,21 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   }
   // Equal lengths (or padding).
   std::size_t longest = 0, li = 0;
-  for (std::size_t i = 0; i < job.tracks.size(); ++i)
-    if (job.tracks[i].size() > longest) {
-      longest = job.tracks[i].size();
+  for (std::size_t i = 0; i < job.sources.size(); ++i)
+    if (job.sources[i].samples > longest) {
+      longest = job.sources[i].samples;
       li = i;
     }
-  for (std::size_t i = 0; i < job.tracks.size(); ++i) {
-    if (job.tracks[i].size() == longest) continue;
+  for (std::size_t i = 0; i < job.sources.size(); ++i) {
+    if (job.sources[i].samples == longest) continue;
     if (!opt.pad_tracks)
       return make_error(job.track_paths[i], "",
-                        "audio is " + detail::seconds(job.tracks[i].size() / 16000.0) + " long but " +
+                        "audio is " + detail::seconds(job.sources[i].samples / 16000.0) + " long but " +
                             job.track_paths[li] + " is " + detail::seconds(longest / 16000.0) +
                             "; agent tracks must have the same length (--pad pads shorter tracks with silence)");
-    job.tracks[i].resize(longest, 0.f);
+    if (i < job.tracks.size()) job.tracks[i].resize(longest, 0.f);
   }
-  if (longest == 0 && !job.tracks.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
+  if (longest == 0 && !job.sources.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
   job.samples = longest;
 
   // Transcripts -> timed words.
@@ -181,16 +212,17 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   return job;
 }
 
-/// Builds the animation container (scene placement, hotspot paths, target names) for frames.
+/// The animation container (scene placement, hotspot paths, target names) for frame_count
+/// frames, with every agent's `frames` still empty (make_animation fills them).
 template <class Pipeline>
-animation make_animation(const pipeline_job<Pipeline>& job, double fps, const std::vector<agent_frame>& frames,
-                         const std::string& output_path = "") {
+animation make_animation_shell(const pipeline_job<Pipeline>& job, double fps, std::size_t frame_count,
+                               const std::string& output_path = "") {
   namespace fs = std::filesystem;
   const auto& sc = job.scene.scene;
   const std::size_t n = sc.agents.size();
   animation a;
   a.fps = fps;
-  a.frame_count = n ? frames.size() / n : 0;
+  a.frame_count = frame_count;
   auto rel = [&](const std::string& p) {
     if (p.empty() || output_path.empty()) return p;
     std::error_code ec;
@@ -202,8 +234,6 @@ animation make_animation(const pipeline_job<Pipeline>& job, double fps, const st
     const gaze::agent& g = sc.agents[i];
     agent_track t;
     t.name = g.name.c_str();
-    t.frames.resize(a.frame_count);
-    for (std::size_t k = 0; k < a.frame_count; ++k) t.frames[k] = frames[k * n + i];
     const vec3 pivot = g.head_pivot();
     t.position = {pivot.x(), pivot.y(), pivot.z()};
     const vec3 f = g.forward();
@@ -231,6 +261,20 @@ animation make_animation(const pipeline_job<Pipeline>& job, double fps, const st
       }
     }
     a.hotspots.push_back(std::move(ht));
+  }
+  return a;
+}
+
+/// Builds the animation container (scene placement, hotspot paths, target names) for frames.
+template <class Pipeline>
+animation make_animation(const pipeline_job<Pipeline>& job, double fps, const std::vector<agent_frame>& frames,
+                         const std::string& output_path = "") {
+  const std::size_t n = job.scene.scene.agents.size();
+  animation a = make_animation_shell(job, fps, n ? frames.size() / n : 0, output_path);
+  for (std::size_t i = 0; i < n; ++i) {
+    agent_track& t = a.agents[i];
+    t.frames.resize(a.frame_count);
+    for (std::size_t k = 0; k < a.frame_count; ++k) t.frames[k] = frames[k * n + i];
   }
   return a;
 }
