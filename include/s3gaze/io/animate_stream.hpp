@@ -52,7 +52,9 @@ result<std::vector<std::string>> animate_to_file(const pipeline_job<Pipeline>& j
   for (std::size_t a = 0; a < job.words.size() && a < 8; ++a) in.words[a] = job.words[a];
   in.tags = job.tags;
   in.speech = job.speech;
-  auto p = std::make_unique<Pipeline>();
+  // Default-initialised: make_unique<Pipeline>() would zero the whole (large) object first,
+  // which init() then overwrites.
+  std::unique_ptr<Pipeline> p(new Pipeline);
   const status st = p->init(job.scene.scene, in);
   if (!ok(st)) return make_error(job.scene.path, "", std::string("pipeline set-up failed: ") + to_string(st));
   const std::size_t n = p->agent_count();

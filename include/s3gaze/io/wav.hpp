@@ -214,6 +214,14 @@ inline result<void> decode_wav_frames(const unsigned char* p0, std::size_t frame
   const unsigned channels = static_cast<unsigned>(L.channels);
   const unsigned c0 = opt.channel >= 0 ? unsigned(opt.channel) : 0;
   const unsigned c1 = opt.channel >= 0 ? c0 + 1 : channels;
+  if (!L.is_float && bits == 16 && c1 - c0 == 1) {
+    // The common case (one 16-bit channel): x / 32768 is exact in float, so this gives the
+    // bits of the general path below (double, then float) without it.
+    const unsigned char* p = p0 + c0 * 2;
+    for (std::size_t f = 0; f < frames; ++f, p += L.block)
+      out[f] = static_cast<float>(static_cast<std::int16_t>(rd_u16(p))) * (1.0f / 32768.0f);
+    return {};
+  }
   for (std::size_t f = 0; f < frames; ++f) {
     double acc = 0.0;
     for (unsigned c = c0; c < c1; ++c) {
