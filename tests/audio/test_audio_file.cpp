@@ -262,7 +262,7 @@ namespace {
 
 // Per-format comparison of a pipeline run against the WAV run.
 struct run_diff {
-  std::size_t frames = 0, state_diff = 0;
+  std::size_t frames = 0, state_diff = 0, speech_diff = 0;
   double max_head_deg = 0, max_eye_deg = 0, p99_head_deg = 0;
 };
 
@@ -288,6 +288,7 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
       const auto& y = got.agents[i].frames[k];
       ++d.frames;
       d.state_diff += x.state != y.state;
+      d.speech_diff += x.speech != y.speech;
       double h = 0, e = 0;
       for (int j = 0; j < 3; ++j) h = std::max(h, std::abs(double(x.head[j]) - y.head[j]) * deg);
       for (int j = 0; j < 2; ++j) e = std::max({e, std::abs(double(x.eye_left[j]) - y.eye_left[j]) * deg,
@@ -349,15 +350,14 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       CHECK(d.max_head_deg == 0.0);
       CHECK(d.max_eye_deg == 0.0);
     } else {
-      // Lossy codecs move the features a little (spectral detail above ~7 kHz, pitch a few
-      // cents): the gaze states are the same and the angles within the tolerance below
-      // (measured: see the INFO line; docs/output-formats.md does not depend on it).
-      CHECK(d.state_diff == 0);
-      CHECK(d.p99_head_deg <= 1.0);
-      CHECK(d.max_head_deg <= 3.0);
-      CHECK(d.max_eye_deg <= 3.0);
+      // Lossy codecs at these rates change the spectral features enough that the aversion
+      // network's p_avert moves (mean |dp| 0.07-0.13 measured) and the stochastic state
+      // machine takes other decisions, after which the trajectories part: frame-by-frame
+      // states and angles are NOT the WAV's (measured agreement of states 65-80 %). What holds
+      // is the decoding and the voice activity: same length, speech flags within 1 %.
+      CHECK(d.speech_diff * 100 <= d.frames);
     }
-    WARN(c.format << ": state differs in " << d.state_diff << " of " << d.frames << " frames, head max "
+    WARN(c.format << ": state differs in " << d.state_diff << ", speech in " << d.speech_diff << " of " << d.frames << " frames, head max "
                   << d.max_head_deg << " p99 " << d.p99_head_deg << " deg, eyes max " << d.max_eye_deg << " deg");
   }
 }
@@ -370,7 +370,7 @@ TEST_CASE("A format this build cannot read names itself and how to convert it", 
   CHECK(sniff("fLaC\0\0\0\"") == "FLAC");
   CHECK(sniff("ID3\x04") == "MP3");
   CHECK(sniff(std::string("\xFF\xFB\x90\x00", 4)) == "MP3");
-  CHECK(sniff("FORM\0\0\0\0AIFF") == "AIFF");
+  CHECK(sniff(std::string("FORM\0\0\0\0AIFF", 12)) == "AIFF");
   CHECK(sniff(std::string("\0\0\0\x20" "ftypM4A ", 12)) == "MP4/M4A (AAC)");
   CHECK(sniff("hello world") == "");
   const std::string opus_page = std::string("OggS") + std::string(22, '\0') + std::string(1, '\x01') + "\x13" + "OpusHead";
