@@ -172,7 +172,7 @@ TEST_CASE("WAV from a pipe through the tool: a note on stderr, exit 0", "[audio]
   CHECK(fs::file_size(t / "o.csv") > 1000);
 }
 
-TEST_CASE("Block reader: WAV blocks equal parse_wav; 16 kHz reader equals read_wav_16k", "[audio][wav][reader]") {
+TEST_CASE("Block reader: WAV blocks equal parse_wav, the 16 kHz reader equals read_wav_16k", "[audio][wav][reader]") {
   const std::string a = audio_test::data("dialogue_speakerA.wav");
   auto whole = io::read_wav(a);
   REQUIRE(whole.ok());
