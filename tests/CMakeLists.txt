@@ -146,3 +146,12 @@ if(NOT CMAKE_CROSSCOMPILING)
     message(STATUS "embedded-qemu test skipped: arm-none-eabi-g++ or qemu-system-arm not found")
   endif()
 endif()
+
+# io::audio_reader without libsndfile, for the test of what a WAV-only build says about FLAC
+# (tests/audio/test_audio_file.cpp).
+if(TARGET test_audio)
+  add_executable(nosndfile_probe support/nosndfile_probe.cpp)
+  target_link_libraries(nosndfile_probe PRIVATE s3gaze::io)
+  add_dependencies(test_audio nosndfile_probe)
+  target_compile_definitions(test_audio PRIVATE S3GAZE_NOSNDFILE_PROBE="$<TARGET_FILE:nosndfile_probe>")
+endif()

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <s3gaze/io/animate_stream.hpp>
 #include <s3gaze/io/animation.hpp>
 #include <s3gaze/io/export_viewer.hpp>
 #include <s3gaze/io/pipeline_inputs.hpp>
@@ -33,7 +34,7 @@ struct animate_outcome {
   std::string message;               ///< error message (file: place: problem)
   std::vector<std::string> written;  ///< files written
   std::vector<std::string> warnings; ///< valid but probably wrong input (file: place: problem)
-  std::vector<std::string> notes;    ///< e.g. audio the viewer page links instead of embedding
+  std::vector<std::string> notes;    ///< not errors, for stderr (a WAV read from a pipe, audio the viewer page links)
 };
 
 /// OUT ends in .html / .htm (any case): the viewer page.
@@ -106,28 +107,32 @@ inline animate_outcome animate_one(const animate_request& req) {
     }
     fmt = *f;
   }
-  // Warnings first (so --strict can name them all), then the load proper.
-  io::pipeline_load_options lenient = req.load;
-  lenient.strict = false;
-  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, lenient);
+  // Warnings first (so --strict can name them all), then the load proper. The audio stays on
+  // disk and is read in blocks, frames written as they come (io/animate_stream.hpp), so memory
+  // does not grow with the audio's length; the viewer page embeds the whole animation.
+  io::pipeline_load_options lo = req.load;
+  lo.strict = false;
+  lo.stream_audio = !viewer;
+  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, lo);
   if (!job) {
     out.code = k_exit_bad_input;
     out.message = job.err().message();
     return out;
   }
+  out.notes = job->notes;
   for (const auto& w : job->warnings) out.warnings.push_back(w.message());
   if (req.load.strict && !job->warnings.empty()) {
     out.code = k_exit_bad_input;
     out.message = job->warnings.front().message() + " (--strict makes warnings errors)";
     return out;
   }
-  auto anim = io::animate(*job, req.run, req.output);
-  if (!anim) {
-    out.code = k_exit_failure;
-    out.message = anim.err().message();
-    return out;
-  }
   if (viewer) {
+    auto anim = io::animate(*job, req.run, req.output);
+    if (!anim) {
+      out.code = k_exit_failure;
+      out.message = anim.err().message();
+      return out;
+    }
     auto v = io::write_viewer_html(req.output, s3gaze_viewer_page::page(), &*anim);
     if (!v) {
       out.code = k_exit_bad_input;
@@ -139,9 +144,11 @@ inline animate_outcome animate_one(const animate_request& req) {
       out.notes.push_back(req.output + ": links " + l + " (audio over the embedding limit: keep it beside the page)");
     return out;
   }
-  auto w = io::write_animation_files(*anim, req.output, fmt);
+  auto w = io::animate_to_file(*job, req.run, req.output, fmt);
   if (!w) {
-    out.code = k_exit_bad_input;  // an unwritable output path is the user's input
+    // A file that cannot be read or written is the user's input; a pipeline failure is ours.
+    const bool ours = w.err().file == job->scene.path && w.err().problem.rfind("pipeline", 0) == 0;
+    out.code = ours ? k_exit_failure : k_exit_bad_input;
     out.message = w.err().message();
     return out;
   }

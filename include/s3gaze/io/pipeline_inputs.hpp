@@ -13,7 +13,8 @@
 //  - Per-agent mode: every agent has `audio`. Mixed mode: the scene has `mix` and `rttm`, and
 //    agents name their RTTM label in `rttm_speaker`; an RTTM speaker that no agent names is
 //    an error (line of the RTTM). An agent with neither audio nor a mix is an error.
-//  - Audio at any rate is resampled to 16 kHz (io::read_wav_16k).
+//  - Audio (WAV; FLAC, MP3, Ogg Vorbis, Opus with libsndfile) at any rate is resampled to 16 kHz
+//    (io::read_audio_16k); an agent's `channel` picks one channel of its file.
 //  - Tracks of different lengths are an ERROR by default (names both files and lengths);
 //    with `pad_tracks` shorter tracks are padded with silence to the longest.
 //  - Transcripts give timed words; the script's tags are aligned to them (io::align_script),
@@ -34,6 +35,7 @@
 
 #include "../pipeline/pipeline.hpp"
 #include "animation.hpp"
+#include "audio_file.hpp"
 #include "error.hpp"
 #include "file.hpp"
 #include "rttm.hpp"
@@ -47,6 +49,16 @@ namespace s3gaze::io {
 struct pipeline_load_options {
   bool pad_tracks = false;  ///< pad shorter audio tracks with silence instead of failing
   bool strict = false;      ///< a warning (pipeline_job::warnings) is an error: the first one is returned
+  /// Leave the audio on disk: check and measure every track (pipeline_job::sources) but read
+  /// none into `tracks`; io::animate_to_file (io/animate_stream.hpp) then reads it in blocks.
+  bool stream_audio = false;
+};
+
+/// An audio track of a job: the file, the channel picked (-1: all averaged), its 16 kHz length.
+struct track_source {
+  std::string path;
+  int channel = -1;
+  std::size_t samples = 0;
 };
 
 /// Script words of an agent of which fewer than this share align to its transcript draw a
@@ -76,6 +88,11 @@ struct pipeline_job {
   /// errors): script words that align badly with the transcript, an RTTM that is empty, is
   /// not an RTTM or never names an agent's rttm_speaker, agents closer than 0.2 m.
   std::vector<error> warnings;
+  /// Where each track comes from (same order as track_paths): file, channel, 16 kHz length.
+  /// With pipeline_load_options::stream_audio, `tracks` stays empty and these are read.
+  std::vector<track_source> sources;
+  /// Not errors, worth a line on stderr (e.g. a WAV read from a pipe: placeholder sizes).
+  std::vector<std::string> notes;
 };
 
 namespace detail {
@@ -164,22 +181,36 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
     }
   bool all_audio = true;
   for (std::size_t a = 0; a < n; ++a) all_audio = all_audio && !job.scene.media[a].audio.empty();
+  // One track: read it (or, streaming, just open and measure it).
+  auto add_track = [&](const std::string& path, int channel) -> result<void> {
+    wav_options wo;
+    wo.channel = channel;
+    track_source src{path, channel, 0};
+    if (opt.stream_audio) {
+      audio_reader_16k r;
+      if (auto o = r.open(path, wo); !o) return o.err();
+      src.samples = static_cast<std::size_t>(r.samples());
+      if (!r.note().empty()) job.notes.push_back(r.note());
+    } else {
+      auto w = read_audio_16k(path, wo);
+      if (!w) return w.err();
+      src.samples = w->samples.size();
+      if (!w->note.empty()) job.notes.push_back(w->note);
+      job.tracks.push_back(std::move(w->samples));
+    }
+    job.sources.push_back(src);
+    job.track_paths.push_back(path);
+    return {};
+  };
   if (all_audio) {
     job.mode = pipeline::audio_mode::per_agent;
-    for (std::size_t a = 0; a < n; ++a) {
-      auto w = read_wav_16k(job.scene.media[a].audio);
-      if (!w) return w.err();
-      job.tracks.push_back(std::move(w->samples));
-      job.track_paths.push_back(job.scene.media[a].audio);
-    }
+    for (std::size_t a = 0; a < n; ++a)
+      if (auto t = add_track(job.scene.media[a].audio, job.scene.media[a].channel); !t) return t.err();
   } else if (!job.scene.mix.empty()) {
     job.mode = pipeline::audio_mode::mixed;
     if (job.scene.rttm.empty())
       return make_error(scene_path, "/rttm", "the scene has a mix but no rttm saying who speaks when");
-    auto w = read_wav_16k(job.scene.mix);
-    if (!w) return w.err();
-    job.tracks.push_back(std::move(w->samples));
-    job.track_paths.push_back(job.scene.mix);
+    if (auto t = add_track(job.scene.mix, -1); !t) return t.err();
     auto rttm = read_rttm(job.scene.rttm);
     if (!rttm) return rttm.err();
     if (rttm->segments.empty() && rttm->other_lines > 0)
@@ -216,21 +247,21 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   }
   // Equal lengths (or padding).
   std::size_t longest = 0, li = 0;
-  for (std::size_t i = 0; i < job.tracks.size(); ++i)
-    if (job.tracks[i].size() > longest) {
-      longest = job.tracks[i].size();
+  for (std::size_t i = 0; i < job.sources.size(); ++i)
+    if (job.sources[i].samples > longest) {
+      longest = job.sources[i].samples;
       li = i;
     }
-  for (std::size_t i = 0; i < job.tracks.size(); ++i) {
-    if (job.tracks[i].size() == longest) continue;
+  for (std::size_t i = 0; i < job.sources.size(); ++i) {
+    if (job.sources[i].samples == longest) continue;
     if (!opt.pad_tracks)
       return make_error(job.track_paths[i], "",
-                        "audio is " + detail::seconds(job.tracks[i].size() / 16000.0) + " long but " +
+                        "audio is " + detail::seconds(job.sources[i].samples / 16000.0) + " long but " +
                             job.track_paths[li] + " is " + detail::seconds(longest / 16000.0) +
                             "; agent tracks must have the same length (--pad pads shorter tracks with silence)");
-    job.tracks[i].resize(longest, 0.f);
+    if (i < job.tracks.size()) job.tracks[i].resize(longest, 0.f);
   }
-  if (longest == 0 && !job.tracks.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
+  if (longest == 0 && !job.sources.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
   job.samples = longest;
 
   // The script (parsed before the transcripts: an agent without a transcript needs its
@@ -252,7 +283,16 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
         for (const auto& s : job.speech)
           if (s.agent == a) speech[a].vad.push_back({s.start_s, s.end_s});
       } else if (a < ps->words.size() && !ps->words[a].empty()) {
-        speech[a].vad = voice_activity_segments<Pipeline>(job.tracks[a]);
+        if (a < job.tracks.size()) {
+          speech[a].vad = voice_activity_segments<Pipeline>(job.tracks[a]);
+        } else {  // streaming from disk (stream_audio): read this agent's track for its VAD
+          wav_options wo;
+          wo.channel = job.sources[a].channel;
+          auto w = read_audio_16k(job.sources[a].path, wo);
+          if (!w) return w.err();
+          w->samples.resize(job.samples, 0.f);  // as the in-memory path pads it
+          speech[a].vad = voice_activity_segments<Pipeline>(w->samples);
+        }
       }
       continue;
     }
@@ -297,16 +337,17 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
   return job;
 }
 
-/// Builds the animation container (scene placement, hotspot paths, target names) for frames.
+/// The animation container (scene placement, hotspot paths, target names) for frame_count
+/// frames, with every agent's `frames` still empty (make_animation fills them).
 template <class Pipeline>
-animation make_animation(const pipeline_job<Pipeline>& job, double fps, const std::vector<agent_frame>& frames,
-                         const std::string& output_path = "") {
+animation make_animation_shell(const pipeline_job<Pipeline>& job, double fps, std::size_t frame_count,
+                               const std::string& output_path = "") {
   namespace fs = std::filesystem;
   const auto& sc = job.scene.scene;
   const std::size_t n = sc.agents.size();
   animation a;
   a.fps = fps;
-  a.frame_count = n ? frames.size() / n : 0;
+  a.frame_count = frame_count;
   auto rel = [&](const std::string& p) {
     if (p.empty() || output_path.empty()) return p;
     std::error_code ec;
@@ -318,8 +359,6 @@ animation make_animation(const pipeline_job<Pipeline>& job, double fps, const st
     const gaze::agent& g = sc.agents[i];
     agent_track t;
     t.name = g.name.c_str();
-    t.frames.resize(a.frame_count);
-    for (std::size_t k = 0; k < a.frame_count; ++k) t.frames[k] = frames[k * n + i];
     const vec3 pivot = g.head_pivot();
     t.position = {pivot.x(), pivot.y(), pivot.z()};
     const vec3 f = g.forward();
@@ -349,19 +388,43 @@ animation make_animation(const pipeline_job<Pipeline>& job, double fps, const st
   return a;
 }
 
-/// Runs the pipeline on a loaded job (offline, or streamed in opt.stream_block samples).
+/// Builds the animation container (scene placement, hotspot paths, target names) for frames.
 template <class Pipeline>
-result<animation> animate(const pipeline_job<Pipeline>& job, const animate_options& opt,
-                          const std::string& output_path = "") {
-  const double fps = opt.fps > 0 ? opt.fps : job.scene.fps;
+animation make_animation(const pipeline_job<Pipeline>& job, double fps, const std::vector<agent_frame>& frames,
+                         const std::string& output_path = "") {
+  const std::size_t n = job.scene.scene.agents.size();
+  animation a = make_animation_shell(job, fps, n ? frames.size() / n : 0, output_path);
+  for (std::size_t i = 0; i < n; ++i) {
+    agent_track& t = a.agents[i];
+    t.frames.resize(a.frame_count);
+    for (std::size_t k = 0; k < a.frame_count; ++k) t.frames[k] = frames[k * n + i];
+  }
+  return a;
+}
+
+/// The pipeline's run inputs for a loaded job: fps (opt.fps, else the scene's), seed, audio
+/// mode, words, tags and speech spans. They view the job's vectors: keep the job alive.
+template <class Pipeline>
+pipeline::run_inputs make_run_inputs(const pipeline_job<Pipeline>& job, const animate_options& opt) {
   pipeline::run_inputs in;
-  in.fps = fps;
+  in.fps = opt.fps > 0 ? opt.fps : job.scene.fps;
   in.seed = opt.seed;
   in.mode = job.mode;
   for (std::size_t a = 0; a < job.words.size() && a < Pipeline::k_max_agents; ++a) in.words[a] = job.words[a];
   in.tags = job.tags;
   in.speech = job.speech;
-  auto p = std::make_unique<Pipeline>();
+  return in;
+}
+
+/// Runs the pipeline on a loaded job (offline, or streamed in opt.stream_block samples).
+template <class Pipeline>
+result<animation> animate(const pipeline_job<Pipeline>& job, const animate_options& opt,
+                          const std::string& output_path = "") {
+  const pipeline::run_inputs in = make_run_inputs(job, opt);
+  const double fps = in.fps;
+  // Default-initialised: make_unique<Pipeline>() would zero the whole (large) object first,
+  // which init() then overwrites.
+  std::unique_ptr<Pipeline> p(new Pipeline);
   const status st = p->init(job.scene.scene, in);
   if (!ok(st))
     return make_error(job.scene.path, "", std::string("pipeline set-up failed: ") + to_string(st) + ": " + p->problem());
