@@ -22,19 +22,10 @@ ROOT = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else
                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 DOC = os.path.join(ROOT, "docs", "architecture.md")
 
-# Files that other work in progress moves; until the move lands the old place is checked
-# (with a note), afterwards the new one. Remove an entry once its new path exists.
-PENDING_MOVES = {
-    "training/s3gaze/training/gaze_teacher.hpp": "include/s3gaze/gaze/teacher.hpp",
-    "training/s3gaze/training/head_teacher.hpp": "include/s3gaze/motion/head_teacher.hpp",
-    "training/": "include/s3gaze/gaze/",
-}
-
 SOURCE_DIRS = ("include", "training", "models", "examples", "tests", "cmake", "bench")
 SOURCE_EXT = (".hpp", ".cpp", ".h", ".py", ".sh", ".cmake", ".txt", ".mjs", ".js")
 
 problems = []
-notes = []
 
 
 def resolve(path):
@@ -43,10 +34,6 @@ def resolve(path):
     full = os.path.join(ROOT, p)
     if os.path.exists(full):
         return full
-    old = PENDING_MOVES.get(path) or PENDING_MOVES.get(p)
-    if old and os.path.exists(os.path.join(ROOT, old)):
-        notes.append(f"note: {path} does not exist yet; checked its current place {old}")
-        return os.path.join(ROOT, old)
     return None
 
 
@@ -202,8 +189,6 @@ def main():
             if not has_word(tree_text(), sym):
                 problems.append(f"docs/architecture.md:{n}: `{tok}` is not a name found in the tree")
 
-    for x in sorted(set(notes)):
-        print(x)
     for p in problems:
         print(p)
     print(f"check_architecture: {checked_paths} paths, {strict_symbols} symbols checked in their files, "
