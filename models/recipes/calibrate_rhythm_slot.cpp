@@ -10,7 +10,7 @@
 //       network pitch, yaw, roll (radians), energy_db, f0_hz, voiced, speech.
 //   eval OUT_DIR SPLIT
 //       Reads parameter lines from stdin ("key=value ..."; keys below) and prints one JSON
-//       line of CALIBRATION.md §5 statistics per line. §5 measured talking clips, so each
+//       line of docs/calibration.md §5 statistics per line. §5 measured talking clips, so each
 //       track's statistics are the median of motion::compute_head_stats over the agent's own
 //       turns of at least 5 s (OUT_DIR/dNNNN_x.turn: one byte per frame, 1 inside the agent's
 //       turn, from dump_features' x_turn.npy; the recipe writes them), as

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Calibrate the pipeline's rhythm slot (pipeline::net_rhythm, include/s3gaze/pipeline/rhythm_slot.hpp)
-on the TRAINING corpus to CALIBRATION.md section 5. The network (models::rhythm_v1) is not retrained.
+on the TRAINING corpus to docs/calibration.md §5. The network (models::rhythm_v1) is not retrained.
 
 The slot = network (audio only) x per-axis gain + speech events (yaw / roll) + drift. Steps:
  1. builds models/recipes/calibrate_rhythm_slot.cpp (the evaluator; the test build's flags) and
@@ -44,7 +44,7 @@ import common  # noqa: E402
 
 HERE, ROOT = common.HERE, common.ROOT
 
-# CALIBRATION.md section 5 (median over clips): sd pitch / yaw / roll (deg), pitch+yaw speed
+# docs/calibration.md §5 (median over clips): sd pitch / yaw / roll (deg), pitch+yaw speed
 # p50 / p90 / p99 (deg/s), autocorrelation below 1/e (s).
 TARGET = {"sd": [1.5, 2.8, 2.5], "p50": 6.8, "p90": 18.3, "p99": 41.6, "t1e": 0.6}
 # The teacher's drift sds (motion::drift_params, read from speech_cues.hpp): the listening /

@@ -135,7 +135,7 @@ def head_series(y, fps=100.0):
 
 
 def head_stats(y, energy_db, fps=100.0):
-    """motion::compute_head_stats in numpy (CALIBRATION section 5 as the C++ tests measure it):
+    """motion::compute_head_stats in numpy (docs/calibration.md §5 as the C++ tests measure it):
     resample to 30 fps, 5-frame mean (shortened at the ends), per-axis sd (deg), pitch+yaw speed
     percentiles (central differences, deg/s), mean over pitch and yaw of the first lag whose
     autocorrelation falls below 1/e (s), the best speed-vs-energy r over lags of +-0.5 s.

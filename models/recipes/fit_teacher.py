@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Fit the statistical gaze teacher's free parameters to CALIBRATION.md §1.
+"""Fit the statistical gaze teacher's free parameters to docs/calibration.md §1.
 
 Builds models/recipes/teacher_eval.cpp (the library's teacher + synthetic timing model),
 then runs a Nelder-Mead search (common random numbers: a fixed seed) that minimises the
@@ -33,7 +33,7 @@ AV = common.aversion_layout()  # the C++ feature layout (gaze/aversion_features.
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
-# CALIBRATION.md §1 targets.
+# docs/calibration.md §1 targets.
 TARGET = {
     "focus_share": 0.723, "focus_share_speaking": 0.69, "focus_share_listening": 0.76,
     "focus_median_s": 2.04, "aversion_median_s": 0.96,

@@ -1,5 +1,5 @@
 // head_eval: runs the head-motion teacher over synthetic dialogues (timing model + synthetic
-// prosody) and prints the CALIBRATION.md §5 statistics as JSON, one line per dialogue and a
+// prosody) and prints the docs/calibration.md §5 statistics as JSON, one line per dialogue and a
 // median line. Build (from the repository root): g++ -std=c++17 -O2 -ffp-contract=off -Iinclude
 //   -Itraining $(pkg-config --cflags eigen3) models/recipes/head_eval.cpp -o head_eval
 //   (or common.build("head_eval.cpp", EXE)); run: head_eval [n_dialogues] [seconds]

@@ -1,5 +1,5 @@
 // teacher_eval: runs the statistical gaze teacher over synthetic dialogues (the library's own
-// timing model) and prints the CALIBRATION.md §1 statistics as one JSON line.
+// timing model) and prints the docs/calibration.md §1 statistics as one JSON line.
 // Built and driven by models/recipes/fit_teacher.py:
 //   teacher_eval hours=H seed=S fps=F [variant=cue] [corpus=FILE] key=value ...
 // (keys: the teacher_params members, or with variant=cue the cue_teacher_params members)

@@ -130,7 +130,7 @@ class ExportNet(nn.Module):
 
 def stats(y, fps=100.0):
     """Per-axis sd (deg), pitch+yaw speed percentiles (deg/s) after a 5-frame (30 fps) mean,
-    resampled to 30 fps like CALIBRATION §5."""
+    resampled to 30 fps like docs/calibration.md §5."""
     idx = (np.arange(int(len(y) * 30 / fps)) * fps / 30).astype(int)
     z = np.degrees(y[idx])
     k = np.ones(5) / 5

@@ -155,7 +155,7 @@ TEST_CASE("rng samplers match their distributions", "[core][rng]") {
     CHECK(mean(x) == Approx(0.08 + 1.2394 * 0.188).epsilon(0.03));
     CHECK(ks_stat(x, [](double v) { return gamma_p(1.2394, (v - 0.08) / 0.188); }) < ks_crit(n));
   }
-  SECTION("log-normal (focus bouts of CALIBRATION.md)") {
+  SECTION("log-normal (focus bouts of docs/calibration.md)") {
     for (auto& v : x) v = r.lognormal(0.731, 1.09);
     std::vector<double> lx(n);
     for (std::size_t i = 0; i < n; ++i) lx[i] = std::log(x[i]);

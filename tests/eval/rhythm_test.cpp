@@ -59,10 +59,10 @@ double pearson(const std::vector<double>& x, const std::vector<double>& y) {
 
 // A speaker's head = gaze-driven part + rhythm. Gaze shifts every 1-3 s; half of them the head
 // follows (10-25 deg), the others are eye-only (4-12 deg: under ~20 deg people often move the
-// eyes alone, CALIBRATION.md section 3). The gaze-driven part is the followed gaze trajectory
+// eyes alone, docs/calibration.md §3). The gaze-driven part is the followed gaze trajectory
 // replayed with a lag that varies between 0.07 and 0.23 s, i.e. a time warp of the gaze: the
 // situation DTW is designed for. Rhythm: two sines per axis (1.3 and 2.3 Hz pitch, 0.9 and
-// 1.7 Hz yaw, 1.1 Hz roll), 1-2 deg, like the talking-head spreads of CALIBRATION.md section 5.
+// 1.7 Hz yaw, 1.1 Hz roll), 1-2 deg, like the talking-head spreads of docs/calibration.md §5.
 struct rhythm_case {
   eval::track track;
   std::vector<double> rp, ry, rr;  // the true rhythm, degrees

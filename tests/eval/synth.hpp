@@ -6,7 +6,7 @@
 // jitter, microsaccades (0.1-0.8 deg, ~1.5/s), blinks (~0.4/s, N(0.19, 0.04) s: confidence
 // drops and the gaze pitch jumps, as OpenFace does with closed lids) and dropouts (tracking
 // lost for 1.5-3 s: success = 0, the truth is unknown there). Durations follow
-// CALIBRATION.md section 1 (log-normal bouts), clamped.
+// docs/calibration.md §1 (log-normal bouts), clamped.
 #pragma once
 
 #include <cmath>

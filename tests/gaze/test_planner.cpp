@@ -795,7 +795,7 @@ TEST_CASE("placeholder chain on a 10-minute synthetic dialogue: human-like focus
   for (int k = 0; k < 2; ++k) {
     const double speak = fs[k] / ns[k], listen = fl[k] / nl[k];
     INFO("agent " << k << " P(focus|speaking) " << speak << " P(focus|listening) " << listen);
-    // CALIBRATION.md §1: 0.69 speaking, 0.76 listening (sd across people 0.14): a broad band
+    // docs/calibration.md §1: 0.69 speaking, 0.76 listening (sd across people 0.14): a broad band
     REQUIRE(speak > 0.5);
     REQUIRE(speak < 0.82);
     REQUIRE(listen > 0.62);

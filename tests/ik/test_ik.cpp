@@ -164,7 +164,7 @@ TEST_CASE("default head share: none for small shifts, a growing share for large 
   CHECK(share(-40, gaze_kind::focus) > 0.30);
   CHECK(share(10, gaze_kind::focus, true) < 0.10);
   CHECK(share(40, gaze_kind::focus, true) > 0.25);
-  // cognitive aversions carry more head than intimacy aversions (CALIBRATION.md §2)
+  // cognitive aversions carry more head than intimacy aversions (docs/calibration.md §2)
   CHECK(share(40, gaze_kind::avert_cognitive) > share(40, gaze_kind::avert_intimacy) + 0.15);
   // growing with amplitude
   double prev = -1.0;

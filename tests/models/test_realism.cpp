@@ -7,12 +7,12 @@
 // Gaze: the full pipeline (default_config: trained aversion network -> planner state machine
 // with the calibrated minimum bout durations -> IK) at 100 frames per second, with each
 // agent's transcript (Whisper JSON written from the corpus's word and sentence times, so "time
-// until the sentence ends" is known, as in training), against CALIBRATION.md §1. Turns for the
+// until the sentence ends" is known, as in training), against docs/calibration.md §1. Turns for the
 // statistics come from the corpus's exact speech times (gaze::segment_turns), as §1's
 // annotators saw speech.
 // Head: the rhythm slot (pipeline::net_rhythm: the network x its calibrated gain + the speech
 // event layer + the drift layer; models/data/rhythm_slot_fit.json) on each agent's own audio
-// features, against CALIBRATION.md §5, measured as §5 was: on talking clips (the agent's own
+// features, against docs/calibration.md §5, measured as §5 was: on talking clips (the agent's own
 // turns of at least 5 s, median over turns).
 //
 // Five test cases, all of which must pass: gaze vs §1; the slot on talking turns vs every §5
@@ -230,7 +230,7 @@ void check_moves_with_speech(int s, bool network_alone, const char* label) {
 
 }  // namespace
 
-TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs CALIBRATION §1", "[models][realism]") {
+TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
   const std::string dir = dialogue_dir();
   const nlohmann::json timing = read_json(dir + "/timing.json");
   using pipe_t = pipeline::pipeline<>;
@@ -325,14 +325,14 @@ TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network a
   for (int s = 0; s < 2; ++s) check_moves_with_speech(s, true, "network alone");
 }
 
-TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot on talking turns vs CALIBRATION §5",
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm slot on talking turns vs docs/calibration.md §5",
           "[models][realism]") {
   // The pipeline's head output (network x gain + speech events + drift) on the agent's own
   // turns of at least 5 s, as §5 measured talking clips: every §5 check, as a median over turns.
   for (int s = 0; s < 2; ++s) check_talking_turns(s, false, "rhythm slot");
 }
 
-TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone on talking turns vs CALIBRATION §5",
+TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network alone on talking turns vs docs/calibration.md §5",
           "[models][realism]") {
   // The network's raw output (gain 1, no event or drift layer) on the agent's talking turns, as
   // §5 measured talking clips. Until the network was given the speaker-relative prosody inputs

@@ -2,7 +2,7 @@
 // its defaults are the committed calibration (models/data/rhythm_slot_fit.json), its output is
 // deterministic for a seed, independent of how far ahead the caller pushes, causal within
 // k_lookahead_frames and allocation-free; the speech-event layer adds a zero-mean pitch residual.
-// Its realism (CALIBRATION.md §5 on an unseen dialogue) is checked in test_realism.cpp.
+// Its realism (docs/calibration.md §5 on an unseen dialogue) is checked in test_realism.cpp.
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Tests of the statistical gaze teacher (training/gaze_teacher.hpp) and the head-motion teacher
-// (training/head_teacher.hpp) against CALIBRATION.md §1 and §5, on synthetic dialogues made
+// (training/head_teacher.hpp) against docs/calibration.md §1 and §5, on synthetic dialogues made
 // inside the test by the library's own timing model (deterministic seeds). No data files.
 #include <catch2/catch.hpp>
 
@@ -69,7 +69,7 @@ gaze_stats stats_of(const labelled& L, double fps = 25.0) {
 
 }  // namespace
 
-TEST_CASE("bout laws reproduce the CALIBRATION §1 deciles", "[models][teacher]") {
+TEST_CASE("bout laws reproduce the docs/calibration.md §1 deciles", "[models][teacher]") {
   // z at the decile points maps exactly to the deciles; the median is z = 0.
   REQUIRE(k_focus_bouts.at(0.0, 1.0) == Approx(2.04).epsilon(1e-9));
   REQUIRE(k_aversion_bouts.at(0.0, 1.0) == Approx(0.96).epsilon(1e-9));
@@ -83,7 +83,7 @@ TEST_CASE("bout laws reproduce the CALIBRATION §1 deciles", "[models][teacher]"
   REQUIRE(v[10000] == Approx(2.04).epsilon(0.03));
 }
 
-TEST_CASE("timing model: turn lengths like CALIBRATION §1 (median 2 s)", "[models][teacher]") {
+TEST_CASE("timing model: turn lengths like docs/calibration.md §1 (median 2 s)", "[models][teacher]") {
   std::vector<speech_interval> a(8000), b(8000), ta(8000);
   std::size_t na = 0, nb = 0;
   REQUIRE(generate_dialogue_timing(3600.0, 3, a, na, b, nb) == status::ok);
@@ -106,7 +106,7 @@ TEST_CASE("timing model: turn lengths like CALIBRATION §1 (median 2 s)", "[mode
   REQUIRE(sa / (sa + sb) < 0.7);
 }
 
-TEST_CASE("gaze teacher reproduces CALIBRATION §1 over long dialogues", "[models][teacher]") {
+TEST_CASE("gaze teacher reproduces docs/calibration.md §1 over long dialogues", "[models][teacher]") {
   // 12 ten-minute dialogues x 2 parties = 4 h of labels, a fresh seed (the fit used seed 1).
   const labelled L = label_dialogues(12, 424242);
   const gaze_stats s = stats_of(L);
@@ -153,7 +153,7 @@ std::vector<s3gaze_recipes::corpus_dialogue> read_corpus_file(const std::string&
 }
 }  // namespace
 
-TEST_CASE("cue teacher (the distillation labels): CALIBRATION §1 on held-out corpus dialogues", "[models][teacher]") {
+TEST_CASE("cue teacher (the distillation labels): docs/calibration.md §1 on held-out corpus dialogues", "[models][teacher]") {
   // The deterministic variant labels the training data from the extractor's voice activity
   // (s3gaze-train dump_features --labels-from vad), and the pipeline's gaze is judged against the
   // exact speech times (tests/models/test_realism.cpp). It was fitted that way on the training
@@ -322,7 +322,7 @@ TEST_CASE("gaze teacher without lookahead still averts at onsets", "[models][tea
   REQUIRE(s.focus_share == Approx(0.72).margin(0.06));
 }
 
-TEST_CASE("head teacher: CALIBRATION §5 statistics on synthetic speech", "[models][head_teacher]") {
+TEST_CASE("head teacher: docs/calibration.md §5 statistics on synthetic speech", "[models][head_teacher]") {
   const double fps = 100.0, secs = 120.0;
   std::vector<speech_interval> a(2000), b(2000);
   std::vector<motion::head_stats> clips;

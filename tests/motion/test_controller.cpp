@@ -372,7 +372,7 @@ TEST_CASE("microsaccade and blink statistics over a long fixation sequence", "[m
   const double mean_blink_s = closed_frames / 100.0 / blinks;
   INFO("microsaccades " << ms_rate << "/s, median amplitude " << median << " deg, max " << sorted.back()
                         << " deg; blinks " << blink_rate << "/min, mean duration " << mean_blink_s << " s");
-  // CALIBRATION.md §3: microsaccades 0.1-1 deg (rarely up to 2), about 1-2 per second
+  // docs/calibration.md §3: microsaccades 0.1-1 deg (rarely up to 2), about 1-2 per second
   CHECK(ms_rate >= 1.0);
   CHECK(ms_rate <= 2.0);
   CHECK(sorted.back() < 2.0);

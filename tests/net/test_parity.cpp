@@ -3,8 +3,8 @@
 // JSON loader, streaming and offline.
 //
 // Tolerance 1e-5 absolute (the requirement). Float32 torch itself differs from a
-// float64 evaluation of the same LSTM by 5.8e-8 over these 500 frames (lstm_ref_h64.json
-// "check"), and our sums associate differently from torch's, so a correct float32 runtime
+// float64 evaluation of the same LSTM by 5.8e-8 over these 500 frames (measured when
+// tests/data/net/lstm_h64.json was made), and our sums associate differently from torch's, so a correct float32 runtime
 // lands around 1e-7; 1e-5 leaves room for 500 frames of recurrence while catching any wrong
 // gate order, bias or convention (those give errors of 1e-2 or more).
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// CALIBRATION.md §5 checks shared by the head-motion tests (tests/models): the median of
+// docs/calibration.md §5 checks shared by the head-motion tests (tests/models): the median of
 // motion::head_stats over clips, and the §5 ranges every head track must meet.
 #pragma once
 #include <catch2/catch.hpp>
@@ -25,7 +25,7 @@ inline void check_section5(const s3gaze::motion::head_stats& H, double t1e_lo, d
   using s3gaze::motion::section5_result;
   const section5_result r = s3gaze::motion::check_section5(H, t1e_lo, t1e_hi, r_lo);
   for (int i = 0; i < section5_result::k_checks; ++i) {
-    INFO("CALIBRATION §5 check: " << section5_result::k_names[i]);
+    INFO("docs/calibration.md §5 check: " << section5_result::k_names[i]);
     CHECK(r.pass[i]);
   }
 }

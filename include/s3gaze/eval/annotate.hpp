@@ -27,7 +27,7 @@
 //     possibly bridged, gaze for saccade frames).
 //
 // Not guaranteed: the partner must be where the person looks most of the time (true of
-// interviews and dialogue shots, CALIBRATION.md: focus ~72% of the time); a shot where the
+// interviews and dialogue shots, docs/calibration.md: focus ~72% of the time); a shot where the
 // speaker mostly looks away gets a wrong partner direction.
 #pragma once
 

@@ -7,12 +7,12 @@
 //   D = (max yaw - min yaw) + (max pitch - min pitch) is at most `max_dispersion_deg`;
 //   it then grows frame by frame while D stays under the threshold.
 // Windows never span invalid frames (unbridged tracking gaps). Jitter and microsaccades
-// (0.1-1 deg, CALIBRATION.md section 3) stay inside the dispersion threshold, so they are
+// (0.1-1 deg, docs/calibration.md §3) stay inside the dispersion threshold, so they are
 // absorbed into the fixation and its centroid; saccades break it.
 //
 // Defaults: 3.0 deg dispersion (about 1.5 deg per axis, so jitter of sd 0.3-0.4 deg and
 // microsaccades under 1 deg stay inside) and 0.10 s minimum duration (the shortest
-// conversational fixations, CALIBRATION.md section 3, median 178-211 ms). OpenFace gaze on
+// conversational fixations, docs/calibration.md §3, median 178-211 ms). OpenFace gaze on
 // real video is noisier than an eye tracker: raise max_dispersion_deg (4-6) for it.
 //
 // Not guaranteed: I-DT splits a long fixation when slow drift exceeds the threshold (the

@@ -75,7 +75,7 @@ struct planner_defaults {
   using target_walk = s3_target_walk;
 };
 
-/// Run-time knobs (defaults = the paper / CALIBRATION.md values).
+/// Run-time knobs (defaults = the paper / docs/calibration.md values).
 struct planner_params {
   double frame_rate_hz = 100.0;
   float capture_tau = 0.5f;            ///< salience-jump threshold τ

@@ -1,7 +1,7 @@
 // gaze/state_machine.hpp: the focus/aversion state machine of S3 (paper Fig. 5, §5.2).
 //
 // Per agent and frame it turns the aversion probability p (after the style remap) into a
-// state: focus (looking at the partner) or averted. Thresholds (CALIBRATION.md §4):
+// state: focus (looking at the partner) or averted. Thresholds (docs/calibration.md §4):
 //   focus   -> averted  when Δp > 0.2 and p > 0.5
 //   averted -> focus    when Δp > 0.2 and p < 0.5   (Δp taken as a drop, see below)
 // Δp is measured against the EXTREME of p since the current state was entered: the lowest p

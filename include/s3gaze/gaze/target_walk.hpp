@@ -6,7 +6,7 @@
 // (the paper's softmax over log s_i − κ·...), κ = 1.33, where v_i is the unit direction from
 // the agent's eyes to candidate i, v_prev the direction of the current (previous) target and
 // dur the duration of the fixation about to start, drawn first from the shifted gamma
-// dur = 0.08 + Gamma(α = 1.2394, θ = 0.1880) s (CALIBRATION.md §4). Short fixations thus
+// dur = 0.08 + Gamma(α = 1.2394, θ = 0.1880) s (docs/calibration.md §4). Short fixations thus
 // favour near targets. The next shift of the walk comes when the fixation ends.
 //
 // Ambient targets: most scenes have few hotspots, so every aversion step also offers one
@@ -14,9 +14,9 @@
 // by an amplitude A in a direction class:
 //   cognitive aversions (own turn began less than cognitive_window_s ago): up 70%, down 20%,
 //   side 10%; intimacy aversions (otherwise): side 70%, down 20%, up 10% (Andrist et al.,
-//   CALIBRATION.md §2); side = left or right with equal odds;
+//   docs/calibration.md §2); side = left or right with equal odds;
 //   A = floor + (−6.9 · ln(P / 15.7))°, P ~ U(1, 15) (the Eyes Alive amplitude law,
-//   CALIBRATION.md §3, 0.3–19°), shifted by floor = 5° (the eye-contact cone half-width) so
+//   docs/calibration.md §3, 0.3–19°), shifted by floor = 5° (the eye-contact cone half-width) so
 //   an aversion leaves the face; scaled by the agent's style.aversion_amplitude, capped at
 //   60°; the direction within its class is jittered by up to ±tan⁻¹(0.5) ≈ 26.6° about the
 //   class axis, never crossing into the opposite half-plane.

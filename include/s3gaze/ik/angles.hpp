@@ -35,7 +35,7 @@ struct head_angles {
 };
 
 /// What a gaze shift is for. Drives the most-probable head contribution (ik::default_head_policy):
-/// cognitive aversions carry more head than intimacy aversions (CALIBRATION.md §2).
+/// cognitive aversions carry more head than intimacy aversions (docs/calibration.md §2).
 enum class gaze_kind : std::uint8_t {
   focus = 0,            ///< look at the current partner's face
   look_at = 1,          ///< look at a scene object or person (not an aversion)

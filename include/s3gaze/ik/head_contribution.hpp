@@ -22,7 +22,7 @@
 // aversion 0.85, intimacy aversion 0.35 (Andrist et al. 2013: head carries 0.4 of cognitive and
 // 0.1 of intimacy aversions); the vertical slope is 0.8 times the horizontal one.
 // Default weights w_p = 1, w_h = 0.5, w_e = 0.05: with a held gaze (d = 1) this gives a head
-// share of 4.8% at 10° and 46% at 40° horizontally (tests/ik/test_head_contribution.cpp).
+// share of 4.8% at 10° and 46% at 40° horizontally (tests/ik/test_ik.cpp).
 //
 // Not guaranteed: these defaults are a literature-based model, not fitted to motion capture;
 // a learned mapping replaces it by supplying another Policy.

@@ -1,6 +1,6 @@
 // ik/limits.hpp: joint ranges for the eyes and the head (radians).
 //
-// Eye motor range (CALIBRATION.md §3): ±45° horizontal, ±35° vertical. Head range (relative to
+// Eye motor range (docs/calibration.md §3): ±45° horizontal, ±35° vertical. Head range (relative to
 // the body/neck frame): yaw ±75°, pitch 45° up / 50° down, roll ±35° — the comfortable active
 // range of the neck, not its anatomical extreme. Limits are boxes on the Euler angles.
 #pragma once

@@ -2,10 +2,10 @@
 //
 // Spontaneous blinks: start-to-start intervals loc + Gamma(2, θ) with loc = 0.6 s and θ chosen
 // so the mean interval is 60 / rate_per_min (default 22/min, between the resting 17/min and
-// the conversational 26/min of CALIBRATION.md §3; gaze-shift blinks add to it). Gaze-shift
+// the conversational 26/min of docs/calibration.md §3; gaze-shift blinks add to it). Gaze-shift
 // blinks: a shift whose head movement has amplitude H starts a blink with probability
 // p = p_max · min(1, H / head_full), p_max = 0.8, head_full = 25° (large shifts are often
-// accompanied by a blink, more so the more the head takes; CALIBRATION.md §3). Duration
+// accompanied by a blink, more so the more the head takes; docs/calibration.md §3). Duration
 // N(0.19, 0.04) s clamped to [0.1, 0.4] s. No blink starts within `refractory_s` of the
 // previous start.
 // Closure curve: rises over the first 30% of the blink (smoothstep), falls over the rest

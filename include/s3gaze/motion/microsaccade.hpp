@@ -3,13 +3,13 @@
 // In a fixation (the eyes' sub-movements toward the target have all completed) the first
 // microsaccade comes max(min_fixation_s, N(0.5, 0.1)) s after the fixation starts, then at
 // intervals N(0.5, 0.1) s (clamped to >= 0.2 s): so fixations shorter than 0.5 s have none,
-// and a long fixation has close to 2 per second (CALIBRATION.md §3: about 1–2 per second).
+// and a long fixation has close to 2 per second (docs/calibration.md §3: about 1–2 per second).
 // Each one moves the eyes' fixational offset (a conjugate rotation added to both eyes' yaw and
 // pitch by the controller) by a step of
 // amplitude lognormal(median 0.35°, σ 0.45) clamped to [0.05°, 1.9°] in a uniform direction;
 // the landing point stays within `radius` of the target (the step is reflected, and as a last
 // resort shortened), so the gaze error stays under `radius` and amplitudes under 2°
-// (CALIBRATION.md: 0.1–1°, rarely up to 2°; the paper draws N(0, 2°) and keeps them under 2°).
+// (docs/calibration.md: 0.1–1°, rarely up to 2°; the paper draws N(0, 2°) and keeps them under 2°).
 // Each is a minimum-jerk sub-movement lasting 2.2 ms/°·A + 21 ms (main sequence).
 // A gaze shift returns the offset to zero along with the saccade.
 #pragma once

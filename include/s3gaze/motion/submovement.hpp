@@ -8,7 +8,7 @@
 // velocity and zero acceleration), so any sum of them — overlapping or not — has no step in
 // velocity. Peak velocity is 1.875·Δ/(tf − t0), at the midpoint.
 //
-// Saccade main sequence (CALIBRATION.md §3): duration ≈ 2.2 ms/° · A + 21 ms; peak velocity
+// Saccade main sequence (docs/calibration.md §3): duration ≈ 2.2 ms/° · A + 21 ms; peak velocity
 // saturating near 500°/s, modelled as V(A) = 500°/s · (1 − exp(−A / 14°)) (Baloh et al. 1975
 // form). main_sequence_duration_s() returns the shortest duration ≥ the paper's 100 ms that
 // also keeps 1.875·A/D ≤ V(A) and D ≥ 2.2 ms/°·A + 21 ms.

@@ -1,7 +1,7 @@
 // pipeline/pipeline.hpp: the assembled S3 pipeline, pipeline<Config>.
 //
-// A plain object whose stages are named slots of a compile-time config (STYLE.md, "A
-// pipeline"): audio features -> aversion probability -> gaze planner -> head/eye IK ->
+// A plain object whose stages are named slots of a compile-time config (a
+// pipeline of policies): audio features -> aversion probability -> gaze planner -> head/eye IK ->
 // rhythmic head, gestures and blinks -> agent_frame per agent at the output fps.
 //
 //   using my_config = s3gaze::pipeline::default_config::with<

@@ -25,7 +25,7 @@
 // drift_enabled = false leaves the network alone, at the slot's gain (both seeded layers off).
 // The defaults (k_rhythm_slot_gain, rhythm_slot_drift(), rhythm_slot_events()) are fitted by
 // models/recipes/calibrate_rhythm_slot.py on the training corpus (never on held-out speech) to
-// CALIBRATION.md §5, measured as §5 was on the agents' own turns of at least 5 s, into
+// docs/calibration.md §5, measured as §5 was on the agents' own turns of at least 5 s, into
 // models/data/rhythm_slot_fit.json; models/tools/export_fits.py generates
 // s3gaze/models/rhythm_slot_fit.hpp from it, which this header reads (the fit's figures are in
 // the JSON and docs/models.md, not here).

@@ -1,9 +1,9 @@
 // training/gaze_teacher.hpp (training kit, not installed): a statistical gaze teacher — an aversion policy locked to speech events.
 //
 // What it is. A semi-Markov focus/aversion process whose bouts are drawn from the human
-// bout distributions of CALIBRATION.md §1 (Wohltjen & Wheatley 2021; deciles mapped through
+// bout distributions of docs/calibration.md §1 (Wohltjen & Wheatley 2021; deciles mapped through
 // a standard normal, log-normal tails), scaled per context (speaking / listening), and
-// interrupted by the speech events of Andrist et al. (2013, 2014; CALIBRATION.md §2):
+// interrupted by the speech events of Andrist et al. (2013, 2014; docs/calibration.md §2):
 //   - cognitive aversions around the agent's own turn onsets (planning speech),
 //   - a look back at the partner before the agent's own turn ends (floor management),
 //   - regulating ("intimacy") aversions when a focus bout has run its course, placed at the

@@ -1,5 +1,5 @@
 // training/head_teacher.hpp (training kit, not installed): a statistical, prosody-driven
-// head-motion teacher, and the realism statistics of head tracks (CALIBRATION §5).
+// head-motion teacher, and the realism statistics of head tracks (docs/calibration.md §5).
 //
 // What it is. Head rotation offsets (pitch, yaw, roll; radians; conventions.md signs) made
 // of four layers, each a superposition of minimum-jerk sub-movements or smooth noise:
@@ -10,7 +10,7 @@
 //      rhythm slot runs causally): at prominent energy peaks (syllable nuclei; prominence from
 //      the local energy contrast and the pitch above the speaker's running median) a nod
 //      (pitch down, then back) with small yaw/roll components, leading the energy peak by
-//      lead_s (CALIBRATION.md §5: the head leads the energy by about 0.18 s);
+//      lead_s (docs/calibration.md §5: the head leads the energy by about 0.18 s);
 //      phrase-final movements (a slower tilt/turn) at the end of a speech run;
 //   3. listener nods at the partner's phrase ends;
 //   4. visual prosody, as accent steps: at each pitch accent of the agent's own speech (a
@@ -461,7 +461,7 @@ inline std::size_t talking_head_stats(span<const head_offset> track, span<const 
   return n;
 }
 
-/// CALIBRATION §5 as ranges: the per-axis spread inside the clip ranges (pitch 1.1-2.9, yaw
+/// docs/calibration.md §5 as ranges: the per-axis spread inside the clip ranges (pitch 1.1-2.9, yaw
 /// 1.3-8.3, roll 1.5-7.2 deg); the pitch+yaw speed percentiles within a factor 1.5 of 6.8 /
 /// 18.3 / 41.6 deg/s (speakers differ by about 3x); the autocorrelation below 1/e after
 /// t1e_lo..t1e_hi s (§5: about 0.6 s); the speed-energy r above r_lo (§5: 0.27, positive).
