@@ -111,6 +111,47 @@ elseif(S3GAZE_SIMD_FLAGS)
   target_compile_options(s3gaze_dev_flags INTERFACE ${_simd})
 endif()
 
+# ---- run-time ISA dispatch (include/s3gaze/net/simd/dispatch.hpp) ---------------------
+# s3gaze::dispatch: the net kernels and the front end's FFTs compiled once per x86-64
+# instruction set (each in its own namespace), the best one chosen at run time. The project's
+# programs use it when they are built for the baseline (neither S3GAZE_NATIVE nor
+# S3GAZE_SIMD_FLAGS): what a plain `cmake -DCMAKE_BUILD_TYPE=Release` gives.
+set(_s3gaze_dispatch_default OFF)
+if(S3GAZE_IS_TOP AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(_s3gaze_dispatch_default ON)
+endif()
+option(S3GAZE_DISPATCH "Build s3gaze::dispatch (run-time ISA dispatch) and use it for the baseline build's programs" ${_s3gaze_dispatch_default})
+if(S3GAZE_DISPATCH)
+  add_library(s3gaze_dispatch STATIC src/dispatch/select.cpp)
+  add_library(s3gaze::dispatch ALIAS s3gaze_dispatch)
+  target_link_libraries(s3gaze_dispatch PUBLIC s3gaze)
+  target_compile_definitions(s3gaze_dispatch INTERFACE S3GAZE_DISPATCH=1)
+  set(_s3gaze_isas
+    "sse2="
+    "avx2=-mavx2 -mfma -mf16c"
+    "avx512=-mavx2 -mfma -mf16c -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl"
+    "avx512bf16=-mavx2 -mfma -mf16c -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl -mavx512bf16")
+  foreach(_pair IN LISTS _s3gaze_isas)
+    string(REPLACE "=" ";" _pair "${_pair}")
+    list(GET _pair 0 _isa)
+    list(LENGTH _pair _n)
+    set(_flags "")
+    if(_n GREATER 1)
+      list(GET _pair 1 _flags)
+      separate_arguments(_flags UNIX_COMMAND "${_flags}")
+    endif()
+    add_library(s3gaze_dispatch_${_isa} OBJECT src/dispatch/isa_table.cpp)
+    target_link_libraries(s3gaze_dispatch_${_isa} PRIVATE s3gaze)
+    target_compile_definitions(s3gaze_dispatch_${_isa} PRIVATE S3GAZE_ISA_NAME=${_isa})
+    target_compile_options(s3gaze_dispatch_${_isa} PRIVATE ${_flags})
+    target_sources(s3gaze_dispatch PRIVATE $<TARGET_OBJECTS:s3gaze_dispatch_${_isa}>)
+  endforeach()
+  if(NOT S3GAZE_NATIVE AND NOT S3GAZE_SIMD_FLAGS)
+    target_link_libraries(s3gaze_dev_flags INTERFACE s3gaze_dispatch)
+    set(S3GAZE_DEV_DISPATCH ON)  # tests/: the per-ISA runs (cmake/dispatch_tests.cmake)
+  endif()
+endif()
+
 if(S3GAZE_BUILD_HEADER_CHECK)
   include(cmake/header_check.cmake)
 endif()

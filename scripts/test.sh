@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Second README command: build and run every test.
 #   1. release build: unit tests, per-header checks (incl. -fno-exceptions -fno-rtti -Werror),
-#      tool, benchmarks (built, not run), then ctest
+#      tool, benchmarks (built, not run), then ctest; then the default (run-time dispatched)
+#      build's net/audio/pipeline tests on every ISA path, also under qemu-x86_64
 #   2. bare-metal Cortex-M7 compile of the core
 #   3. aarch64 cross build of the unit tests, run under qemu-aarch64 (NEON path)
 #   4. AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests and the tool (not the
@@ -24,6 +25,29 @@ for s in "${stages[@]}"; do
       cmake --build --preset release -j"$jobs"
       stamp "release tests"
       ctest --preset release -j"$jobs"
+      # The default build (no -march, run-time ISA dispatch: include/s3gaze/net/simd/dispatch.hpp)
+      # of the net, audio and pipeline tests and the tool: every table this CPU runs (forced in
+      # turn), the per-ISA symbol check, the tests under qemu-x86_64 as an SSE-only CPU
+      # (Westmere) and an AVX2 CPU without AVX-512 (Haswell), and the tool's output against the
+      # -march=native build's (the same bits on the same CPU).
+      stamp "dispatched default build"
+      cmake -S . -B build/dispatch -G Ninja -DCMAKE_BUILD_TYPE=Release -DS3GAZE_TEST_AREAS="net;audio;pipeline" \
+            -DS3GAZE_BUILD_HEADER_CHECK=OFF -DS3GAZE_BUILD_API_EXAMPLES=OFF -DS3GAZE_INSTALL=OFF >/dev/null
+      cmake --build build/dispatch -j"$jobs"
+      stamp "dispatched tests (best table, each forced table, symbols)"
+      ctest --test-dir build/dispatch -j"$jobs" --output-on-failure -E "^(consumer|viewer): "
+      for cpu in Westmere Haswell; do
+        stamp "dispatched tests under qemu-x86_64 -cpu $cpu"
+        for area in net audio pipeline; do
+          (cd build/dispatch/tests && qemu-x86_64 -cpu "$cpu" ./test_"$area" ${S3GAZE_QEMU_X86_FILTER:-} >/dev/null)
+        done
+      done
+      stamp "dispatched tool output equals the native build's"
+      tmpd=$(mktemp -d)
+      build/release/bin/s3gaze animate examples/data/demo/scene.json -o "$tmpd/native.json" >/dev/null
+      build/dispatch/bin/s3gaze animate examples/data/demo/scene.json -o "$tmpd/dispatch.json" >/dev/null
+      cmp "$tmpd/native.json" "$tmpd/dispatch.json"
+      rm -rf "$tmpd"
       ;;
     embedded)
       stamp "Cortex-M7 build"

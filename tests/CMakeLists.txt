@@ -69,3 +69,6 @@ foreach(mode none handler abort)
   endif()
   set_tests_properties("core: S3GAZE_ASSERT mode ${mode}" PROPERTIES LABELS core)
 endforeach()
+
+# Run-time ISA dispatch: symbol check and the net/audio/pipeline tests per forced ISA.
+include(${PROJECT_SOURCE_DIR}/cmake/dispatch_tests.cmake)

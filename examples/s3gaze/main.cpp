@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <s3gaze/net/simd/kernels.hpp>
 #include <s3gaze/version.hpp>
 
 #include "command.hpp"
@@ -29,6 +30,11 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   if (cmd == "--version" || cmd == "version") {
     std::printf("s3gaze %s\n", S3GAZE_VERSION_STRING);
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+    std::printf("isa: %s (run-time dispatch)\n", s3gaze::net::active_isa_name());
+#else
+    std::printf("isa: %s (compile time)\n", s3gaze::net::active_isa_name());
+#endif
     return k_exit_ok;
   }
   if (cmd == "--help" || cmd == "-h") {

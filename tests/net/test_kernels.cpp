@@ -111,7 +111,7 @@ void compare_kernels(std::size_t frames, double tol) {
 // scalar rounds every product; the difference after 300 recurrent frames was measured at
 // ~2e-7 on AVX-512 (printed on failure).
 TEST_CASE("simd kernels match the scalar reference (fp32, odd sizes)", "[net][simd]") {
-  INFO("simd arch: " << (S3GAZE_NET_HAS_SIMD ? net::simd::arch_name() : "none"));
+  INFO("kernels: " << net::active_isa_name());
   compare_kernels<net::fp32, net::exact_math, 65, 37, net::lstm<65, 37>>(300, 2e-6);
   compare_kernels<net::fp32, net::exact_math, 65, 37, net::gru<65, 37>>(300, 2e-6);
   compare_kernels<net::fp32, net::exact_math, 65, 5, net::dense<65, 37, net::relu>,
@@ -154,6 +154,10 @@ TEST_CASE("bf16 dot-product kernels track the scalar bf16 reference (odd sizes)"
                               net::dense<64, 1, net::sigmoid>>(300, 1e-2);
   WARN("bf16dot vs scalar bf16 max abs difference: lstm(65,37) " << e[0] << ", gru " << e[1] << ", dense " << e[2]
        << ", bigru " << e[3] << ", attention " << e[4] << ", lstm(65,64)+dense " << e[5]);
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+  // a dispatched build on a table without AVX-512 BF16 runs the ordinary bf16 kernels
+  if (!dispatch::table().gemv_bf16dot[0]) return;
+#endif
   for (double v : e) CHECK(v > 1e-6);  // the inputs really are rounded (not the widening path)
 }
 #endif

@@ -48,6 +48,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "../core/span.hpp"
 #include "../core/status.hpp"
@@ -237,10 +238,14 @@ class feature_extractor {
       }
       if (done_computing) return false;
       if (!ready(m_next)) return false;
-      compute(m_next);
+      compute_dispatched(m_next);
       ++m_next;
     }
   }
+
+  /// Frame k's analysis compiled in this translation unit, without run-time dispatch (the
+  /// dispatch tables call it on their own compiled copy; not for users).
+  void compute_local(std::int64_t k) noexcept { compute(k); }
 
   /// Offline: reset, push all of x, finish, and write every frame to out
   /// (out.size() >= frame_count(x.size())). Returns the number of frames written.
@@ -340,6 +345,24 @@ class feature_extractor {
       m_dec[at + k_dec_ring] = s;  // mirror: any window of <= k_dec_ring samples is contiguous
       ++m_n_dec;
     }
+  }
+
+  // Run-time dispatch (net/simd/dispatch.hpp): for the shipped policies, the active table's
+  // copy of compute() compiled for this CPU's instruction set runs on this object (the data
+  // members do not depend on the instruction set; the size check guards that). Same bits.
+  S3GAZE_FORCE_INLINE void compute_dispatched(std::int64_t k) noexcept {
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+    constexpr bool k_base = std::is_same_v<Policy, features_defaults>;
+    if constexpr (k_base || std::is_same_v<Policy, default_features>) {
+      const dispatch::kernel_table& t = dispatch::table();
+      constexpr int i = k_base ? 0 : 1;
+      if (t.features_size[i] == sizeof(*this)) {
+        t.features_compute[i](this, k);
+        return;
+      }
+    }
+#endif
+    compute(k);
   }
 
   void compute(std::int64_t k) noexcept {

@@ -27,6 +27,9 @@
 
 #include "../core/span.hpp"
 #include "dsp.hpp"
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+#include "../net/simd/dispatch.hpp"
+#endif
 
 namespace s3gaze::audio {
 
@@ -79,6 +82,19 @@ class real_fft {
   /// object's own buffers only through forward()).
   void forward_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
                   float* S3GAZE_RESTRICT re, float* S3GAZE_RESTRICT im) noexcept {
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+    if constexpr (N == 256 || N == 512) {
+      // The active table's copy of this code compiled for the CPU's instruction set: it runs
+      // on this object (the same data members in every table) and gives the same bits.
+      dispatch::table().fft_forward_eo[N == 512](this, xe, xo, re, im);
+      return;
+    }
+#endif
+    forward_eo_local(xe, xo, re, im);
+  }
+  /// forward_eo() compiled for this translation unit's instruction set (no dispatch).
+  void forward_eo_local(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
+                        float* S3GAZE_RESTRICT re, float* S3GAZE_RESTRICT im) noexcept {
     first_stages(xe, xo);
     stages<8>(m_zr, m_zi);
     split<false>(re, im, 1.0f);
@@ -160,6 +176,17 @@ class real_fft {
   /// power() with the input as even/odd samples (see forward_eo).
   void power_eo(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
                 float* S3GAZE_RESTRICT out, float scale) noexcept {
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+    if constexpr (N == 256 || N == 512) {
+      dispatch::table().fft_power_eo[N == 512](this, xe, xo, out, scale);
+      return;
+    }
+#endif
+    power_eo_local(xe, xo, out, scale);
+  }
+  /// power_eo() compiled for this translation unit's instruction set (no dispatch).
+  void power_eo_local(const float* S3GAZE_RESTRICT xe, const float* S3GAZE_RESTRICT xo,
+                      float* S3GAZE_RESTRICT out, float scale) noexcept {
     first_stages(xe, xo);
     stages<8>(m_zr, m_zi);
     split<true>(out, nullptr, scale);  // (re^2 + im^2) * scale straight from the split

@@ -137,51 +137,12 @@ struct attention {
     // The sums run in slot order (a fixed function of m_t): deterministic, and within float
     // rounding of the offline pass.
     S3GAZE_FORCE_INLINE void attend_vec(const float* q, std::size_t lo, std::size_t hi) noexcept {
-      using b = simd::batch;
-      constexpr std::size_t W = simd::k_width, NV = k_wp / W, NH = k_hd / W;
-      const float scale = 1.0f / std::sqrt(static_cast<float>(k_hd));
       alignas(64) float valid[k_wp];
       for (std::size_t j = 0; j < k_wp; ++j) valid[j] = 0.0f;
       for (std::size_t s = lo; s <= hi; ++s) valid[s % Window] = 1.0f;
-      for (std::size_t h = 0; h < Heads; ++h) {
-        const std::size_t d0 = h * k_hd;
-        b sc[NV];
-        for (std::size_t v = 0; v < NV; ++v) sc[v] = b(0.0f);
-        for (std::size_t d = 0; d < k_hd; ++d) {
-          const b qd(q[d0 + d] * scale);
-          const float* kd = m_kt.v + (d0 + d) * k_wp;
-          for (std::size_t v = 0; v < NV; ++v) sc[v] = simd::fma(qd, b::load_aligned(kd + v * W), sc[v]);
-        }
-        b mxv(-3.0e38f);
-        for (std::size_t v = 0; v < NV; ++v) {
-          const auto ok = b::load_aligned(valid + v * W) != b(0.0f);
-          sc[v] = xsimd::select(ok, sc[v], b(-3.0e38f));
-          mxv = xsimd::max(mxv, sc[v]);
-        }
-        alignas(64) float mxa[W];
-        mxv.store_aligned(mxa);
-        float mxs = mxa[0];
-        for (std::size_t l = 1; l < W; ++l) mxs = mxa[l] > mxs ? mxa[l] : mxs;
-        const b mx(mxs);
-        b sumv(0.0f);
-        for (std::size_t v = 0; v < NV; ++v) {
-          const b e = xsimd::exp(sc[v] - mx) * b::load_aligned(valid + v * W);
-          e.store_aligned(m_sc + v * W);
-          sumv += e;
-        }
-        const float inv = 1.0f / xsimd::hadd(sumv);
-        b acc[2][NH > 0 ? NH : 1];
-        for (std::size_t c = 0; c < NH; ++c) acc[0][c] = acc[1][c] = b(0.0f);
-        std::size_t par = 0;
-        for (std::size_t j = 0; j < Window; ++j) {
-          if (valid[j] == 0.0f) continue;
-          const b a(m_sc[j] * inv);
-          const float* vs = m_ring.v + j * k_rows + 2 * k_dp + d0;
-          for (std::size_t c = 0; c < NH; ++c) acc[par][c] = simd::fma(a, b::load_unaligned(vs + c * W), acc[par][c]);
-          par ^= 1;
-        }
-        for (std::size_t c = 0; c < NH; ++c) (acc[0][c] + acc[1][c]).store_unaligned(m_o.v + d0 + c * W);
-      }
+      if (!kernels::attend_window_rt(q, m_kt.v, m_ring.v, valid, m_sc, m_o.v, Heads, k_hd, k_wp,
+                                     Window, k_rows, k_dp))
+        attend_impl(q, [&](std::size_t s) { return m_ring.v + (s % Window) * k_rows; }, lo, hi);
     }
 #else
     void attend_vec(const float*, std::size_t, std::size_t) noexcept {}

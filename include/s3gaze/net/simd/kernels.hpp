@@ -23,10 +23,16 @@
 // magnitude <= 1 after 500 recurrent frames; measured values are in tests/net/test_kernels.cpp).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <type_traits>
 
 #include "../activations.hpp"
 #include "arch.hpp"
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+#include "dispatch.hpp"
+#endif
 
 // GCC 12 reports -Wuninitialized inside xsimd's AVX-512 exp/round intrinsics (the
 // _mm512_undefined_ps idiom) once they are inlined here; the values are fully defined.
@@ -118,8 +124,8 @@ struct simd_kernels {
   // the 4 gate vectors of a 16-unit LSTM) would be one dependent FMA chain per register, bound
   // by FMA latency; they keep P partial sums over interleaved inputs instead (as many as the
   // accumulator budget k_max_acc allows, at most 4) and add them at the end.
-  template <class S, std::size_t Rows, std::size_t NB, bool Rev>
-  static S3GAZE_FORCE_INLINE void gemv_block(std::size_t v0, float* y, const float* init,
+  template <class S, std::size_t NB, bool Rev>
+  static S3GAZE_FORCE_INLINE void gemv_block(std::size_t Rows, std::size_t v0, float* y, const float* init,
                                              const typename S::type* w1, const float* x1,
                                              std::size_t n1, const typename S::type* w2,
                                              const float* x2, std::size_t n2) noexcept {
@@ -188,8 +194,8 @@ struct simd_kernels {
   }
 
   // F frames x NB output vectors: each weight vector loaded once is used for F frames.
-  template <class S, std::size_t Rows, std::size_t F, std::size_t NB>
-  static S3GAZE_FORCE_INLINE void gemm_block(std::size_t v0, float* y, const float* b,
+  template <class S, std::size_t F, std::size_t NB>
+  static S3GAZE_FORCE_INLINE void gemm_block(std::size_t Rows, std::size_t v0, float* y, const float* b,
                                              const typename S::type* w, const float* x,
                                              std::size_t xs, std::size_t in) noexcept {
     batch acc[F][NB];
@@ -228,13 +234,13 @@ struct simd_kernels {
     constexpr std::size_t R = V % NB, VF = V - R;
     if constexpr (Rev) {
       // exactly the reverse access order: tail block first, then the blocks backwards
-      if constexpr (R != 0) gemv_block<S, Rows, R, true>(VF, y, init, w1, x1, n1, w2, x2, n2);
+      if constexpr (R != 0) gemv_block<S, R, true>(Rows, VF, y, init, w1, x1, n1, w2, x2, n2);
       for (std::size_t v0 = VF; v0 >= NB; v0 -= NB)
-        gemv_block<S, Rows, NB, true>(v0 - NB, y, init, w1, x1, n1, w2, x2, n2);
+        gemv_block<S, NB, true>(Rows, v0 - NB, y, init, w1, x1, n1, w2, x2, n2);
     } else {
       std::size_t v0 = 0;
-      for (; v0 + NB <= V; v0 += NB) gemv_block<S, Rows, NB, false>(v0, y, init, w1, x1, n1, w2, x2, n2);
-      if constexpr (R != 0) gemv_block<S, Rows, R, false>(v0, y, init, w1, x1, n1, w2, x2, n2);
+      for (; v0 + NB <= V; v0 += NB) gemv_block<S, NB, false>(Rows, v0, y, init, w1, x1, n1, w2, x2, n2);
+      if constexpr (R != 0) gemv_block<S, R, false>(Rows, v0, y, init, w1, x1, n1, w2, x2, n2);
     }
   }
 
@@ -253,14 +259,158 @@ struct simd_kernels {
     std::size_t v0 = 0;
     for (; v0 + NB <= V; v0 += NB) {
       std::size_t f = 0;
-      for (; f + F <= frames; f += F) gemm_block<S, Rows, F, NB>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
-      for (; f < frames; ++f) gemm_block<S, Rows, 1, NB>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f + F <= frames; f += F) gemm_block<S, F, NB>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f < frames; ++f) gemm_block<S, 1, NB>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
     }
     if constexpr (R != 0) {
       std::size_t f = 0;
-      for (; f + F <= frames; f += F) gemm_block<S, Rows, F, R>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
-      for (; f < frames; ++f) gemm_block<S, Rows, 1, R>(v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f + F <= frames; f += F) gemm_block<S, F, R>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f < frames; ++f) gemm_block<S, 1, R>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
     }
+  }
+
+  // ---- the same kernels with run-time sizes (what the run-time dispatch tables call, see
+  // dispatch.hpp). Each runs exactly the operations of its compile-time twin above in the same
+  // order (the same blocks, the same tail), so both give the same bits.
+ private:
+  template <std::size_t Max, class Fn>
+  static S3GAZE_FORCE_INLINE void with_count(std::size_t r, Fn&& fn) noexcept {
+    if constexpr (Max > 0) {
+      if (r == Max) fn(std::integral_constant<std::size_t, Max>{});
+      else with_count<Max - 1>(r, fn);
+    }
+  }
+
+ public:
+  template <class S, bool Rev>
+  static void gemv2_rt(std::size_t Rows, float* y, const float* init, const typename S::type* w1,
+                       const float* x1, std::size_t n1, const typename S::type* w2,
+                       const float* x2, std::size_t n2) noexcept {
+    constexpr std::size_t NB = simd::k_max_acc;
+    const std::size_t V = Rows / W;
+    const std::size_t R = V % NB, VF = V - R;
+    auto tail = [&](auto r) { gemv_block<S, decltype(r)::value, Rev>(Rows, VF, y, init, w1, x1, n1, w2, x2, n2); };
+    if constexpr (Rev) {
+      with_count<NB - 1>(R, tail);
+      for (std::size_t v0 = VF; v0 >= NB; v0 -= NB)
+        gemv_block<S, NB, true>(Rows, v0 - NB, y, init, w1, x1, n1, w2, x2, n2);
+    } else {
+      for (std::size_t v0 = 0; v0 + NB <= V; v0 += NB)
+        gemv_block<S, NB, false>(Rows, v0, y, init, w1, x1, n1, w2, x2, n2);
+      with_count<NB - 1>(R, tail);
+    }
+  }
+
+  template <class S>
+  static void gemm_rt(std::size_t Rows, float* y, const float* b, const typename S::type* w,
+                      const float* x, std::size_t xs, std::size_t in, std::size_t frames) noexcept {
+    constexpr std::size_t F = 4;
+    constexpr std::size_t NB = simd::k_max_acc / F;
+    const std::size_t V = Rows / W;
+    const std::size_t R = V % NB;
+    std::size_t v0 = 0;
+    for (; v0 + NB <= V; v0 += NB) {
+      std::size_t f = 0;
+      for (; f + F <= frames; f += F) gemm_block<S, F, NB>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f < frames; ++f) gemm_block<S, 1, NB>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
+    }
+    with_count<NB - 1>(R, [&](auto r) {
+      constexpr std::size_t RB = decltype(r)::value;
+      std::size_t f = 0;
+      for (; f + F <= frames; f += F) gemm_block<S, F, RB>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
+      for (; f < frames; ++f) gemm_block<S, 1, RB>(Rows, v0, y + f * Rows, b, w, x + f * xs, xs, in);
+    });
+  }
+
+  template <class M>
+  static void lstm_cell_rt(const float* g, float* c, float* h, std::size_t Hp) noexcept {
+    for (std::size_t k = 0; k < Hp; k += W) {
+      const batch i = M::sigmoid(batch::load_aligned(g + k));
+      const batch f = M::sigmoid(batch::load_aligned(g + Hp + k));
+      const batch gg = M::tanh(batch::load_aligned(g + 2 * Hp + k));
+      const batch o = M::sigmoid(batch::load_aligned(g + 3 * Hp + k));
+      const batch cn = simd::fma(f, batch::load_aligned(c + k), i * gg);
+      cn.store_aligned(c + k);
+      (o * M::tanh(cn)).store_aligned(h + k);
+    }
+  }
+
+  template <class M>
+  static void gru_cell_rt(const float* gx, const float* gh, const float* bhn, float* h,
+                          std::size_t Hp) noexcept {
+    const batch one(1.0f);
+    for (std::size_t k = 0; k < Hp; k += W) {
+      const batch r = M::sigmoid(batch::load_aligned(gx + k) + batch::load_aligned(gh + k));
+      const batch z =
+          M::sigmoid(batch::load_aligned(gx + Hp + k) + batch::load_aligned(gh + Hp + k));
+      const batch n = M::tanh(simd::fma(
+          r, batch::load_aligned(gh + 2 * Hp + k) + batch::load_aligned(bhn + k),
+          batch::load_aligned(gx + 2 * Hp + k)));
+      const batch hk = batch::load_aligned(h + k);
+      simd::fma(one - z, n, z * hk).store_aligned(h + k);
+    }
+  }
+
+  template <class A, class M>
+  static void activate_rt(float* y, std::size_t N) noexcept {
+    for (std::size_t k = 0; k < N; k += W)
+      net::activate<A, M>(batch::load_aligned(y + k)).store_aligned(y + k);
+  }
+
+  /// Streaming attention of one query over a window ring (net::attention's vectorised path,
+  /// see attention.hpp): kt = keys transposed [dim][wp], ring = Window rows of `rows` floats
+  /// (q | k | v, each dp long), valid[slot] = 1 for the slots in use. Writes o[0..dim).
+  /// Returns false (nothing written) when hd is not a multiple of this target's vector width
+  /// or a size exceeds the fixed register budget; the caller then runs its scalar form.
+  static constexpr std::size_t k_att_max_wp = 256, k_att_max_hd = 256;
+  static bool attend_window_rt(const float* q, const float* kt, const float* ring,
+                               const float* valid, float* sc_out, float* o, std::size_t heads,
+                               std::size_t hd, std::size_t wp, std::size_t window,
+                               std::size_t rows, std::size_t dp) noexcept {
+    if (hd % W != 0 || wp % W != 0 || wp > k_att_max_wp || hd > k_att_max_hd) return false;
+    using b = batch;
+    const std::size_t NV = wp / W, NH = hd / W;
+    const float scale = 1.0f / std::sqrt(static_cast<float>(hd));
+    for (std::size_t h = 0; h < heads; ++h) {
+      const std::size_t d0 = h * hd;
+      b sc[k_att_max_wp / W];
+      for (std::size_t v = 0; v < NV; ++v) sc[v] = b(0.0f);
+      for (std::size_t d = 0; d < hd; ++d) {
+        const b qd(q[d0 + d] * scale);
+        const float* kd = kt + (d0 + d) * wp;
+        for (std::size_t v = 0; v < NV; ++v) sc[v] = simd::fma(qd, b::load_aligned(kd + v * W), sc[v]);
+      }
+      b mxv(-3.0e38f);
+      for (std::size_t v = 0; v < NV; ++v) {
+        const auto ok = b::load_aligned(valid + v * W) != b(0.0f);
+        sc[v] = xsimd::select(ok, sc[v], b(-3.0e38f));
+        mxv = xsimd::max(mxv, sc[v]);
+      }
+      alignas(64) float mxa[W];
+      mxv.store_aligned(mxa);
+      float mxs = mxa[0];
+      for (std::size_t l = 1; l < W; ++l) mxs = mxa[l] > mxs ? mxa[l] : mxs;
+      const b mx(mxs);
+      b sumv(0.0f);
+      for (std::size_t v = 0; v < NV; ++v) {
+        const b e = xsimd::exp(sc[v] - mx) * b::load_aligned(valid + v * W);
+        e.store_aligned(sc_out + v * W);
+        sumv += e;
+      }
+      const float inv = 1.0f / xsimd::hadd(sumv);
+      b acc[2][k_att_max_hd / W];
+      for (std::size_t c = 0; c < NH; ++c) acc[0][c] = acc[1][c] = b(0.0f);
+      std::size_t par = 0;
+      for (std::size_t j = 0; j < window; ++j) {
+        if (valid[j] == 0.0f) continue;
+        const b a(sc_out[j] * inv);
+        const float* vs = ring + j * rows + 2 * dp + d0;
+        for (std::size_t c = 0; c < NH; ++c) acc[par][c] = simd::fma(a, b::load_unaligned(vs + c * W), acc[par][c]);
+        par ^= 1;
+      }
+      for (std::size_t c = 0; c < NH; ++c) (acc[0][c] + acc[1][c]).store_unaligned(o + d0 + c * W);
+    }
+    return true;
   }
 
   template <class M, std::size_t Hp>
@@ -331,8 +481,8 @@ struct bf16dot_kernels : simd_kernels {
   // F frames x (CB chunks of 32 rows + HALF a chunk of 16 rows) starting at row r0. The pair
   // (W[j][r], W[j+1][r]) of chunk c is lane r of unpack{lo,hi}(col j, col j+1): lane l of the
   // "lo" accumulator holds rows 8l + 0..3, of "hi" rows 8l + 4..7 (undone in the store).
-  template <std::size_t Rows, std::size_t F, std::size_t CB, bool HALF, bool Rev = false>
-  static S3GAZE_FORCE_INLINE void dot_block(std::size_t r0, float* y, std::size_t ys,
+  template <std::size_t F, std::size_t CB, bool HALF, bool Rev = false>
+  static S3GAZE_FORCE_INLINE void dot_block(std::size_t Rows, std::size_t r0, float* y, std::size_t ys,
                                             const float* init, const std::uint16_t* w1,
                                             const std::uint32_t* p1, std::size_t n1,
                                             const std::uint16_t* w2, const std::uint32_t* p2,
@@ -446,14 +596,84 @@ struct bf16dot_kernels : simd_kernels {
     constexpr bool H = (Rows % 32) != 0;
     constexpr std::size_t CF = C - R;
     if constexpr (Rev) {
-      if constexpr (R > 0 || H) dot_block<Rows, F, R, H, true>(32 * CF, y, ys, init, w1, p1, n1, w2, p2, n2);
+      if constexpr (R > 0 || H) dot_block<F, R, H, true>(Rows, 32 * CF, y, ys, init, w1, p1, n1, w2, p2, n2);
       for (std::size_t c0 = CF; c0 >= CB; c0 -= CB)
-        dot_block<Rows, F, CB, false, true>(32 * (c0 - CB), y, ys, init, w1, p1, n1, w2, p2, n2);
+        dot_block<F, CB, false, true>(Rows, 32 * (c0 - CB), y, ys, init, w1, p1, n1, w2, p2, n2);
     } else {
       std::size_t c0 = 0;
       for (; c0 + CB <= C; c0 += CB)
-        dot_block<Rows, F, CB, false>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
-      if constexpr (R > 0 || H) dot_block<Rows, F, R, H>(32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+        dot_block<F, CB, false>(Rows, 32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+      if constexpr (R > 0 || H) dot_block<F, R, H>(Rows, 32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+    }
+  }
+
+  // dot_rows with run-time Rows: the same blocks and tail as the compile-time form.
+  template <std::size_t F, std::size_t CB, bool Rev = false>
+  static S3GAZE_FORCE_INLINE void dot_rows_rt(std::size_t Rows, float* y, std::size_t ys, const float* init,
+                                              const std::uint16_t* w1, const std::uint32_t* p1,
+                                              std::size_t n1, const std::uint16_t* w2,
+                                              const std::uint32_t* p2, std::size_t n2) noexcept {
+    const std::size_t C = Rows / 32, R = C % CB;
+    const bool H = (Rows % 32) != 0;
+    const std::size_t CF = C - R;
+    auto tail = [&](auto r, auto h) {
+      dot_block<F, decltype(r)::value, decltype(h)::value, Rev>(Rows, 32 * CF, y, ys, init, w1, p1, n1, w2, p2, n2);
+    };
+    auto tails = [&] {
+      if (R == 0 && !H) return;
+      with_count_dot<CB - 1>(R, [&](auto r) {
+        if (H) tail(r, std::true_type{});
+        else tail(r, std::false_type{});
+      });
+    };
+    if constexpr (Rev) {
+      tails();
+      for (std::size_t c0 = CF; c0 >= CB; c0 -= CB)
+        dot_block<F, CB, false, true>(Rows, 32 * (c0 - CB), y, ys, init, w1, p1, n1, w2, p2, n2);
+    } else {
+      std::size_t c0 = 0;
+      for (; c0 + CB <= C; c0 += CB)
+        dot_block<F, CB, false>(Rows, 32 * c0, y, ys, init, w1, p1, n1, w2, p2, n2);
+      tails();
+    }
+  }
+  // r in 0..Max (0 included: a half chunk alone).
+  template <std::size_t Max, class Fn>
+  static S3GAZE_FORCE_INLINE void with_count_dot(std::size_t r, Fn&& fn) noexcept {
+    if (r == Max) fn(std::integral_constant<std::size_t, Max>{});
+    else if constexpr (Max > 0) with_count_dot<Max - 1>(r, fn);
+  }
+
+ public:
+  template <bool Rev>
+  static void gemv2_bf16_rt(std::size_t Rows, float* y, const float* init, const std::uint16_t* w1,
+                            const float* x1, std::size_t n1, const std::uint16_t* w2,
+                            const float* x2, std::size_t n2) noexcept {
+    if (n1 > k_max_in || n2 > k_max_in) {
+      simd_kernels::gemv2_rt<bf16, Rev>(Rows, y, init, w1, x1, n1, w2, x2, n2);
+      return;
+    }
+    alignas(64) std::uint32_t p1[k_pstride], p2[k_pstride];
+    to_pairs(x1, n1, p1);
+    if (n2) to_pairs(x2, n2, p2);
+    dot_rows_rt<1, 8, Rev>(Rows, y, Rows, init, w1, p1, n1, w2, p2, n2);
+  }
+  static void gemm_bf16_rt(std::size_t Rows, float* y, const float* b, const std::uint16_t* w,
+                           const float* x, std::size_t xs, std::size_t in, std::size_t frames) noexcept {
+    if (in > k_max_in) {
+      simd_kernels::gemm_rt<bf16>(Rows, y, b, w, x, xs, in, frames);
+      return;
+    }
+    constexpr std::size_t F = 4;
+    alignas(64) std::uint32_t p[F * k_pstride];
+    std::size_t f = 0;
+    for (; f + F <= frames; f += F) {
+      for (std::size_t q = 0; q < F; ++q) to_pairs(x + (f + q) * xs, in, p + q * k_pstride);
+      dot_rows_rt<F, 2>(Rows, y + f * Rows, Rows, b, w, p, in, nullptr, nullptr, 0);
+    }
+    for (; f < frames; ++f) {
+      to_pairs(x + f * xs, in, p);
+      dot_rows_rt<1, 8>(Rows, y + f * Rows, Rows, b, w, p, in, nullptr, nullptr, 0);
     }
   }
 
@@ -502,10 +722,97 @@ struct bf16dot_kernels : simd_kernels {
   }
 };
 #endif
+
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+/// Run-time dispatch (simd/dispatch.hpp): each call goes through the active kernel table,
+/// whose entries are simd_kernels' (and bf16dot_kernels') run-time-size forms compiled for the
+/// best instruction set of this CPU. UseDot: bf16 tables through the AVX-512 BF16 kernels where
+/// the table has them (else the ordinary bf16 kernels, as a native build without BF16 would).
+template <bool UseDot>
+struct basic_dispatch_kernels {
+  static constexpr const char* k_name = UseDot ? "dispatch-bf16dot" : "dispatch";
+
+ private:
+  template <class S>
+  static constexpr int storage_index() noexcept {
+    return S::k_kind == storage_kind::fp32 ? 0 : (S::k_kind == storage_kind::fp16 ? 1 : 2);
+  }
+  template <class M>
+  static constexpr int math_index() noexcept {
+    return std::is_same_v<M, fast_math> ? 1 : 0;
+  }
+
+ public:
+  template <class S, std::size_t Rows, bool Rev = false>
+  static void gemv2(float* y, const float* init, const typename S::type* w1, const float* x1,
+                    std::size_t n1, const typename S::type* w2, const float* x2,
+                    std::size_t n2) noexcept {
+    static_assert(Rows % k_pad == 0, "rows must be padded to k_pad");
+    const dispatch::kernel_table& t = dispatch::table();
+    if constexpr (UseDot && S::k_kind == storage_kind::bf16) {
+      if (t.gemv_bf16dot[Rev ? 1 : 0]) {
+        t.gemv_bf16dot[Rev ? 1 : 0](Rows, y, init, w1, x1, n1, w2, x2, n2);
+        return;
+      }
+    }
+    t.gemv[storage_index<S>()][Rev ? 1 : 0](Rows, y, init, w1, x1, n1, w2, x2, n2);
+  }
+  template <class S, std::size_t Rows>
+  static void gemm(float* y, const float* b, const typename S::type* w, const float* x,
+                   std::size_t xs, std::size_t in, std::size_t frames) noexcept {
+    const dispatch::kernel_table& t = dispatch::table();
+    if constexpr (UseDot && S::k_kind == storage_kind::bf16) {
+      if (t.gemm_bf16dot) {
+        t.gemm_bf16dot(Rows, y, b, w, x, xs, in, frames);
+        return;
+      }
+    }
+    t.gemm[storage_index<S>()](Rows, y, b, w, x, xs, in, frames);
+  }
+  template <class M, std::size_t Hp>
+  static void lstm_cell(const float* g, float* c, float* h) noexcept {
+    dispatch::table().lstm_cell[math_index<M>()](g, c, h, Hp);
+  }
+  template <class M, std::size_t Hp>
+  static void gru_cell(const float* gx, const float* gh, const float* bhn, float* h) noexcept {
+    dispatch::table().gru_cell[math_index<M>()](gx, gh, bhn, h, Hp);
+  }
+  template <class A, class M, std::size_t N>
+  static void activate_inplace(float* y) noexcept {
+    dispatch::table().activate[math_index<M>()][static_cast<int>(A::k_kind)](y, N);
+  }
+  static bool attend_window_rt(const float* q, const float* kt, const float* ring,
+                               const float* valid, float* sc, float* o, std::size_t heads,
+                               std::size_t hd, std::size_t wp, std::size_t window,
+                               std::size_t rows, std::size_t dp) noexcept {
+    return dispatch::table().attend(q, kt, ring, valid, sc, o, heads, hd, wp, window, rows, dp);
+  }
+};
+using dispatch_kernels = basic_dispatch_kernels<false>;
+#if !defined(S3GAZE_NET_HAS_BF16DOT)
+#define S3GAZE_NET_HAS_BF16DOT 1
+/// In a dispatched build: the AVX-512 BF16 kernels where the CPU has them, else simd's.
+using bf16dot_kernels = basic_dispatch_kernels<true>;
+#endif
+using default_kernels = dispatch_kernels;
+#else
 using default_kernels = simd_kernels;
+#endif
 #else
 using default_kernels = scalar_kernels;
 #endif
+
+/// The instruction set the default kernels run: the active dispatch table's name in a
+/// dispatched build, else the compile-time xsimd architecture ("scalar" without SIMD).
+inline const char* active_isa_name() noexcept {
+#if defined(S3GAZE_DISPATCH) && S3GAZE_DISPATCH
+  return dispatch::table().name;
+#elif S3GAZE_NET_HAS_SIMD
+  return simd::arch_name();
+#else
+  return "scalar";
+#endif
+}
 
 }  // namespace s3gaze::net
 
