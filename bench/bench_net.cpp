@@ -87,7 +87,7 @@ void report(benchmark::State& st) {
   st.counters["ns_per_frame"] = benchmark::Counter(
       static_cast<double>(k_frames) * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 #if S3GAZE_NET_HAS_SIMD
-  st.SetLabel(std::string(M::kernels::k_name) + " " + M::storage::k_name + " " + net::simd::arch_name());
+  st.SetLabel(std::string(M::kernels::k_name) + " " + M::storage::k_name + " " + net::active_isa_name());
 #else
   st.SetLabel(std::string(M::kernels::k_name) + " " + M::storage::k_name);
 #endif

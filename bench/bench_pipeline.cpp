@@ -2,7 +2,11 @@
 // shipped demo (examples/data/demo, 30.2 s) played twice.
 //   BM_pipeline_offline     init() + run() over 60 s; counter x_realtime = audio s / wall s
 //   BM_pipeline_stream_10ms process() of one 10 ms block (160 samples x 2 agents), timed per
-//                           block over the 60 s stream; counters p50_us, p99_us, max_us
+//                           block over the 60 s stream; counters p50_us, p99_us, max_us,
+//                           first_us (the first block after init(), worst over iterations)
+//                           in wall-clock time, and the same as *_cpu_us in this thread's
+//                           CPU time (CLOCK_THREAD_CPUTIME_ID: without preemption by other
+//                           processes; each reading costs a system call, ~0.1-0.3 us)
 //   BM_pipeline_features_only the audio front end alone (the pipeline's features slot, two
 //                           agents, 160-sample pushes as the pipeline does, 60 s): its share of
 //                           BM_pipeline_offline is the part the other stages cannot reduce. It
@@ -16,6 +20,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -83,6 +88,14 @@ void BM_pipeline_offline(benchmark::State& state) {
 }
 BENCHMARK(BM_pipeline_offline)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// This thread's CPU time in microseconds (excludes time the scheduler gave to other
+// processes: on a shared machine the wall-clock percentiles include preemption).
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
 void BM_pipeline_stream_10ms(benchmark::State& state) {
   const dialogue& d = sixty_seconds();
   if (!d.ok) {
@@ -91,8 +104,10 @@ void BM_pipeline_stream_10ms(benchmark::State& state) {
   }
   auto p = std::make_unique<pipe_t>();
   std::vector<s3gaze::pipeline::agent_frame> out;
-  std::vector<double> us;
+  std::vector<double> us, cpu;
   us.reserve(6000 * 16);
+  cpu.reserve(6000 * 16);
+  double first_us = 0.0, first_cpu_us = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     if (p->init(d.job.scene.scene, d.inputs) != s3gaze::status::ok) {
@@ -104,11 +119,18 @@ void BM_pipeline_stream_10ms(benchmark::State& state) {
     for (std::size_t off = 0; off + 160 <= d.job.samples; off += 160) {
       s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(d.job.tracks[0].data() + off, 160),
                                          s3gaze::span<const float>(d.job.tracks[1].data() + off, 160)};
+      const double c0 = thread_cpu_us();
       const auto t0 = std::chrono::steady_clock::now();
       auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), out);
       const auto t1 = std::chrono::steady_clock::now();
+      const double c1 = thread_cpu_us();
       benchmark::DoNotOptimize(r);
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      cpu.push_back(c1 - c0);
+      if (off == 0) {  // the first block after init()
+        first_us = std::max(first_us, us.back());
+        first_cpu_us = std::max(first_cpu_us, cpu.back());
+      }
     }
   }
   std::sort(us.begin(), us.end());
@@ -117,6 +139,12 @@ void BM_pipeline_stream_10ms(benchmark::State& state) {
     state.counters["p99_us"] = us[us.size() * 99 / 100];
     state.counters["max_us"] = us.back();
     state.counters["blocks"] = static_cast<double>(us.size());
+    state.counters["first_us"] = first_us;
+    std::sort(cpu.begin(), cpu.end());
+    state.counters["p50_cpu_us"] = cpu[cpu.size() / 2];
+    state.counters["p99_cpu_us"] = cpu[cpu.size() * 99 / 100];
+    state.counters["max_cpu_us"] = cpu.back();
+    state.counters["first_cpu_us"] = first_cpu_us;
   }
   state.counters["x_realtime"] = benchmark::Counter(60.0, benchmark::Counter::kIsIterationInvariantRate);
 }
