@@ -36,12 +36,22 @@ for s in "${stages[@]}"; do
       cmake --build build/dispatch -j"$jobs"
       stamp "dispatched tests (best table, each forced table, symbols)"
       ctest --test-dir build/dispatch -j"$jobs" --output-on-failure -E "^(consumer|viewer): "
+      # Under qemu (about 100x slower) every test of the three areas but the pipeline's two
+      # long ones (the 10-minute allocation count and the streaming-vs-offline sweep over block
+      # sizes, which the forced runs above cover on every table); both CPUs in parallel.
+      stamp "dispatched tests under qemu-x86_64 -cpu Westmere and -cpu Haswell"
+      qemu_area() {
+        local cpu=$1 area=$2 spec=()
+        [ "$area" = pipeline ] &&
+          spec=('~"no allocation after init over a 10-minute two-agent stream"~"streaming gives the offline frames bit for bit in any block size"')
+        (cd build/dispatch/tests && qemu-x86_64 -cpu "$cpu" ./test_"$area" "${spec[@]}" >/dev/null) ||
+          { echo "qemu -cpu $cpu: test_$area failed" >&2; return 1; }
+      }
+      pids=()
       for cpu in Westmere Haswell; do
-        stamp "dispatched tests under qemu-x86_64 -cpu $cpu"
-        for area in net audio pipeline; do
-          (cd build/dispatch/tests && qemu-x86_64 -cpu "$cpu" ./test_"$area" ${S3GAZE_QEMU_X86_FILTER:-} >/dev/null)
-        done
+        (for area in net audio pipeline; do qemu_area "$cpu" "$area" || exit 1; done) & pids+=($!)
       done
+      for p in "${pids[@]}"; do wait "$p"; done
       stamp "dispatched tool output equals the native build's"
       tmpd=$(mktemp -d)
       build/release/bin/s3gaze animate examples/data/demo/scene.json -o "$tmpd/native.json" >/dev/null
