@@ -124,7 +124,7 @@ endif()
 # (tests/embedded/test_embedded_config.cpp), and the Cortex-M7 image under qemu-system-arm
 # matches the host build of the same configuration (tests/embedded/qemu_compare.cmake; needs
 # arm-none-eabi-g++ and qemu-system-arm, scripts/deps.sh installs both).
-if(NOT CMAKE_CROSSCOMPILING)
+if(NOT CMAKE_CROSSCOMPILING AND (NOT S3GAZE_TEST_AREAS OR "embedded" IN_LIST S3GAZE_TEST_AREAS))
   add_executable(test_embedded_config embedded/test_embedded_config.cpp)
   target_link_libraries(test_embedded_config PRIVATE s3gaze_test_main)
   target_compile_definitions(test_embedded_config PRIVATE S3GAZE_NET_NO_SIMD)
@@ -155,3 +155,6 @@ if(TARGET test_audio)
   add_dependencies(test_audio nosndfile_probe)
   target_compile_definitions(test_audio PRIVATE S3GAZE_NOSNDFILE_PROBE="$<TARGET_FILE:nosndfile_probe>")
 endif()
+
+# Run-time ISA dispatch: symbol check and the net/audio/pipeline tests per forced ISA.
+include(${PROJECT_SOURCE_DIR}/cmake/dispatch_tests.cmake)
