@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.25)
 # The version is written once, in include/s3gaze/version.hpp (semantic versioning; CHANGELOG.md).
 file(STRINGS ${CMAKE_CURRENT_LIST_DIR}/include/s3gaze/version.hpp _s3gaze_version_defs

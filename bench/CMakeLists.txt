@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One Google Benchmark program per bench/bench_<area>.cpp.
 find_package(benchmark REQUIRED)
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Audio front-end benchmarks: all features (psf mfcc/logfbank/ssc, mel, intensity, pitch,
 // voice activity) of one track; the FFT; the resampler. Counter x_realtime = audio seconds
 // per second of CPU time.

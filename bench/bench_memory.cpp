@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // bench_memory: read bandwidth of one core for buffers that live in L1, L2 or beyond, with the
 // vector width the net kernels use (xsimd default architecture: AVX-512 in a -march=native
 // build on this machine). Each iteration sums the whole buffer with 8 independent

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // bench_net: the recurrent net runtime, streaming vs offline, scalar vs SIMD, fp32 vs 16-bit.
 // ns/frame = reported time per iteration / 6000 (each iteration runs 6000 frames; the
 // "ns_per_frame" counter shows it directly).

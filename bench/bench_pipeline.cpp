@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // bench_pipeline: the whole pipeline (default_config) on a two-agent, 60-second dialogue: the
 // shipped demo (examples/data/demo, 30.2 s) played twice.
 //   BM_pipeline_offline     init() + run() over 60 s; counter x_realtime = audio s / wall s

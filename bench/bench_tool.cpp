@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The tool's path against the pipeline's, on the same two-minute two-agent dialogue: the
 // demo's voices repeated to 120 s (as bench_pipeline repeats them to 60 s), its transcripts
 // and script, written as 16 kHz WAVs into a temporary directory at start-up.

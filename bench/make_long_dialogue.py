@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Writes a long two-agent dialogue into a directory, for the tool's memory and speed figures
 (bench/tool_memory.sh, bench/README.md "The tool"):
 

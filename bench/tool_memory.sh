@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Peak resident memory and time of `s3gaze animate` on a long two-agent dialogue with
 # word-level Whisper transcripts and a tagged script (bench/make_long_dialogue.py), to JSON,
 # CSV and BVH at 30 and 100 fps, measured with /usr/bin/time -v. Inputs go to a temp dir

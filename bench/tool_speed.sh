@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # CPU time of `s3gaze animate` on the two-minute two-agent demo dialogue (bench_tool's input:
 # make_long_dialogue.py --demo-scene), start-up excluded: CPU(120 s run) - CPU(1 s run), the
 # best of REPS runs each, the tools interleaved run by run (this VM's speed drifts). Compare

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # bindings/: the C API (shared library) and the bindings over it (Python, C#, Blender).
 # Each binding's test runs when its tool is on this machine (python3 + numpy + pytest, mono's
 # mcs, blender, mingw-w64 + wine); a missing tool skips that test with a configure message.

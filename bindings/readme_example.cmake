@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Runs the README's example of one binding (section "### HEADING", first ```FENCE block):
 #   -DREADME= -DHEADING= -DFENCE= -DWORK= -DSRC= and per language: CC/INCLUDE/LIBDIR (c),
 #   MCS/MONO/CS/LIBDIR (csharp). The example runs in WORK, where "examples" links to the demo.

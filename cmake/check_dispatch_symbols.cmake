@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # cmake -DNM=nm -DOBJS="a.o;b.o" -P check_dispatch_symbols.cmake
 # Fails when a per-ISA object of s3gaze::dispatch defines a weak or unique-global symbol
 # (W, V, u: the kind the linker picks one copy of) outside its s3gaze_isa_<name> namespace.

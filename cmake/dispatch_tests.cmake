@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Tests of the run-time ISA dispatch (include/s3gaze/net/simd/dispatch.hpp), included from
 # tests/CMakeLists.txt; only when the project's programs use s3gaze::dispatch (S3GAZE_DEV_DISPATCH).
 #  - "dispatch: symbols": no weak (linker-chosen) symbol of a per-ISA object lies outside its

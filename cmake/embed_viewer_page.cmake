@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # cmake -DIN=viewer/dist/viewer.html -DOUT=.../s3gaze_viewer_page.hpp -P embed_viewer_page.cmake
 # Turns the bundled viewer page into a C++ header of raw-string chunks (12000 characters
 # each, under every compiler's string-literal limit) for programs that write viewer pages.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Header hygiene: one generated translation unit per public header.
 #  header_check           every io/ header, with the project's warnings as errors
 #  header_check_noexcept  every header outside io/, with -fno-exceptions -fno-rtti -Werror

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The viewer page for programs of this build (the s3gaze tool, the export tests): the committed
 # bundle viewer/dist/viewer.html (built from viewer/src by node viewer/build.mjs; the CTest
 # "viewer: bundled page matches viewer/src" checks it is current) turned into a header in the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // embedded/clip_run.hpp: what the Cortex-M7 image and its host reference both run, so the two
 // differ only in the compiler, the C library and the CPU: pipeline<embedded_config> over a
 // two-agent scene (the character and its conversational partner, facing each other 1.2 m

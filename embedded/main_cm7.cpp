@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // embedded/main_cm7.cpp: the Cortex-M7 image (qemu mps2-an500). Streams a speech clip through
 // pipeline<embedded_config> (embedded/clip_run.hpp) one 10 ms hop at a time and writes the
 // frames; everything goes through semihosting, outside the timed region:

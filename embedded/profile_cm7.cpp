@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // embedded/profile_cm7.cpp: per-stage instruction counts of embedded_config's components on the
 // Cortex-M7 image (qemu mps2-an500, -icount shift=0, SysTick; as main_cm7.cpp). Not the
 // pipeline: its slots run standalone, per 10 ms hop of s3gaze_in.raw, for both agents:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // embedded/semihost.hpp: the few ARM semihosting calls the image uses (open, read, write,
 // file length, close, console text, exit), issued directly with BKPT 0xAB so that no C library
 // stdio (which would allocate its FILE buffers with malloc) is linked.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // embedded/sizes_cm7.cpp: sizeof of the pipeline and of each per-agent member, for
 // default_config and embedded_config, as compiled for the Cortex-M7 (compiled only: one
 // zero-filled array per type, whose symbol sizes scripts/build-embedded.sh prints with PROFILE=1).

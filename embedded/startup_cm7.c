@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* embedded/startup_cm7.c: reset handler and vector table of the Cortex-M7 image (after the
  * structure of gcc-arm-none-eabi's startup_ARMCM7.S example): copies .data from flash, clears
  * .bss, enables the FPU (SystemInit: CPACR CP10/CP11 full access), paints the stack with a

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The s3gaze command-line tool: examples/s3gaze/main.cpp + one cmd_<name>.cpp per subcommand.
 file(GLOB _tool_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s3gaze/*.cpp)
 add_executable(s3gaze_tool ${_tool_srcs})

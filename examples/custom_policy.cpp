@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // example_custom_policy: replacing parts of the full pipeline (trained aversion network,
 // S3 planner, gaze controller with sub-movements, VOR, microsaccades, blinks, gestures) at
 // compile time, by slot name (pipeline/contract.hpp), and checking that each swap does what

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // example_long_stream: hours of synthetic two-agent dialogue through the streaming pipeline in
 // 10 ms blocks; prints resident memory (start, every hour, end) and the per-block processing
 // time of the first and the last 10 minutes (mean, p99), to check constant memory and no drift.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // example_offline: a scene file in, a glTF out, with the pipeline driven by hand (the one-call
 // path is io::animate(scene_path): see README.md, API).
 //   example_offline examples/data/demo/scene.json out.glb

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // example_streaming: feeds a two-agent dialogue to the pipeline in 10 ms blocks, as a live
 // voice chat or a TTS engine would, and prints frames as they become final.
 //   example_streaming examples/data/demo/scene.json

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Bare-metal Cortex-M7 builds (hard float FPv5-D16, no exceptions, no RTTI, scalar kernels):
 #   1. tests/embedded/cm7_*.cpp: every core header compiled and linked into a small image;
 #   2. the qemu mps2-an500 image (embedded/): pipeline<embedded_config> streaming a clip over

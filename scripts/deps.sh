@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Installs what s3gaze needs on Debian 12 (idempotent, quiet). Run as root (or with sudo).
 #   scripts/deps.sh          build + test dependencies (what CI needs; python3-torch is among
 #                            them: the retraining walk-through test trains a tiny model)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Builds the libFuzzer targets in tests/fuzz/ with clang and runs each for its share of
 # TOTAL seconds (default 60), seeded from tests/fuzz/corpus/<target>/. Any crash, leak,
 # timeout or UB report fails the run.  scripts/fuzz.sh [TOTAL_SECONDS] [build-dir]

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # First README command: install dependencies, build the s3gaze tool, run the demo.
 # Output goes to ./s3gaze-demo (every export format, the SVG timeline and viewer.html).
 set -euo pipefail

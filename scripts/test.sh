@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Second README command: build and run every test.
 #   1. release build: unit tests, per-header checks (incl. -fno-exceptions -fno-rtti -Werror),
 #      tool, benchmarks (built, not run), then ctest; then the default (run-time dispatched)

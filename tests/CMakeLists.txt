@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One Catch2 test binary per folder under tests/ (test_<folder>), discovered into CTest.
 if(NOT TARGET Catch2::Catch2)
   find_package(Catch2 2.13 REQUIRED)

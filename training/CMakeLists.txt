@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The training kit (not installed): the gaze and head teachers, the synthetic dialogue
 # generator, the realism statistics (training/s3gaze/training/*.hpp, namespace s3gaze::gaze /
 # s3gaze::motion as before, generated fit headers in s3gaze::training) and the training tool

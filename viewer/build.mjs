@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bundles the viewer (src/main.js + three.js) into ONE self-contained HTML page:
 //   dist/viewer.html   the page (committed; the tool embeds it through its build)
 // Usage: node build.mjs          build it

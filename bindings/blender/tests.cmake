@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # "bindings: blender add-on ...": the add-on in headless Blender (Debian's blender 3.4), checked
 # against the s3gaze tool's JSON (bindings/blender/tests/test_blender.py).
 find_program(S3GAZE_BLENDER blender)

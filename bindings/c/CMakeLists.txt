@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The C API: one shared library, libs3gaze.so / s3gaze.dll / libs3gaze.dylib, exporting only the
 # S3GAZE_API functions of include/s3gaze.h (everything else hidden).
 add_library(s3gaze_capi SHARED src/s3gaze_capi.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // S3Gaze.cs: C# binding of the s3gaze C API (bindings/c/include/s3gaze.h) by P/Invoke.
 // No Unity types: it compiles with mono's mcs and in Unity (drop it into Assets/, with the
 // native library as a plug-in: libs3gaze.so, s3gaze.dll or libs3gaze.dylib).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # "bindings: csharp ...": S3Gaze.cs and its test program compiled with mono's mcs, run with mono
 # against this build's libs3gaze.so (found through LD_LIBRARY_PATH).
 find_program(S3GAZE_MCS mcs)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Packs the s3gaze C API shared library into the Python package.
 
 `pip install ./bindings/python` (offline: add --no-build-isolation) copies the library into the

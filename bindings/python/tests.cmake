@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # "bindings: python ...": pytest (Debian's python3-pytest) over the C API library of this build,
 # and the documented offline pip install into a venv.
 find_program(S3GAZE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # bindings/wasm/build.sh [OUT_DIR] [--scalar]: the WebAssembly module of s3gaze with Debian's
 # emscripten (apt emscripten, 3.1.6). It compiles the C API (bindings/c/src/s3gaze_capi.cpp,
 # unchanged) and bindings/wasm/s3gaze_wasm.c into one ES module with the wasm embedded

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* s3gaze_wasm.c: the few entry points the JavaScript package needs on top of the C API
  * (bindings/c/include/s3gaze.h), compiled with it into one WebAssembly module by build.sh.
  *

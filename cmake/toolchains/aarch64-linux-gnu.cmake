@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cross build for 64-bit ARM Linux with Debian's g++-aarch64-linux-gnu; tests run under
 # qemu-aarch64 (Debian's qemu-user). xsimd takes its NEON path.
 set(CMAKE_SYSTEM_NAME Linux)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shared by `s3gaze animate`, `batch` and `demo`: option parsing and one scene -> files.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze animate SCENE.json -o OUT [...]`: a dialogue in, animation files out.
 #include <cstdio>
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze annotate TRACK.csv -o LABELS.csv`: focus/aversion labels from tracked video
 // (the S3 paper's Section 4.2; eval/annotate.hpp).
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze batch MANIFEST -j N`: many scenes on N threads; one bad scene never stops the rest.
 #include <atomic>
 #include <chrono>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze demo [-o DIR]`: runs the shipped two-speaker dialogue and writes every format.
 #include <cstdio>
 #include <cstdlib>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze evaluate PRED TRUTH`: the S3 paper's gaze-aversion metrics (Section 6.1) of a
 // prediction against a ground truth, beside the stare and statistical baselines (Table 2).
 #include <algorithm>

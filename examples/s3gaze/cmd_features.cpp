@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze features IN.wav -o OUT.json`: the audio front end's features at 100 frames/s.
 // The same extractor (audio::feature_extractor<>) feeds the pipeline and the trainers.
 #include <cstdio>

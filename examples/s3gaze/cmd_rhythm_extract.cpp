@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze rhythm-extract TRACK.csv -o RHYTHM.csv`: the rhythmic part of a tracked head
 // motion (the S3 paper's Section 4.3; eval/rhythm.hpp).
 #include <cmath>

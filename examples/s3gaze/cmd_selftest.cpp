@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze selftest`: a quick smoke run of the core (rng, containers).
 #include <cstdio>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The s3gaze tool's subcommand registry and argument helper.
 // Each cmd_<name>.cpp registers itself with S3GAZE_REGISTER_COMMAND; main.cpp dispatches.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze: the command-line tool. Subcommands live in cmd_<name>.cpp files.
 #include <cstdio>
 #include <cstring>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // config.hpp: configuration macros and S3GAZE_ASSERT.
 //
 // S3GAZE_ASSERT(cond, msg) checks an internal precondition. Its behaviour is chosen at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fwd.hpp: forward declarations of the core types.
 #pragma once
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze.hpp: the whole core library (everything except io/, which needs files and JSON).
 #pragma once
 #include "core/core.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze: speech, script and scene driven head and eye animation.
 // version.hpp: the library version, as macros and as constexpr values.
 //

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Calibrate the minimum bout durations of the pipeline's gaze state machine for the shipped
 aversion network (gaze::dwell_state_machine in include/s3gaze/gaze/state_machine.hpp).
 

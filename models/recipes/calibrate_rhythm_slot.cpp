@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // calibrate_rhythm_slot: the evaluator behind models/recipes/calibrate_rhythm_slot.py (which
 // builds and drives it). Three modes:
 //

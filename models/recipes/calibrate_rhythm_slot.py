@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Calibrate the pipeline's rhythm slot (pipeline::net_rhythm, include/s3gaze/pipeline/rhythm_slot.hpp)
 on the TRAINING corpus to docs/calibration.md §5. The network (models::rhythm_v1) is not retrained.
 

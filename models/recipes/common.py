@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Shared helpers of the training recipes (Debian's /usr/bin/python3 with python3-torch, numpy)."""
 import glob
 import hashlib

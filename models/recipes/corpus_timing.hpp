@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The teacher_eval corpus-timing format (written by models/recipes/fit_teacher.py --corpus and
 // copied for the held-out dialogues to tests/data/models/cue_heldout_timing.txt), read by
 // models/recipes/teacher_eval.cpp and tests/models/test_teachers.cpp. Per dialogue, a line

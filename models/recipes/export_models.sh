@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Generates models/s3gaze/models/{aversion_v1,rhythm_v1}.hpp from the committed sources in
 # models/data/ through the net runtime's generator (models/tools/export_weights.py), and the
 # fitted constants (models/s3gaze/models/{rhythm_slot_fit,dwell_fit}.hpp, and the training kit's

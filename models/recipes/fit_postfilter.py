@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Fit and measure a post-filter for the rhythm network: a fixed linear filter per output axis
 that gives the network's motion back the slow part its target has (in the manner of a
 modulation-spectrum post-filter). An experiment: see the end of this text.

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Fit the statistical gaze teacher's free parameters to docs/calibration.md §1.
 
 Builds models/recipes/teacher_eval.cpp (the library's teacher + synthetic timing model),

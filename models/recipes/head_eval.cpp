@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // head_eval: runs the head-motion teacher over synthetic dialogues (timing model + synthetic
 // prosody) and prints the docs/calibration.md §5 statistics as JSON, one line per dialogue and a
 // median line. Build (from the repository root): g++ -std=c++17 -O2 -ffp-contract=off -Iinclude

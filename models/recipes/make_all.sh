@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Regenerates the default models from nothing:
 #   corpus (espeak-ng) -> features + teacher labels (s3gaze-train dump_features) -> training (PyTorch)
 #   -> models/data/*.json (committed sources) -> models/s3gaze/models/*.hpp (export_weights.py for the

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Writes tests/data/models/{aversion,rhythm}_v1_check.json: a short held-out input sequence
 (raw, un-normalised features as dumped by `s3gaze dump_features`) and PyTorch's outputs of the
 trained model on it, so tests/models can check that the embedded header computes the trained

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Synthetic two-party dialogue corpus for the default s3gaze models (deterministic from a seed).
 
 Each dialogue: two speakers with different espeak-ng voices (language variant x voice

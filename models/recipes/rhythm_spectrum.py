@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Where in frequency the rhythm network's motion is, against its target, on held-out speech.
 
 Runs an exported rhythm model (train_rhythm.py's JSON, e.g. models/data/rhythm_v1.json) over

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // teacher_eval: runs the statistical gaze teacher over synthetic dialogues (the library's own
 // timing model) and prints the docs/calibration.md §1 statistics as one JSON line.
 // Built and driven by models/recipes/fit_teacher.py:

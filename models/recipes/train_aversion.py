@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Train the default aversion network (S3 paper, section 5.3) on dumped corpus features.
 
 Model: LSTM(134 -> 64) + dense(64 -> 1) + sigmoid, binary cross-entropy against the

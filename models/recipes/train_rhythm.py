@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Train the default rhythmic-head network (S3 paper, section 5.5) on dumped corpus features.
 
 Model: Bi-LSTM(73 -> 2x16) -> windowed multi-head self-attention (32 wide, window 32 frames,

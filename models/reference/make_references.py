@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Makes the PyTorch 1.13 parity references for the net runtime (tests/data/net/*.json).
 
 Run from the repository root with Debian's python3 (python3-torch):

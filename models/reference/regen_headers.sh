@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Regenerates the test weight headers tests/support/weights/s3gaze/models/test_*.hpp (test-only,
 # not installed) from the committed references in tests/data/net/ (made by make_references.py).
 # Run from the repository root. Optional argument: output directory (default

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Turn the fitted constants of models/data/*.json into generated C++ headers.
 
 Run with Debian's python3 from the repository root (no third-party module needed):

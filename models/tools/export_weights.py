@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Turn a PyTorch state_dict into an s3gaze weight header (alignas(64) static constexpr tables).
 
 Run with Debian's python3 (numpy needed; torch only for .pt sources):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // One kernel table of the run-time dispatch (include/s3gaze/net/simd/dispatch.hpp), compiled
 // once per instruction set with that set's -m flags (CMakeLists.txt, S3GAZE_DISPATCH):
 //   S3GAZE_ISA_NAME  sse2 | avx2 | avx512 | avx512bf16 | neon

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Run-time dispatch: which kernel table this CPU runs (include/s3gaze/net/simd/dispatch.hpp).
 // Compiled for the baseline instruction set (no -m flags).
 #include <s3gaze/net/simd/dispatch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // S3GAZE_ASSERT_MODE_ABORT: a failing assert prints file:line and aborts (the CTest test
 // expects the abort: WILL_FAIL).
 #define S3GAZE_ASSERT_MODE S3GAZE_ASSERT_MODE_ABORT

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // S3GAZE_ASSERT_MODE_HANDLER: a failing assert calls the installed handler (which here
 // exits 0 to report success); reaching the end means the handler was not called.
 #define S3GAZE_ASSERT_MODE S3GAZE_ASSERT_MODE_HANDLER

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // S3GAZE_ASSERT_MODE_NONE: asserts are compiled out; the condition is not even evaluated.
 #define S3GAZE_ASSERT_MODE S3GAZE_ASSERT_MODE_NONE
 #include <s3gaze/config.hpp>

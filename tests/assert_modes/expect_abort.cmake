@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Runs PROG and requires that it died (non-zero exit or signal) after printing the
 # assertion message of S3GAZE_ASSERT_MODE_ABORT.
 # EMU: the cross-compiling emulator, its arguments separated by '|' (empty natively).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shared helpers for tests/audio (data loading).
 #pragma once
 

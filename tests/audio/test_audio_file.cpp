@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Audio files as users have them: WAVs written to a pipe (placeholder sizes), one speaker per
 // channel of a stereo file, FLAC/MP3/Ogg Vorbis/Opus through libsndfile, the block reader, and
 // the tool's disk-streaming path (io::animate_to_file) giving the bytes of the in-memory one.

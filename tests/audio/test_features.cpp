@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Feature parity with python_speech_features, streaming bit-identity, allocation counting.
 #include <catch2/catch.hpp>
 

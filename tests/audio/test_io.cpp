@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // WAV reading, the resampler (stop band, ripple, sox round trip), RTTM, and the
 // `s3gaze features` command on good and bad files.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Pitch and intensity against Praat 6.3.07; voice activity against the dialogue's turns.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `s3gaze features` on good and bad WAV files (runs the built tool, S3GAZE_TOOL_PATH).
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Helpers shared by the tests of the s3gaze tool (tests/cli/): a scratch directory with a
 // small two-agent scene, WAV writing, file reading and the tool runner.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of the s3gaze tool's animate / batch / demo commands: the contract (formats, options,
 // help), streaming == offline byte for byte, and bad input (exit code 2, file + place +
 // problem), run as a user would: the binary at S3GAZE_TOOL_PATH in a scratch directory.

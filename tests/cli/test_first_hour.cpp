@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // What a new user meets in the first hour (issue 23): own speech without a transcript,
 // batch into missing folders, warnings for valid-but-probably-wrong input, the viewer page
 // for any output. Run as a user would: the built tool in a scratch directory.

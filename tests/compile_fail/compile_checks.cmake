@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Compile-only checks of the configuration contract (pipeline/contract.hpp), with the build's
 # compiler and with Clang when it is installed: fail_*.cpp must not compile and must give the
 # message their "// expect" lines name; ok_*.cpp must compile. Label compile_fail; every check

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // An animator without the agent index in reset().
 // expect: s3gaze config, slot `animator`: needs `status reset(const gaze::agent& agent, std::size_t index, span<const tag_span> tags, std::uint64_t seed) noexcept`
 #include <s3gaze/pipeline/pipeline.hpp>

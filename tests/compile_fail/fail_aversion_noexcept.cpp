@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // An aversion policy whose call may throw: the hot path throws nothing.
 // expect: s3gaze config, slot `aversion`: reset and operator() must be noexcept
 #include <s3gaze/pipeline/pipeline.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // An aversion policy with step() instead of operator(): the contract names the expected call.
 // expect: s3gaze config, slot `aversion`: needs `float operator()(const float* x) noexcept`
 #include <s3gaze/pipeline/pipeline.hpp>

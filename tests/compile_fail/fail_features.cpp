@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A features slot without pull().
 // expect: s3gaze config, slot `features`: needs `void reset() noexcept`, `void push(const float* x, std::size_t n) noexcept` and `bool pull(frame_type& f) noexcept`
 #include <s3gaze/pipeline/pipeline.hpp>

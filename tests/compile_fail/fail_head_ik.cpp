@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A head solver without the eye reach the controller plans with.
 // expect: head_ik: needs `ik::yaw_pitch solve(const ik::head_query& q) const noexcept` and members `ik::eye_limits eye_reach` and `ik::head_limits limits`
 #include <s3gaze/pipeline/pipeline.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // slot::head_ik replaces the head solver of s3_animator; a custom animator has none.
 // expect: slot::head_ik / slot::velocity_profile: the animator slot must be s3_animator<Settings>
 #include <s3gaze/pipeline/pipeline.hpp>

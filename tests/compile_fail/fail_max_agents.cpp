@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // More agents than any configuration holds.
 // expect: s3gaze config: max_agents must be in [1, k_agent_limit = 8]
 #include <s3gaze/pipeline/pipeline.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A misspelled slot name does not name anything: no silent default.
 // expect-gcc: 'aversoin' is not a member of 's3gaze::pipeline::slot'
 // expect-clang: no template named 'aversoin' in namespace 's3gaze::pipeline::slot'

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // with<> takes slot::NAME<...> entries only.
 // expect: every entry must be a slot::NAME<...>
 #include <s3gaze/pipeline/pipeline.hpp>

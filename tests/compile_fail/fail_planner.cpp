@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A planner whose step() takes one agent's p_avert instead of the planner_input.
 // expect: s3gaze config, slot `planner`: needs `template <class Scene> using planner = P<Scene>`
 #include <s3gaze/pipeline/pipeline.hpp>

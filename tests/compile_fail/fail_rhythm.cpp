@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A rhythm slot returning offsets instead of adding them to head_offset.
 // expect: s3gaze config, slot `rhythm`: needs `void step(const frame_type& f, float* head_offset) noexcept`
 #include <s3gaze/pipeline/pipeline.hpp>

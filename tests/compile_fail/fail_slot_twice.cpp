@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The same slot twice is refused (which one would win is not obvious to a reader).
 // expect: a slot is given twice
 #include <s3gaze/pipeline/pipeline.hpp>

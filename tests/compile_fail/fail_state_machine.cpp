@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A state machine without force() (overrides, mutual gaze and partner changes need it).
 // expect: state_machine: needs `void reset() noexcept`, `bool step(float p) noexcept` (true = averted), `void force(bool averted, float p) noexcept` and `bool averted() const noexcept`
 #include <s3gaze/pipeline/pipeline.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A turn tracker whose push() takes the wrong arguments.
 // expect: s3gaze config, slot `turn_tracker`: needs `static constexpr std::size_t k_lookahead_frames`
 #include <s3gaze/pipeline/pipeline.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A velocity profile without its peak factor (head durations and the main sequence use it).
 // expect: velocity_profile: needs `static double position(double tau) noexcept` (s(0) = 0, s(1) = 1)
 #include <s3gaze/pipeline/pipeline.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Valid configurations: each must compile, and the composed types must be the ones asked for.
 #include <type_traits>
 

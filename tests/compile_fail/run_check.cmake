@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One compile check (tests/compile_fail/compile_checks.cmake registers them):
 #   cmake -DCXX=compiler -DKIND=gcc|clang -DSRC=file.cpp -DINCLUDES="dir|dir|..." -DMODE=fail|ok -P run_check.cmake
 # MODE=ok: the file must compile (-fsyntax-only). MODE=fail: it must NOT compile, and the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A tiny project that uses s3gaze the way a game studio would.
 #   -DS3GAZE_CONSUME=package  find_package(s3gaze CONFIG REQUIRED) (CMAKE_PREFIX_PATH = install)
 #   -DS3GAZE_CONSUME=subdir   add_subdirectory(<s3gaze source>) with -DS3GAZE_SRC=...

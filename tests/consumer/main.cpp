@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include <s3gaze/s3gaze.hpp>
 #include <cstdio>
 int main() {

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Builds tests/consumer twice: through find_package on an installed copy, and through
 # add_subdirectory. Inputs: SRC (s3gaze source), WORK (scratch dir), GENERATOR.
 file(REMOVE_RECURSE ${WORK})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Hashes of the rng's output for seed 20240722, recorded on x86-64 (g++ 12, libstdc++).
 // The aarch64 build (qemu-aarch64 in CI) must reproduce them bit for bit.
 #pragma once

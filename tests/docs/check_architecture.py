@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Checks that every file and symbol docs/architecture.md names exists in the tree.
 
     /usr/bin/python3 tests/docs/check_architecture.py [REPO_ROOT]

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Checks that every relative link in the repository's markdown files points at a file or
 folder that exists (and, for links with a #fragment into a markdown file, at a heading).
 

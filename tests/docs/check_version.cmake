@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One version everywhere: include/s3gaze/version.hpp (the source), CMake's PROJECT_VERSION,
 # `s3gaze --version`, the newest release in CHANGELOG.md and viewer/package.json.
 #   cmake -DSRC=<repo> -DTOOL=<s3gaze binary> -DPROJECT_VERSION=<x.y.z> -P check_version.cmake

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Compiled for a bare-metal Cortex-M7 (arm-none-eabi-g++, hard float, -fno-exceptions
 // -fno-rtti, no SIMD: xsimd finds no supported instruction set and the scalar kernels are
 // used) by scripts/build-embedded.sh. It includes every core header (everything but io/),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // tests/embedded/host_reference.cpp: the host side of the Cortex-M7 image's test
 // (tests/embedded/qemu_compare.cmake). Built with the scalar net kernels (S3GAZE_NET_NO_SIMD),
 // as the image is, so host and image run the same arithmetic in the same order and differ only

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # tests/embedded/qemu_compare.cmake: builds the Cortex-M7 image (scripts/build-embedded.sh),
 # runs it under qemu-system-arm (mps2-an500, -icount shift=0, semihosting) on the two dialogue
 # tracks of tests/data/audio and compares its frames with the host build of the same

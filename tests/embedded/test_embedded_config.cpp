@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // tests/embedded/test_embedded_config.cpp: pipeline<embedded_config> (the Cortex-M7
 // configuration, docs/embedded.md) is the default pipeline with smaller capacities only: on the
 // two dialogue tracks it gives the same frames, bit for bit, as default_config. Built with

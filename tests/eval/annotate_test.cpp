@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // annotate (S3 Section 4.2) on synthetic tracker streams with a known answer; the tracker
 // CSV readers; the annotate tool end to end.
 #include <catch2/catch.hpp>

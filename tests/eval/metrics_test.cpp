@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Metrics and baselines (S3 Section 6.1, Table 2) on hand-computed cases; labels CSV and
 // tracker CSV error reporting; the evaluate tool and the tools' exit codes on bad input.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The retraining walk-through of docs/data-preparation.md, end to end on a tiny synthetic set:
 // corpus dialogue (espeak-ng) -> s3gaze-train dump_features -> synthetic OpenFace track -> annotate +
 // rhythm-extract -> the doc's own labels_to_dump.py snippet -> train_aversion.py and

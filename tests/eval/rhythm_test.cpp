@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // DTW against a brute-force reference; rhythmic head extraction (S3 Section 4.3) on a
 // synthetic head motion = gaze-driven part + a known rhythm; the rhythm-extract tool.
 #include <catch2/catch.hpp>

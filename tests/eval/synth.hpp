@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Synthetic tracker streams with a known answer, for the annotate and rhythm tests.
 //
 // A person alternates focus bouts (looking at a partner at a known direction) and aversion

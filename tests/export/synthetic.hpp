@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // tests/export/synthetic.hpp: a small deterministic two-agent animation for the exporter tests.
 #pragma once
 

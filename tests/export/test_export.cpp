@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Exporter tests: round trips, structure and conventions of every output format, atomic writes.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Runs the Khronos glTF validator (npm "gltf-validator") over .gltf/.glb files and fails on
 // any error. Usage: node tests/export/validate_gltf.mjs FILE.gltf|FILE.glb ...
 // Node modules come from viewer/node_modules (cd viewer && npm ci).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # libFuzzer targets: one executable per fuzz_<name>.cpp (clang only). Run by scripts/fuzz.sh.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "S3GAZE_BUILD_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")

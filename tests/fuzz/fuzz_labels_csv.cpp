@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the labels / focus-interval CSV reader (io::parse_labels_or_intervals_csv)
 // and the label writer round trip.
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the RTTM diarization reader (io::parse_rttm) and per-speaker activity.
 #include <cstddef>
 #include <cstdint>

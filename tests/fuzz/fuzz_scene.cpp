@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the scene JSON parser (io::parse_scene). Any input must give either a
 // scene or an error with a non-empty message; never a crash, a hang or UB.
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the tagged-script parser and the aligner. The input is the script text;
 // it is parsed against a fixed two-agent scene with a hotspot, then aligned both to a fixed
 // timed transcript and (no transcript) to voice-activity segments.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the OpenFace / plain tracker CSV reader (io::parse_tracker_csv).
 #include <cstddef>
 #include <cstdint>

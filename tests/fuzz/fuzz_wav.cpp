@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the WAV reader (io::parse_wav), all channel options. Any input must give
 // audio with finite samples or an error with a message; never a crash or UB.
 #include <cmath>

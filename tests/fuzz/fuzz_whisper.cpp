@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer target: the Whisper transcript JSON parser (io::parse_whisper) and word spreading.
 #include <cstddef>
 #include <cstdint>

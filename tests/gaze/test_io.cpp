@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene / transcript / script readers, the script aligner, and the one-call io::animate.
 #include <catch2/catch.hpp>
 

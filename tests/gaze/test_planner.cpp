@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Planner behaviour on constructed inputs: state machine, features, overrides, scene
 // capture, mutual gaze, N-party partners, walk statistics, determinism, allocation.
 #include <catch2/catch.hpp>

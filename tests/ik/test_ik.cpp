@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of ik/: angle conventions, eye angles with vergence and limits, head contribution.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The embedded default models (models/s3gaze/models/aversion_v1.hpp, rhythm_v1.hpp) compute
 // the trained PyTorch networks: a held-out input sequence of the corpus (raw features as
 // `s3gaze-train dump_features` wrote them) and PyTorch's outputs on it are in

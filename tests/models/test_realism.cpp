@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Realism of the default models (models::aversion_v1, models::rhythm_v1) over a 10-minute
 // synthetic two-party dialogue that training never saw: a fresh corpus seed (9001; training
 // used seed 1) spoken only by the held-out voices (make_corpus.py --heldout-voices). The

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The pipeline's rhythm slot (pipeline::net_rhythm<models::rhythm_v1>, pipeline/rhythm_slot.hpp):
 // its defaults are the committed calibration (models/data/rhythm_slot_fit.json), its output is
 // deterministic for a seed, independent of how far ahead the caller pushes, causal within

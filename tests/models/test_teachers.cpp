@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of the statistical gaze teacher (training/gaze_teacher.hpp) and the head-motion teacher
 // (training/head_teacher.hpp) against docs/calibration.md §1 and §5, on synthetic dialogues made
 // inside the test by the library's own timing model (deterministic seeds). No data files.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of motion::gaze_controller: settling, limits, targets behind, head share, smooth
 // velocity, main sequence, head lag, VOR, microsaccade and blink statistics, gestures,
 // determinism and allocation.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of the rhythmic head controller (with small random weights: realism is the
 // default-models issue's job) and of listener nods.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shared helpers of the net tests: reading reference JSON, comparing sequences.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Run-time ISA dispatch (net/simd/dispatch.hpp): only in a dispatched build (S3GAZE_DISPATCH,
 // the default build of the project's programs on x86-64). Every table this CPU can run is
 // exercised here, whatever S3GAZE_ISA says; the other net/audio/pipeline tests run on the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The generated test headers are reproducible: re-running models/tools/export_weights.py (through
 // models/reference/regen_headers.sh) on the committed sources gives byte-identical headers.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SIMD kernels against the scalar reference (sizes that are not multiples of any vector width),
 // storage conversions, the fast-math error bound, allocation counting, compile-time checks.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // PyTorch 1.13 parity: every layer type against references made by torch (tests/data/net/,
 // models/reference/make_references.py), through the embedded generated headers and the run-time
 // JSON loader, streaming and offline.

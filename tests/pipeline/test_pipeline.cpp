@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of pipeline<Config>: offline == streaming (bit for bit, any block size), frame count
 // and latency, no allocation after init(), input validation, and the script tags' effect.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Replaceable parts of the real animator (pipeline/contract.hpp): the run-time parameters reach
 // the slots through pipeline::animator_slot() before init() or through the animator's settings
 // type; the sub-movement shape (velocity_profile) and the head solver (head_ik) are honoured;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The JSON each README block wrote (readme.cmake): an s3gaze animation of the 30 s dialogue,
 # 2 agents, 30 fps (ceil(482934 samples * 30 / 16000) = 906 frames), non-trivial head motion.
 foreach(i RANGE 1 ${COUNT})

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Every ```cpp block of README.md, compiled as it stands (one translation unit per block,
 # extracted at configure time into the build tree) and run as `PROGRAM SCENE.json OUT` on the
 # shipped dialogue in both audio modes: one WAV per agent (scene.json) and one mix + RTTM

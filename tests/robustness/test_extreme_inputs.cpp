@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Extreme and hostile inputs (issue 10): every case either yields frames that are finite,
 // inside the joint limits and of the documented length (frame_count = ceil(samples * fps /
 // 16000), pipeline/pipeline.hpp), or fails with a clear error (the tool: exit code 2 and a

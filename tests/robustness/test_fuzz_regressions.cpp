@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Inputs found by the libFuzzer targets (tests/fuzz/) that once misbehaved. Each stays here
 // as a regression test.
 #include <catch2/catch.hpp>

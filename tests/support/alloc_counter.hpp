@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Counts global operator new calls made while an alloc_guard is alive (any thread).
 //   s3gaze_test::alloc_guard g;  pipeline.process(...);  REQUIRE(g.count() == 0);
 // The replacement operators (tests/support/catch_main.cpp) sit on malloc/free, so they also

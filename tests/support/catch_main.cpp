@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The shared main of every test binary, and the allocation counter behind alloc_guard.
 #define CATCH_CONFIG_MAIN
 #include <catch2/catch.hpp>

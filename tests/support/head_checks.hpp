@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // docs/calibration.md §5 checks shared by the head-motion tests (tests/models): the median of
 // motion::head_stats over clips, and the §5 ranges every head track must meet.
 #pragma once

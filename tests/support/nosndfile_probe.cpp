@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io::audio_reader compiled without libsndfile (S3GAZE_HAS_SNDFILE undefined, whatever the io
 // target says): `nosndfile_probe FILE` reads FILE and exits 0, or prints the error and exits
 // 2. tests/audio/test_audio_file.cpp checks what a WAV-only build says about a FLAC file.

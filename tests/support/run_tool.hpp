@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Runs the built s3gaze tool (S3GAZE_TOOL_PATH) with arguments and captures its exit code
 // and combined stdout + stderr.
 #pragma once

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The files tests/viewer/user_page_test.mjs opens, written by the tool as a user would:
 #   s3gaze animate three_agents/scene.json -o DIR/three.html    (the page, audio embedded)
 #   s3gaze animate three_agents/scene.json -o DIR/three.json    (the same animation)

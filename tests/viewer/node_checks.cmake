@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Node-side checks of the exporters and the viewer, as CTest tests.
 # Include from tests/CMakeLists.txt after the per-folder loop:
 #   include(${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_checks.cmake)

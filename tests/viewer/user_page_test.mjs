@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Headless-browser test of a page written by `s3gaze animate SCENE -o OUT.html` for a
 // user-made scene (tests/viewer/three_agents: three agents, a mix + RTTM, a static and a moving
 // hotspot), and of what may replace the embedded animation.

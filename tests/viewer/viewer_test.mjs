@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Headless-browser test of the s3gaze viewer page.
 //
 //   node tests/viewer/viewer_test.mjs DIR [--page viewer.html] [--anim ANIM.json] [--shot OUT.png]

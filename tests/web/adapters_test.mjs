@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // node adapters_test.mjs: the s3gaze/three adapters, run from a folder where the packed s3gaze
 // tarball, three and @pixiv/three-vrm are installed (tests/web/pack_test.sh sets it up).
 // 1. Conventions: with a frame of known angles, the head's and eyes' world rotations equal

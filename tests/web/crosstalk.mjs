@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // node crosstalk.mjs PACKAGE_ENTRY DEMO_DIR: the character's voice leaking into the microphone at
 // -20 dB must not make the user's agent speak during the character's turns.
 // User = bob (the microphone), character = alice (her own clean track, as an app has its TTS).

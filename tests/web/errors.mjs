@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // node errors.mjs PACKAGE_ENTRY: bad input gives an S3GazeError naming the problem (the C API's
 // message), never a crash; the session stays usable after a rejected call.
 import { resolve } from "node:path";

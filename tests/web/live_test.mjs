@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // node live_test.mjs CAPI_REFERENCE MIC.wav [SECONDS] [--bench OUT.json]
 // The live page (viewer/live.html) in headless Chromium with a fake microphone playing MIC.wav
 // and the demo's alice.wav as the character's audio element, for SECONDS (default 20) of audio.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # tests/web/pack_test.sh: npm pack of bindings/npm (needs dist/ from bindings/wasm/build.sh),
 # installed offline into an empty temporary folder (npm install ./s3gaze-X.tgz, with three and
 # @pixiv/three-vrm from tests/web/node_modules), then under Node from that folder:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json]
 // The WebAssembly build streamed against the native build: the demo scene (two agents, their
 // transcripts and the tagged script, seed 7, 30 fps) is loaded into the wasm module's file

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # tests/web/run.sh BUILD_DIR: the browser side, after a native build in BUILD_DIR (it needs its
 # lib/capi_reference, the C++ pipeline's frames):
 #   1. bindings/wasm/build.sh (emscripten: the wasm ES module into bindings/npm/dist)

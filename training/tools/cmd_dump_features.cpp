@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze-train dump_features: the training inputs and teacher labels of one two-party dialogue.
 //
 // Runs the library's own audio front end (audio::feature_extractor), turn tracker and

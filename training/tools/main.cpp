@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze-train: the training tool (not installed). Subcommands live in cmd_<name>.cpp files and
 // register with the s3gaze tool's command framework (examples/s3gaze/command.hpp).
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // AudioWorklet of the live page: input 0 = microphone, input 1 = the character's audio element.
 // Collects 10 ms (rate / 100 samples) of both, then posts them with the stream position of the
 // block's first sample and the context time it completed. Posting copies (a fresh pair of

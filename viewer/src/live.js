@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The live page (viewer/live.html): microphone (agent 0, "user") and the character's audio element
 // (agent 1, "avatar") -> AudioWorklet (10 ms blocks) -> s3gaze WebAssembly on the main thread ->
 // a 2D drawing of the character's head and eyes, with the latency and per-block times.

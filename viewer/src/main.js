@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze viewer: plays an s3gaze animation JSON (format "s3gaze-animation", version 1) with
 // three.js: simple heads with visible eyes, gaze rays, hotspots, a timeline with a cursor and
 // seeking, optional audio. Conventions as docs/output-formats.md: right-handed, Y up,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """s3gaze for Blender: head and eye animation of talking characters from their speech.
 
 Panel (3D View > Sidebar > s3gaze): the characters (armatures with head and eye bones, or plain

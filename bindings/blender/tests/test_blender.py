@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Headless Blender test of the s3gaze add-on:
     blender -b --factory-startup --python-exit-code 1 --python test_blender.py -- TOOL DEMO_DIR WORK
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* s3gaze.h: the C API of s3gaze (C99; a stable ABI over the header-only C++ library).
  *
  * One shared library (libs3gaze.so, s3gaze.dll, libs3gaze.dylib) exports the functions

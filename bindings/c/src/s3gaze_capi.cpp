@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze_capi.cpp: the C API (bindings/c/include/s3gaze.h) over pipeline::pipeline<> and s3gaze::io.
 //
 // Built into one shared library with -fvisibility=hidden: only the S3GAZE_API functions are

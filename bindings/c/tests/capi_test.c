@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* capi_test_c SCENE REFERENCE.bin WORKDIR: the C API from a strict C99 program.
  *
  *  1. ABI version; offline frames (library-owned and caller-provided) byte-identical to the C++

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Fails unless every dynamic symbol the library defines is an s3gaze_ function.
 execute_process(COMMAND ${NM} -D --defined-only ${LIB} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)

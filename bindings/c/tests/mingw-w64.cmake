@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cross build of the C API for 64-bit Windows with Debian's mingw-w64 (g++-mingw-w64-x86-64);
 # programs run under wine (CMAKE_CROSSCOMPILING_EMULATOR), so ctest runs the C test as on Linux.
 set(CMAKE_SYSTEM_NAME Windows)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // capi_realtime_test SCENE: the C API's streaming calls allocate nothing and make no system
 // call once the session exists.
 //  - allocation: malloc/calloc/realloc/aligned_alloc/posix_memalign/memalign/free of this

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // capi_reference SCENE SEED FPS OUT.bin: the scene through pipeline::pipeline<> directly (the
 // C++ API, no C API), frames written as raw s3gaze_frame records (the C API's layout, the
 // pipeline's agent_frame values) for capi_test_c to compare byte for byte.

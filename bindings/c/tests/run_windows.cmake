@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Driven by "bindings: windows dll under wine" (windows.cmake): SRC, WORK, GENERATOR.
 set(ENV{WINEPREFIX} ${WORK}/wineprefix)
 set(ENV{WINEDEBUG} -all)

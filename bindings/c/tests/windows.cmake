@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # "bindings: windows dll under wine": configures a mingw-w64 build of the C API (s3gaze.dll)
 # and its tests in a sub-build, builds it and runs its ctest under wine.
 find_program(S3GAZE_MINGW_CXX x86_64-w64-mingw32-g++-posix)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // S3GazeTest SCENE REFERENCE.bin: the C# binding under mono.
 //  1. Streams the scene's two WAVs through S3Gaze.Session (alice as int16 in 10 ms blocks, bob as
 //     float in 37 ms blocks), pulling as it goes: the frames are byte-identical to REFERENCE.bin

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // S3GazeHumanoid.cs: a MonoBehaviour sample for a Unity Humanoid avatar (head and eye bones,
 // blink blendshapes) fed from an AudioSource. DOCUMENTATION ONLY: no Unity runs on the machine
 // that tests s3gaze, so this file is not compiled by CI (S3Gaze.cs, which it uses, is; see

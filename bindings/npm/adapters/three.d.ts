@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 import type { Object3D, Quaternion } from "three";
 import type { Frames } from "../src/index.js";
 

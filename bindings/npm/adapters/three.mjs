@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze/three: drives three.js characters from s3gaze frames.
 //
 // s3gaze's axes (docs/conventions.md) are three.js's: right-handed, Y up, and a character faces

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Types of the s3gaze package (src/index.mjs). Angles in radians; axes of docs/conventions.md.
 
 export type TagKind = "avert-up" | "avert-down" | "avert-left" | "avert-right" | "no-aversion" | "aversion" |

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // s3gaze for JavaScript: the streaming head-and-eye pipeline as WebAssembly (dist/s3gaze_wasm.mjs,
 // built by bindings/wasm/build.sh from the C API). Runs in a page, a worker or Node.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """s3gaze: speech, script and scene driven head and eye animation (Python binding).
 
 A ctypes binding of the s3gaze C API (one module for any CPython 3: Debian's python3,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Loads the s3gaze C API shared library (libs3gaze.so / s3gaze.dll / libs3gaze.dylib) with ctypes.
 
 Where it looks, in order:

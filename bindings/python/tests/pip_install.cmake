@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The README's install command, offline: a venv with the system site packages (NumPy), then
 # pip install --no-build-isolation of a copy of bindings/python, the library packed from LIB.
 # Then the installed module must load its packed copy (S3GAZE_LIBRARY unset) and animate.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """pytest suite of the Python binding (run by CTest: "bindings: python pytest").
 
 Environment (set by bindings/python/tests.cmake): S3GAZE_LIBRARY, S3GAZE_DEMO_DIR, S3GAZE_TOOL,

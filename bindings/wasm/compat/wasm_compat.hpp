@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // wasm_compat.hpp: force-included (-include) by bindings/wasm/build.sh.
 // emscripten 3.1.6's libc++ has no floating-point std::to_chars; io/animation.hpp uses the
 // fixed-precision form (and checks ec, falling back to snprintf itself). This overload gives

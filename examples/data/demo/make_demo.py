@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: MIT
 """Builds the s3gaze demo dialogue; run through make_demo.sh (see its header for the source
 and licence). Standard library only; deterministic for fixed espeak-ng and sox versions.
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Regenerates the shipped demo dialogue (examples/data/demo/) from text alone.
 #
 # Source: synthesised speech, espeak-ng (GPL-3.0 program; its output audio is not covered by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/audio.hpp: the audio front end (features, pitch, voice activity, resampling).
 #pragma once
 

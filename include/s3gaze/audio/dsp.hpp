@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/dsp.hpp: small deterministic DSP building blocks used by the feature extractor.
 //
 // - det_logf(x): natural log in float, a branch-free port of Cephes logf (S. Moshier):

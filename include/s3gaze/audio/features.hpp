@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/features.hpp: S3's speech features, streaming and allocation-free.
 //
 // feature_extractor<Policy> turns 16 kHz float samples in [-1, 1] into feature_frame's at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/fft.hpp: a real-input FFT of compile-time size N (power of two, >= 128).
 //
 // real_fft<N>::forward(x, re, im) computes X[k] = sum_n x[n] e^{-2 pi i k n / N} for

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/pitch.hpp: F0 by autocorrelation in the manner of Boersma (1993), "Accurate
 // short-term analysis of the fundamental frequency and the harmonics-to-noise ratio of a
 // sampled sound" (the algorithm of Praat's To Pitch (ac)), made streaming.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/resample.hpp: streaming sample-rate conversion by windowed-sinc polyphase filtering.
 //
 // y(t_m) = sum_n x[n] k(t_m fin - n),  t_m = m / fout,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // audio/vad.hpp: per-frame voice activity evidence with a running noise floor.
 //
 // Algorithm (one decision per 10 ms frame; the smoothing lives in feature_extractor):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/allocator.hpp: the allocator interface set-up code allocates through.
 //
 // As in ACL, the library never calls the global heap on its own initiative: code that needs

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/core.hpp: all of core/.
 #pragma once
 #include "../config.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/interval.hpp: a time interval [start_s, end_s) in seconds, the one type for speech spans,
 // transcript sentences and labelled focus/aversion bouts (gaze::interval and eval::interval
 // name it).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/math.hpp: vector types, angle helpers and deterministic elementary functions.
 //
 // det_log and det_exp are ports of fdlibm's e_log.c / e_exp.c (Sun Microsystems, 1993,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/ring_buffer.hpp: a fixed-capacity FIFO queue stored inline.
 #pragma once
 

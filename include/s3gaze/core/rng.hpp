@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/rng.hpp: a seeded, platform-independent random generator and its samplers.
 //
 // Engine: xoshiro256** (Blackman & Vigna 2018), seeded through splitmix64. Samplers are

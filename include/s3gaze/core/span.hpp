@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/span.hpp: a minimal C++17 stand-in for std::span (dynamic extent only).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/static_vector.hpp: a vector with a compile-time capacity and no heap allocation.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // core/status.hpp: small result codes returned by every fallible core function.
 #pragma once
 

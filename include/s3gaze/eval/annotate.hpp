@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/annotate.hpp: per-frame focus/aversion labels from a tracked video of a speaker.
 //
 // The S3 paper's data preparation (Pan, Agrawal, Singh, TOG 2024, Section 4.2), step by step:

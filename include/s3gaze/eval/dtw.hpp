@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/dtw.hpp: dynamic time warping between two multi-dimensional sequences.
 //
 // Sakoe & Chiba (1978). Three steps, each exposed so they can be tested on their own:

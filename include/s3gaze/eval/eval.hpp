@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/eval.hpp: data preparation (annotate, rhythm extraction) and evaluation (metrics,
 // baselines) of the S3 paper's Sections 4 and 6.
 #pragma once

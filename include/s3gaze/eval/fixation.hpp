@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/fixation.hpp: dispersion-threshold fixation detection (I-DT) over a gaze stream.
 //
 // Salvucci & Goldberg, "Identifying fixations and saccades in eye-tracking protocols"

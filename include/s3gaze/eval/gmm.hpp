@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/gmm.hpp: a weighted two-dimensional Gaussian mixture fitted by EM, with the number of
 // components chosen by BIC.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/metrics.hpp: the S3 paper's gaze-aversion metrics (Section 6.1, Table 2) and its two
 // baselines.
 //

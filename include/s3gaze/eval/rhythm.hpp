@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/rhythm.hpp: the rhythmic (speech-driven) part of a tracked head motion.
 //
 // The S3 paper (Section 4.3) models head rotation as a gaze-driven part (the head turning

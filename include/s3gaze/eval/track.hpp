@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // eval/track.hpp: the per-frame tracker stream and label track that the data-preparation and
 // evaluation tools (eval/annotate, eval/rhythm, eval/metrics) work on.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/aversion_features.hpp: the per-frame input vector of the aversion network.
 //
 // One vector per agent and frame (100 Hz, frame i at t = i · 0.01 s), 134 floats, in this

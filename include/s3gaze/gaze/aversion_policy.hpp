@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/aversion_policy.hpp: where p_avert comes from.
 //
 // An aversion policy maps the 134-value feature vector of one agent and frame

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/gaze.hpp: the look-at-point planner (scene, tags, aversion features and policy,
 // state machine, target walk, planner).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/net_aversion.hpp: a trained aversion network as the planner's aversion policy.
 //
 // net_aversion_policy<Weights> runs the network of a generated weight header (models/tools/

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/planner.hpp: the look-at-point planner of S3 (paper §5.1–5.3, §5.6, §5.8).
 //
 // Speech decides WHEN a character looks away from its partner (p_avert per agent and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/scene.hpp: the scene the planner looks around in: agents and salient hotspots.
 //
 // A scene holds up to MaxAgents characters and MaxHotspots objects, all in fixed-capacity

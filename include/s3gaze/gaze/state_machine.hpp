@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/state_machine.hpp: the focus/aversion state machine of S3 (paper Fig. 5, §5.2).
 //
 // Per agent and frame it turns the aversion probability p (after the style remap) into a

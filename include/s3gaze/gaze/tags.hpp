@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/tags.hpp: timed script tags (the animator's overrides), as the planner and the
 // motion layer consume them.
 //

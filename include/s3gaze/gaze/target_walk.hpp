@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/target_walk.hpp: where an averted gaze lands (S3 §5.3) and the ambient aversion
 // targets placed around the partner.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ik/angles.hpp: the rotation and angle conventions of docs/conventions.md, in double precision.
 //
 // Yaw is a right-hand rotation about +Y (positive toward the character's left, +X), pitch a

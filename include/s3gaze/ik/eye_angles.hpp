@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ik/eye_angles.hpp: each eye's pitch and yaw toward a world look-at point, with vergence.
 //
 // g_eye = (B·H)⁻¹·(g − p) − e: the look-at point g is brought into the head frame (body

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ik/head_contribution.hpp: how much of a gaze shift the head takes (S3 paper, Section 5.4).
 //
 //   θ_head = argmin_θ  w_p‖θ − θ_p‖² + w_h(1 − d)‖θ − θ_h‖² + w_e·d‖θ − θ_eye‖²,

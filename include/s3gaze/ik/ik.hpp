@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ik/ik.hpp: all of ik/ (angle conventions, limits, eye angles, head contribution).
 #pragma once
 #include "angles.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ik/limits.hpp: joint ranges for the eyes and the head (radians).
 //
 // Eye motor range (docs/calibration.md §3): ±45° horizontal, ±35° vertical. Head range (relative to

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/animate_stream.hpp: a scene to an animation file with bounded memory: the audio is read
 // from disk in blocks (io::audio_reader_16k), the pipeline runs in the streaming mode, and
 // the frames go out as they come.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/animation.hpp: a whole animation (every agent, every frame, plus the scene it plays in)
 // and io::write_animation, which writes it in any of the supported formats.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/audio_file.hpp: reading audio files in blocks (WAV always; FLAC, MP3, Ogg Vorbis and Opus
 // through libsndfile when the io target found it, S3GAZE_HAS_SNDFILE), and at 16 kHz.
 //

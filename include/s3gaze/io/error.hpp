@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/error.hpp: how the I/O layer reports bad input.
 //
 // Every reader returns io::result<T>: either a value or an io::error naming the file, the

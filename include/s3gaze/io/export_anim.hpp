@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_anim.hpp: Maya animImportExport ".anim" curves (docs/output-formats.md, "Maya .anim").
 //
 // For each agent, curves rotate.rotateX/Y/Z on the joints <agent>_head, <agent>_eye_L and

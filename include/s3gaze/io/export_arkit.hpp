@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_arkit.hpp: ARKit eye blendshape weights as CSV (docs/output-formats.md, "ARKit").
 //
 // One row per frame and agent: frame,time_s,agent, then eyeBlinkLeft, eyeLookDownLeft,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_bvh.hpp: Biovision Hierarchy (docs/output-formats.md, "BVH").
 //
 // One ROOT "scene" (3 position channels, always 0) and under it, per agent, the chain

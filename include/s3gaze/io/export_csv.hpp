@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_csv.hpp: one row per frame and agent (docs/output-formats.md, "CSV").
 //
 // Columns: frame,time_s,agent,head_pitch_deg,head_yaw_deg,head_roll_deg,eye_left_pitch_deg,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_dispatch.hpp: write_animation / write_animation_files (declared in io/animation.hpp).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_gltf.hpp: glTF 2.0, .gltf (+ .bin) and .glb (docs/output-formats.md, "glTF").
 //
 // Per agent a node chain <agent>_root (translation: head centre - (0, k_root_to_neck +

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_json.hpp: the s3gaze animation JSON ("format": "s3gaze-animation", "version": 1)
 // and its reader. Schema: docs/output-formats.md, "JSON".
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_livelink.hpp: Unreal Live Link Face CSV (docs/output-formats.md, "Live Link Face").
 //
 // The layout of the CSV the Live Link Face app records, which Unreal imports for MetaHumans:

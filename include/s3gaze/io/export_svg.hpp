@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_svg.hpp: a timeline per agent, readable at a glance (docs/output-formats.md, "SVG").
 //
 // One panel per agent, stacked, sharing a time axis in seconds. Lanes, top to bottom:

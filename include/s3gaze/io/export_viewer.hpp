@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/export_viewer.hpp: the web viewer page (viewer/: three.js bundled into one HTML file)
 // with an animation, and its audio, inside.
 //

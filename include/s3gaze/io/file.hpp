@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/file.hpp: reading whole files and writing them atomically.
 //
 // atomic_write_file writes to "<path>.tmp.<pid>.<n>" in the same directory, flushes and

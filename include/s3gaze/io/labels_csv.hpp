@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/labels_csv.hpp: gaze labels and focus intervals as CSV.
 //
 // Labels CSV (what `s3gaze annotate` writes and `s3gaze evaluate` reads):

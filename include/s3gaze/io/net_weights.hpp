@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/net_weights.hpp: loading net weights at run time from a PyTorch state_dict saved as JSON.
 //
 //   using M = net::model<float, 65, 1, net::lstm<65, 64>, net::dense<64, 1, net::sigmoid>>;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/pipeline_inputs.hpp: loads a scene file and everything it points to (per-agent WAVs or a
 // mixed WAV + RTTM, Whisper transcripts, the tagged script) into pipeline inputs, runs the
 // pipeline offline or streamed, and turns its frames into an io::animation for the exporters.

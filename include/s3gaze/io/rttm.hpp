@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/rttm.hpp: RTTM diarization files (pyannote, NeMo) and per-speaker activity.
 //
 // Each non-empty, non-comment line has 10 whitespace-separated fields:

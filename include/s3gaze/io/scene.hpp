@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/scene.hpp: loading a scene description (JSON) into gaze::scene, plus the media paths
 // the pipeline needs (per-agent audio / transcript / RTTM speaker, script, mix, fps).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/script.hpp: the tagged script (the animator's text) and its alignment to the audio.
 //
 // Format: one line per utterance, `speaker_name: text`, the name being an agent of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/tracker_csv.hpp: per-frame gaze and head-pose tracks from OpenFace 2.x or a plain CSV.
 //
 // Two formats, told apart by the header line (lines starting with '#' and blank lines are

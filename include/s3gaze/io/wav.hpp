@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/wav.hpp: reading RIFF/WAVE files into float samples in [-1, 1].
 //
 // Supported: PCM integer 8 (unsigned), 16, 24, 32 bit; IEEE float 32 and 64 bit;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // io/whisper.hpp: reading Whisper transcripts (words, sentences and their times).
 //
 // Accepted forms:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/blink.hpp: blink events and the eyelid-closure curve.
 //
 // Spontaneous blinks: start-to-start intervals loc + Gamma(2, θ) with loc = 0.6 s and θ chosen

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/f0_reference.hpp: a speaker's running pitch reference (motion::f0_reference), shared
 // by the speech cues (motion/speech_cues.hpp: the rhythm slot's event layer and the head
 // teacher of the training kit) and the rhythm network's inputs (motion/rhythm_features.hpp).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/gaze_controller.hpp: gaze targets -> head and eye rotation curves, per agent.
 //
 // One controller per agent (S3 paper Sections 3, 5.4, 5.7, plus gestures and blinks):

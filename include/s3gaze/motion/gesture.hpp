@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/gesture.hpp: emblematic gestures from script tags as parametric curves.
 //
 // τ = (t − t0)/D in [0, 1]; every curve is exactly 0 outside [0, 1] and continuous with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/microsaccade.hpp: fixational microsaccades (S3 paper, Section 5.7).
 //
 // In a fixation (the eyes' sub-movements toward the target have all completed) the first

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/motion.hpp: motion/ without the net runtime (sub-movements, microsaccades, blinks,
 // gestures, the gaze controller, the rhythm feature layout, the speech cues). The
 // network-based rhythmic head is motion/rhythmic_head.hpp: include it where the net runtime

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/rhythm_features.hpp: the input vector of the rhythmic head network (S3 paper, 5.5).
 //
 // One vector per audio feature frame (100 frames per second, docs/conventions.md), built from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/rhythmic_head.hpp: speech-driven rhythmic head motion (S3 paper, Section 5.5) and
 // listener nods.
 //

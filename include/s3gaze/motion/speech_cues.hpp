@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/speech_cues.hpp: the speech cues of head motion, shared by the runtime and the training
 // kit. The rhythm slot (pipeline/rhythm_slot.hpp) runs them causally on the live audio; the
 // head teacher (training/s3gaze/training/head_teacher.hpp, not installed) runs them offline to

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/submovement.hpp: movements as sums of minimum-jerk sub-movements (S3 paper, 5.4).
 //
 // A sub-movement from t0 to tf with displacement Δ has the unit-area velocity bell

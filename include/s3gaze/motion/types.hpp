@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // motion/types.hpp: the inputs and outputs of the gaze and motion controller.
 //
 // Input per agent: a time-ordered stream of gaze commands (from the planner), the agent's rig,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/activations.hpp: activation functions (layer tags) and the math policy that evaluates them.
 //
 // Activation tags, used as template arguments of layers (net::dense<64, 1, net::sigmoid>):

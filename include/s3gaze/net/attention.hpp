@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/attention.hpp: multi-head self-attention over a fixed window of frames.
 //
 // attention<Dim, Window, Heads = 1, Lookahead = 0> computes, for every frame t of a sequence of

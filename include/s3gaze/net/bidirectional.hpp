@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/bidirectional.hpp: bidirectional recurrent layer (torch.nn.LSTM/GRU with
 // bidirectional=True, one layer). Output per frame: [h_forward(t) | h_backward(t)], 2*Hidden.
 //

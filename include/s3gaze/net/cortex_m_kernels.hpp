@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/cortex_m_kernels.hpp: net::cortex_m_kernels, a kernel policy for single-issue FPUs
 // without SIMD (Cortex-M4F/M7: FPv4-SP/FPv5), the embedded configuration's default
 // (pipeline/embedded_config.hpp).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/dense.hpp: fully connected layer, y = A(W x + b) (torch.nn.Linear followed by A).
 //
 // Tensors, Op = pad_to(Out):

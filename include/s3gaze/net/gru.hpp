@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/gru.hpp: GRU layer, PyTorch semantics (torch.nn.GRU, one layer, one direction).
 //
 //   r = sigma(W_ir x + b_ir + W_hr h + b_hr)

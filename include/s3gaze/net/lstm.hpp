@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/lstm.hpp: LSTM layer, PyTorch semantics (torch.nn.LSTM, one layer, one direction).
 //
 //   i = sigma(W_ii x + b_ii + W_hi h + b_hi)      f = sigma(W_if x + b_if + W_hf h + b_hf)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/model.hpp: a network assembled at compile time from layer descriptors.
 //
 //   using aversion = net::model<float, 134, 1, net::lstm<134, 64>, net::dense<64, 1, net::sigmoid>>;

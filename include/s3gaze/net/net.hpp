@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/net.hpp: the recurrent net runtime (all layers and the model).
 #pragma once
 #include "activations.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/options.hpp: compile-time options of a net::basic_model, and the layer protocol.
 //
 // Options is a policy struct; derive from default_options and override what you need:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/animation.hpp: one frame of animation for one agent, the unit the pipeline emits.
 //
 // A plain aggregate: no allocation, no exceptions, trivially copyable, so the streaming

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/components.hpp: adapters that plug the real components of the other areas into
 // the pipeline's slots (pipeline/slots.hpp), so default_config uses them.
 //

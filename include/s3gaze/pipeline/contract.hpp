@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/contract.hpp: the configuration contract of pipeline<Config> - what each slot must
 // provide, checked at compile time - and the checked way to compose a configuration.
 // This is the one place the contract is written down; pipeline<Config> checks it with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/embedded_config.hpp: the default pipeline sized for a microcontroller.
 //
 // embedded_config is default_config with the same components and the same two trained

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/inputs.hpp: what the assembled pipeline is told besides audio: timed words, script
 // tags and (for a mixed track) who speaks when. Core types: no allocation, no exceptions.
 //

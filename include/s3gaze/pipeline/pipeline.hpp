@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/pipeline.hpp: the assembled S3 pipeline, pipeline<Config>.
 //
 // A plain object whose stages are named slots of a compile-time config (a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/rhythm_slot.hpp: the trained rhythmic-head network as the pipeline's rhythm slot.
 //
 // net_rhythm<Weights> = motion::rhythmic_head over the network of a generated weight header

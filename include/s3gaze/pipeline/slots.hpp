@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pipeline/slots.hpp: what the pipeline hands each slot and what it expects back, per agent
 // and per control tick (100 Hz, one tick per 10 ms feature hop). Core: no allocation.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // training/gaze_teacher.hpp (training kit, not installed): a statistical gaze teacher — an aversion policy locked to speech events.
 //
 // What it is. A semi-Markov focus/aversion process whose bouts are drawn from the human

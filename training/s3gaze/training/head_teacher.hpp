@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // training/head_teacher.hpp (training kit, not installed): a statistical, prosody-driven
 // head-motion teacher, and the realism statistics of head tracks (docs/calibration.md §5).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gaze/detail/planner.impl.hpp: bodies of gaze::planner (included by gaze/planner.hpp).
 #pragma once
 

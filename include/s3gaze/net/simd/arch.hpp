@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/simd/arch.hpp: the SIMD architecture the net kernels compile for, weight storage types
 // and the loads that widen 16-bit weights to float.
 //

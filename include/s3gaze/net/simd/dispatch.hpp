@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/simd/dispatch.hpp: run-time instruction-set dispatch of the numeric kernels (the net
 // runtime and the audio front end's FFTs).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // net/simd/kernels.hpp: the numeric kernels of the net runtime, as two interchangeable policies.
 //
 //   scalar_kernels  plain C++ loops, one multiply and one add per weight (the project builds with
