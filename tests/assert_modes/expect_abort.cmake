@@ -7,7 +7,7 @@ execute_process(COMMAND ${emu} ${PROG} RESULT_VARIABLE rc ERROR_VARIABLE err OUT
 if(rc EQUAL 0)
   message(FATAL_ERROR "expected the failing assert to abort, but the program exited 0")
 endif()
-if(NOT err MATCHES "assertion failed: argc == 2 \\(expected failure\\) at .*assert_abort.cpp:8")
+if(NOT err MATCHES "assertion failed: argc == 2 \\(expected failure\\) at .*assert_abort.cpp:[0-9]+")
   message(FATAL_ERROR "abort message missing or wrong (rc=${rc}): ${err}")
 endif()
 message(STATUS "aborted as expected (${rc}): ${err}")

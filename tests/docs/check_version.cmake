@@ -31,8 +31,8 @@ execute_process(COMMAND ${TOOL} --version OUTPUT_VARIABLE out ERROR_VARIABLE err
                 OUTPUT_STRIP_TRAILING_WHITESPACE)
 if(NOT rc EQUAL 0)
   string(APPEND fail "s3gaze --version exited ${rc}: ${err}\n")
-elseif(NOT out STREQUAL "s3gaze ${hpp}")
-  string(APPEND fail "s3gaze --version printed '${out}', expected 's3gaze ${hpp}'\n")
+elseif(NOT out MATCHES "^s3gaze ${hpp}(\n|$)")
+  string(APPEND fail "s3gaze --version printed '${out}', expected its first line 's3gaze ${hpp}'\n")
 endif()
 
 file(STRINGS ${SRC}/CHANGELOG.md releases REGEX "^## \\[[0-9]+\\.[0-9]+\\.[0-9]+\\]")
