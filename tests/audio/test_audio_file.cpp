@@ -157,6 +157,7 @@ TEST_CASE("WAV from a pipe: placeholder sizes are read to the end of the file", 
   }
 }
 
+#ifdef S3GAZE_TOOL_PATH  // native builds with the tool (not the aarch64 cross build)
 TEST_CASE("WAV from a pipe through the tool: a note on stderr, exit 0", "[audio][wav][pipe][tool]") {
   tmpdir t("pipe_tool");
   // Two agents, both the 0.8 s pipe files (same length, 12800 samples).
@@ -172,6 +173,8 @@ TEST_CASE("WAV from a pipe through the tool: a note on stderr, exit 0", "[audio]
   CHECK(err.find("pipe_sox.wav") != std::string::npos);
   CHECK(fs::file_size(t / "o.csv") > 1000);
 }
+
+#endif
 
 TEST_CASE("Block reader: WAV blocks equal parse_wav, the 16 kHz reader equals read_wav_16k", "[audio][wav][reader]") {
   const std::string a = audio_test::data("dialogue_speakerA.wav");
@@ -228,6 +231,7 @@ TEST_CASE("Block reader: WAV blocks equal parse_wav, the 16 kHz reader equals re
   CHECK(o.err().problem == "channel 2 requested, file has 2");
 }
 
+#ifdef S3GAZE_TOOL_PATH  // native builds with the tool and libsndfile (not the aarch64 cross build)
 TEST_CASE("One speaker per channel: agent 'channel' picks it from a stereo file", "[audio][channel][tool]") {
   REQUIRE(sh("sox --version > /dev/null 2>&1") == 0);
   tmpdir t("channel");
@@ -362,6 +366,8 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
                   << d.max_head_deg << " p99 " << d.p99_head_deg << " deg, eyes max " << d.max_eye_deg << " deg");
   }
 }
+
+#endif
 
 TEST_CASE("A format this build cannot read names itself and how to convert it", "[audio][codec]") {
   // sniff_audio_format on the magic bytes of each container.
