@@ -150,7 +150,7 @@ endif()
 
 # io::audio_reader without libsndfile, for the test of what a WAV-only build says about FLAC
 # (tests/audio/test_audio_file.cpp).
-if(TARGET test_audio)
+if(TARGET test_audio AND NOT CMAKE_CROSSCOMPILING)  # the probe is run by the test, natively
   add_executable(nosndfile_probe support/nosndfile_probe.cpp)
   target_link_libraries(nosndfile_probe PRIVATE s3gaze::io)
   add_dependencies(test_audio nosndfile_probe)
