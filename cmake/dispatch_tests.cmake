@@ -11,7 +11,10 @@ if(NOT S3GAZE_DEV_DISPATCH)
   return()
 endif()
 find_program(S3GAZE_NM NAMES nm)
-if(S3GAZE_NM AND NOT CMAKE_CROSSCOMPILING)
+# Not in sanitizer builds: at their -O1 the per-ISA objects keep out-of-line copies of
+# xsimd's arch-specific templates (xsimd::fma<float, xsimd::sse2>, ...), which this check would
+# flag; the optimised dispatched build (scripts/test.sh, release stage) runs it.
+if(S3GAZE_NM AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   set(_objs "")
   foreach(_isa sse2 avx2 avx512 avx512bf16)
     list(APPEND _objs "$<TARGET_OBJECTS:s3gaze_dispatch_${_isa}>")
