@@ -52,3 +52,17 @@ foreach(_i RANGE 1 ${_count})
   list(APPEND _deps "readme: C++ block ${_i} runs on scene.json" "readme: C++ block ${_i} runs on scene_mix.json")
 endforeach()
 set_tests_properties("readme: the blocks' outputs are whole animations" PROPERTIES LABELS readme DEPENDS "${_deps}")
+
+# The Quick start block's `bash scripts/setup.sh` as a user types it (with setup.sh's
+# --no-deps --build-dir for this already built tree) writes every file the README lists
+# (tests/readme/check_quick_start.py).
+if(TARGET s3gaze_tool)
+  find_program(S3GAZE_PYTHON3 NAMES python3 HINTS /usr/bin NO_CACHE)
+  if(S3GAZE_PYTHON3)
+    set(_name "readme: Quick start's scripts/setup.sh writes every file the README lists")
+    add_test(NAME "${_name}"
+      COMMAND ${S3GAZE_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/check_quick_start.py ${PROJECT_SOURCE_DIR}
+              ${PROJECT_BINARY_DIR} ${_dir}/quick_start)
+    set_tests_properties("${_name}" PROPERTIES LABELS readme TIMEOUT 600)
+  endif()
+endif()
