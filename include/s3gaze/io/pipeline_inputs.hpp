@@ -112,12 +112,16 @@ inline std::string seconds(double s) {
 
 }  // namespace detail
 
-/// Voice-activity segments of one 16 kHz track, from the pipeline's own audio front end
-/// (Pipeline::features_type, the same VAD the pipeline runs): each run of speech frames k0..k1
-/// gives [0.0075 + 0.01 k0, 0.0175 + 0.01 k1) s (the frames' centres +- half a hop). This is
-/// what a script is laid on for an agent without a timed transcript (io::align_script).
-template <class Pipeline>
-std::vector<gaze::interval> voice_activity_segments(const std::vector<float>& track) {
+/// Voice-activity segments of one 16 kHz track of `n` samples, from the pipeline's own audio
+/// front end (Pipeline::features_type, the same VAD the pipeline runs): each run of speech
+/// frames k0..k1 gives [0.0075 + 0.01 k0, 0.0175 + 0.01 k1) s (the frames' centres +- half a
+/// hop). This is what a script is laid on for an agent without a timed transcript
+/// (io::align_script). The samples come from `read(float* out, std::size_t max)`, which returns
+/// result<std::size_t> (how many it wrote, 0 at the end; samples past the end it gives are
+/// silence up to n): a block at a time, so memory does not grow with the track's length.
+/// Its error, if any, is returned.
+template <class Pipeline, class Read>
+result<std::vector<gaze::interval>> voice_activity_segments_read(std::size_t n, Read&& read) {
   using features_t = typename Pipeline::features_type;
   using frame_t = typename features_t::frame_type;
   auto fx = std::make_unique<features_t>();  // large: ring buffers inside
@@ -135,15 +139,28 @@ std::vector<gaze::interval> voice_activity_segments(const std::vector<float>& tr
     }
   };
   frame_t f;
-  const std::size_t n = track.size();
   const std::size_t frames = n <= 400 ? 1 : 1 + (n - 400 + 159) / 160;
   std::size_t seen = 0;
-  static const float zeros[160] = {};
-  // Push the track, then silence until every frame of the track has been released.
+  // The track in blocks of 160 samples (a frame depends only on the samples, not on how they
+  // are split), then silence until every frame of the track has been released.
+  float blk[160];
+  std::vector<float> buf(8000);
+  std::size_t have = 0, at = 0;  // samples in buf, next unread one
+  bool ended = false;
   const std::size_t tail = static_cast<std::size_t>(features_t::k_lookahead_samples) + 800;
   for (std::size_t off = 0; off < n + tail && seen < frames; off += 160) {
     const std::size_t m = off < n ? std::min<std::size_t>(160, n - off) : 160;
-    fx->push(off < n ? track.data() + off : zeros, m);
+    for (std::size_t i = 0; i < m; ++i) {
+      if (at == have && !ended && off < n) {
+        auto r = read(buf.data(), buf.size());
+        if (!r) return r.err();
+        have = *r;
+        at = 0;
+        ended = have == 0;
+      }
+      blk[i] = (off < n && at < have) ? buf[at++] : 0.f;
+    }
+    fx->push(blk, m);
     while (fx->pull(f))
       if (seen < frames) {
         take(f);
@@ -153,6 +170,19 @@ std::vector<gaze::interval> voice_activity_segments(const std::vector<float>& tr
   if (run_start >= 0)
     out.push_back({0.0075 + 0.01 * static_cast<double>(run_start), 0.0175 + 0.01 * static_cast<double>(last)});
   return out;
+}
+
+/// voice_activity_segments_read over a track in memory.
+template <class Pipeline>
+std::vector<gaze::interval> voice_activity_segments(const std::vector<float>& track) {
+  std::size_t at = 0;
+  auto r = voice_activity_segments_read<Pipeline>(track.size(), [&](float* out, std::size_t max) -> result<std::size_t> {
+    const std::size_t m = std::min(max, track.size() - at);
+    std::copy(track.begin() + static_cast<std::ptrdiff_t>(at), track.begin() + static_cast<std::ptrdiff_t>(at + m), out);
+    at += m;
+    return m;
+  });
+  return r ? std::move(*r) : std::vector<gaze::interval>{};
 }
 
 /// Loads a scene file and its media (see the file comment for the rules).
@@ -286,13 +316,16 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
       } else if (a < ps->words.size() && !ps->words[a].empty()) {
         if (a < job.tracks.size()) {
           speech[a].vad = voice_activity_segments<Pipeline>(job.tracks[a]);
-        } else {  // streaming from disk (stream_audio): read this agent's track for its VAD
+        } else {  // streaming from disk (stream_audio): a first pass over the file in blocks
           wav_options wo;
           wo.channel = job.sources[a].channel;
-          auto w = read_audio_16k(job.sources[a].path, wo);
-          if (!w) return w.err();
-          w->samples.resize(job.samples, 0.f);  // as the in-memory path pads it
-          speech[a].vad = voice_activity_segments<Pipeline>(w->samples);
+          audio_reader_16k r;
+          if (auto o = r.open(job.sources[a].path, wo); !o) return o.err();
+          // padded with silence to job.samples, as the in-memory path pads the track
+          auto v = voice_activity_segments_read<Pipeline>(
+              job.samples, [&](float* out, std::size_t max) { return r.read(out, max); });
+          if (!v) return v.err();
+          speech[a].vad = std::move(*v);
         }
       }
       continue;
