@@ -18,6 +18,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "audio_test_util.hpp"
 #include <s3gaze/io/animate_stream.hpp>
 #include <s3gaze/io/audio_file.hpp>
@@ -269,6 +271,12 @@ namespace {
 struct run_diff {
   std::size_t frames = 0, state_diff = 0, speech_diff = 0;
   double max_head_deg = 0, max_eye_deg = 0, p99_head_deg = 0;
+  // over the frames where both runs look at the same target in focus
+  std::size_t focus_frames = 0;
+  double focus_head_p50_deg = 0, focus_eye_p50_deg = 0;
+  double averted_share_diff = 0;  // largest |share of averted frames - the WAV's| of an agent
+  std::size_t speech_run_count_diff = 0;
+  std::size_t max_speech_edge_shift = 0;  // frames, speech-run edges matched in order
 };
 
 io::animation run_scene(const std::string& scene) {
@@ -282,18 +290,30 @@ io::animation run_scene(const std::string& scene) {
   return *a;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 run_diff compare(const io::animation& ref, const io::animation& got) {
   run_diff d;
   const double deg = 57.29577951308232;
-  std::vector<double> head;
+  std::vector<double> head, fh, fe;
   for (std::size_t i = 0; i < ref.agents.size(); ++i) {
     const std::size_t n = std::min(ref.agents[i].frames.size(), got.agents[i].frames.size());
+    std::size_t av_ref = 0, av_got = 0;
+    std::vector<std::size_t> edges_ref, edges_got;
     for (std::size_t k = 0; k < n; ++k) {
       const auto& x = ref.agents[i].frames[k];
       const auto& y = got.agents[i].frames[k];
       ++d.frames;
       d.state_diff += x.state != y.state;
       d.speech_diff += x.speech != y.speech;
+      av_ref += x.state != 0;
+      av_got += y.state != 0;
+      if (k > 0 && x.speech != ref.agents[i].frames[k - 1].speech) edges_ref.push_back(k);
+      if (k > 0 && y.speech != got.agents[i].frames[k - 1].speech) edges_got.push_back(k);
       double h = 0, e = 0;
       for (int j = 0; j < 3; ++j) h = std::max(h, std::abs(double(x.head[j]) - y.head[j]) * deg);
       for (int j = 0; j < 2; ++j) e = std::max({e, std::abs(double(x.eye_left[j]) - y.eye_left[j]) * deg,
@@ -301,11 +321,56 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
       head.push_back(h);
       d.max_head_deg = std::max(d.max_head_deg, h);
       d.max_eye_deg = std::max(d.max_eye_deg, e);
+      if (x.state == 0 && y.state == 0 && x.target == y.target) {
+        fh.push_back(h);
+        fe.push_back(e);
+      }
     }
+    if (n > 0)
+      d.averted_share_diff = std::max(d.averted_share_diff, std::abs(double(av_ref) - double(av_got)) / double(n));
+    d.speech_run_count_diff = std::max(d.speech_run_count_diff, edges_ref.size() > edges_got.size()
+                                                                    ? edges_ref.size() - edges_got.size()
+                                                                    : edges_got.size() - edges_ref.size());
+    for (std::size_t j = 0; j < std::min(edges_ref.size(), edges_got.size()); ++j)
+      d.max_speech_edge_shift = std::max(d.max_speech_edge_shift, edges_ref[j] > edges_got[j] ? edges_ref[j] - edges_got[j]
+                                                                                             : edges_got[j] - edges_ref[j]);
   }
   std::sort(head.begin(), head.end());
   if (!head.empty()) d.p99_head_deg = head[head.size() * 99 / 100];
+  d.focus_frames = fh.size();
+  d.focus_head_p50_deg = median(fh);
+  d.focus_eye_p50_deg = median(fe);
   return d;
+}
+
+// Decoded samples against the WAV's: the lag (-max_lag..max_lag) of the largest normalised
+// cross-correlation over the first 6 s (both speakers talk in them), and the
+// signal-to-error ratio over the whole track at lag 0, dB.
+void alignment(const std::vector<float>& ref, const std::vector<float>& got, int max_lag, int& best_lag, double& snr_db) {
+  const std::size_t n = std::min(ref.size(), got.size());
+  const std::size_t m = std::min<std::size_t>(n, 96000);
+  double best = -2.0;
+  best_lag = 0;
+  for (int lag = -max_lag; lag <= max_lag; ++lag) {
+    double xy = 0, xx = 0, yy = 0;
+    for (std::size_t i = static_cast<std::size_t>(max_lag); i + static_cast<std::size_t>(max_lag) < m; ++i) {
+      const double x = ref[i], y = got[static_cast<std::size_t>(static_cast<long>(i) + lag)];
+      xy += x * y;
+      xx += x * x;
+      yy += y * y;
+    }
+    const double c = xy / std::sqrt(xx * yy + 1e-300);
+    if (c > best) {
+      best = c;
+      best_lag = lag;
+    }
+  }
+  double s = 0, e = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += double(ref[i]) * ref[i];
+    e += (double(got[i]) - ref[i]) * (double(got[i]) - ref[i]);
+  }
+  snr_db = e > 0 ? 10.0 * std::log10(s / e) : 1e9;
 }
 
 }  // namespace
@@ -339,14 +404,30 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       io::audio_reader r;
       REQUIRE(r.open(out).ok());
       CHECK(r.format() == c.format);
+      // Decoded at 16 kHz, the samples line up with the WAV's (no codec delay left: the
+      // cross-correlation peaks at lag 0) and differ by the codec's coding error only.
+      const auto w = io::read_wav_16k(src);
+      const auto d = io::read_audio_16k(out);
+      REQUIRE(w.ok());
+      REQUIRE(d.ok());
+      int lag = 0;
+      double snr = 0;
+      alignment(w->samples, d->samples, 400, lag, snr);
+      INFO(who << ": lag " << lag << " samples, SNR " << snr << " dB");
+      CHECK(lag == 0);
+      if (c.lossless) CHECK(d->samples == w->samples);
+      else CHECK(snr > 18.0);  // measured 22-25 dB at these rates
     }
     const std::string scene = t / (std::string(c.ext) + ".json");
     spit(scene, scene_json("\"audio\": \"A." + std::string(c.ext) + "\"", "\"audio\": \"B." + std::string(c.ext) + "\""));
     const io::animation got = run_scene(scene);
     const run_diff d = compare(ref, got);
     INFO("frames " << d.frames << " (WAV " << ref.frame_count * 2 << "), state differs " << d.state_diff
-                   << ", head max " << d.max_head_deg << " p99 " << d.p99_head_deg << " deg, eyes max "
-                   << d.max_eye_deg << " deg");
+                   << ", averted share differs by up to " << d.averted_share_diff << ", speech-run edges moved up to "
+                   << d.max_speech_edge_shift << " frames, head max " << d.max_head_deg << " p99 " << d.p99_head_deg
+                   << " deg, eyes max " << d.max_eye_deg << " deg; in " << d.focus_frames
+                   << " frames of the same focus target head median " << d.focus_head_p50_deg << " eyes median "
+                   << d.focus_eye_p50_deg << " deg");
     // Lengths: within 2 frames of the WAV's (codec padding; the shorter track is padded).
     CHECK(got.frame_count + 2 >= ref.frame_count);
     CHECK(got.frame_count <= ref.frame_count + 2);
@@ -355,15 +436,30 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       CHECK(d.max_head_deg == 0.0);
       CHECK(d.max_eye_deg == 0.0);
     } else {
-      // Lossy codecs at these rates change the spectral features enough that the aversion
-      // network's p_avert moves (mean |dp| 0.07-0.13 measured) and the stochastic state
-      // machine takes other decisions, after which the trajectories part: frame-by-frame
-      // states and angles are NOT the WAV's (measured agreement of states 65-80 %). What holds
-      // is the decoding and the voice activity: same length, speech flags within 1 %.
+      // Lossy: the same voice activity (the same speech runs, each edge within 2 frames),
+      // but NOT frame-for-frame the same states. The coding error (22-25 dB SNR; Opus also
+      // fills the shipped speech's digital silence with a 1-2 LSB noise floor, which moves
+      // the log filterbank there from ln(2^-52) to about 0) moves the aversion network's
+      // p_avert by 0.03-0.14 on average, and the calibrated state machine chains its bouts
+      // at their minimum durations, so an onset a few frames off moves the bouts after it:
+      // measured state agreement 65-96 % of frames, the share of averted frames within
+      // 0.12 of the WAV's. Angles agree where both runs look at the same focus target
+      // (45-64 % of frames; median difference under 0.6 deg); elsewhere they part with
+      // the states.
+      CHECK(d.speech_run_count_diff == 0);
+      CHECK(d.max_speech_edge_shift <= 2);
       CHECK(d.speech_diff * 100 <= d.frames);
+      CHECK(d.state_diff * 100 <= d.frames * 40);  // at least 60 % of frames in the WAV's state
+      CHECK(d.averted_share_diff <= 0.16);
+      CHECK(d.focus_frames * 10 >= d.frames * 4);
+      CHECK(d.focus_head_p50_deg <= 1.0);
+      CHECK(d.focus_eye_p50_deg <= 1.0);
     }
-    WARN(c.format << ": state differs in " << d.state_diff << ", speech in " << d.speech_diff << " of " << d.frames << " frames, head max "
-                  << d.max_head_deg << " p99 " << d.p99_head_deg << " deg, eyes max " << d.max_eye_deg << " deg");
+    WARN(c.format << ": state differs in " << d.state_diff << " of " << d.frames << " frames (averted share by up to "
+                  << d.averted_share_diff << "), speech in " << d.speech_diff << " (edges moved up to "
+                  << d.max_speech_edge_shift << " frames), head max " << d.max_head_deg << " p99 " << d.p99_head_deg
+                  << " deg, eyes max " << d.max_eye_deg << " deg; same focus target in " << d.focus_frames
+                  << " frames: head median " << d.focus_head_p50_deg << ", eyes median " << d.focus_eye_p50_deg << " deg");
   }
 }
 
@@ -461,4 +557,71 @@ TEST_CASE("Streaming from disk gives the bytes of the in-memory run in every for
   REQUIRE_FALSE(gone.ok());
   CHECK(gone.err().file == t / "b44.wav");
   CHECK_FALSE(fs::exists(t / "gone.csv"));
+}
+
+TEST_CASE("Streaming from disk: an agent without a transcript gets its voice activity in blocks", "[audio][stream][vad]") {
+  // The demo scene without transcripts (its script laid on each agent's own voice activity),
+  // bob's track at 44.1 kHz and 0.5 s shorter: the streamed load reads each track in blocks
+  // for its VAD (padded with silence like the in-memory track) and gives the same tags and
+  // the same output bytes as the in-memory load.
+  REQUIRE(sh("sox --version > /dev/null 2>&1") == 0);
+  tmpdir t("stream_vad");
+  const std::string demo = std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo/";
+  REQUIRE(sh("sox -D '" + demo + "bob.wav' -b 16 '" + (t / "b44.wav") + "' rate 44100 trim 0 29.7 2>/dev/null") == 0);
+  auto j = nlohmann::json::parse(slurp(demo + "scene.json"));
+  j["script"] = demo + "script.txt";
+  for (auto& ag : j["agents"]) {
+    ag.erase("transcript");
+    ag["audio"] = ag["name"] == "bob" ? "b44.wav" : demo + ag["audio"].get<std::string>();
+  }
+  spit(t / "scene.json", j.dump());
+  io::pipeline_load_options mem_lo;
+  mem_lo.pad_tracks = true;
+  auto mem = io::load_pipeline_job<pipe_t>(t / "scene.json", mem_lo);
+  INFO((mem ? std::string() : mem.err().message()));
+  REQUIRE(mem.ok());
+  REQUIRE(mem->words[0].empty());
+  REQUIRE(mem->tags.size() >= 4);
+  io::pipeline_load_options disk_lo = mem_lo;
+  disk_lo.stream_audio = true;
+  auto disk = io::load_pipeline_job<pipe_t>(t / "scene.json", disk_lo);
+  INFO((disk ? std::string() : disk.err().message()));
+  REQUIRE(disk.ok());
+  CHECK(disk->tracks.empty());
+  REQUIRE(disk->tags.size() == mem->tags.size());
+  for (std::size_t i = 0; i < mem->tags.size(); ++i) {
+    CAPTURE(i);
+    CHECK(disk->tags[i].agent == mem->tags[i].agent);
+    CHECK(disk->tags[i].start_s == mem->tags[i].start_s);
+    CHECK(disk->tags[i].end_s == mem->tags[i].end_s);
+  }
+  // The block reader's VAD in odd blocks equals the whole track's (bob's, padded).
+  const auto whole = io::voice_activity_segments<pipe_t>(mem->tracks[1]);
+  REQUIRE(whole.size() >= 3);
+  for (std::size_t block : {std::size_t(1), std::size_t(777), std::size_t(1 << 20)}) {
+    CAPTURE(block);
+    std::size_t at = 0;
+    const std::vector<float>& tr = mem->tracks[1];
+    auto v = io::voice_activity_segments_read<pipe_t>(tr.size() + 1234, [&](float* out, std::size_t max) -> io::result<std::size_t> {
+      const std::size_t m = std::min({max, block, tr.size() - at});
+      std::copy(tr.begin() + static_cast<std::ptrdiff_t>(at), tr.begin() + static_cast<std::ptrdiff_t>(at + m), out);
+      at += m;
+      return m;
+    });
+    REQUIRE(v.ok());
+    std::vector<float> padded = tr;
+    padded.resize(tr.size() + 1234, 0.f);
+    const auto ref = io::voice_activity_segments<pipe_t>(padded);
+    REQUIRE(v->size() == ref.size());
+    bool same = true;
+    for (std::size_t i = 0; i < ref.size(); ++i) same = same && (*v)[i].start_s == ref[i].start_s && (*v)[i].end_s == ref[i].end_s;
+    CHECK(same);
+  }
+  // The output: the bytes of the in-memory run.
+  auto anim = io::animate(*mem, {}, t / "ref.csv");
+  REQUIRE(anim.ok());
+  auto got = io::animate_to_file(*disk, {}, t / "disk.csv");
+  INFO((got ? std::string() : got.err().message()));
+  REQUIRE(got.ok());
+  CHECK(slurp(t / "disk.csv") == *io::encode_csv(*anim));
 }
