@@ -3,12 +3,14 @@
 """Writes a long two-agent dialogue into a directory, for the tool's memory and speed figures
 (bench/tool_memory.sh, bench/README.md "The tool"):
 
-  make_long_dialogue.py DIR [--seconds 7200] [--audio silent|demo] [--demo-scene]
+  make_long_dialogue.py DIR [--seconds 7200] [--audio silent|demo] [--no-transcripts] [--demo-scene]
 
 DIR/scene.json: alice and bob, one 16 kHz 16-bit mono WAV each (silent, or the shipped demo's
 voices repeated to the length), word-level Whisper JSON transcripts (alice and bob take turns
 of about 4 s, a word every 0.4 s) and a tagged script (every line of the transcripts, one
 tag in four lines). The files are generated, not shipped: 2 hours of WAV are 230 MB a track.
+With --no-transcripts (needs --audio demo: silence has no voice activity) the scene names no
+transcripts, so the script is laid on each agent's voice activity (the VAD over its track).
 With --demo-scene, DIR/scene.json is instead the shipped demo scene with its voices repeated to
 the length and its own transcripts and script (what bench/bench_tool.cpp runs).
 """
@@ -24,7 +26,10 @@ ap.add_argument("dir")
 ap.add_argument("--seconds", type=float, default=7200.0)
 ap.add_argument("--audio", choices=["silent", "demo"], default="silent")
 ap.add_argument("--demo-scene", action="store_true")
+ap.add_argument("--no-transcripts", action="store_true")
 args = ap.parse_args()
+if args.no_transcripts and args.audio != "demo":
+    ap.error("--no-transcripts needs --audio demo (silent tracks have no voice activity to lay the script on)")
 os.makedirs(args.dir, exist_ok=True)
 here = os.path.dirname(os.path.abspath(__file__))
 demo = os.path.join(here, "..", "examples", "data", "demo")
@@ -95,8 +100,9 @@ while t + 4.0 < args.seconds:
 
 for who in ("alice", "bob"):
     segs = transcripts[who]
-    with open(os.path.join(args.dir, who + ".json"), "w") as f:
-        json.dump({"text": "".join(s["text"] for s in segs), "segments": segs}, f)
+    if not args.no_transcripts:
+        with open(os.path.join(args.dir, who + ".json"), "w") as f:
+            json.dump({"text": "".join(s["text"] for s in segs), "segments": segs}, f)
     write_wav(os.path.join(args.dir, who + ".wav"), None if args.audio == "silent" else os.path.join(demo, who + ".wav"))
 with open(os.path.join(args.dir, "script.txt"), "w") as f:
     f.write("\n".join(script) + "\n")
@@ -109,6 +115,10 @@ scene = {
     ],
     "hotspots": [{"name": "poster", "keys": [{"t": 0.0, "position": [0.0, 1.9, 2.2], "salience": 0.6}]}],
 }
+if args.no_transcripts:
+    for a in scene["agents"]:
+        del a["transcript"]
 with open(os.path.join(args.dir, "scene.json"), "w") as f:
     json.dump(scene, f, indent=1)
-print("%s: %.0f s, %d turns" % (args.dir, args.seconds, turn), file=sys.stderr)
+print("%s: %.0f s, %d turns%s" % (args.dir, args.seconds, turn, ", no transcripts" if args.no_transcripts else ""),
+      file=sys.stderr)

@@ -5,16 +5,20 @@
 # CSV and BVH at 30 and 100 fps, measured with /usr/bin/time -v. Inputs go to a temp dir
 # (2 hours of two 16 kHz tracks are 460 MB) and are removed afterwards.
 #
-#   bench/tool_memory.sh TOOL [SECONDS=7200] [FORMATS="json csv bvh"] [FPS="30 100"]
+#   bench/tool_memory.sh TOOL [SECONDS=7200] [FORMATS="json csv bvh"] [FPS="30 100"] [INPUT_OPTIONS]
+#
+# INPUT_OPTIONS go to make_long_dialogue.py, e.g. "--audio demo --no-transcripts": the demo's
+# voices and no transcripts, the script laid on each agent's voice activity.
 set -euo pipefail
 tool=$(readlink -f "$1")
 secs=${2:-7200}
 formats=${3:-json csv bvh}
 rates=${4:-30 100}
+input_opts=${5:-}
 here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-/usr/bin/python3 "$here/make_long_dialogue.py" "$work/in" --seconds "$secs"
+/usr/bin/python3 "$here/make_long_dialogue.py" "$work/in" --seconds "$secs" $input_opts
 printf "%-6s %5s %12s %10s\n" format fps peak_rss_MB wall_s
 for f in $formats; do
   for r in $rates; do
