@@ -344,17 +344,28 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
 }
 
 // Decoded samples against the WAV's: the lag (-max_lag..max_lag) of the largest normalised
-// cross-correlation over the first 6 s (both speakers talk in them), and the
-// signal-to-error ratio over the whole track at lag 0, dB.
+// cross-correlation over the loudest 2 s of the WAV, and the signal-to-error ratio over the
+// whole track at lag 0, dB.
 void alignment(const std::vector<float>& ref, const std::vector<float>& got, int max_lag, int& best_lag, double& snr_db) {
   const std::size_t n = std::min(ref.size(), got.size());
-  const std::size_t m = std::min<std::size_t>(n, 96000);
+  const std::size_t win = 32000, lag = static_cast<std::size_t>(max_lag);
+  REQUIRE(n > win + 2 * lag);
+  std::size_t from = lag;
+  double loudest = -1;
+  for (std::size_t s0 = lag; s0 + win + lag <= n; s0 += 8000) {
+    double en = 0;
+    for (std::size_t i = s0; i < s0 + win; ++i) en += double(ref[i]) * ref[i];
+    if (en > loudest) {
+      loudest = en;
+      from = s0;
+    }
+  }
   double best = -2.0;
   best_lag = 0;
-  for (int lag = -max_lag; lag <= max_lag; ++lag) {
+  for (int l = -max_lag; l <= max_lag; ++l) {
     double xy = 0, xx = 0, yy = 0;
-    for (std::size_t i = static_cast<std::size_t>(max_lag); i + static_cast<std::size_t>(max_lag) < m; ++i) {
-      const double x = ref[i], y = got[static_cast<std::size_t>(static_cast<long>(i) + lag)];
+    for (std::size_t i = from; i < from + win; ++i) {
+      const double x = ref[i], y = got[static_cast<std::size_t>(static_cast<long>(i) + l)];
       xy += x * y;
       xx += x * x;
       yy += y * y;
@@ -362,7 +373,7 @@ void alignment(const std::vector<float>& ref, const std::vector<float>& got, int
     const double c = xy / std::sqrt(xx * yy + 1e-300);
     if (c > best) {
       best = c;
-      best_lag = lag;
+      best_lag = l;
     }
   }
   double s = 0, e = 0;
@@ -404,15 +415,16 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       io::audio_reader r;
       REQUIRE(r.open(out).ok());
       CHECK(r.format() == c.format);
-      // Decoded at 16 kHz, the samples line up with the WAV's (no codec delay left: the
-      // cross-correlation peaks at lag 0) and differ by the codec's coding error only.
+      // Decoded at 16 kHz, the samples line up with the WAV's (no codec delay or padding
+      // left at the start: the cross-correlation peaks at lag 0) and differ by the codec's
+      // coding error only.
       const auto w = io::read_wav_16k(src);
       const auto d = io::read_audio_16k(out);
       REQUIRE(w.ok());
       REQUIRE(d.ok());
       int lag = 0;
       double snr = 0;
-      alignment(w->samples, d->samples, 400, lag, snr);
+      alignment(w->samples, d->samples, 1200, lag, snr);  // codec delays: MP3 1105, Opus 104 samples at 16 kHz
       INFO(who << ": lag " << lag << " samples, SNR " << snr << " dB");
       CHECK(lag == 0);
       if (c.lossless) CHECK(d->samples == w->samples);
