@@ -428,7 +428,7 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       INFO(who << ": lag " << lag << " samples, SNR " << snr << " dB");
       CHECK(lag == 0);
       if (c.lossless) CHECK(d->samples == w->samples);
-      else CHECK(snr > 18.0);  // measured 22-25 dB at these rates
+      else CHECK(snr > 18.0);  // measured 20.4-24.7 dB at these rates
     }
     const std::string scene = t / (std::string(c.ext) + ".json");
     spit(scene, scene_json("\"audio\": \"A." + std::string(c.ext) + "\"", "\"audio\": \"B." + std::string(c.ext) + "\""));
@@ -449,7 +449,7 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       CHECK(d.max_eye_deg == 0.0);
     } else {
       // Lossy: the same voice activity (the same speech runs, each edge within 2 frames),
-      // but NOT frame-for-frame the same states. The coding error (22-25 dB SNR; Opus also
+      // but NOT frame-for-frame the same states. The coding error (20-25 dB SNR; Opus also
       // fills the shipped speech's digital silence with a 1-2 LSB noise floor, which moves
       // the log filterbank there from ln(2^-52) to about 0) moves the aversion network's
       // p_avert by 0.03-0.14 on average, and the calibrated state machine chains its bouts
