@@ -6,8 +6,8 @@
 #   2. parity.mjs: wasm frames vs native on the demo (Node); crosstalk.mjs: the character's voice
 #      at -20 dB in the microphone (with the package's gateLeak)
 #   3. pack_test.sh: npm pack, offline install in an empty folder, README example, adapters
-#   4. live_test.mjs: viewer/live.html in headless Chromium, fake microphone (S3GAZE_LIVE_SECONDS,
-#      default 20 s of audio)
+#   4. live_test.mjs: viewer/live.html in headless Chromium, fake microphone (the user with the
+#      character at -20 dB), S3GAZE_LIVE_SECONDS (default 60 s of audio)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -28,5 +28,5 @@ stamp "parity (Node)"
 stamp "npm pack + adapters"
 bash "$here/pack_test.sh"
 stamp "live microphone (headless Chromium)"
-"$node" "$here/live_test.mjs" "$build/lib/capi_reference" "$root/examples/data/demo/bob.wav" "${S3GAZE_LIVE_SECONDS:-20}"
+"$node" "$here/live_test.mjs" "$build/lib/capi_reference" "$root/examples/data/demo" "${S3GAZE_LIVE_SECONDS:-60}"
 stamp "browser tests passed"
