@@ -8,11 +8,14 @@
 // animates it with the native C++ pipeline (capi_reference: pipeline::pipeline<> offline, seed 1,
 // 30 fps), and asserts:
 //   - no block dropped (stream positions contiguous, every push accepted);
-//   - no block late: block b is late if its frames are not ready when the audio thread completes
-//     block b + 1, i.e. the worker's acknowledgement of b reaches the audio thread more than one
-//     block (rate / 100 context frames, 10 ms) after b's last sample (on the audio clock: the
-//     worklet reads currentFrame when the acknowledgement arrives); judged on the worst block of
-//     the run after the first second (start-up: worker, wasm tier-up);
+//   - no block late: block b is late if its frames are not ready when the next block's audio
+//     reaches anything outside the audio thread: the worker acknowledges every block to the
+//     worklet, which reads its own clock (currentFrame) when the acknowledgement arrives; the
+//     worklet sees messages between render callbacks only, and the next block leaves the audio
+//     thread at the end of the callback that completes it, so b is late if the acknowledgement
+//     comes more than one block plus one callback (rate / 100 + baseLatency * rate frames;
+//     10 + 10 ms in headless Chromium) after b's last sample; judged on the worst block of the
+//     run after the first second (start-up: worker, wasm tier-up);
 //   - per-block processing time in the worker (performance.now() around both pushAudio calls
 //     and frames()): p99 <= 1 ms over every block of the run;
 //     these two real-time checks are NOT JUDGED (printed as such, with the figures) when the
@@ -135,7 +138,7 @@ try {
   page.on("pageerror", (e) => console.error("page error: " + e.message));
   await page.goto(`http://127.0.0.1:${port}/viewer/live.html?auto=1&seconds=${seconds}`);
   await page.waitForFunction((s) => window.s3gazeLive && (window.s3gazeLive.state === "error" || window.s3gazeLive.state === "done" ||
-    (window.s3gazeLive.state === "running" && document.getElementById("stats").textContent.includes(`blocks ${s * 100 - 200}`))),
+    (window.s3gazeLive.state === "running" && window.s3gazeLive.blocksSoFar >= s * 100 - 200)),
     seconds, { timeout: (seconds + 60) * 1000, polling: 100 });
   await page.screenshot({ path: shot });
   await page.waitForFunction(() => window.s3gazeLive.state === "done" || window.s3gazeLive.state === "error", null, { timeout: 60000, polling: 200 });
@@ -163,6 +166,7 @@ if (process.env.S3GAZE_LIVE_DUMP) { // the run's raw data, for inspection
   const D = process.env.S3GAZE_LIVE_DUMP;
   for (const k of ["raw", "mic", "tts", "times", "arrive", "done", "end", "ackLag"]) if (live[k]) writeFileSync(`${D}.${k}.bin`, Buffer.from(live[k].buffer));
 }
+console.log(`info: AudioContext baseLatency ${live.baseLatency} s, outputLatency ${live.outputLatency} s`);
 console.log(`info: browser run ${((Date.now() - t0) / 1000).toFixed(1)} s wall`);
 check(live.state === "done", `page ran to the end (${live.state}${live.error ? ": " + live.error : ""})`);
 if (live.state !== "done") process.exit(1);
@@ -193,11 +197,11 @@ const realtime = (ok, msg) => {
     if (b < 100) continue;
     known++;
     if (lag > worst) { worst = lag; worstB = b; }
-    if (lag > n) lateCount++;
+    if (lag > live.lateFrames) lateCount++;
   }
   const ms = (x) => (x / rate * 1000).toFixed(2);
   check(known >= B - 110, `acknowledgement lag known for ${known} blocks after the first second`);
-  realtime(worst <= n, `no block late (frames ready before the next block completes, ${n} frames = 10 ms): worst block ${worstB} acknowledged ${worst} frames = ${ms(worst)} ms after its last sample; ${lateCount} late; first second's worst ${ms(worstAll)} ms`);
+  realtime(worst <= live.lateFrames, `no block late (acknowledged within one block + one render callback = ${live.lateFrames} frames = ${ms(live.lateFrames)} ms of its last sample): worst block ${worstB} acknowledged ${worst} frames = ${ms(worst)} ms after its last sample; ${lateCount} late; first second's worst ${ms(worstAll)} ms`);
   // The worker's own view: arrival -> frames ready, and arrival jitter against the audio clock.
   let qmax = 0; for (let b = 0; b < B; ++b) qmax = Math.max(qmax, live.done[b] - live.arrive[b]);
   let off = Infinity; for (let b = 0; b < B; ++b) off = Math.min(off, live.arrive[b] - live.end[b] / rate * 1000);

@@ -21,7 +21,7 @@ self.onmessage = async (e) => {
   run(c.port, c);
 };
 
-function run(port, { rate, seconds, gate }) {
+function run(port, { rate, seconds, gate, lateFrames }) {
   const n = Math.round(rate / 100);
   const total = seconds > 0 ? Math.ceil(seconds * 100) : 0; // blocks to process (test runs)
   const cap = Math.max(total, 1);
@@ -80,7 +80,7 @@ function run(port, { rate, seconds, gate }) {
     // The worklet's acknowledgement lags of earlier blocks, in context frames.
     for (let j = 0; j + 1 < d.acks.length; j += 2) {
       const a = Math.round((d.acks[j] - firstEnd) / n);
-      if (a >= 0 && a < cap) { ackLag[a] = d.acks[j + 1]; if (a >= 100) { worstLag = Math.max(worstLag, d.acks[j + 1]); if (d.acks[j + 1] > n) late++; } }
+      if (a >= 0 && a < cap) { ackLag[a] = d.acks[j + 1]; if (a >= 100) { worstLag = Math.max(worstLag, d.acks[j + 1]); if (d.acks[j + 1] > lateFrames) late++; } }
     }
     const b = blocks;
     if (rec && b < cap) rec.raw.set(d.mic, b * n);

@@ -29,7 +29,7 @@ async function start() {
   document.getElementById("start").disabled = true;
   try {
     const ctx = new AudioContext({ latencyHint: "interactive" });
-    const rate = ctx.sampleRate, n = Math.round(rate / 100);
+    const rate = ctx.sampleRate;
     await ctx.audioWorklet.addModule(new URL("./live-worklet.js", import.meta.url));
     const worker = new Worker(new URL("./live-worker.js", import.meta.url), { type: "module" });
     const chan = new MessageChannel();
@@ -44,10 +44,15 @@ async function start() {
         else if (d.type === "blocks") {
           for (let j = 0; j < d.times.length; ++j) recent[(d.blocks - d.times.length + j) % recent.length] = d.times[j];
           ({ blocks, dropped, late, worstLag, latest } = d);
+          live.blocksSoFar = blocks;
         } else if (d.type === "done") finish(d);
       };
     });
-    worker.postMessage({ type: "init", scene, rate, seconds, gate, port: chan.port2 }, [chan.port2]);
+    // Late: a block's frames not acknowledged to the audio thread within one block plus one
+    // render callback (baseLatency) of its last sample, i.e. by the callback after the one that
+    // completes the next block (the worklet sees messages between callbacks only).
+    const lateFrames = Math.round(rate / 100) + Math.round((ctx.baseLatency || 128 / rate) * rate);
+    worker.postMessage({ type: "init", scene, rate, seconds, gate, lateFrames, port: chan.port2 }, [chan.port2]);
     await ready;
     const tap = new AudioWorkletNode(ctx, "s3gaze-tap", { numberOfInputs: 2, numberOfOutputs: 1, outputChannelCount: [1] });
     tap.port.postMessage({ port: chan.port1 }, [chan.port1]);
@@ -58,7 +63,8 @@ async function start() {
     ctx.createMediaStreamSource(mic).connect(tap, 0, 0);
     tts.loop = true;
     await tts.play();
-    Object.assign(live, { state: "running", rate, latencySeconds: info.latencySeconds, crossOriginIsolated: info.crossOriginIsolated });
+    Object.assign(live, { state: "running", rate, latencySeconds: info.latencySeconds, crossOriginIsolated: info.crossOriginIsolated,
+      baseLatency: ctx.baseLatency, outputLatency: ctx.outputLatency, lateFrames });
 
     function finish(d) {
       mic.getTracks().forEach((t) => t.stop());
@@ -86,7 +92,7 @@ async function start() {
       statsEl.textContent = `audio ${arrived.toFixed(1)} s at ${rate} Hz   frames to ${Math.max(0, shown).toFixed(2)} s\n` +
         `latency (audio -> frame) ${latest && latest.index >= 0 ? ((arrived - shown) * 1000).toFixed(0) : "-"} ms (pipeline ${Math.round(info.latencySeconds * 1000)} ms + one frame + block)\n` +
         `per-10ms-block processing in the worker (2 agents, last 5 s): p50 ${p(0.5).toFixed(0)} us  p99 ${p(0.99).toFixed(0)} us  max ${p(1).toFixed(0)} us  (timer ${info.crossOriginIsolated ? "5" : "100"} us)\n` +
-        `blocks ${blocks}  dropped ${dropped}  late ${late} (frames not ready when the next block is complete; worst ${(worstLag / rate * 1000).toFixed(1)} ms after its own)\n` +
+        `blocks ${blocks}  dropped ${dropped}  late ${late} (frames not ready by the audio callback after the next block's; worst ${(worstLag / rate * 1000).toFixed(1)} ms after its own audio)\n` +
         (latest && latest.index >= 0 ? `avatar: ${latest.state ? "averted" : "looking at the user"}  user speaking ${latest.userSpeech ? "yes" : "no"}` : "");
     };
     requestAnimationFrame(draw);
