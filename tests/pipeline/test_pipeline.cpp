@@ -209,7 +209,7 @@ TEST_CASE("frames are released within the documented latency", "[pipeline][strea
   CHECK(pipe_t::k_latency_samples == 160 + pipe_t::features_type::k_lookahead_samples + 160 * 100);
 }
 
-TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeline][alloc]") {
+TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeline][alloc][live]") {
   const scene_t sc = two_agent_scene();
   std::vector<float> a, b;
   dialogue(30.0, a, b);  // 30 s of dialogue, looped 20 times = 10 minutes
@@ -231,6 +231,17 @@ TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeli
     s3gaze_test::alloc_guard g;
     for (int loop = 0; loop < 20; ++loop) {
       for (std::size_t off = 0; off < a.size(); off += 160) {
+        // A scene that changes while live: alice's pose and the poster every 30 ms, stamped
+        // with the audio's time (the tracked camera case); old keys are dropped, so the key
+        // lists never fill.
+        if ((off / 160) % 3 == 0) {
+          const double t = static_cast<double>(p->samples()) / 16000.0;
+          const float w = static_cast<float>(std::sin(0.3 * t));
+          REQUIRE(p->set_agent_pose(0, t, s3gaze::vec3(-0.6f + 0.1f * w, 1.6f, 0.05f * w),
+                                    s3gaze::vec3(1.f, 0.f, 0.3f * w)) == s3gaze::status::ok);
+          const s3gaze::vec3 ball(2.f * w, 1.2f, 1.5f);
+          REQUIRE(p->set_hotspot(0, t + 0.001, &ball, 0.3f + 0.2f * w) == s3gaze::status::ok);
+        }
         s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, 160),
                                            s3gaze::span<const float>(b.data() + off, 160)};
         auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
@@ -249,6 +260,9 @@ TEST_CASE("no allocation after init over a 10-minute two-agent stream", "[pipeli
     REQUIRE(g.count() == 0);
   }
   CHECK(frames == static_cast<std::size_t>(600 * 30));
+  // The keys still held: those pending within the latency, plus the one before.
+  CHECK(p->scene().agent_keys[0].size() < 50);
+  CHECK(p->scene().hotspots[0].keys.size() < 50);
 }
 
 TEST_CASE("init and process reject bad input with a status", "[pipeline][errors]") {
@@ -535,4 +549,236 @@ TEST_CASE("push_tag checks its input and its capacity", "[pipeline][tags][errors
   CHECK(p->push_tag(tag(0, sp::tag_kind::aversion, 1.0, 2.0)) == s3gaze::status::ok);
   CHECK(p->push_tag(tag(1, sp::tag_kind::nod, 1.0, 1.0)) == s3gaze::status::ok);
   CHECK(p->push_tag(tag(1, sp::tag_kind::nod, 3.0, 3.0)) == s3gaze::status::capacity_exceeded);
+}
+
+namespace {
+
+using s3gaze::vec3;
+
+// A scene that changes while live: a walking alice, a turning bob, a camera hotspot that
+// moves and a poster whose salience jumps (a capture), as keys at init ("full") or as the
+// first key at init with the others pushed while streaming.
+struct live_motion {
+  std::vector<s3gaze::gaze::agent_key> alice, bob;
+  std::vector<s3gaze::gaze::hotspot_key> camera, poster;
+};
+
+live_motion motion_keys() {
+  live_motion m;
+  for (int i = 0; i <= 12; ++i) {
+    const double t = 0.9 * i + (i > 0 ? 0.013 : 0.0);  // off the 10 ms grid, except the first
+    const float x = -0.6f + 0.05f * static_cast<float>(i % 5);
+    m.alice.push_back({t, vec3(x, 1.6f, 0.1f * static_cast<float>(i % 3)), vec3(1.f, 0.f, 0.15f * static_cast<float>(i % 4) - 0.2f)});
+    const float yaw = 0.35f * std::sin(0.7f * static_cast<float>(i));
+    m.bob.push_back({0.8 * i, vec3(0.6f, 1.7f, 0.f), vec3(-std::cos(yaw), 0.f, std::sin(yaw))});
+    m.camera.push_back({0.7 * i + 0.004, vec3(1.5f * std::sin(0.5f * static_cast<float>(i)), 1.5f, 1.2f), 0.2f + 0.05f * static_cast<float>(i % 4)});
+  }
+  m.poster = {{0.0, vec3(0.f, 1.9f, 2.2f), 0.4f}, {5.0, vec3(0.f, 1.9f, 2.2f), 0.4f},
+              {5.0, vec3(0.f, 1.9f, 2.2f), 0.9f}, {6.5, vec3(0.f, 1.9f, 2.2f), 0.9f},
+              {6.5, vec3(0.f, 1.9f, 2.2f), 0.3f}};
+  return m;
+}
+
+scene_t live_scene(const live_motion& m, bool full) {
+  scene_t sc = two_agent_scene();
+  sc.hotspots[0].keys.clear();  // the poster
+  scene_t::hotspot_type cam;
+  cam.name = "camera";
+  sc.hotspots.push_back(cam);
+  const std::size_t n = full ? 1000 : 1;
+  for (std::size_t i = 0; i < m.alice.size() && i < n; ++i) sc.agent_keys[0].push_back(m.alice[i]);
+  for (std::size_t i = 0; i < m.bob.size() && i < n; ++i) sc.agent_keys[1].push_back(m.bob[i]);
+  for (std::size_t i = 0; i < m.camera.size() && i < n; ++i) sc.hotspots[2].keys.push_back(m.camera[i]);
+  for (std::size_t i = 0; i < m.poster.size() && i < n; ++i) sc.hotspots[0].keys.push_back(m.poster[i]);
+  return sc;
+}
+
+// One pending live update: an agent pose (agent >= 0) or a hotspot key, and the time the
+// previous key of the same item has (the update must arrive before the pipeline decides
+// past it).
+struct live_update {
+  int agent = -1, hotspot = -1;
+  s3gaze::gaze::agent_key ak;
+  s3gaze::gaze::hotspot_key hk;
+  double prev_t = 0.0;
+  double t() const { return agent >= 0 ? ak.t_s : hk.t_s; }
+};
+
+std::vector<live_update> updates_of(const live_motion& m) {
+  std::vector<live_update> u;
+  for (std::size_t i = 1; i < m.alice.size(); ++i) { live_update x; x.agent = 0; x.ak = m.alice[i]; x.prev_t = m.alice[i - 1].t_s; u.push_back(x); }
+  for (std::size_t i = 1; i < m.bob.size(); ++i) { live_update x; x.agent = 1; x.ak = m.bob[i]; x.prev_t = m.bob[i - 1].t_s; u.push_back(x); }
+  for (std::size_t i = 1; i < m.camera.size(); ++i) { live_update x; x.hotspot = 2; x.hk = m.camera[i]; x.prev_t = m.camera[i - 1].t_s; u.push_back(x); }
+  for (std::size_t i = 1; i < m.poster.size(); ++i) { live_update x; x.hotspot = 0; x.hk = m.poster[i]; x.prev_t = m.poster[i - 1].t_s; u.push_back(x); }
+  return u;
+}
+
+s3gaze::status apply(pipe_t& p, const live_update& u) {
+  if (u.agent >= 0) return p.set_agent_pose(static_cast<std::size_t>(u.agent), u.ak.t_s, u.ak.position, u.ak.facing);
+  return p.set_hotspot(static_cast<std::size_t>(u.hotspot), u.hk.t_s, &u.hk.position, u.hk.salience);
+}
+
+// Streams in blocks of `block`, applying each update at the last moment that keeps the decided
+// ticks at or before its previous key: before the process() call that would take samples()
+// past 16000 * prev_t + k_latency_samples - 320 (the bound of push_tag).
+std::vector<sp::agent_frame> streamed_live(const scene_t& sc, const sp::run_inputs& in, const std::vector<float>& a,
+                                           const std::vector<float>& b, std::size_t block, std::vector<live_update> ups) {
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<bool> done(ups.size(), false);
+  std::vector<sp::agent_frame> all, buf;
+  std::size_t off = 0;
+  const double lat = static_cast<double>(pipe_t::k_latency_samples);
+  auto push_due = [&](double samples_after) {
+    // Per item in key order: an item's keys go in sequence.
+    for (std::size_t i = 0; i < ups.size(); ++i) {
+      if (done[i] || samples_after <= 16000.0 * ups[i].prev_t + lat - 320.0) continue;
+      CAPTURE(i, ups[i].t(), p->next_scene_time_s());
+      REQUIRE(p->next_scene_time_s() <= ups[i].prev_t + 1e-9);
+      REQUIRE(apply(*p, ups[i]) == s3gaze::status::ok);
+      done[i] = true;
+    }
+  };
+  while (off < a.size()) {
+    const std::size_t n = std::min(block, a.size() - off);
+    push_due(static_cast<double>(p->samples() + n));
+    s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, n),
+                                       s3gaze::span<const float>(b.data() + off, n)};
+    buf.resize(p->max_frames(n) * 2);
+    auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+    REQUIRE(r.st == s3gaze::status::ok);
+    all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+    off += n;
+  }
+  push_due(1e18);
+  buf.resize(p->frames_left() * 2);
+  auto r = p->finish(buf);
+  REQUIRE(r.st == s3gaze::status::ok);
+  all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+  return all;
+}
+
+}  // namespace
+
+TEST_CASE("agent keys move the agents: gaze follows a walking partner, the body a turning facing", "[pipeline][scene][live]") {
+  const live_motion m = motion_keys();
+  std::vector<float> a, b;
+  dialogue(11.0, a, b);
+  sp::run_inputs in;
+  in.seed = 5;
+  const auto moving = offline(live_scene(m, true), in, a, b);
+  const auto still = offline(live_scene(m, false), in, a, b);
+  REQUIRE(moving.size() == still.size());
+  // The scene's motion changes the frames, and bob's look-at point follows alice's keys.
+  CHECK(mismatches(moving, still) > moving.size() / 2);
+  const scene_t sc = live_scene(m, true);
+  std::size_t near = 0, focus = 0;
+  for (std::size_t k = 0; k < moving.size() / 2; ++k) {
+    const sp::agent_frame& f = moving[2 * k + 1];  // bob
+    if (f.state != 0) continue;
+    ++focus;
+    const vec3 eyes = sc.agent_at(0, static_cast<double>(k) / 30.0).eye_midpoint();
+    near += (vec3(f.look_at[0], f.look_at[1], f.look_at[2]) - eyes).norm() < 0.05f;
+  }
+  CHECK(focus > 30);
+  CHECK(near > focus * 9 / 10);
+}
+
+TEST_CASE("scene updates while streaming act exactly as the same keys at init", "[pipeline][stream][live]") {
+  const live_motion m = motion_keys();
+  std::vector<float> a, b;
+  dialogue(12.0, a, b);
+  const std::vector<live_update> ups = updates_of(m);
+  for (double fps : {30.0, 60.0}) {
+    sp::run_inputs in;
+    in.fps = fps;
+    in.seed = 9;
+    const auto ref = offline(live_scene(m, true), in, a, b);
+    const auto still = offline(live_scene(m, false), in, a, b);
+    CHECK(mismatches(ref, still) > ref.size() / 2);
+    for (std::size_t block : {std::size_t(160), std::size_t(480), std::size_t(1024), std::size_t(7)}) {
+      CAPTURE(fps, block);
+      const auto got = streamed_live(live_scene(m, false), in, a, b, block, ups);
+      REQUIRE(mismatches(ref, got) == 0);
+    }
+  }
+}
+
+TEST_CASE("a late scene update holds the decided past: same as init with the hold key", "[pipeline][stream][live]") {
+  std::vector<float> a, b;
+  dialogue(9.0, a, b);
+  sp::run_inputs in;
+  in.seed = 3;
+  const scene_t sc = two_agent_scene();  // static agents
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  std::vector<sp::agent_frame> got, buf;
+  double t_agent = -1, t_hot = -1, hold = -1;
+  const vec3 pos(-0.4f, 1.55f, 0.3f), fac(0.8f, 0.f, 0.6f), cam(1.f, 1.4f, 1.f);
+  for (std::size_t off = 0; off < a.size(); off += 160) {
+    if (off == 16000 * 3) {  // 3 s of audio in: ticks to ~1.7 s are decided
+      t_agent = p->next_scene_time_s();
+      REQUIRE(t_agent > 1.0);
+      CHECK(p->set_agent_pose(0, t_agent - 0.02, pos, fac) == s3gaze::status::out_of_range);  // decided
+      REQUIRE(p->set_agent_pose(0, t_agent + 2.0, pos, fac) == s3gaze::status::ok);
+      // The passerby's last key is at 20 s: a key at 4 s is backwards.
+      CHECK(p->set_hotspot(1, 4.0, &cam, 0.9f) == s3gaze::status::out_of_range);
+      REQUIRE(p->set_hotspot(0, t_agent + 1.0, &cam, -1.f) == s3gaze::status::ok);  // keeps salience 0.4
+      t_hot = t_agent;
+      hold = static_cast<double>(std::llround(t_agent * 100.0) - 1) * 0.01;  // the last decided tick
+    }
+    s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, 160),
+                                       s3gaze::span<const float>(b.data() + off, 160)};
+    buf.resize(p->max_frames(160) * 2);
+    auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
+    REQUIRE(r.st == s3gaze::status::ok);
+    got.insert(got.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+  }
+  buf.resize(p->frames_left() * 2);
+  auto r = p->finish(buf);
+  REQUIRE(r.st == s3gaze::status::ok);
+  got.insert(got.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
+  // The same motion as keys at init: the static pose held at the last decided tick, then the key.
+  scene_t ref_sc = two_agent_scene();
+  ref_sc.agent_keys[0].push_back({hold, sc.agents[0].position, sc.agents[0].facing});
+  ref_sc.agent_keys[0].push_back({t_agent + 2.0, pos, fac});
+  ref_sc.hotspots[0].keys.push_back({hold, sc.hotspots[0].keys[0].position, 0.4f});
+  ref_sc.hotspots[0].keys.push_back({t_hot + 1.0, cam, 0.4f});
+  const auto ref = offline(ref_sc, in, a, b);
+  CHECK(mismatches(ref, offline(sc, in, a, b)) > 0);
+  REQUIRE(mismatches(ref, got) == 0);
+}
+
+TEST_CASE("set_agent_pose and set_hotspot check their input and their capacity", "[pipeline][live][errors]") {
+  const scene_t sc = two_agent_scene();
+  auto p = std::make_unique<pipe_t>();
+  const vec3 pos(0.f, 1.6f, 0.f), fac(0.f, 0.f, 1.f);
+  CHECK(p->set_agent_pose(0, 1.0, pos, fac) == s3gaze::status::not_initialized);
+  CHECK(p->set_hotspot(0, 1.0, &pos, 0.5f) == s3gaze::status::not_initialized);
+  sp::run_inputs in;
+  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
+  CHECK(p->set_agent_pose(2, 1.0, pos, fac) == s3gaze::status::invalid_argument);  // agent 2 of 2
+  CHECK(p->set_hotspot(2, 1.0, &pos, 0.5f) == s3gaze::status::invalid_argument);   // hotspot 2 of 2
+  CHECK(p->set_agent_pose(0, 1.0, pos, vec3(0.f, 0.f, 0.f)) == s3gaze::status::invalid_argument);
+  CHECK(p->set_agent_pose(0, std::nan(""), pos, fac) == s3gaze::status::non_finite);
+  CHECK(p->set_agent_pose(0, 1.0, vec3(0.f, std::nanf(""), 0.f), fac) == s3gaze::status::non_finite);
+  CHECK(p->set_hotspot(0, 1.0, &pos, 1.5f) == s3gaze::status::out_of_range);
+  CHECK(p->set_hotspot(0, 1.0, nullptr, std::nanf("")) == s3gaze::status::non_finite);
+  CHECK(p->set_agent_pose(0, -0.5, pos, fac) == s3gaze::status::out_of_range);  // before the stream
+  REQUIRE(p->set_agent_pose(0, 2.0, pos, fac) == s3gaze::status::ok);
+  CHECK(p->set_agent_pose(0, 1.0, pos, fac) == s3gaze::status::out_of_range);  // backwards
+  CHECK(p->scene().agent_keys[0].size() == 2);  // the static pose at 0, then the key
+  // Capacity: the keys pending in the future fill the list.
+  std::size_t accepted = 0;
+  s3gaze::status st = s3gaze::status::ok;
+  for (int i = 0; i < 100 && st == s3gaze::status::ok; ++i) {
+    st = p->set_hotspot(0, 3.0 + i, nullptr, 0.1f);
+    accepted += st == s3gaze::status::ok;
+  }
+  CHECK(st == s3gaze::status::capacity_exceeded);
+  CHECK(accepted == scene_t::k_max_keys - 1);
+  CHECK(p->scene().hotspots[0].keys.size() == scene_t::k_max_keys);
+  std::vector<sp::agent_frame> buf(p->frames_left() * 2);
+  REQUIRE(p->finish(buf).st == s3gaze::status::ok);
+  CHECK(p->set_agent_pose(0, 5.0, pos, fac) == s3gaze::status::invalid_argument);  // after finish
 }

@@ -72,6 +72,12 @@ extern "C" {
  * program checks s3gaze_abi_version() == S3GAZE_ABI_VERSION at start-up. */
 #define S3GAZE_ABI_VERSION 1u
 S3GAZE_API uint32_t s3gaze_abi_version(void);
+/* Minor ABI version: bumped when functions are added (compatible: programs built against an
+ * older minor keep working). A program that calls a function added in minor m checks
+ * s3gaze_abi_minor() >= m. Minor 1: s3gaze_set_agent_pose, s3gaze_set_hotspot,
+ * s3gaze_next_scene_time, s3gaze_abi_minor. (Libraries without s3gaze_abi_minor are minor 0.) */
+#define S3GAZE_ABI_MINOR 1u
+S3GAZE_API uint32_t s3gaze_abi_minor(void);
 /* Library version, e.g. "0.1.0". */
 S3GAZE_API const char* s3gaze_version(void);
 
@@ -260,6 +266,30 @@ typedef struct s3gaze_tag {
  * A later start is S3GAZE_ERR_OUT_OF_RANGE and changes nothing. */
 S3GAZE_API int s3gaze_push_tag(s3gaze_session* s, const s3gaze_tag* tag);
 S3GAZE_API double s3gaze_next_tag_time(const s3gaze_session* s);
+
+/* A scene that changes while live (minor ABI 1): the pose of an agent or the position and
+ * salience of a hotspot at stream time t (seconds), e.g. the user's camera as the partner
+ * agent or as a hotspot. Each call appends a key to the item's keys in the streaming scene
+ * (docs/scene-schema.md): positions are interpolated linearly from the previous key, facing
+ * by normalised linear interpolation, the last key is held. A key pushed before the stream
+ * decides past the previous key (the decided time, s3gaze_next_scene_time(), trails the audio
+ * by s3gaze_latency_seconds()) gives exactly the frames of the same keys in the scene file;
+ * a later one holds the decided past at the previous key and moves from there.
+ *   position: eye midpoint (agents) / the point (hotspots), world metres; NULL (hotspots
+ *   only) = the previous key's. facing: world direction, not zero. salience: 0..1, negative =
+ *   the previous key's.
+ * Errors (nothing changed): S3GAZE_ERR_INVALID_ARGUMENT an unknown agent / hotspot index or a
+ * zero facing; S3GAZE_ERR_OUT_OF_RANGE time going backwards (t before the item's last key or
+ * before s3gaze_next_scene_time()) or a salience above 1; S3GAZE_ERR_CAPACITY the item's key
+ * list is full (s3gaze_max_hotspot_keys() keys pending in the future: update at most ~45
+ * times per second with the default latency); S3GAZE_ERR_NON_FINITE; S3GAZE_ERR_STATE no
+ * stream in progress. Real-time safe. A new stream (s3gaze_stream_reset, s3gaze_animate)
+ * starts again from the scene as loaded. */
+S3GAZE_API int s3gaze_set_agent_pose(s3gaze_session* s, size_t agent, double t, const float position[3],
+                                     const float facing[3]);
+S3GAZE_API int s3gaze_set_hotspot(s3gaze_session* s, size_t hotspot, double t, const float position[3], float salience);
+/* Earliest time s3gaze_set_agent_pose / s3gaze_set_hotspot accept (= s3gaze_next_tag_time). */
+S3GAZE_API double s3gaze_next_scene_time(const s3gaze_session* s);
 
 /* Copies up to max_frames ready frames (each agent_count entries) into out. */
 S3GAZE_API int s3gaze_pull(s3gaze_session* s, s3gaze_frame* out, size_t max_frames, size_t* frames_out);

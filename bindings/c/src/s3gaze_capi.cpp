@@ -548,6 +548,7 @@ int make_session(job_t job, bool has_media, const s3gaze_options* o, s3gaze_sess
 extern "C" {
 
 S3GAZE_API uint32_t s3gaze_abi_version(void) { return S3GAZE_ABI_VERSION; }
+S3GAZE_API uint32_t s3gaze_abi_minor(void) { return S3GAZE_ABI_MINOR; }
 S3GAZE_API const char* s3gaze_version(void) { return S3GAZE_VERSION_STRING; }
 S3GAZE_API const char* s3gaze_last_error(void) { return g_err; }
 S3GAZE_API const char* s3gaze_status_name(int st) {
@@ -844,6 +845,48 @@ S3GAZE_API int s3gaze_push_tag(s3gaze_session* s, const s3gaze_tag* t) {
 }
 
 S3GAZE_API double s3gaze_next_tag_time(const s3gaze_session* s) { return s ? s->pipe->next_tag_time_s() : 0.0; }
+
+namespace {
+const char* scene_key_problem(s3gaze::status st) noexcept {
+  switch (st) {
+    case s3gaze::status::out_of_range: return " (time going backwards: before the last key or s3gaze_next_scene_time(), or salience > 1)";
+    case s3gaze::status::capacity_exceeded: return " (the key list is full: s3gaze_max_hotspot_keys() keys pending)";
+    case s3gaze::status::invalid_argument: return " (zero facing)";
+    default: return "";
+  }
+}
+}  // namespace
+
+S3GAZE_API int s3gaze_set_agent_pose(s3gaze_session* s, size_t agent, double t, const float position[3],
+                                     const float facing[3]) {
+  if (!s || !position || !facing) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_set_agent_pose: NULL argument");
+  if (!s->streaming_ok || s->finished) return fail(S3GAZE_ERR_STATE, "s3gaze_set_agent_pose: no stream in progress");
+  if (agent >= s->n)
+    return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_set_agent_pose: unknown agent %zu (%zu agents)", agent, s->n);
+  const s3gaze::vec3 p(position[0], position[1], position[2]), f(facing[0], facing[1], facing[2]);
+  const auto st = s->pipe->set_agent_pose(agent, t, p, f);
+  if (!s3gaze::ok(st))
+    return fail(from_status(st), "s3gaze_set_agent_pose: agent %zu at %g s refused: %s%s", agent, t, s3gaze::to_string(st),
+                scene_key_problem(st));
+  return S3GAZE_OK;
+}
+
+S3GAZE_API int s3gaze_set_hotspot(s3gaze_session* s, size_t hotspot, double t, const float position[3], float salience) {
+  if (!s) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_set_hotspot: NULL session");
+  if (!s->streaming_ok || s->finished) return fail(S3GAZE_ERR_STATE, "s3gaze_set_hotspot: no stream in progress");
+  const std::size_t nh = s->pipe->scene().hotspots.size();
+  if (hotspot >= nh)
+    return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_set_hotspot: unknown hotspot %zu (%zu hotspots)", hotspot, nh);
+  s3gaze::vec3 p;
+  if (position) p = s3gaze::vec3(position[0], position[1], position[2]);
+  const auto st = s->pipe->set_hotspot(hotspot, t, position ? &p : nullptr, salience);
+  if (!s3gaze::ok(st))
+    return fail(from_status(st), "s3gaze_set_hotspot: hotspot %zu at %g s refused: %s%s", hotspot, t, s3gaze::to_string(st),
+                st == s3gaze::status::invalid_argument ? "" : scene_key_problem(st));
+  return S3GAZE_OK;
+}
+
+S3GAZE_API double s3gaze_next_scene_time(const s3gaze_session* s) { return s ? s->pipe->next_scene_time_s() : 0.0; }
 
 S3GAZE_API int s3gaze_pull(s3gaze_session* s, s3gaze_frame* out, size_t max_frames, size_t* frames_out) {
   if (!s || !frames_out || (!out && max_frames > 0)) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_pull: NULL argument");

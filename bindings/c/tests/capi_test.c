@@ -11,6 +11,9 @@
  *  4. Stall rules: WAIT refuses with S3GAZE_ERR_QUEUE_FULL; SILENCE fills the late agent.
  *  5. Errors: codes and messages naming the file and the place; nothing aborts.
  *  6. Export: WORKDIR/capi_7.json (CTest compares it with the tool's JSON).
+ *  7. A scene that changes while live: an agent's poses and a hotspot's keys given through
+ *     s3gaze_set_agent_pose / s3gaze_set_hotspot while streaming give the frames of the same
+ *     keys in the scene JSON (s3gaze_animate), byte for byte; their error codes.
  */
 #include <math.h>
 #include <stdio.h>
@@ -426,6 +429,167 @@ static void test_errors(const char* workdir) {
   s3gaze_session_close(s);
 }
 
+
+/* ---- 7. a scene that changes while live ---- */
+
+#define LIVE_KEYS 7
+typedef struct live_key {
+  double t;
+  float pos[3];
+  float facing[3]; /* agents: axis-aligned unit vectors (the loader normalises, exactly so here) */
+  float salience;  /* hotspots */
+} live_key;
+
+static void live_keys(live_key* ann, live_key* cam) {
+  int i;
+  for (i = 0; i < LIVE_KEYS; ++i) {
+    ann[i].t = i == 0 ? 0.0 : 0.85 * i + 0.013;
+    ann[i].pos[0] = -0.5f + 0.04f * (float)(i % 3);
+    ann[i].pos[1] = 1.6f;
+    ann[i].pos[2] = 0.1f * (float)(i % 2);
+    ann[i].facing[0] = (i % 3) == 2 ? 0.f : 1.f;
+    ann[i].facing[1] = 0.f;
+    ann[i].facing[2] = (i % 3) == 2 ? 1.f : 0.f;
+    cam[i].t = 0.7 * i;
+    cam[i].pos[0] = -1.0f + 0.3f * (float)i;
+    cam[i].pos[1] = 1.5f;
+    cam[i].pos[2] = 1.5f;
+    cam[i].salience = i == 4 ? 0.9f : 0.3f; /* a jump above 0.5: a capture */
+  }
+}
+
+/* The scene JSON with the first `count` keys of each moving item. */
+static void live_json(char* out, const live_key* ann, const live_key* cam, int count) {
+  int i;
+  char* p = out;
+  p += sprintf(p, "{\"fps\": 30, \"agents\": [{\"name\": \"ann\", \"partner\": \"ben\", \"keys\": [");
+  for (i = 0; i < count; ++i)
+    p += sprintf(p, "%s{\"t\": %.17g, \"position\": [%.9g, %.9g, %.9g], \"facing\": [%.9g, %.9g, %.9g]}", i ? ", " : "",
+                 ann[i].t, ann[i].pos[0], ann[i].pos[1], ann[i].pos[2], ann[i].facing[0], ann[i].facing[1], ann[i].facing[2]);
+  p += sprintf(p, "]}, {\"name\": \"ben\", \"position\": [0.5, 1.65, 0.0], \"facing\": [-1, 0, 0]}],"
+                  " \"hotspots\": [{\"name\": \"cam\", \"keys\": [");
+  for (i = 0; i < count; ++i)
+    p += sprintf(p, "%s{\"t\": %.17g, \"position\": [%.9g, %.9g, %.9g], \"salience\": %.9g}", i ? ", " : "", cam[i].t,
+                 cam[i].pos[0], cam[i].pos[1], cam[i].pos[2], cam[i].salience);
+  sprintf(p, "]}]}");
+}
+
+static void test_live_scene(void) {
+  live_key ann[LIVE_KEYS], cam[LIVE_KEYS];
+  static char json[8192];
+  s3gaze_options o;
+  s3gaze_session *full = NULL, *live = NULL;
+  const size_t samples = 16000 * 7;
+  float* tr[2];
+  const void* ptr[2];
+  s3gaze_audio au;
+  s3gaze_frame *ref, *still, *got;
+  size_t nf = 0, nstill = 0, n = 0, k, i, off;
+  int a, next_ann = 1, next_cam = 1;
+  const double lat = s3gaze_latency_seconds();
+  live_keys(ann, cam);
+  s3gaze_options_init(&o);
+  o.seed = 13;
+  for (a = 0; a < 2; ++a) {
+    tr[a] = (float*)malloc(sizeof(float) * samples);
+    for (i = 0; i < samples; ++i) {
+      const double t = (double)i / 16000.0;
+      const int on = ((int)(t / 1.7) % 2) == a;
+      tr[a][i] = on ? (float)(0.3 * sin(2 * 3.14159265 * (a ? 120 : 190) * t) * (0.6 + 0.4 * sin(2 * 3.14159265 * 4 * t))) : 0.f;
+    }
+    ptr[a] = tr[a];
+  }
+  au.tracks = ptr;
+  au.samples = samples;
+  au.sample_rate = 16000;
+  au.sample_format = S3GAZE_SAMPLES_F32;
+  live_json(json, ann, cam, LIVE_KEYS);
+  REQUIRE(s3gaze_session_from_json(json, NULL, "live-full", &o, &full) == S3GAZE_OK);
+  nf = s3gaze_frame_count_for(full, samples, 16000);
+  ref = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
+  still = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
+  got = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
+  REQUIRE(s3gaze_animate(full, &au, ref, nf, &nf) == S3GAZE_OK);
+  live_json(json, ann, cam, 1);
+  REQUIRE(s3gaze_session_from_json(json, NULL, "live-first-keys", &o, &live) == S3GAZE_OK);
+  REQUIRE(s3gaze_animate(live, &au, still, nf, &nstill) == S3GAZE_OK);
+  CHECK(nstill == nf);
+  CHECK(first_difference(ref, still, 2 * nf) < 2 * nf); /* the motion matters */
+  REQUIRE(s3gaze_stream_reset(live) == S3GAZE_OK);
+  CHECK(s3gaze_abi_minor() >= 1u);
+  for (off = 0; off < samples; off += 160) {
+    /* each key before the stream decides past the previous one: before the audio reaches
+     * the previous key's time + the latency - 20 ms */
+    const double reach = (double)(off + 160) / 16000.0;
+    while (next_ann < LIVE_KEYS && reach > ann[next_ann - 1].t + lat - 0.02) {
+      CHECK(s3gaze_next_scene_time(live) <= ann[next_ann - 1].t);
+      CHECK(s3gaze_set_agent_pose(live, 0, ann[next_ann].t, ann[next_ann].pos, ann[next_ann].facing) == S3GAZE_OK);
+      ++next_ann;
+    }
+    while (next_cam < LIVE_KEYS && reach > cam[next_cam - 1].t + lat - 0.02) {
+      CHECK(s3gaze_next_scene_time(live) <= cam[next_cam - 1].t);
+      CHECK(s3gaze_set_hotspot(live, 0, cam[next_cam].t, cam[next_cam].pos, cam[next_cam].salience) == S3GAZE_OK);
+      ++next_cam;
+    }
+    for (a = 0; a < 2; ++a) REQUIRE(s3gaze_push_f32(live, (size_t)a, tr[a] + off, 160, 16000) == S3GAZE_OK);
+    REQUIRE(s3gaze_pull(live, got + 2 * n, nf + 8 - n, &k) == S3GAZE_OK);
+    n += k;
+  }
+  CHECK(next_ann == LIVE_KEYS && next_cam == LIVE_KEYS);
+  /* errors while the stream runs (nothing changed) */
+  {
+    const float pos[3] = {0.f, 1.6f, 0.f}, fac[3] = {0.f, 0.f, 1.f}, zero[3] = {0.f, 0.f, 0.f};
+    const double t = s3gaze_next_scene_time(live) + 10.0;
+    CHECK(s3gaze_set_agent_pose(live, 2, t, pos, fac) == S3GAZE_ERR_INVALID_ARGUMENT);
+    CHECK(strstr(s3gaze_last_error(), "unknown agent 2") != NULL);
+    CHECK(s3gaze_set_hotspot(live, 1, t, pos, 0.5f) == S3GAZE_ERR_INVALID_ARGUMENT);
+    CHECK(strstr(s3gaze_last_error(), "unknown hotspot 1") != NULL);
+    CHECK(s3gaze_set_agent_pose(live, 0, t, pos, zero) == S3GAZE_ERR_INVALID_ARGUMENT);
+    CHECK(s3gaze_set_agent_pose(live, 0, 1.0, pos, fac) == S3GAZE_ERR_OUT_OF_RANGE); /* decided */
+    CHECK(strstr(s3gaze_last_error(), "backwards") != NULL);
+    CHECK(s3gaze_set_hotspot(live, 0, t, pos, 1.5f) == S3GAZE_ERR_OUT_OF_RANGE);
+    CHECK(s3gaze_set_agent_pose(live, 0, t, NULL, fac) == S3GAZE_ERR_INVALID_ARGUMENT);
+    CHECK(s3gaze_set_hotspot(live, 0, (double)NAN, pos, 0.5f) == S3GAZE_ERR_NON_FINITE);
+  }
+  while (s3gaze_stream_finish(live) == S3GAZE_ERR_QUEUE_FULL) {
+    REQUIRE(s3gaze_pull(live, got + 2 * n, nf + 8 - n, &k) == S3GAZE_OK);
+    n += k;
+  }
+  do {
+    REQUIRE(s3gaze_pull(live, got + 2 * n, nf + 8 - n, &k) == S3GAZE_OK);
+    n += k;
+  } while (k > 0);
+  printf("live scene: %lu frames streamed with %d pose and %d hotspot updates, reference %lu\n", (unsigned long)n,
+         LIVE_KEYS - 1, LIVE_KEYS - 1, (unsigned long)nf);
+  CHECK(n == nf);
+  CHECK(first_difference(ref, got, 2 * nf) == 2 * nf);
+  {
+    const float pos[3] = {0.f, 1.6f, 0.f}, fac[3] = {0.f, 0.f, 1.f};
+    CHECK(s3gaze_set_agent_pose(live, 0, 100.0, pos, fac) == S3GAZE_ERR_STATE); /* after finish */
+  }
+  /* capacity: keys pending in the future fill the list */
+  {
+    const float pos[3] = {0.f, 1.6f, 0.f};
+    uint32_t j, okays = 0;
+    int st = S3GAZE_OK;
+    REQUIRE(s3gaze_stream_reset(live) == S3GAZE_OK);
+    for (j = 0; j < 2 * s3gaze_max_hotspot_keys() && st == S3GAZE_OK; ++j) {
+      st = s3gaze_set_hotspot(live, 0, 1.0 + j, pos, -1.f);
+      okays += st == S3GAZE_OK;
+    }
+    CHECK(st == S3GAZE_ERR_CAPACITY);
+    CHECK(okays == s3gaze_max_hotspot_keys() - 1);
+    CHECK(strstr(s3gaze_last_error(), "full") != NULL);
+  }
+  s3gaze_session_close(full);
+  s3gaze_session_close(live);
+  free(ref);
+  free(still);
+  free(got);
+  free(tr[0]);
+  free(tr[1]);
+}
+
 int main(int argc, char** argv) {
   if (argc != 4) {
     fprintf(stderr, "usage: capi_test_c SCENE REFERENCE.bin WORKDIR\n");
@@ -441,6 +605,7 @@ int main(int argc, char** argv) {
   test_structs_resampled();
   test_stall_rules();
   test_errors(argv[3]);
+  test_live_scene();
   free(g_ref);
   if (g_failures) {
     fprintf(stderr, "%d check(s) failed\n", g_failures);

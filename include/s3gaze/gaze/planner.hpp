@@ -46,6 +46,10 @@
 // and deterministic: rng streams per agent are forked from the seed given to init(); run()
 // (offline) is a loop over step(), so offline and streamed outputs are identical.
 //
+// Moving agents (scene::agent_keys): every frame sees the agents posed at its time
+// (scene::agent_at), hotspots at their keyed positions and saliences; keys appended to the
+// referenced scene between step() calls (live updates) are seen from the next frame on.
+//
 // The scene and the tag list are referenced, not copied: they must outlive the planner.
 #pragma once
 
@@ -215,6 +219,7 @@ class planner {
     int agent = -1, hotspot = -1;
   };
   void process(std::size_t a, const input& in, output& out) noexcept;
+  void pose_agents(double t) noexcept;
   static float style_remap(float p, float frequency) noexcept;
   bool override_rules(std::size_t a, const active_tags& tags, double t, choice& c) noexcept;
   target_kind conversation_rules(std::size_t a, float pe, target_kind prev_mode) noexcept;
@@ -233,6 +238,7 @@ class planner {
   std::uint64_t m_seed = 0;
   std::int64_t m_frame = 0;
   agent_state m_agents[k_max_agents];
+  agent m_posed[k_max_agents];  // the scene's agents posed at the current frame's time
   float m_sal_prev[k_max_hotspots]{};
   float m_sal[k_max_hotspots]{};
   bool m_jump[k_max_hotspots]{};

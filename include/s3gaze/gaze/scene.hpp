@@ -9,6 +9,14 @@
 //          offsets, optional style (how often / how far the character looks away).
 //  hotspot name and keyframes {t, position, salience in [0,1]}, interpolated linearly in
 //          time and held constant before the first / after the last key (one key = static).
+//  agent keys  optional keyframes {t, position, facing} of an agent (scene::agent_keys[a]):
+//          a moving agent. Position interpolated linearly, facing by normalised linear
+//          interpolation, held before the first / after the last key; no keys = the agent's
+//          static position/facing. scene::agent_at(a, t) is the agent posed at t.
+//
+// Keys may also be appended while streaming (pipeline::set_agent_pose / set_hotspot), which
+// act exactly as the same keys given here at init (docs/engines.md, "A scene that changes
+// while live").
 //
 // Conventions (docs/conventions.md): right-handed, Y up, a character faces its local +Z, its
 // left is local +X (so with facing +Z the left eye is at +X). Metres, seconds.
@@ -105,6 +113,40 @@ struct agent {
   vec3 head_pivot() const noexcept { return local_to_world(rig.pivot_from_eyes); }
 };
 
+namespace detail {
+// Keys sorted by t_s (non-decreasing): i = key at or before t (the last such), a = fraction
+// toward key i+1 (0 when clamped). Held constant outside [first, last].
+template <class Keys>
+inline void locate_key(const Keys& keys, double t_s, std::size_t& i, float& a) noexcept {
+  const std::size_t n = keys.size();
+  a = 0.0f;
+  if (t_s <= keys[0].t_s || n == 1) {
+    i = 0;
+    return;
+  }
+  if (t_s >= keys[n - 1].t_s) {
+    i = n - 1;
+    return;
+  }
+  std::size_t lo = 0, hi = n - 1;  // keys[lo].t <= t < keys[hi].t
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (keys[mid].t_s <= t_s) lo = mid;
+    else hi = mid;
+  }
+  i = lo;
+  const double span_s = keys[hi].t_s - keys[lo].t_s;
+  a = span_s > 0.0 ? static_cast<float>((t_s - keys[lo].t_s) / span_s) : 0.0f;
+}
+}  // namespace detail
+
+/// One keyframe of an agent's motion: where it stands and where it faces at t_s.
+struct agent_key {
+  double t_s = 0.0;
+  vec3 position{0.0f, 1.6f, 0.0f};  ///< eye midpoint, head neutral (world, metres)
+  vec3 facing{0.0f, 0.0f, 1.0f};    ///< neutral facing direction (world, unit)
+};
+
 /// One keyframe of a hotspot.
 struct hotspot_key {
   double t_s = 0.0;
@@ -138,28 +180,7 @@ struct hotspot {
   }
 
  private:
-  // i = key at or before t, a = fraction toward key i+1 (0 when clamped).
-  void locate(double t_s, std::size_t& i, float& a) const noexcept {
-    const std::size_t n = keys.size();
-    a = 0.0f;
-    if (t_s <= keys[0].t_s || n == 1) {
-      i = 0;
-      return;
-    }
-    if (t_s >= keys[n - 1].t_s) {
-      i = n - 1;
-      return;
-    }
-    std::size_t lo = 0, hi = n - 1;  // keys[lo].t <= t < keys[hi].t
-    while (hi - lo > 1) {
-      const std::size_t mid = (lo + hi) / 2;
-      if (keys[mid].t_s <= t_s) lo = mid;
-      else hi = mid;
-    }
-    i = lo;
-    const double span_s = keys[hi].t_s - keys[lo].t_s;
-    a = span_s > 0.0 ? static_cast<float>((t_s - keys[lo].t_s) / span_s) : 0.0f;
-  }
+  void locate(double t_s, std::size_t& i, float& a) const noexcept { detail::locate_key(keys, t_s, i, a); }
 };
 
 /// Agents and hotspots, fixed capacity.
@@ -172,6 +193,31 @@ struct scene {
 
   static_vector<agent, MaxAgents> agents;
   static_vector<hotspot_type, MaxHotspots> hotspots;
+  /// Keyframes of moving agents (agent_keys[a] for agents[a]); empty = static agent. With
+  /// keys, agents[a].position/facing are ignored by agent_at() (the loader sets them to the
+  /// first key's).
+  static_vector<agent_key, MaxKeys> agent_keys[MaxAgents];
+
+  /// agents[a] posed at time t: position and facing from its keys (interpolated as the
+  /// header says), or as stored when it has none. a must be < agents.size().
+  agent agent_at(std::size_t a, double t_s) const noexcept {
+    agent g = agents[a];
+    const auto& keys = agent_keys[a];
+    if (keys.empty()) return g;
+    std::size_t i;
+    float w;
+    detail::locate_key(keys, t_s, i, w);
+    if (w <= 0.0f) {
+      g.position = keys[i].position;
+      g.facing = keys[i].facing;
+      return g;
+    }
+    g.position = keys[i].position + (keys[i + 1].position - keys[i].position) * w;
+    vec3 f = keys[i].facing + (keys[i + 1].facing - keys[i].facing) * w;
+    const float n = f.norm();
+    g.facing = n > 1e-6f ? vec3(f / n) : keys[i].facing;
+    return g;
+  }
 
   /// Index of the agent / hotspot with this name, or -1.
   int find_agent(const char* name, std::size_t n) const noexcept {
@@ -190,7 +236,7 @@ struct scene {
   }
 
   /// The partner an agent starts with: its initial_partner if set, else the other agent
-  /// most in front of it (largest cosine between its forward axis and the direction to the
+  /// most in front of it at t = 0 (largest cosine between its forward axis and the direction to the
   /// other). -1 with a single agent.
   int default_partner(std::size_t a) const noexcept {
     if (a >= agents.size()) return -1;
@@ -200,11 +246,12 @@ struct scene {
       return agents[a].initial_partner;
     int best = -1;
     float best_c = -2.0f;
+    const agent me = agent_at(a, 0.0);
     for (std::size_t b = 0; b < agents.size(); ++b) {
       if (b == a) continue;
-      vec3 d = agents[b].position - agents[a].position;
+      vec3 d = agent_at(b, 0.0).position - me.position;
       const float n = d.norm();
-      const float c = n > 1e-6f ? agents[a].forward().dot(d / n) : -1.0f;
+      const float c = n > 1e-6f ? me.forward().dot(d / n) : -1.0f;
       if (c > best_c) {
         best_c = c;
         best = static_cast<int>(b);
@@ -214,7 +261,7 @@ struct scene {
   }
 
   /// Checks what the loader checks: finite numbers, saliences in [0,1], key times
-  /// non-decreasing, non-empty unique names, at least one agent.
+  /// non-decreasing, agent key facings not zero, non-empty unique names, at least one agent.
   status validate() const noexcept {
     if (agents.empty()) return status::invalid_argument;
     for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -228,7 +275,16 @@ struct scene {
         return status::invalid_argument;
       for (std::size_t j = 0; j < i; ++j)
         if (agents[j].name == a.name) return status::invalid_argument;
+      const auto& keys = agent_keys[i];
+      for (std::size_t k = 0; k < keys.size(); ++k) {
+        if (!std::isfinite(keys[k].t_s) || !keys[k].position.allFinite() || !keys[k].facing.allFinite())
+          return status::non_finite;
+        if (!(keys[k].facing.norm() > 1e-6f)) return status::invalid_argument;
+        if (k > 0 && keys[k].t_s < keys[k - 1].t_s) return status::out_of_range;
+      }
     }
+    for (std::size_t i = agents.size(); i < MaxAgents; ++i)
+      if (!agent_keys[i].empty()) return status::invalid_argument;
     for (std::size_t i = 0; i < hotspots.size(); ++i) {
       const hotspot_type& h = hotspots[i];
       if (h.name.empty() || h.keys.empty()) return status::invalid_argument;

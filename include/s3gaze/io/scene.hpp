@@ -193,7 +193,7 @@ result<scene_file<Scene>> parse_scene(const std::string& text, const std::string
   for (std::size_t i = 0; i < agents.size(); ++i) {
     const std::string w = "/agents/" + std::to_string(i);
     const nlohmann::json& ja = agents[i];
-    if (!r.only_keys(ja, w, {"name", "position", "facing", "rig", "style", "audio",
+    if (!r.only_keys(ja, w, {"name", "position", "facing", "keys", "rig", "style", "audio",
                              "transcript", "rttm_speaker", "partner", "extensions", "channel"}))
       return bad();
     gaze::agent a;
@@ -203,14 +203,56 @@ result<scene_file<Scene>> parse_scene(const std::string& text, const std::string
       if (out.scene.agents[j].name == a.name)
         return make_error(file, w + "/name", std::string("duplicate agent name '") +
                                                  a.name.c_str() + "'");
-    if (!ja.contains("position"))
-      return make_error(file, w + "/position", "missing field 'position'");
-    if (!r.vec3(ja["position"], w + "/position", a.position)) return bad();
-    if (ja.contains("facing")) {
-      if (!r.vec3(ja["facing"], w + "/facing", a.facing)) return bad();
-      const float n = a.facing.norm();
-      if (!(n > 1e-6f)) return make_error(file, w + "/facing", "facing must not be zero");
-      a.facing /= n;
+    auto& akeys = out.scene.agent_keys[i];
+    if (ja.contains("keys")) {
+      // A moving agent: keys {t, position, facing}; position/facing then live in the keys.
+      if (ja.contains("position") || ja.contains("facing"))
+        return make_error(file, w + "/keys", "a moving agent gives 'position' and 'facing' in its keys, not beside them");
+      const nlohmann::json& ks = ja["keys"];
+      if (!ks.is_array() || ks.empty()) return make_error(file, w + "/keys", "expected a non-empty array of keys");
+      if (ks.size() > Scene::k_max_keys)
+        return make_error(file, w + "/keys",
+                          std::to_string(ks.size()) + " keys, but this build allows at most " +
+                              std::to_string(Scene::k_max_keys) + " (compile-time maximum)");
+      for (std::size_t k = 0; k < ks.size(); ++k) {
+        const std::string wk = w + "/keys/" + std::to_string(k);
+        if (!r.only_keys(ks[k], wk, {"t", "position", "facing"})) return bad();
+        gaze::agent_key key;
+        if (!ks[k].contains("t")) return make_error(file, wk + "/t", "missing field 't'");
+        if (!r.number(ks[k]["t"], wk + "/t", key.t_s)) return bad();
+        if (k > 0 && key.t_s < akeys[k - 1].t_s)
+          return make_error(file, wk + "/t",
+                            "time " + std::to_string(key.t_s) + " s goes backwards (previous key at " +
+                                std::to_string(akeys[k - 1].t_s) + " s)");
+        if (ks[k].contains("position")) {
+          if (!r.vec3(ks[k]["position"], wk + "/position", key.position)) return bad();
+        } else if (k > 0) {
+          key.position = akeys[k - 1].position;
+        } else {
+          return make_error(file, wk + "/position", "the first key needs a position");
+        }
+        if (ks[k].contains("facing")) {
+          if (!r.vec3(ks[k]["facing"], wk + "/facing", key.facing)) return bad();
+          const float n = key.facing.norm();
+          if (!(n > 1e-6f)) return make_error(file, wk + "/facing", "facing must not be zero");
+          key.facing /= n;
+        } else if (k > 0) {
+          key.facing = akeys[k - 1].facing;
+        }
+        akeys.push_back(key);
+      }
+      a.position = akeys[0].position;
+      a.facing = akeys[0].facing;
+    } else {
+      if (!ja.contains("position"))
+        return make_error(file, w + "/position", "missing field 'position' (or 'keys' for a moving agent)");
+      if (!r.vec3(ja["position"], w + "/position", a.position)) return bad();
+      if (ja.contains("facing")) {
+        if (!r.vec3(ja["facing"], w + "/facing", a.facing)) return bad();
+        const float n = a.facing.norm();
+        if (!(n > 1e-6f)) return make_error(file, w + "/facing", "facing must not be zero");
+        a.facing /= n;
+      }
     }
     if (ja.contains("rig")) {
       const nlohmann::json& jr = ja["rig"];

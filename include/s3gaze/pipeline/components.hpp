@@ -131,11 +131,12 @@ class s3_animator {
   const controller_type& controller() const noexcept { return m_ctl; }
 
   status reset(const gaze::agent& agent, std::size_t index, span<const tag_span> tags, std::uint64_t seed) noexcept {
-    ik::eye_rig eyes;
-    eyes.center_offset = -agent.rig.pivot_from_eyes.template cast<double>();
-    eyes.interocular_m = agent.rig.interocular_m;
+    m_eyes.center_offset = -agent.rig.pivot_from_eyes.template cast<double>();
+    m_eyes.interocular_m = agent.rig.interocular_m;
+    m_position = agent.position;
+    m_facing = agent.facing;
     const motion::agent_rig rig =
-        motion::agent_rig::from_eyes(agent.eye_midpoint().template cast<double>(), agent.facing.template cast<double>(), eyes);
+        motion::agent_rig::from_eyes(agent.eye_midpoint().template cast<double>(), agent.facing.template cast<double>(), m_eyes);
     if (status s = m_ctl.init(params, rig, seed); !ok(s)) return s;
     // Gestures of this agent, in time order (the controller keeps them sorted by start, equal
     // starts in list order).
@@ -164,6 +165,12 @@ class s3_animator {
   }
 
   void step(const animator_input& in, agent_pose& out) noexcept {
+    if (in.agent && (in.agent->position != m_position || in.agent->facing != m_facing)) {
+      // A moving agent: the body follows its pose; the gaze follows by pursuit (below).
+      m_position = in.agent->position;
+      m_facing = in.agent->facing;
+      m_ctl.set_rig(motion::agent_rig::from_eyes(m_position.template cast<double>(), m_facing.template cast<double>(), m_eyes));
+    }
     const gaze_decision& d = in.decision;
     const vec3d p = d.look_at.template cast<double>();
     if (d.shift || m_first) {
@@ -218,6 +225,8 @@ class s3_animator {
     }
   }
   controller_type m_ctl;
+  ik::eye_rig m_eyes{};
+  vec3 m_position{0.0f, 0.0f, 0.0f}, m_facing{0.0f, 0.0f, 1.0f};
   int m_index = 0;
   bool m_first = true;
 };

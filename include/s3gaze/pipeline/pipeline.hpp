@@ -35,6 +35,9 @@
 //   the constant is exact, the tests check frames against it).
 // Words and tags may also be pushed while streaming (push_word, push_tag); a tag pushed
 // before its start tick is decided (next_tag_time_s()) acts exactly as if given to init().
+// The scene may change while streaming (set_agent_pose, set_hotspot): a key appended before
+// the ticks after the previous key are decided acts exactly as the same key in the scene at
+// init() (moving agents: gaze::scene::agent_keys).
 // At the end of the stream, finish() pads with silence internally and returns the remaining
 // frames; the stream has frame_count(n) = ceil(n * fps / 16000) frames.
 //
@@ -269,7 +272,7 @@ class pipeline : private checked_config<Config> {
     if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(stream_id::planner).next_u64()); !ok(s))
       return fail(s, "the planner slot refused the scene or the tags");
     for (std::size_t a = 0; a < m_n; ++a)
-      if (status s = m_animator[a].reset(m_scene.agents[a], a, m_tags.view(), root.fork(stream_id::animator + a).next_u64()); !ok(s))
+      if (status s = m_animator[a].reset(m_scene.agent_at(a, 0.0), a, m_tags.view(), root.fork(stream_id::animator + a).next_u64()); !ok(s))
         return fail(s, "the animator slot of agent ", a, " refused its agent or the tags");
     m_samples = 0;
     m_pushed = 0;
@@ -383,6 +386,83 @@ class pipeline : private checked_config<Config> {
   /// (decided ticks) * 10 ms. Grows as the audio is consumed.
   double next_tag_time_s() const noexcept { return static_cast<double>(m_ticks) * k_tick_s; }
 
+  /// A scene that changes while live: agent `a` stands at `position` (eye midpoint, world
+  /// metres) facing `facing` (world direction, not zero; stored as given) at stream time t_s. Appends a key
+  /// to the agent's keys in the pipeline's scene (scene().agent_keys[a]), so the planner and
+  /// the animator see exactly what the same key given in the scene at init() gives: position
+  /// interpolated linearly from the previous key, facing by normalised linear interpolation.
+  ///
+  /// Rule (as push_tag): t_s >= next_scene_time_s() - 0.005 (not before an undecided tick)
+  /// and t_s >= the agent's last key. When the previous key (or, for an agent without keys,
+  /// its static pose) lies before the last decided tick, a copy of it is first added at that
+  /// tick's time (the decided past keeps the pose it was decided with; the agent moves from
+  /// there). So keys pushed while the decided ticks are still at or before the previous key -
+  /// with default_config, any key pushed before the audio reaches the previous key's time +
+  /// ~1.3 s - give frames bit-identical to an init() whose scene holds the same keys.
+  /// Keys no longer needed (before the last key at or before the next tick) are dropped, so
+  /// the capacity (Config::max_hotspot_keys) bounds the keys pending in the future only.
+  /// Statuses (nothing changed on error): not_initialized; invalid_argument (unknown agent,
+  /// zero facing, or after finish()); non_finite; out_of_range (time going backwards);
+  /// capacity_exceeded (the key list is full). noexcept, no allocation.
+  status set_agent_pose(std::size_t a, double t_s, const vec3& position, const vec3& facing) noexcept {
+    if (!m_ready) return status::not_initialized;
+    if (m_finished || a >= m_n) return status::invalid_argument;
+    if (!std::isfinite(t_s) || !position.allFinite() || !facing.allFinite()) return status::non_finite;
+    const float fn = facing.norm();
+    if (!(fn > 1e-6f)) return status::invalid_argument;
+    auto& keys = m_scene.agent_keys[a];
+    if (!on_time(t_s) || (!keys.empty() && t_s < keys.back().t_s)) return status::out_of_range;
+    gaze::agent_key k;
+    k.t_s = t_s;
+    k.position = position;
+    k.facing = facing;  // as given (agent_at and the rig use its direction)
+    gaze::agent_key hold;
+    if (keys.empty()) {
+      hold.position = m_scene.agents[a].position;
+      hold.facing = m_scene.agents[a].facing;
+    } else {
+      compact(keys);
+      hold = keys.back();
+    }
+    const bool need_hold = keys.empty() || hold.t_s < hold_time();
+    if (keys.size() + (need_hold ? 2 : 1) > keys.capacity()) return status::capacity_exceeded;
+    if (need_hold) {
+      hold.t_s = hold_time();
+      keys.push_back(hold);
+    }
+    keys.push_back(k);
+    return status::ok;
+  }
+  /// Hotspot `h` is at `position` with `salience` at stream time t_s (the user's camera, a
+  /// thrown ball): appends a key to scene().hotspots[h].keys, with the rule, the hold copy,
+  /// the dropping of old keys and the statuses of set_agent_pose (invalid_argument: unknown
+  /// hotspot; out_of_range also for a salience outside [0, 1]). `position` null or a
+  /// negative salience repeat the previous key's value.
+  status set_hotspot(std::size_t h, double t_s, const vec3* position, float salience) noexcept {
+    if (!m_ready) return status::not_initialized;
+    if (m_finished || h >= m_scene.hotspots.size()) return status::invalid_argument;
+    if (!std::isfinite(t_s) || (position && !position->allFinite()) || !std::isfinite(salience)) return status::non_finite;
+    if (salience > 1.0f) return status::out_of_range;
+    auto& keys = m_scene.hotspots[h].keys;  // never empty (scene::validate)
+    if (!on_time(t_s) || t_s < keys.back().t_s) return status::out_of_range;
+    compact(keys);
+    gaze::hotspot_key hold = keys.back();
+    gaze::hotspot_key k;
+    k.t_s = t_s;
+    k.position = position ? *position : hold.position;
+    k.salience = salience >= 0.0f ? salience : hold.salience;
+    const bool need_hold = hold.t_s < hold_time();
+    if (keys.size() + (need_hold ? 2 : 1) > keys.capacity()) return status::capacity_exceeded;
+    if (need_hold) {
+      hold.t_s = hold_time();
+      keys.push_back(hold);
+    }
+    keys.push_back(k);
+    return status::ok;
+  }
+  /// Earliest key time set_agent_pose()/set_hotspot() accept (= next_tag_time_s()).
+  double next_scene_time_s() const noexcept { return next_tag_time_s(); }
+
   /// Streaming: consumes n samples of every track (blocks[a] has n samples; mixed mode: one
   /// block) and writes the frames that became final into `out` (frame-major,
   /// agent_count() entries per frame). `out` must hold max_frames(n) * agent_count() entries,
@@ -475,6 +555,21 @@ class pipeline : private checked_config<Config> {
   struct tick_out {
     agent_frame f[k_max_agents];
   };
+
+  bool on_time(double t_s) const noexcept { return t_s >= (static_cast<double>(m_ticks) - 0.5) * k_tick_s; }
+  // Time of the last decided tick (0 before any): the key a late update holds until.
+  double hold_time() const noexcept { return m_ticks > 0 ? static_cast<double>(m_ticks - 1) * k_tick_s : 0.0; }
+  // Drops the keys no tick still to decide can reach: all before the last key earlier than
+  // the next tick's time (interpolation at t >= that time is unchanged, scene::locate_key).
+  template <class Keys>
+  void compact(Keys& keys) const noexcept {
+    const double t_next = static_cast<double>(m_ticks) * k_tick_s;
+    std::size_t drop = 0;
+    while (drop + 1 < keys.size() && keys[drop + 1].t_s < t_next) ++drop;
+    if (drop == 0) return;
+    for (std::size_t i = drop; i < keys.size(); ++i) keys[i - drop] = keys[i];
+    for (std::size_t i = 0; i < drop; ++i) keys.pop_back();
+  }
 
   status check_tag(const tag_span& t) const noexcept {
     if (!std::isfinite(t.start_s) || !std::isfinite(t.end_s)) return status::non_finite;
@@ -616,6 +711,8 @@ class pipeline : private checked_config<Config> {
       animator_input ain;
       ain.t_s = t;
       ain.decision = dec[a];
+      const gaze::agent posed = m_scene.agent_at(a, t);
+      ain.agent = &posed;
       m_rhythm[a].step(ff, ain.head_offset);
       agent_pose pose;
       m_animator[a].step(ain, pose);

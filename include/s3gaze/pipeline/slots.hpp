@@ -63,6 +63,9 @@ struct animator_input {
   double t_s = 0.0;
   gaze_decision decision;
   float head_offset[3] = {0.f, 0.f, 0.f};  ///< rhythmic head (pitch, yaw, roll), added to the head
+  /// The agent posed at t_s (gaze::scene::agent_at: moving agents, live pose updates); null =
+  /// as given to reset(). An animator moves its rig when position or facing change.
+  const gaze::agent* agent = nullptr;
 };
 
 }  // namespace s3gaze::pipeline

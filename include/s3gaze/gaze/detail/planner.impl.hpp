@@ -47,6 +47,7 @@ template <class Config>
 void planner<Config>::reset() noexcept {
   m_frame = 0;
   if (!m_scene) return;
+  pose_agents(0.0);
   const rng root(m_seed);
   for (std::size_t a = 0; a < k_max_agents; ++a) {
     agent_state& s = m_agents[a];
@@ -63,11 +64,16 @@ void planner<Config>::reset() noexcept {
 }
 
 template <class Config>
+void planner<Config>::pose_agents(double t) noexcept {
+  for (std::size_t a = 0; a < m_scene->agents.size(); ++a) m_posed[a] = m_scene->agent_at(a, t);
+}
+
+template <class Config>
 vec3 planner<Config>::focus_point(std::size_t a) const noexcept {
   const agent_state& s = m_agents[a];
-  const agent& me = m_scene->agents[a];
+  const agent& me = m_posed[a];
   if (s.partner < 0) return me.eye_midpoint() + me.forward() * 1.5f;
-  const agent& p = m_scene->agents[static_cast<std::size_t>(s.partner)];
+  const agent& p = m_posed[static_cast<std::size_t>(s.partner)];
   switch (s.focus_part) {
     case 1: return p.left_eye();
     case 2: return p.right_eye();
@@ -81,7 +87,7 @@ vec3 planner<Config>::current_point(std::size_t a, double t) const noexcept {
   const agent_state& s = m_agents[a];
   if (s.mode == target_kind::focus) return focus_point(a);
   if (s.tgt_hotspot >= 0) return m_scene->hotspots[static_cast<std::size_t>(s.tgt_hotspot)].position_at(t);
-  if (s.tgt_agent >= 0) return m_scene->agents[static_cast<std::size_t>(s.tgt_agent)].eye_midpoint();
+  if (s.tgt_agent >= 0) return m_posed[static_cast<std::size_t>(s.tgt_agent)].eye_midpoint();
   return s.amb_point;
 }
 
@@ -89,9 +95,9 @@ template <class Config>
 bool planner<Config>::opposite(std::size_t a, const active_tags& tags, const vec3& p) const noexcept {
   if (!tags.any_directional()) return false;
   const agent_state& s = m_agents[a];
-  const vec3 eye = m_scene->agents[a].eye_midpoint();
-  const vec3 partner = s.partner >= 0 ? m_scene->agents[static_cast<std::size_t>(s.partner)].eye_midpoint()
-                                      : eye + m_scene->agents[a].forward();
+  const vec3 eye = m_posed[a].eye_midpoint();
+  const vec3 partner = s.partner >= 0 ? m_posed[static_cast<std::size_t>(s.partner)].eye_midpoint()
+                                      : eye + m_posed[a].forward();
   const sight_frame f = sight_frame::toward(eye, partner);
   const float e = f.elevation(eye, p), l = f.lateral(eye, p);
   return (tags.up && e <= 0.0f) || (tags.down && e >= 0.0f) || (tags.left && l <= 0.0f) ||
@@ -101,9 +107,9 @@ bool planner<Config>::opposite(std::size_t a, const active_tags& tags, const vec
 template <class Config>
 void planner<Config>::begin_walk_step(std::size_t a, const active_tags& tags, double t) noexcept {
   agent_state& s = m_agents[a];
-  const agent& me = m_scene->agents[a];
+  const agent& me = m_posed[a];
   const vec3 eye = me.eye_midpoint();
-  const vec3 partner = s.partner >= 0 ? m_scene->agents[static_cast<std::size_t>(s.partner)].eye_midpoint()
+  const vec3 partner = s.partner >= 0 ? m_posed[static_cast<std::size_t>(s.partner)].eye_midpoint()
                                       : eye + me.forward() * 1.5f;
   const double dur = m_walk.fixation(s.r);
   std::size_t k = 0;
@@ -120,7 +126,7 @@ void planner<Config>::begin_walk_step(std::size_t a, const active_tags& tags, do
   if (m_params.other_agent_salience > 0.0f) {
     for (std::size_t b = 0; b < m_scene->agents.size(); ++b) {
       if (b == a || static_cast<int>(b) == s.partner) continue;
-      const vec3 p = m_scene->agents[b].eye_midpoint();
+      const vec3 p = m_posed[b].eye_midpoint();
       if (opposite(a, tags, p)) continue;
       walk_candidate c;
       c.point = p;
@@ -317,6 +323,7 @@ status planner<Config>::step(const input& in, output& out) noexcept {
   const std::size_t na = m_scene->agents.size();
   const std::int64_t n = m_frame;
   const double t = static_cast<double>(n) / m_params.frame_rate_hz;
+  pose_agents(t);
   const std::int64_t min_frames =
       static_cast<std::int64_t>(m_params.partner_min_speech_s * m_params.frame_rate_hz + 0.5);
   const std::int64_t bridge = static_cast<std::int64_t>(m_params.turn_bridge_s * m_params.frame_rate_hz + 0.5);
