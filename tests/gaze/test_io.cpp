@@ -127,6 +127,42 @@ TEST_CASE("scene errors name file and place", "[gaze][io][scene][errors]") {
   REQUIRE(contains(e.problem, "longer than 31"));
 }
 
+TEST_CASE("moving agents: keys load, interpolate and are checked", "[gaze][io][scene]") {
+  auto r = io::parse_scene<scene_t>(R"({"agents": [
+      {"name": "a", "keys": [{"t": 0, "position": [0, 1.6, 0], "facing": [2, 0, 0]},
+                             {"t": 2, "position": [1, 1.6, 0]}, {"t": 3, "facing": [0, 0, 1]}]},
+      {"name": "b", "position": [0, 1.6, 1.2], "facing": [0, 0, -1]}]})", "s.json");
+  REQUIRE(r.ok());
+  const scene_t& sc = r.value().scene;
+  REQUIRE(sc.agent_keys[0].size() == 3);
+  REQUIRE(sc.agent_keys[1].empty());
+  CHECK(sc.agents[0].position.isApprox(vec3(0, 1.6f, 0)));           // the first key's
+  CHECK(sc.agent_keys[0][0].facing.isApprox(vec3(1, 0, 0)));          // normalised
+  CHECK(sc.agent_keys[0][1].facing.isApprox(vec3(1, 0, 0)));          // the previous key's
+  CHECK(sc.agent_keys[0][2].position.isApprox(vec3(1, 1.6f, 0)));     // the previous key's
+  CHECK(sc.agent_at(0, 1.0).position.isApprox(vec3(0.5f, 1.6f, 0)));  // linear
+  CHECK(sc.agent_at(0, -1.0).position.isApprox(vec3(0, 1.6f, 0)));    // held before the first
+  CHECK(sc.agent_at(0, 2.5).facing.isApprox(vec3(1, 0, 1).normalized()));  // normalised lerp
+  CHECK(sc.agent_at(0, 9.0).facing.isApprox(vec3(0, 0, 1)));          // held after the last
+  CHECK(sc.agent_at(1, 1.0).position.isApprox(vec3(0, 1.6f, 1.2f)));  // static
+  io::error e = scene_error(R"({"agents": [{"name": "a", "position": [0, 1, 0], "keys": [{"t": 0, "position": [0, 1, 0]}]}]})");
+  CHECK(e.where == "/agents/0/keys");
+  CHECK(contains(e.problem, "not beside them"));
+  e = scene_error(R"({"agents": [{"name": "a", "keys": [{"t": 0, "position": [0, 1, 0]}, {"t": 3}, {"t": 2}]}]})");
+  CHECK(e.where == "/agents/0/keys/2/t");
+  CHECK(contains(e.problem, "goes backwards"));
+  e = scene_error(R"({"agents": [{"name": "a", "keys": [{"t": 0}]}]})");
+  CHECK(e.where == "/agents/0/keys/0/position");
+  e = scene_error(R"({"agents": [{"name": "a", "keys": [{"t": 0, "position": [0, 1, 0], "facing": [0, 0, 0]}]}]})");
+  CHECK(e.where == "/agents/0/keys/0/facing");
+  e = scene_error(R"({"agents": [{"name": "a", "keys": [{"t": 0, "position": [0, 1, 0], "salience": 1}]}]})");
+  CHECK(e.where == "/agents/0/keys/0/salience");
+  e = scene_error(R"({"agents": [{"name": "a", "keys": []}]})");
+  CHECK(e.where == "/agents/0/keys");
+  e = scene_error(R"({"agents": [{"name": "a"}]})");
+  CHECK(e.where == "/agents/0/position");
+}
+
 TEST_CASE("whisper transcripts: openai and whisper.cpp forms", "[gaze][io][whisper]") {
   auto r = io::load_whisper(k_dir + "whisper_openai.json");
   INFO((r ? std::string() : r.err().message()));

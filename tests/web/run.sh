@@ -3,7 +3,8 @@
 # tests/web/run.sh BUILD_DIR: the browser side, after a native build in BUILD_DIR (it needs its
 # lib/capi_reference, the C++ pipeline's frames):
 #   1. bindings/wasm/build.sh (emscripten: the wasm ES module into bindings/npm/dist)
-#   2. parity.mjs: wasm frames vs native on the demo (Node); crosstalk.mjs: the character's voice
+#   2. parity.mjs: wasm frames vs native on the demo (Node); live_scene.mjs: agent poses and
+#      hotspot keys set while streaming == the same keys in the scene; crosstalk.mjs: the character's voice
 #      at -20 dB in the microphone (with the package's gateLeak)
 #   3. pack_test.sh: npm pack, offline install in an empty folder, README example, adapters
 #   4. live_test.mjs: viewer/live.html in headless Chromium, fake microphone (S3GAZE_LIVE_SECONDS,
@@ -24,6 +25,7 @@ trap 'rm -rf "$ref"' EXIT
 stamp "parity (Node)"
 "$node" "$here/parity.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo" "$ref/reference_7.bin"
 "$node" "$here/errors.mjs" "$root/bindings/npm/src/index.mjs"
+"$node" "$here/live_scene.mjs" "$root/bindings/npm/src/index.mjs"
 "$node" "$here/crosstalk.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo"
 stamp "npm pack + adapters"
 bash "$here/pack_test.sh"

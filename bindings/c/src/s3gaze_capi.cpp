@@ -849,7 +849,7 @@ S3GAZE_API double s3gaze_next_tag_time(const s3gaze_session* s) { return s ? s->
 namespace {
 const char* scene_key_problem(s3gaze::status st) noexcept {
   switch (st) {
-    case s3gaze::status::out_of_range: return " (time going backwards: before the last key or s3gaze_next_scene_time(), or salience > 1)";
+    case s3gaze::status::out_of_range: return " (time going backwards: before the item's last key or s3gaze_next_scene_time())";
     case s3gaze::status::capacity_exceeded: return " (the key list is full: s3gaze_max_hotspot_keys() keys pending)";
     case s3gaze::status::invalid_argument: return " (zero facing)";
     default: return "";
@@ -877,6 +877,8 @@ S3GAZE_API int s3gaze_set_hotspot(s3gaze_session* s, size_t hotspot, double t, c
   const std::size_t nh = s->pipe->scene().hotspots.size();
   if (hotspot >= nh)
     return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_set_hotspot: unknown hotspot %zu (%zu hotspots)", hotspot, nh);
+  if (salience > 1.f)
+    return fail(S3GAZE_ERR_OUT_OF_RANGE, "s3gaze_set_hotspot: hotspot %zu: salience %g above 1", hotspot, (double)salience);
   s3gaze::vec3 p;
   if (position) p = s3gaze::vec3(position[0], position[1], position[2]);
   const auto st = s->pipe->set_hotspot(hotspot, t, position ? &p : nullptr, salience);

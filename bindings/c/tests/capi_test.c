@@ -548,6 +548,7 @@ static void test_live_scene(void) {
     CHECK(s3gaze_set_agent_pose(live, 0, 1.0, pos, fac) == S3GAZE_ERR_OUT_OF_RANGE); /* decided */
     CHECK(strstr(s3gaze_last_error(), "backwards") != NULL);
     CHECK(s3gaze_set_hotspot(live, 0, t, pos, 1.5f) == S3GAZE_ERR_OUT_OF_RANGE);
+    CHECK(strstr(s3gaze_last_error(), "salience 1.5 above 1") != NULL);
     CHECK(s3gaze_set_agent_pose(live, 0, t, NULL, fac) == S3GAZE_ERR_INVALID_ARGUMENT);
     CHECK(s3gaze_set_hotspot(live, 0, (double)NAN, pos, 0.5f) == S3GAZE_ERR_NON_FINITE);
   }

@@ -7,10 +7,19 @@ export declare const TAG_KINDS: readonly TagKind[];
 /** Status code pushAudio reports as `false`. */
 export declare const QUEUE_FULL: 5;
 
+export type Vec3 = [number, number, number];
+/** A moving agent's key (docs/scene-schema.md). */
+export interface SceneAgentKey {
+  t: number;
+  position?: Vec3;
+  facing?: Vec3;
+}
 export interface SceneAgent {
   name: string;
-  position: [number, number, number];
-  facing: [number, number, number];
+  /** Static agents: position (and facing); moving agents give `keys` instead. */
+  position?: Vec3;
+  facing?: Vec3;
+  keys?: SceneAgentKey[];
   audio?: string;
   transcript?: string;
   partner?: string;
@@ -119,6 +128,16 @@ export declare class S3Gaze {
   pushWord(agent: number | string, startSeconds: number, endSeconds: number, endsSentence?: boolean): void;
   pushTag(tag: Tag): void;
   nextTagTime(): number;
+  /**
+   * A scene that changes while live: the agent's pose (eye midpoint, facing direction; metres)
+   * at stream time t (seconds), appended as a key. Throws S3GazeError (1 unknown agent or zero
+   * facing, 7 time going backwards, 4 key list full).
+   */
+  setAgentPose(agent: number | string, t: number, position: ArrayLike<number>, facing: ArrayLike<number>): void;
+  /** A hotspot's position (null: unchanged) and salience (0..1; negative/omitted: unchanged) at t. */
+  setHotspot(hotspot: number | string, t: number, position: ArrayLike<number> | null, salience?: number): void;
+  /** Earliest time setAgentPose / setHotspot accept (seconds). */
+  nextSceneTime(): number;
   frames(): Frames;
   framesReady(): number;
   finish(): void;

@@ -118,6 +118,7 @@ export class S3Gaze {
     this._inCap = 0;
     this._inPtr = 0;
     this._ensureInput(4096);
+    this._keyPtr = M._malloc(24);  // setAgentPose / setHotspot: position, facing (6 floats)
     this._framesOut = { count: 0, agents: this.agentCount, first: 0 };
     this._firstFrame = 0;
     this._views();
@@ -219,6 +220,41 @@ export class S3Gaze {
   nextTagTime() { return this._M._s3gaze_next_tag_time(this._s); }
 
   /**
+   * A scene that changes while live: agent `agent` (index or name) stands at `position`
+   * ([x, y, z], eye midpoint, world metres) facing `facing` ([x, y, z], not zero) at stream time
+   * `t` seconds - e.g. the user's camera as the partner agent. Appends a key to the agent's keys
+   * (position interpolated linearly from the previous key, facing by normalised linear
+   * interpolation); a key given before the stream decides past the previous key (nextSceneTime()
+   * trails the audio by latencySeconds) gives exactly the frames of the same keys in the scene.
+   * Throws S3GazeError: 1 unknown agent or zero facing, 7 time going backwards (before the last
+   * key or nextSceneTime()), 4 the key list is full (update at most ~45 times a second). Allocates
+   * nothing.
+   */
+  setAgentPose(agent, t, position, facing) {
+    const M = this._M, p = this._keyPtr >> 2;
+    for (let c = 0; c < 3; ++c) M.HEAPF32[p + c] = position[c], M.HEAPF32[p + 3 + c] = facing[c];
+    this._check(M._s3gaze_set_agent_pose(this._s, this._agent(agent), t, this._keyPtr, this._keyPtr + 12));
+  }
+  /**
+   * Hotspot `hotspot` (index or name) is at `position` ([x, y, z]; null = the previous key's) with
+   * `salience` (0..1; omitted or negative = the previous key's) at stream time `t` seconds: a key
+   * appended as setAgentPose's (same rule and errors; 1 also for an unknown hotspot).
+   */
+  setHotspot(hotspot, t, position, salience = -1) {
+    const M = this._M, p = this._keyPtr >> 2;
+    let h = hotspot;
+    if (typeof hotspot !== "number") {
+      const i = this.targets.indexOf(hotspot, this.agentCount);
+      if (i < 0) throw new S3GazeError(1, `s3gaze: no hotspot named ${hotspot}`);
+      h = i - this.agentCount;
+    }
+    if (position) for (let c = 0; c < 3; ++c) M.HEAPF32[p + c] = position[c];
+    this._check(M._s3gaze_set_hotspot(this._s, h, t, position ? this._keyPtr : 0, salience));
+  }
+  /** Scene keys at or after this time (seconds) can still be given. */
+  nextSceneTime() { return this._M._s3gaze_next_scene_time(this._s); }
+
+  /**
    * The frames ready now (at most `capacity`; call again while count === capacity). The same
    * object and the same typed arrays every call; entries [k * agents + a] for k < count:
    * head (pitch, yaw, roll), eyeLeft/eyeRight (pitch, yaw), lookAt (x, y, z), blink, pAvert,
@@ -262,6 +298,7 @@ export class S3Gaze {
     if (!this._g) return;
     this._M._s3gw_close(this._g);
     this._M._free(this._inPtr);
+    this._M._free(this._keyPtr);
     this._g = 0;
   }
 }
