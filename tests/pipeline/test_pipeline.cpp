@@ -768,6 +768,14 @@ TEST_CASE("set_agent_pose and set_hotspot check their input and their capacity",
   REQUIRE(p->set_agent_pose(0, 2.0, pos, fac) == s3gaze::status::ok);
   CHECK(p->set_agent_pose(0, 1.0, pos, fac) == s3gaze::status::out_of_range);  // backwards
   CHECK(p->scene().agent_keys[0].size() == 2);  // the static pose at 0, then the key
+  CHECK(p->scene().agent_keys[0][0].t_s == 0.0);
+  // Within the 5 ms slack before the first tick: the keys stay in order.
+  REQUIRE(p->set_agent_pose(1, -0.004, pos, fac) == s3gaze::status::ok);
+  CHECK(p->scene().agent_keys[1].size() == 2);
+  CHECK(p->scene().agent_keys[1][0].t_s == -0.004);  // the static pose held to the key's time
+  REQUIRE(p->set_hotspot(1, 25.0, nullptr, 0.6f) == s3gaze::status::ok);
+  CHECK(p->scene().hotspots[1].keys.size() == 3);  // nothing decided yet: no hold copy
+  CHECK(p->scene().validate() == s3gaze::status::ok);
   // Capacity: the keys pending in the future fill the list.
   std::size_t accepted = 0;
   s3gaze::status st = s3gaze::status::ok;

@@ -108,6 +108,12 @@ _sig("s3gaze_push_i16", _C.c_int, _P, _sz, _P, _sz, _C.c_int32)
 _sig("s3gaze_push_word", _C.c_int, _P, _sz, _C.c_double, _C.c_double, _C.c_int)
 _sig("s3gaze_push_tag", _C.c_int, _P, _C.POINTER(_Tag))
 _sig("s3gaze_next_tag_time", _C.c_double, _P)
+_F3 = _C.c_float * 3
+if hasattr(_L, "s3gaze_abi_minor"):  # minor ABI 1: a scene that changes while live
+    _sig("s3gaze_abi_minor", _C.c_uint32)
+    _sig("s3gaze_set_agent_pose", _C.c_int, _P, _sz, _C.c_double, _C.POINTER(_C.c_float), _C.POINTER(_C.c_float))
+    _sig("s3gaze_set_hotspot", _C.c_int, _P, _sz, _C.c_double, _C.POINTER(_C.c_float), _C.c_float)
+    _sig("s3gaze_next_scene_time", _C.c_double, _P)
 _sig("s3gaze_pull", _C.c_int, _P, _P, _sz, _C.POINTER(_sz))
 _sig("s3gaze_frames_ready", _sz, _P)
 _sig("s3gaze_stream_finish", _C.c_int, _P)
@@ -339,6 +345,34 @@ class Stream:
     @property
     def next_tag_time(self):
         return _L.s3gaze_next_tag_time(self._s.h)
+
+    def set_agent_pose(self, agent, t, position, facing):
+        """A scene that changes while live: the agent's eye midpoint `position` and `facing`
+        (world, metres) at stream time `t` s, appended as a key (docs/engines.md). Needs a library
+        of minor ABI version >= 1. Raises Error: 1 unknown agent or zero facing, 7 time going
+        backwards, 4 key list full."""
+        self._minor1("s3gaze_set_agent_pose")
+        self._started = True  # the sample rates stay as declared (no re-open after a key)
+        _check(_L.s3gaze_set_agent_pose(self._s.h, self._s.agent_index(agent), float(t), _F3(*position), _F3(*facing)))
+
+    def set_hotspot(self, hotspot, t, position=None, salience=-1.0):
+        """Hotspot (index or name) at `position` (None: the previous key's) with `salience`
+        (negative: the previous key's) at stream time `t` s, appended as a key."""
+        self._minor1("s3gaze_set_hotspot")
+        h = hotspot if isinstance(hotspot, int) else self._s.targets.index(hotspot, self._s.n) - self._s.n
+        self._started = True
+        pos = _F3(*position) if position is not None else None
+        _check(_L.s3gaze_set_hotspot(self._s.h, h, float(t), pos, float(salience)))
+
+    @property
+    def next_scene_time(self):
+        self._minor1("s3gaze_next_scene_time")
+        return _L.s3gaze_next_scene_time(self._s.h)
+
+    @staticmethod
+    def _minor1(name):
+        if not hasattr(_L, "s3gaze_abi_minor") or _L.s3gaze_abi_minor() < 1:
+            raise Error(1, "%s: the loaded libs3gaze is older than minor ABI version 1" % name)
 
     def _pull(self):
         got = _sz()

@@ -102,6 +102,49 @@ def test_streaming_equals_offline(anim):
     assert st.stats()["samples_in"] == [len(tracks[0]), len(tracks[1])]
 
 
+def test_live_scene_updates_equal_keys_in_the_scene():
+    # The user's camera (agent "user") and a hotspot move; given while streaming, each key
+    # before the stream decides past the previous one, they give the frames of the same keys
+    # in the scene dict.
+    user = [{"t": 0.0 if i == 0 else 0.9 * i + 0.013, "position": [0.1 * (i % 3) - 0.1, 1.6, 1.2],
+             "facing": [-1.0, 0.0, 0.0] if i % 4 == 3 else [0.0, 0.0, -1.0]} for i in range(7)]
+    cam = [{"t": 0.8 * i, "position": [-0.8 + 0.2 * i, 1.3, 0.6], "salience": 0.9 if i == 4 else 0.2} for i in range(7)]
+
+    def scene(n):
+        return {"fps": 30, "agents": [{"name": "user", "keys": user[:n]},
+                                      {"name": "avatar", "position": [0, 1.65, 0], "facing": [0, 0, 1]}],
+                "hotspots": [{"name": "screen", "keys": cam[:n]}]}
+    t = np.arange(16000 * 6) / 16000.0
+    tracks = [np.where((t // 1.6) % 2 == a, 0.3 * np.sin(2 * np.pi * (120 + 70 * a) * t), 0.0).astype(np.float32)
+              for a in range(2)]
+    full = s3gaze.animate(scene(len(user)), seed=4, audio=tracks, sample_rate=16000)
+    still = s3gaze.animate(scene(1), seed=4, audio=tracks, sample_rate=16000)
+    assert full.raw.tobytes() != still.raw.tobytes()
+    st = s3gaze.Stream(scene(1), seed=4)
+    lat = s3gaze.latency_seconds
+    nu = nc = 1
+    got = []
+    for off in range(0, len(t), 160):
+        reach = (off + 160) / 16000.0
+        while nu < len(user) and reach > user[nu - 1]["t"] + lat - 0.02:
+            assert st.next_scene_time <= user[nu - 1]["t"]
+            st.set_agent_pose("user", user[nu]["t"], user[nu]["position"], user[nu]["facing"])
+            nu += 1
+        while nc < len(cam) and reach > cam[nc - 1]["t"] + lat - 0.02:
+            st.set_hotspot("screen", cam[nc]["t"], cam[nc]["position"], cam[nc]["salience"])
+            nc += 1
+        for a in range(2):
+            st.push(a, tracks[a][off:off + 160], 16000)
+        got.append(st.frames().raw)
+    st.finish()
+    got.append(st.frames().raw)
+    assert nu == len(user) and nc == len(cam)
+    assert np.concatenate(got).tobytes() == full.raw.tobytes()
+    with pytest.raises(s3gaze.Error) as e:
+        st.set_agent_pose("user", 1.0, [0, 1.6, 1], [0, 0, -1])
+    assert e.value.code == 8  # after finish: no stream
+
+
 def test_streaming_int16_and_resampled_equals_offline():
     # 12 s of the demo at 48 kHz (sample-and-hold upsampling: any signal will do), int16
     tracks = []

@@ -394,9 +394,9 @@ class pipeline : private checked_config<Config> {
   ///
   /// Rule (as push_tag): t_s >= next_scene_time_s() - 0.005 (not before an undecided tick)
   /// and t_s >= the agent's last key. When the previous key (or, for an agent without keys,
-  /// its static pose) lies before the last decided tick, a copy of it is first added at that
-  /// tick's time (the decided past keeps the pose it was decided with; the agent moves from
-  /// there). So keys pushed while the decided ticks are still at or before the previous key -
+  /// its static pose, always) lies before the last decided tick, a copy of it is first added
+  /// at that tick's time (the decided past keeps the pose it was decided with; the agent moves
+  /// from there). So keys pushed while the decided ticks are still at or before the previous key -
   /// with default_config, any key pushed before the audio reaches the previous key's time +
   /// ~1.3 s - give frames bit-identical to an init() whose scene holds the same keys.
   /// Keys no longer needed (before the last key at or before the next tick) are dropped, so
@@ -424,10 +424,12 @@ class pipeline : private checked_config<Config> {
       compact(keys);
       hold = keys.back();
     }
-    const bool need_hold = keys.empty() || hold.t_s < hold_time();
+    // The static pose of an agent without keys is held up to now (or to t_s, before the
+    // stream's first tick), so the decided past - and what init() set up - keep it.
+    const bool need_hold = keys.empty() || (m_ticks > 0 && hold.t_s < hold_time());
     if (keys.size() + (need_hold ? 2 : 1) > keys.capacity()) return status::capacity_exceeded;
     if (need_hold) {
-      hold.t_s = hold_time();
+      hold.t_s = hold_time() < t_s ? hold_time() : t_s;
       keys.push_back(hold);
     }
     keys.push_back(k);
@@ -436,8 +438,8 @@ class pipeline : private checked_config<Config> {
   /// Hotspot `h` is at `position` with `salience` at stream time t_s (the user's camera, a
   /// thrown ball): appends a key to scene().hotspots[h].keys, with the rule, the hold copy,
   /// the dropping of old keys and the statuses of set_agent_pose (invalid_argument: unknown
-  /// hotspot; out_of_range also for a salience outside [0, 1]). `position` null or a
-  /// negative salience repeat the previous key's value.
+  /// hotspot; out_of_range also for a salience above 1). `position` null or a negative
+  /// salience repeat the previous key's value.
   status set_hotspot(std::size_t h, double t_s, const vec3* position, float salience) noexcept {
     if (!m_ready) return status::not_initialized;
     if (m_finished || h >= m_scene.hotspots.size()) return status::invalid_argument;
@@ -451,7 +453,7 @@ class pipeline : private checked_config<Config> {
     k.t_s = t_s;
     k.position = position ? *position : hold.position;
     k.salience = salience >= 0.0f ? salience : hold.salience;
-    const bool need_hold = hold.t_s < hold_time();
+    const bool need_hold = m_ticks > 0 && hold.t_s < hold_time();  // then hold_time() < t_s
     if (keys.size() + (need_hold ? 2 : 1) > keys.capacity()) return status::capacity_exceeded;
     if (need_hold) {
       hold.t_s = hold_time();
