@@ -2,7 +2,7 @@
 # The training kit (not installed): the gaze and head teachers, the synthetic dialogue
 # generator, the realism statistics (training/s3gaze/training/*.hpp, namespace s3gaze::gaze /
 # s3gaze::motion as before, generated fit headers in s3gaze::training) and the training tool
-# `s3gaze-train` (training/tools/: dump_features). Used by models/recipes and the tests.
+# `s3gaze-train` (training/tools/: dump_features, stats). Used by models/recipes and the tests.
 add_library(s3gaze_training INTERFACE)
 add_library(s3gaze::training ALIAS s3gaze_training)
 target_include_directories(s3gaze_training INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -16,6 +16,8 @@ if(S3GAZE_HAS_IO AND S3GAZE_BUILD_EXAMPLES)
                         RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   target_include_directories(s3gaze_train_tool PRIVATE ${PROJECT_SOURCE_DIR}/examples/s3gaze)
   target_link_libraries(s3gaze_train_tool PRIVATE s3gaze::training s3gaze::io s3gaze_dev_flags)
+  target_compile_definitions(s3gaze_train_tool PRIVATE
+    S3GAZE_HUMAN_TIMING_TARGETS="${PROJECT_SOURCE_DIR}/models/data/human_timing_targets.json")
 endif()
 
 # Header hygiene for the training kit, as cmake/header_check.cmake does for include/: each header

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: MIT
+// s3gaze-train stats: the human-timing statistics (training/s3gaze/training/human_timing.hpp)
+// of an s3gaze animation JSON, per agent and pooled, beside the calibration values of
+// models/data/human_timing_targets.json (which also holds the thresholds of the definitions).
+// Each agent's speech energy comes from its `audio` file (relative to the JSON's directory, as
+// `s3gaze animate` writes it); without it the head-voice figures are n/a.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "s3gaze/audio/features.hpp"
+#include "s3gaze/io/animation.hpp"
+#include "s3gaze/io/audio_file.hpp"
+#include "s3gaze/io/file.hpp"
+#include "s3gaze/training/human_timing.hpp"
+
+#ifndef S3GAZE_HUMAN_TIMING_TARGETS
+#define S3GAZE_HUMAN_TIMING_TARGETS "models/data/human_timing_targets.json"
+#endif
+
+namespace {
+
+using namespace s3gaze;
+using nlohmann::json;
+
+const char* k_stats_usage =
+    "usage: s3gaze-train stats ANIMATION.json [--targets FILE] [--json OUT] [--no-audio]\n"
+    "\n"
+    "Human-timing statistics of an s3gaze animation JSON (s3gaze animate ... -o X.json), per agent\n"
+    "and pooled, beside the calibration values (docs/calibration.md) and with the thresholds of\n"
+    "the definitions, both from --targets (default: " S3GAZE_HUMAN_TIMING_TARGETS ").\n"
+    "\n"
+    "  --targets FILE   calibration values and definitions (JSON)\n"
+    "  --json OUT       also write the figures as JSON (atomically)\n"
+    "  --no-audio       do not read the agents' audio (head-voice figures n/a)\n"
+    "\n"
+    "Definitions: training/s3gaze/training/human_timing.hpp and docs/models.md (\"Human timing\").\n"
+    "exit codes: 0 ok, 1 internal failure, 2 bad input (the message names the file and the problem)";
+
+bool load_definitions(const json& j, training::timing_definitions& d, std::string& err) {
+  try {
+    const json& x = j.at("definitions");
+    d.saccade_speed_deg_s = x.at("saccade_speed_deg_s").get<double>();
+    d.eccentricity_deg[0] = x.at("eccentricity_deg").at(0).get<double>();
+    d.eccentricity_deg[1] = x.at("eccentricity_deg").at(1).get<double>();
+    d.at_limit_within_deg = x.at("at_limit_within_deg").get<double>();
+    d.talking_turn_min_s = x.at("talking_turn_min_s").get<double>();
+    d.long_pause_min_s = x.at("long_pause_min_s").get<double>();
+    d.long_pause_after_speech_s = x.at("long_pause_after_speech_s").get<double>();
+    d.nod_min_deg = x.at("nod_min_deg").get<double>();
+    d.nod_window_s[0] = x.at("nod_window_s").at(0).get<double>();
+    d.nod_window_s[1] = x.at("nod_window_s").at(1).get<double>();
+  } catch (const std::exception& e) {
+    err = std::string("definitions: ") + e.what();
+    return false;
+  }
+  if (!d.valid()) {
+    err = "definitions: a threshold is out of range";
+    return false;
+  }
+  return true;
+}
+
+// Speech energy (dB) of a 16 kHz track at each of n animation frames (frame k at k / fps).
+std::vector<float> energy_at_frames(const std::vector<float>& samples, std::size_t n, double fps) {
+  auto fx = std::make_unique<audio::feature_extractor<>>();
+  std::vector<float> e;
+  audio::feature_frame f;
+  for (std::size_t i = 0; i < samples.size(); i += 1600) {
+    const std::size_t m = std::min<std::size_t>(1600, samples.size() - i);
+    fx->push(span<const float>(samples.data() + i, m));
+    while (fx->pull(f)) e.push_back(f.energy_db);
+  }
+  fx->finish();
+  while (fx->pull(f)) e.push_back(f.energy_db);
+  std::vector<float> out(n, e.empty() ? -100.f : e.back());
+  if (e.empty()) return out;
+  for (std::size_t k = 0; k < n; ++k) {
+    const long j = std::lround((k / fps - 0.0125) / 0.01);  // feature frame j centred at 0.0125 + 0.01 j
+    out[k] = e[static_cast<std::size_t>(std::clamp<long>(j, 0, static_cast<long>(e.size()) - 1))];
+  }
+  return out;
+}
+
+json dist_json(const training::distribution& d) {
+  return {{"n", d.n}, {"mean", d.mean}, {"deciles", std::vector<double>(d.decile, d.decile + 9)}, {"p99", d.p99}, {"max", d.max}};
+}
+json head_json(const motion::head_stats& h, std::size_t clips) {
+  return {{"clips", clips},
+          {"sd_deg", {h.sd_deg[0], h.sd_deg[1], h.sd_deg[2]}},
+          {"speed_p50", h.speed_p50},
+          {"speed_p90", h.speed_p90},
+          {"best_r", h.best_r},
+          {"best_lag_s", h.best_lag_s}};
+}
+json figures_json(const training::timing_figures& f) {
+  json j = {{"minutes", f.minutes},
+            {"aversions_per_min", f.aversions_per_min},
+            {"focus_bouts_s", dist_json(f.focus)},
+            {"aversion_bouts_s", dist_json(f.aversion)},
+            {"eye_share_above", {f.share_above[0], f.share_above[1]}},
+            {"eye_longest_at_limit_s", f.longest_at_limit_s},
+            {"saccade_amplitude_deg", dist_json(f.saccade_amp)},
+            {"saccade_peak_deg_s", dist_json(f.saccade_peak)},
+            {"listening", head_json(f.listening, f.n_listening)},
+            {"long_pauses", f.long_pauses},
+            {"nods", f.nods},
+            {"lid", nullptr}};
+  j["talking"] = f.has_energy ? head_json(f.talking, f.n_talking) : json(nullptr);
+  return j;
+}
+
+std::string deciles(const training::distribution& d) {
+  std::string s;
+  char b[32];
+  for (int i = 0; i < 9; ++i) {
+    std::snprintf(b, sizeof b, i ? " %.2f" : "%.2f", d.decile[i]);
+    s += b;
+  }
+  return s;
+}
+
+void print_figures(const char* who, const training::timing_figures& f, const training::timing_definitions& d) {
+  std::printf("%s (%.2f min)\n", who, f.minutes);
+  std::printf("  aversions per minute            %.2f\n", f.aversions_per_min);
+  std::printf("  focus bouts: n %zu, mean %.2f s, deciles %s s\n", f.focus.n, f.focus.mean, deciles(f.focus).c_str());
+  std::printf("  aversion bouts: n %zu, mean %.2f s, deciles %s s\n", f.aversion.n, f.aversion.mean,
+              deciles(f.aversion).c_str());
+  std::printf("  eye-in-head eccentricity > %g deg / > %g deg: %.4f / %.4f of eye frames\n", d.eccentricity_deg[0],
+              d.eccentricity_deg[1], f.share_above[0], f.share_above[1]);
+  std::printf("  longest run at the motor limit  %.2f s\n", f.longest_at_limit_s);
+  std::printf("  saccades (> %g deg/s): n %zu, amplitude p99 %.1f max %.1f deg, peak speed p99 %.0f max %.0f deg/s\n",
+              d.saccade_speed_deg_s, f.saccade_amp.n, f.saccade_amp.p99, f.saccade_amp.max, f.saccade_peak.p99,
+              f.saccade_peak.max);
+  if (f.has_energy)
+    std::printf("  head vs voice, own turns >= %g s (%zu): r %.3f at lag %+.3f s (+ = head leads)\n",
+                d.talking_turn_min_s, f.n_talking, f.talking.best_r, f.talking.best_lag_s);
+  else
+    std::printf("  head vs voice: n/a (no audio)\n");
+  std::printf("  head sd pitch/yaw/roll, speed p50/p90: speaking (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f deg/s;"
+              " listening (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f deg/s\n",
+              f.n_talking, f.talking.sd_deg[0], f.talking.sd_deg[1], f.talking.sd_deg[2], f.talking.speed_p50,
+              f.talking.speed_p90, f.n_listening, f.listening.sd_deg[0], f.listening.sd_deg[1], f.listening.sd_deg[2],
+              f.listening.speed_p50, f.listening.speed_p90);
+  std::printf("  nods at the partner's long pauses: %zu of %zu\n", f.nods, f.long_pauses);
+  std::printf("  lid openness: n/a (not in the output)\n");
+}
+
+int run_stats(cli::args& a) {
+  std::string err;
+  if (!a.parse({"--targets", "--json"}, {"--no-audio"}, err)) return cli::bad_input(err);
+  if (a.positional().size() != 1) return cli::bad_input("stats needs one ANIMATION.json (see --help)");
+  const std::string path = a.positional()[0];
+  const std::string tpath = a.get("--targets", S3GAZE_HUMAN_TIMING_TARGETS);
+  auto ttext = io::read_file(tpath);
+  if (!ttext) return cli::bad_input(ttext.err().message());
+  json targets = json::parse(*ttext, nullptr, false);
+  if (targets.is_discarded()) return cli::bad_input(tpath + ": not valid JSON");
+  training::timing_definitions def;
+  if (!load_definitions(targets, def, err)) return cli::bad_input(tpath + ": " + err);
+
+  auto anim = io::read_animation_json(path);
+  if (!anim) return cli::bad_input(anim.err().message());
+  if (anim->agents.size() != 2)
+    return cli::bad_input(path + ": /agents: the statistics need a two-party dialogue (2 agents), found " +
+                          std::to_string(anim->agents.size()));
+  const double fps = anim->fps;
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  training::timing_raw pooled;
+  json out = {{"animation", path}, {"fps", fps}, {"agents", json::array()}};
+  std::vector<training::timing_figures> figs;
+  for (std::size_t s = 0; s < 2; ++s) {
+    const auto& ag = anim->agents[s];
+    std::vector<float> energy;
+    if (!a.has("--no-audio") && !ag.audio.empty()) {
+      const std::string apath = (base / ag.audio).string();
+      auto w = io::read_audio_16k(apath);
+      if (!w) return cli::bad_input(w.err().message());
+      energy = energy_at_frames(w->samples, ag.frames.size(), fps);
+    }
+    training::timing_raw raw;
+    if (training::measure_agent(ag.frames, anim->agents[1 - s].frames, energy, fps, def, raw) != status::ok)
+      return cli::bad_input(path + ": agent '" + ag.name + "': too few frames for the statistics");
+    pooled.append(raw);
+    figs.push_back(training::summarize(raw));
+    json j = figures_json(figs.back());
+    j["name"] = ag.name;
+    out["agents"].push_back(j);
+  }
+  const training::timing_figures pf = training::summarize(pooled);
+  out["pooled"] = figures_json(pf);
+  out["definitions"] = targets.at("definitions");
+  for (std::size_t s = 0; s < 2; ++s) print_figures(("agent " + anim->agents[s].name).c_str(), figs[s], def);
+  print_figures("pooled", pf, def);
+  const json& cal = targets.at("calibration");
+  std::printf("calibration (%s):\n", tpath.c_str());
+  for (auto it = cal.begin(); it != cal.end(); ++it) std::printf("  %-28s %s\n", it.key().c_str(), it.value().dump().c_str());
+  if (a.has("--json")) {
+    auto r = io::atomic_write_file(a.get("--json"), out.dump(1) + "\n");
+    if (!r) {
+      std::fprintf(stderr, "s3gaze-train: error: %s\n", r.err().message().c_str());
+      return cli::k_exit_failure;
+    }
+  }
+  return cli::k_exit_ok;
+}
+
+}  // namespace
+
+S3GAZE_REGISTER_COMMAND(stats, "human-timing statistics of an animation JSON beside the calibration values",
+                        k_stats_usage, run_stats);
