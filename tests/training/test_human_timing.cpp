@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+// The human-timing statistics (training/s3gaze/training/human_timing.hpp) on a made-up 60 s
+// animation at 100 fps whose answers are known by construction: bouts, eye eccentricity and
+// motor-limit runs, two saccades per eye, the head leading a voice envelope by 0.2 s, a still
+// listener and one nod at one of the partner's two long pauses. The thresholds come from
+// models/data/human_timing_targets.json, as s3gaze-train stats reads them.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <s3gaze/training/human_timing.hpp>
+
+using namespace s3gaze;
+
+namespace {
+
+training::timing_definitions definitions() {
+  std::ifstream f(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
+  REQUIRE(f.good());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const auto j = nlohmann::json::parse(ss.str()).at("definitions");
+  training::timing_definitions d;
+  d.saccade_speed_deg_s = j.at("saccade_speed_deg_s");
+  d.eccentricity_deg[0] = j.at("eccentricity_deg").at(0);
+  d.eccentricity_deg[1] = j.at("eccentricity_deg").at(1);
+  d.at_limit_within_deg = j.at("at_limit_within_deg");
+  d.talking_turn_min_s = j.at("talking_turn_min_s");
+  d.long_pause_min_s = j.at("long_pause_min_s");
+  d.long_pause_after_speech_s = j.at("long_pause_after_speech_s");
+  d.nod_min_deg = j.at("nod_min_deg");
+  d.nod_window_s[0] = j.at("nod_window_s").at(0);
+  d.nod_window_s[1] = j.at("nod_window_s").at(1);
+  REQUIRE(d.valid());
+  // The construction below assumes these (it would need other numbers otherwise).
+  REQUIRE(d.saccade_speed_deg_s > 20.0);
+  REQUIRE(d.saccade_speed_deg_s < 400.0);
+  REQUIRE(d.eccentricity_deg[0] == 25.0);
+  REQUIRE(d.eccentricity_deg[1] == 30.0);
+  REQUIRE(d.at_limit_within_deg < 5.0);
+  REQUIRE(d.long_pause_min_s <= 0.6);
+  REQUIRE(d.long_pause_min_s > 0.2);
+  REQUIRE(d.long_pause_after_speech_s <= 2.4);
+  REQUIRE(d.nod_min_deg < 3.0);
+  REQUIRE(d.nod_window_s[0] <= 0.1);
+  REQUIRE(d.nod_window_s[1] >= 0.3);
+  REQUIRE(d.nod_window_s[1] <= 1.4);
+  REQUIRE(d.talking_turn_min_s <= 9.0);
+  return d;
+}
+
+constexpr double fps = 100.0;
+constexpr std::size_t n = 6000;
+constexpr double f_hz = 0.4, lead_s = 0.2;
+
+bool in(double t, double a, double b) { return t >= a - 1e-9 && t < b - 1e-9; }
+
+struct scene {
+  std::vector<pipeline::agent_frame> a, b;
+  std::vector<float> energy_a;
+};
+
+scene make() {
+  scene s;
+  s.a.assign(n, pipeline::neutral_frame());
+  s.b.assign(n, pipeline::neutral_frame());
+  s.energy_a.assign(n, -60.f);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = k / fps;
+    auto& f = s.a[k];
+    // State: focus 0-2 (cut by the start), aversion 2-3, focus 3-6, aversion 6-6.5,
+    // focus 6.5-10.5, aversion 10.5-12.5, focus to the end (cut).
+    f.state = (in(t, 2, 3) || in(t, 6, 6.5) || in(t, 10.5, 12.5)) ? 1 : 0;
+    // Left eye: a saccade to 28 deg yaw at 4 deg per frame from frame 1000, held, and back
+    // from frame 1300; a slow 0.2 deg-per-frame drift (20 deg/s) of pitch at 50 s (no saccade).
+    double ly = 0.0;
+    if (k >= 1000 && k < 1300) ly = std::min<double>(28.0, 4.0 * (k - 1000));
+    if (k >= 1300 && k < 1307) ly = 28.0 - 4.0 * (k - 1300);
+    f.eye_left[1] = static_cast<float>(deg2rad(ly));
+    if (k >= 5000) f.eye_left[0] = static_cast<float>(deg2rad(std::min<double>(5.0, 0.2 * (k - 5000))));
+    // Right eye: a jump to the downward motor limit (35 deg) for 0.5 s at 30 s.
+    if (k >= 3000 && k < 3050) f.eye_right[0] = static_cast<float>(deg2rad(35.0));
+    // A speaks in [10, 20) and [31, 41): the head's pitch speed is the energy envelope 0.2 s later.
+    if (in(t, 10, 20) || in(t, 31, 41)) {
+      f.speech = 1.f;
+      f.head[0] = static_cast<float>(deg2rad(4.0 * std::sin(2.0 * k_pi * f_hz * t)));
+      s.energy_a[k] = static_cast<float>(-40.0 + 20.0 * std::abs(std::cos(2.0 * k_pi * f_hz * (t - lead_s))));
+    }
+    // B speaks in [20.5, 23), [23.6, 26), [26.2, 29.5): long pauses at 23.0 (0.6 s) and 29.5 (to
+    // the end); A nods (3 deg down and back) once, 0.1 s into the first.
+    s.b[k].speech = (in(t, 20.5, 23.0) || in(t, 23.6, 26.0) || in(t, 26.2, 29.5)) ? 1.f : 0.f;
+    if (in(t, 23.1, 23.5)) f.head[0] = static_cast<float>(deg2rad(3.0 * std::sin(k_pi * (t - 23.1) / 0.4)));
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("human timing: every figure on a made-up animation with known answers", "[training][human_timing]") {
+  const auto def = definitions();
+  const scene s = make();
+  training::timing_raw raw;
+  REQUIRE(training::measure_agent(s.a, s.b, s.energy_a, fps, def, raw) == status::ok);
+  const training::timing_figures f = training::summarize(raw);
+
+  // State: 3 aversions in 1 minute; focus bouts 3 and 4 s, aversion bouts 1, 0.5 and 2 s.
+  CHECK(f.minutes == Approx(1.0));
+  CHECK(f.aversions_per_min == Approx(3.0));
+  REQUIRE(f.focus.n == 2);
+  CHECK(f.focus.mean == Approx(3.5));
+  CHECK(f.focus.decile[0] == Approx(3.0));
+  CHECK(f.focus.decile[4] == Approx(3.0));
+  CHECK(f.focus.decile[5] == Approx(4.0));
+  REQUIRE(f.aversion.n == 3);
+  CHECK(f.aversion.mean == Approx(3.5 / 3.0));
+  CHECK(f.aversion.decile[0] == Approx(0.5));
+  CHECK(f.aversion.decile[3] == Approx(1.0));
+  CHECK(f.aversion.decile[6] == Approx(2.0));
+  CHECK(f.aversion.decile[8] == Approx(2.0));
+
+  // Eccentricity: left eye above 25 deg in frames 1007-1300 (294), right eye at 35 deg in 50
+  // frames; of 12000 eye frames. The right eye sits at the motor limit for 0.5 s.
+  CHECK(f.share_above[0] == Approx(344.0 / 12000.0));
+  CHECK(f.share_above[1] == Approx(50.0 / 12000.0));
+  CHECK(f.longest_at_limit_s == Approx(0.5));
+
+  // Saccades: 28 deg at 400 deg/s twice (left), 35 deg at 3500 deg/s twice (right); the
+  // 20 deg/s drift is not one.
+  REQUIRE(f.saccade_amp.n == 4);
+  CHECK(f.saccade_amp.decile[0] == Approx(28.0).epsilon(1e-4));
+  CHECK(f.saccade_amp.max == Approx(35.0).epsilon(1e-4));
+  CHECK(f.saccade_peak.decile[0] == Approx(400.0).epsilon(1e-3));
+  CHECK(f.saccade_peak.max == Approx(3500.0).epsilon(1e-3));
+
+  // Head and voice: two own turns of 10 s, the head leading the energy by 0.2 s.
+  REQUIRE(f.has_energy);
+  REQUIRE(f.n_talking == 2);
+  CHECK(f.talking.best_r > 0.8);
+  CHECK(f.talking.best_lag_s == Approx(lead_s).margin(1.01 / 30.0));
+  // Listener against speaker: one partner turn (20.5-29.5 s), the head still but for a nod.
+  REQUIRE(f.n_listening == 1);
+  CHECK(f.listening.sd_deg[0] < 0.5 * f.talking.sd_deg[0]);
+  CHECK(f.listening.speed_p90 < 0.5 * f.talking.speed_p90);
+  // Nods: one at the first of the partner's two long pauses.
+  CHECK(f.long_pauses == 2);
+  CHECK(f.nods == 1);
+  CHECK(f.nod_share == Approx(0.5));
+
+  // Without energy: no head-voice figures, the rest unchanged.
+  training::timing_raw quiet;
+  REQUIRE(training::measure_agent(s.a, s.b, {}, fps, def, quiet) == status::ok);
+  CHECK_FALSE(training::summarize(quiet).has_energy);
+  CHECK(training::summarize(quiet).aversions_per_min == Approx(3.0));
+
+  // Pooled: counts add, rates and shares stay.
+  training::timing_raw pooled = raw;
+  pooled.append(raw);
+  const auto p = training::summarize(pooled);
+  CHECK(p.aversions_per_min == Approx(3.0));
+  CHECK(p.focus.n == 4);
+  CHECK(p.saccade_amp.n == 8);
+  CHECK(p.long_pauses == 4);
+  CHECK(p.n_talking == 4);
+  CHECK(p.share_above[0] == Approx(f.share_above[0]));
+}
+
+TEST_CASE("human timing: bad input is refused", "[training][human_timing]") {
+  const auto def = definitions();
+  const scene s = make();
+  training::timing_raw raw;
+  std::vector<pipeline::agent_frame> shorter(s.b.begin(), s.b.end() - 1);
+  CHECK(training::measure_agent(s.a, shorter, s.energy_a, fps, def, raw) == status::invalid_argument);
+  CHECK(training::measure_agent(s.a, s.b, std::vector<float>(10), fps, def, raw) == status::invalid_argument);
+  CHECK(training::measure_agent(s.a, s.b, s.energy_a, 0.0, def, raw) == status::invalid_argument);
+  CHECK(training::measure_agent(s.a, s.b, s.energy_a, fps, training::timing_definitions{}, raw) ==
+        status::invalid_argument);
+}
