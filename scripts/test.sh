@@ -90,7 +90,9 @@ for s in "${stages[@]}"; do
       # interposes malloc as ASan does.
       # The Cortex-M7 image under qemu (embedded-qemu) runs no sanitized code either (its host
       # side is the pipeline, sanitized by the pipeline and embedded tests): release runs it.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail|embedded-qemu): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)"
+      # The human-timing table check compares figures measured by the release build's tools
+      # (native, -O3) with docs/models.md; the -O1 sanitized tools need not round alike.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail|embedded-qemu): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)|^docs: human-timing"
       ;;
     fuzz)
       stamp "fuzz (short runs)"

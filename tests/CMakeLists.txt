@@ -100,6 +100,15 @@ if(NOT CMAKE_CROSSCOMPILING)
               -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_version.cmake)
     set_tests_properties("docs: one version everywhere" PROPERTIES LABELS docs TIMEOUT 60)
   endif()
+  # docs/models.md's human-timing table equals what models/recipes/human_timing_table.py measures
+  # now (s3gaze animate + s3gaze-train stats on the demo and the realism test's dialogue, which
+  # it shares with test_realism in this directory: about a minute to synthesise, then seconds).
+  if(S3GAZE_PYTHON3 AND TARGET s3gaze_tool AND TARGET s3gaze_train_tool)
+    add_test(NAME "docs: human-timing table is current"
+      COMMAND ${S3GAZE_PYTHON3} ${PROJECT_SOURCE_DIR}/models/recipes/human_timing_table.py --check
+              --bin $<TARGET_FILE_DIR:s3gaze_tool> --work ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties("docs: human-timing table is current" PROPERTIES LABELS docs TIMEOUT 600)
+  endif()
 endif()
 
 # Compile-only checks of the configuration contract, GCC and Clang (tests/compile_fail/).

@@ -95,9 +95,7 @@ json head_json(const motion::head_stats& h, std::size_t clips) {
   return {{"clips", clips},
           {"sd_deg", {h.sd_deg[0], h.sd_deg[1], h.sd_deg[2]}},
           {"speed_p50", h.speed_p50},
-          {"speed_p90", h.speed_p90},
-          {"best_r", h.best_r},
-          {"best_lag_s", h.best_lag_s}};
+          {"speed_p90", h.speed_p90}};
 }
 json figures_json(const training::timing_figures& f) {
   json j = {{"minutes", f.minutes},
@@ -112,7 +110,8 @@ json figures_json(const training::timing_figures& f) {
             {"long_pauses", f.long_pauses},
             {"nods", f.nods},
             {"lid", nullptr}};
-  j["talking"] = f.has_energy ? head_json(f.talking, f.n_talking) : json(nullptr);
+  j["talking"] = head_json(f.talking, f.n_talking);
+  j["head_voice"] = f.has_energy ? json{{"best_r", f.talking.best_r}, {"best_lag_s", f.talking.best_lag_s}} : json(nullptr);
   return j;
 }
 
@@ -196,8 +195,13 @@ int run_stats(cli::args& a) {
   const training::timing_figures pf = training::summarize(pooled);
   out["pooled"] = figures_json(pf);
   out["definitions"] = targets.at("definitions");
+  const ik::eye_limits lim = motion::controller_params{}.eye_limits;  // the motor range the limit runs use
+  out["eye_motor_range_deg"] = {{"yaw", rad2deg(lim.yaw_max)}, {"pitch_up", rad2deg(lim.pitch_up)},
+                                {"pitch_down", rad2deg(lim.pitch_down)}};
   for (std::size_t s = 0; s < 2; ++s) print_figures(("agent " + anim->agents[s].name).c_str(), figs[s], def);
   print_figures("pooled", pf, def);
+  std::printf("eye motor range (motion::controller_params): yaw +-%g deg, pitch %g up / %g down; at the limit = within %g deg\n",
+              rad2deg(lim.yaw_max), rad2deg(lim.pitch_up), rad2deg(lim.pitch_down), def.at_limit_within_deg);
   const json& cal = targets.at("calibration");
   std::printf("calibration (%s):\n", tpath.c_str());
   for (auto it = cal.begin(); it != cal.end(); ++it) std::printf("  %-28s %s\n", it.key().c_str(), it.value().dump().c_str());
