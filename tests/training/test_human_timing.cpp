@@ -3,16 +3,22 @@
 // animation at 100 fps whose answers are known by construction: bouts, eye eccentricity and
 // motor-limit runs, two saccades per eye, the head leading a voice envelope by 0.2 s, a still
 // listener and one nod at one of the partner's two long pauses. The thresholds come from
-// models/data/human_timing_targets.json, as s3gaze-train stats reads them.
+// models/data/human_timing_targets.json, as s3gaze-train stats reads them; the last case runs
+// the tool on the same animation written as JSON, and on bad input.
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
+#include <sys/wait.h>
+
 #include <nlohmann/json.hpp>
 
+#include <s3gaze/io/animation.hpp>
 #include <s3gaze/training/human_timing.hpp>
 
 using namespace s3gaze;
@@ -180,3 +186,83 @@ TEST_CASE("human timing: bad input is refused", "[training][human_timing]") {
   CHECK(training::measure_agent(s.a, s.b, s.energy_a, fps, training::timing_definitions{}, raw) ==
         status::invalid_argument);
 }
+
+#if defined(S3GAZE_TRAIN_TOOL_PATH)
+namespace {
+struct run_result {
+  int code;
+  std::string out;
+};
+run_result run_train_tool(const std::string& args) {
+  const std::string cmd = std::string(S3GAZE_TRAIN_TOOL_PATH) + " stats " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[4096];
+  std::size_t k;
+  while ((k = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, k);
+  const int st = ::pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+}  // namespace
+
+TEST_CASE("human timing: s3gaze-train stats on the made-up animation written as JSON", "[training][human_timing]") {
+  const scene s = make();
+  io::animation anim;
+  anim.fps = fps;
+  anim.frame_count = n;
+  anim.agents.push_back(io::agent_track("a", s.a));
+  anim.agents.push_back(io::agent_track("b", s.b));
+  namespace fs = std::filesystem;
+  const std::string dir = "human_timing_cli";
+  fs::create_directories(dir);
+  REQUIRE(io::write_animation(anim, dir + "/made_up.json"));
+  fs::remove(dir + "/made_up.stats.json");
+  const run_result r = run_train_tool(dir + "/made_up.json --json " + dir + "/made_up.stats.json");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("aversions per minute            3.00") != std::string::npos);
+  std::ifstream f(dir + "/made_up.stats.json");
+  REQUIRE(f.good());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const auto j = nlohmann::json::parse(ss.str());
+  const auto& a = j.at("agents").at(0);
+  CHECK(a.at("aversions_per_min").get<double>() == Approx(3.0));
+  CHECK(a.at("focus_bouts_s").at("n").get<int>() == 2);
+  CHECK(a.at("saccade_amplitude_deg").at("max").get<double>() == Approx(35.0).epsilon(1e-4));
+  CHECK(a.at("eye_longest_at_limit_s").get<double>() == Approx(0.5));
+  CHECK(a.at("long_pauses").get<int>() == 2);
+  CHECK(a.at("nods").get<int>() == 1);
+  CHECK(a.at("head_voice").is_null());  // no audio in the made-up animation
+  CHECK(a.at("lid").is_null());
+  CHECK(j.at("eye_motor_range_deg").at("yaw").get<double>() == Approx(45.0));
+  // Pooled: agent b never changes state and has no saccades.
+  CHECK(j.at("pooled").at("aversions_per_min").get<double>() == Approx(1.5));
+  CHECK(j.at("pooled").at("saccade_amplitude_deg").at("n").get<int>() == 4);
+
+  // Bad input: the message names the file; exit 2; no output written.
+  {
+    std::ofstream(dir + "/broken.json") << "{\"format\": \"s3gaze-animation\", ";
+    fs::remove(dir + "/broken.stats.json");
+    const run_result b = run_train_tool(dir + "/broken.json --json " + dir + "/broken.stats.json");
+    CHECK(b.code == 2);
+    CHECK(b.out.find("broken.json") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir + "/broken.stats.json"));
+  }
+  {
+    std::ofstream(dir + "/targets.json") << "{\"definitions\": {\"saccade_speed_deg_s\": 30}}";
+    const run_result b = run_train_tool(dir + "/made_up.json --targets " + dir + "/targets.json");
+    CHECK(b.code == 2);
+    CHECK(b.out.find("targets.json") != std::string::npos);
+  }
+  {
+    io::animation one = anim;
+    one.agents.pop_back();
+    REQUIRE(io::write_animation(one, dir + "/one.json"));
+    const run_result b = run_train_tool(dir + "/one.json");
+    CHECK(b.code == 2);
+    CHECK(b.out.find("one.json: /agents") != std::string::npos);
+  }
+}
+#endif

@@ -163,6 +163,8 @@ int run_stats(cli::args& a) {
   if (targets.is_discarded()) return cli::bad_input(tpath + ": not valid JSON");
   training::timing_definitions def;
   if (!load_definitions(targets, def, err)) return cli::bad_input(tpath + ": " + err);
+  if (!targets.contains("calibration") || !targets["calibration"].is_object())
+    return cli::bad_input(tpath + ": /calibration: missing or not an object");
 
   auto anim = io::read_animation_json(path);
   if (!anim) return cli::bad_input(anim.err().message());
