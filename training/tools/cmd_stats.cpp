@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -125,21 +126,59 @@ std::string deciles(const training::distribution& d) {
   return s;
 }
 
-void print_figures(const char* who, const training::timing_figures& f, const training::timing_definitions& d) {
+// "  [calibration.md §N: V]" for the pooled block (cal != nullptr), "" otherwise.
+std::string cal_note(const json* cal, std::initializer_list<const char*> keys, const char* prefix = "") {
+  if (!cal) return "";
+  std::string s, src;
+  for (const char* k : keys) {
+    if (!cal->contains(k)) continue;
+    const json& v = cal->at(k);
+    std::string val;
+    if (v.at("value").is_array()) {
+      for (const auto& x : v.at("value")) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%s%g", val.empty() ? "" : " ", x.get<double>());
+        val += b;
+      }
+    } else {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", v.at("value").get<double>());
+      val = b;
+    }
+    s += (s.empty() ? "" : "; ") + std::string(k) + " " + val;
+    src = v.at("source").get<std::string>();
+  }
+  return s.empty() ? "" : std::string("   [calibration.md ") + src + ": " + prefix + s + "]";
+}
+
+void print_figures(const char* who, const training::timing_figures& f, const training::timing_definitions& d,
+                   const json* cal) {
   std::printf("%s (%.2f min)\n", who, f.minutes);
-  std::printf("  aversions per minute            %.2f\n", f.aversions_per_min);
-  std::printf("  focus bouts: n %zu, mean %.2f s, deciles %s s\n", f.focus.n, f.focus.mean, deciles(f.focus).c_str());
-  std::printf("  aversion bouts: n %zu, mean %.2f s, deciles %s s\n", f.aversion.n, f.aversion.mean,
-              deciles(f.aversion).c_str());
-  std::printf("  eye-in-head eccentricity > %g deg / > %g deg: %.4f / %.4f of eye frames\n", d.eccentricity_deg[0],
-              d.eccentricity_deg[1], f.share_above[0], f.share_above[1]);
+  std::string rate;
+  if (cal && cal->contains("focus_bout_mean_s") && cal->contains("aversion_bout_mean_s")) {
+    char b[96];
+    std::snprintf(b, sizeof b, "   [calibration.md %s: 60 s / (focus + aversion bout mean) = %.1f]",
+                  cal->at("focus_bout_mean_s").at("source").get<std::string>().c_str(),
+                  60.0 / (cal->at("focus_bout_mean_s").at("value").get<double>() +
+                          cal->at("aversion_bout_mean_s").at("value").get<double>()));
+    rate = b;
+  }
+  std::printf("  aversions per minute            %.2f%s\n", f.aversions_per_min, rate.c_str());
+  std::printf("  focus bouts: n %zu, mean %.2f s, deciles %s s%s\n", f.focus.n, f.focus.mean, deciles(f.focus).c_str(),
+              cal_note(cal, {"focus_bout_mean_s", "focus_bout_deciles_s"}).c_str());
+  std::printf("  aversion bouts: n %zu, mean %.2f s, deciles %s s%s\n", f.aversion.n, f.aversion.mean,
+              deciles(f.aversion).c_str(), cal_note(cal, {"aversion_bout_mean_s", "aversion_bout_deciles_s"}).c_str());
+  std::printf("  eye-in-head eccentricity > %g deg / > %g deg: %.4f / %.4f of eye frames%s\n", d.eccentricity_deg[0],
+              d.eccentricity_deg[1], f.share_above[0], f.share_above[1],
+              cal_note(cal, {"customary_eye_range_deg"}).c_str());
   std::printf("  longest run at the motor limit  %.2f s\n", f.longest_at_limit_s);
-  std::printf("  saccades (> %g deg/s): n %zu, amplitude p99 %.1f max %.1f deg, peak speed p99 %.0f max %.0f deg/s\n",
+  std::printf("  saccades (> %g deg/s): n %zu, amplitude p99 %.1f max %.1f deg, peak speed p99 %.0f max %.0f deg/s%s\n",
               d.saccade_speed_deg_s, f.saccade_amp.n, f.saccade_amp.p99, f.saccade_amp.max, f.saccade_peak.p99,
-              f.saccade_peak.max);
+              f.saccade_peak.max, cal_note(cal, {"eye_amplitude_saturation_deg", "saccade_peak_velocity_deg_s"}).c_str());
   if (f.has_energy)
-    std::printf("  head vs voice, own turns >= %g s (%zu): r %.3f at lag %+.3f s (+ = head leads)\n",
-                d.talking_turn_min_s, f.n_talking, f.talking.best_r, f.talking.best_lag_s);
+    std::printf("  head vs voice, own turns >= %g s (%zu): r %.3f at lag %+.3f s (+ = head leads)%s\n",
+                d.talking_turn_min_s, f.n_talking, f.talking.best_r, f.talking.best_lag_s,
+                cal_note(cal, {"head_speed_energy_r", "head_lead_s"}).c_str());
   else
     std::printf("  head vs voice: n/a (no audio)\n");
   std::printf("  head sd pitch/yaw/roll, speed p50/p90: speaking (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f deg/s;"
@@ -200,13 +239,11 @@ int run_stats(cli::args& a) {
   const ik::eye_limits lim = motion::controller_params{}.eye_limits;  // the motor range the limit runs use
   out["eye_motor_range_deg"] = {{"yaw", rad2deg(lim.yaw_max)}, {"pitch_up", rad2deg(lim.pitch_up)},
                                 {"pitch_down", rad2deg(lim.pitch_down)}};
-  for (std::size_t s = 0; s < 2; ++s) print_figures(("agent " + anim->agents[s].name).c_str(), figs[s], def);
-  print_figures("pooled", pf, def);
+  const json& cal = targets.at("calibration");
+  for (std::size_t s = 0; s < 2; ++s) print_figures(("agent " + anim->agents[s].name).c_str(), figs[s], def, nullptr);
+  print_figures("pooled, beside the calibration values", pf, def, &cal);
   std::printf("eye motor range (motion::controller_params): yaw +-%g deg, pitch %g up / %g down; at the limit = within %g deg\n",
               rad2deg(lim.yaw_max), rad2deg(lim.pitch_up), rad2deg(lim.pitch_down), def.at_limit_within_deg);
-  const json& cal = targets.at("calibration");
-  std::printf("calibration (%s):\n", tpath.c_str());
-  for (auto it = cal.begin(); it != cal.end(); ++it) std::printf("  %-28s %s\n", it.key().c_str(), it.value().dump().c_str());
   if (a.has("--json")) {
     auto r = io::atomic_write_file(a.get("--json"), out.dump(1) + "\n");
     if (!r) {
