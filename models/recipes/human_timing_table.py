@@ -18,6 +18,7 @@ their statistics go to WORK/human_timing.
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -181,6 +182,25 @@ def calibration_on_page(targets):
     return missing
 
 
+REL_TOL = 0.05   # --check: a figure may differ by 5 % (+ ABS_TOL) from the doc's
+ABS_TOL = 0.002  # e.g. a share of frames 0.0001 against 0.0000
+
+
+def tables_differ(doc_table, measured):
+    """None when the two tables have the same text and every number agrees within REL_TOL
+    (relative) + ABS_TOL: another CPU's SIMD kernels round differently and may move a gaze state
+    by a frame, which moves a figure by far less than a change of behaviour does. Otherwise the
+    first difference."""
+    num = re.compile(r"[-+]?\d+(?:\.\d+)?")
+    if num.split(doc_table) != num.split(measured):
+        return "the text differs"
+    for x, y in zip(num.findall(doc_table), num.findall(measured)):
+        a, b = float(x), float(y)
+        if abs(a - b) > REL_TOL * max(abs(a), abs(b)) + ABS_TOL:
+            return "doc %s, measured %s" % (x, y)
+    return None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
@@ -219,8 +239,13 @@ def main():
                 print("models/data/human_timing_targets.json: not in docs/calibration.md: " + "; ".join(missing))
                 sys.exit(1)
             if new != doc:
-                print("docs/models.md: the human-timing table differs from the measured one:\n" + t)
-                sys.exit(1)
+                why = tables_differ(rest.split(END)[0].strip("\n"), t)
+                if why:
+                    print("docs/models.md: the human-timing table differs from the measured one (%s):\n%s" % (why, t))
+                    sys.exit(1)
+                print("docs/models.md: the human-timing table is current within %.0f %% (not to the last digit: "
+                      "another CPU's kernels may round differently); run --write to refresh it" % (100 * REL_TOL))
+                return
             print("docs/models.md: the human-timing table is current")
             return
         open(doc_path, "w", encoding="utf-8").write(new)
