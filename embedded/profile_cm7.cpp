@@ -92,13 +92,13 @@ int main() {
     }
     t_av += since(t0);
     t0 = now();
-    float off[3] = {0.f, 0.f, 0.f};
+    s3gaze::ik::head_anglesf off;
     for (int a = 0; a < 2; ++a) {
       g_rh[a].push_ahead(f[a]);
       g_rh[a].step(f[a], off);
     }
     t_rh += since(t0);
-    if (!(p == p) || !(off[0] == off[0])) return 1;
+    if (!(p == p) || !(off.pitch == off.pitch)) return 1;
   }
   // 40 instructions per tick (main_cm7.cpp's calibration; -icount shift=0, 25 MHz SysTick).
   semihost::line() << "s3gaze_profile: hops " << hops << " feature frames " << frames;

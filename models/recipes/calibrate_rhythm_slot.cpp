@@ -163,16 +163,14 @@ std::vector<audio::feature_frame> features_of(const std::string& wav) {
 }
 
 // The slot over a feature track as the realism test drives it (lookahead = k_lookahead_frames).
-void run_slot(slot_t& slot, const std::vector<audio::feature_frame>& ff, std::vector<motion::head_offset>& h) {
+void run_slot(slot_t& slot, const std::vector<audio::feature_frame>& ff, std::vector<ik::head_anglesf>& h) {
   const std::size_t lead = slot_t::k_lookahead_frames;
-  h.assign(ff.size(), motion::head_offset{});
+  h.assign(ff.size(), ik::head_anglesf{});
   for (std::size_t k = 0; k < ff.size() + lead; ++k) {
     slot.push_ahead(k < ff.size() ? ff[k] : ff.back());
     if (k >= lead) {
       const std::size_t t = k - lead;
-      float o[3] = {0, 0, 0};
-      slot.step(ff[t], o);
-      h[t] = {o[0], o[1], o[2]};
+      slot.step(ff[t], h[t]);  // h[t] starts at zero
     }
   }
 }
@@ -189,7 +187,7 @@ bool read_turns(const std::string& path, std::size_t n, std::vector<std::uint8_t
 struct stats_acc {
   std::vector<double> col[9];
   /// One track: the median over its own turns of >= 5 s (runs of turn == 1 longer than 500 frames).
-  void add(const std::vector<motion::head_offset>& h, const std::vector<float>& e, const std::vector<std::uint8_t>& turn) {
+  void add(const std::vector<ik::head_anglesf>& h, const std::vector<float>& e, const std::vector<std::uint8_t>& turn) {
     std::vector<motion::frame_interval> runs;
     for (std::size_t k0 = 0; k0 < h.size();) {
       if (turn[k0] != 1) {
@@ -253,7 +251,7 @@ int do_cache(const std::string& corpus, const std::string& out) {
     for (int s = 0; s < 2; ++s) {
       const std::vector<audio::feature_frame> ff = features_of(corpus + "/" + d + (s == 0 ? "/a.wav" : "/b.wav"));
       slot->reset(1);
-      std::vector<motion::head_offset> h;
+      std::vector<ik::head_anglesf> h;
       run_slot(*slot, ff, h);
       std::vector<float> v(ff.size() * 7);
       for (std::size_t k = 0; k < ff.size(); ++k) {
@@ -281,10 +279,10 @@ int do_cache(const std::string& corpus, const std::string& out) {
 }
 
 // Emulation of net_rhythm::step over a cached track: identical arithmetic and order.
-void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed, std::vector<motion::head_offset>& h,
+void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed, std::vector<ik::head_anglesf>& h,
              std::vector<float>& e) {
   const std::size_t n = v.size() / 7;
-  h.assign(n, motion::head_offset{});
+  h.assign(n, ik::head_anglesf{});
   e.resize(n);
   rng r(seed);
   motion::drift_process drift;
@@ -292,7 +290,7 @@ void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed
   pipeline::rhythm_events ev;
   const long lead = static_cast<long>(slot_t::k_lookahead_frames);
   ev.reset(st.ev, motion::k_rhythm_frame_rate, lead, rng(seed).fork(2).next_u64());
-  std::vector<motion::head_offset> evo(n);
+  std::vector<ik::head_anglesf> evo(n);
   // The event layer sees frames 0 .. n-1 and then the slot's drain (the last frame repeated).
   for (std::size_t k = 0; k < n + static_cast<std::size_t>(lead); ++k) {
     const float* row = v.data() + 7 * std::min(k, n - 1);
@@ -301,7 +299,7 @@ void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed
     pf.f0_hz = row[4];
     pf.voiced = row[5] != 0.f;
     pf.speaking = row[6] != 0.f;
-    motion::head_offset o;
+    ik::head_anglesf o;
     if (ev.push(pf, o)) evo[k - static_cast<std::size_t>(lead)] = o;
   }
   const double maxabs[3] = {motion::rhythmic_head_params{}.max_abs[0], motion::rhythmic_head_params{}.max_abs[1],
@@ -318,7 +316,7 @@ void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed
       o[1] += evo[k].yaw;
       o[2] += evo[k].roll;
     }
-    const motion::head_offset d = drift.step(row[6] != 0.f, r);
+    const ik::head_anglesf d = drift.step(row[6] != 0.f, r);
     o[0] += d.pitch;
     o[1] += d.yaw;
     o[2] += d.roll;
@@ -365,7 +363,7 @@ int do_eval(const std::string& cache, const std::string& split) {
     settings st;
     if (!parse(st, toks)) return 2;
     stats_acc acc;
-    std::vector<motion::head_offset> h;
+    std::vector<ik::head_anglesf> h;
     std::vector<float> e;
     for (std::size_t i = 0; i < tracks.size(); ++i) {
       emulate(st, tracks[i], st.seed + i, h, e);
@@ -391,7 +389,7 @@ int do_slot(const std::string& corpus, const std::string& cache, const std::stri
     for (int s = 0; s < 2; ++s, ++i) {
       const std::vector<audio::feature_frame> ff = features_of(corpus + "/" + d + (s == 0 ? "/a.wav" : "/b.wav"));
       slot->reset(st.seed + i);
-      std::vector<motion::head_offset> h;
+      std::vector<ik::head_anglesf> h;
       run_slot(*slot, ff, h);
       std::vector<float> e(ff.size());
       for (std::size_t k = 0; k < ff.size(); ++k) e[k] = ff[k].energy_db;

@@ -27,10 +27,10 @@ int main(int argc, char** argv) {
     std::vector<motion::prosody_frame> pr(n);
     motion::make_synthetic_prosody(span<const gaze::speech_interval>(a.data(), na),
                                    span<const gaze::speech_interval>(b.data(), nb), fps, 900 + d, span<motion::prosody_frame>(pr));
-    std::vector<motion::head_offset> h(n);
+    std::vector<ik::head_anglesf> h(n);
     motion::run_head_teacher(pr, fps, 77 + d, h);
     // Statistics over own speech only, as §5 measured talking clips: keep frames in speech runs.
-    std::vector<motion::head_offset> hs;
+    std::vector<ik::head_anglesf> hs;
     std::vector<float> es;
     for (std::size_t k = 0; k < n; ++k) {
       hs.push_back(h[k]);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // A rhythm slot returning offsets instead of adding them to head_offset.
-// expect: s3gaze config, slot `rhythm`: needs `void step(const frame_type& f, float* head_offset) noexcept`
+// expect: s3gaze config, slot `rhythm`: needs `void step(const frame_type& f, ik::head_anglesf& head_offset) noexcept`
 #include <s3gaze/pipeline/pipeline.hpp>
 namespace sp = s3gaze::pipeline;
 struct bad_rhythm {

@@ -20,7 +20,7 @@ using head_only_ik = ik::head_contribution<head_only_policy>;
 struct quintic : motion::minimum_jerk {};
 struct still_rhythm {  // a rhythm slot without lookahead
   void reset() noexcept {}
-  void step(const s3gaze::audio::feature_frame&, float*) noexcept {}
+  void step(const s3gaze::audio::feature_frame&, s3gaze::ik::head_anglesf&) noexcept {}
 };
 template <class Scene>
 using plain_planner = sp::s3_planner<Scene>;

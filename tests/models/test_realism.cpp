@@ -128,7 +128,7 @@ std::vector<gaze::speech_interval> speech_of(const nlohmann::json& spk) {
 // (drift_enabled = false) on agent s's own audio features of the dialogue: the head track and
 // the speech energy, one value per feature frame.
 struct head_track {
-  std::vector<motion::head_offset> h;
+  std::vector<ik::head_anglesf> h;
   std::vector<float> energy_db;
 };
 head_track run_head(const std::string& dir, int s, bool network_alone) {
@@ -160,9 +160,7 @@ head_track run_head(const std::string& dir, int s, bool network_alone) {
     slot->push_ahead(k < ff.size() ? ff[k] : ff.back());
     if (k >= lead) {
       const std::size_t t = k - lead;
-      float o[3] = {0, 0, 0};
-      slot->step(ff[t], o);
-      out.h[t] = {o[0], o[1], o[2]};
+      slot->step(ff[t], out.h[t]);
       out.energy_db[t] = ff[t].energy_db;
     }
   }

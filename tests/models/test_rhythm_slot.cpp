@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -59,6 +60,15 @@ std::vector<audio::feature_frame> synthetic_frames(double seconds, std::uint64_t
   return ff;
 }
 
+// One step of the slot for frame f, its offset written to out[0..3) (pitch, yaw, roll).
+void step_into(slot_t& s, const audio::feature_frame& f, float* out) noexcept {
+  ik::head_anglesf o;
+  s.step(f, o);
+  out[0] = o.pitch;
+  out[1] = o.yaw;
+  out[2] = o.roll;
+}
+
 // The slot over ff with the caller pushing `lead` frames ahead (>= k_lookahead_frames); the
 // tail is padded with the last frame, as tests/models/test_realism.cpp drains it.
 std::vector<float> run(slot_t& s, const std::vector<audio::feature_frame>& ff, std::size_t lead) {
@@ -67,7 +77,7 @@ std::vector<float> run(slot_t& s, const std::vector<audio::feature_frame>& ff, s
     s.push_ahead(k < ff.size() ? ff[k] : ff.back());
     if (k >= lead) {
       const std::size_t t = k - lead;
-      s.step(ff[t], out.data() + 3 * t);
+      step_into(s, ff[t], out.data() + 3 * t);
     }
   }
   return out;
@@ -119,7 +129,7 @@ TEST_CASE("rhythm slot: deterministic for a seed, independent of the push-ahead 
   auto a = std::make_unique<slot_t>();
   auto b = std::make_unique<slot_t>();
   static_assert(noexcept(a->push_ahead(ff[0])), "push_ahead is noexcept");
-  static_assert(noexcept(a->step(ff[0], static_cast<float*>(nullptr))), "step is noexcept");
+  static_assert(noexcept(a->step(ff[0], std::declval<ik::head_anglesf&>())), "step is noexcept");
   static_assert(noexcept(a->reset(1)), "reset is noexcept");
   a->reset(5);
   b->reset(5);
@@ -129,7 +139,7 @@ TEST_CASE("rhythm slot: deterministic for a seed, independent of the push-ahead 
     const std::size_t lead = slot_t::k_lookahead_frames;
     for (std::size_t k = 0; k < ff.size() + lead; ++k) {
       a->push_ahead(k < ff.size() ? ff[k] : ff.back());
-      if (k >= lead) a->step(ff[k - lead], oa.data() + 3 * (k - lead));
+      if (k >= lead) step_into(*a, ff[k - lead], oa.data() + 3 * (k - lead));
     }
     CHECK(g.count() == 0);
   }
@@ -199,7 +209,7 @@ TEST_CASE("rhythm events: a zero-mean pitch residual; nothing without own speech
   const std::vector<audio::feature_frame> ff = synthetic_frames(600.0, 21);
   pipeline::rhythm_events ev;
   ev.reset(pipeline::rhythm_slot_events(), 100.0, 16, 1234);
-  std::vector<motion::head_offset> o;
+  std::vector<ik::head_anglesf> o;
   std::size_t speech_frames = 0;
   for (const audio::feature_frame& f : ff) {
     motion::prosody_frame p;
@@ -208,13 +218,13 @@ TEST_CASE("rhythm events: a zero-mean pitch residual; nothing without own speech
     p.voiced = f.voiced;
     p.speaking = f.speech;
     speech_frames += f.speech;
-    motion::head_offset h;
+    ik::head_anglesf h;
     if (ev.push(p, h)) o.push_back(h);
   }
   REQUIRE(o.size() == ff.size() - 16);
   REQUIRE(speech_frames > 20000);
   double m[3] = {0, 0, 0}, m2[3] = {0, 0, 0};
-  for (const motion::head_offset& h : o) {
+  for (const ik::head_anglesf& h : o) {
     const double v[3] = {h.pitch, h.yaw, h.roll};
     for (int a = 0; a < 3; ++a) {
       m[a] += v[a] / o.size();
@@ -235,7 +245,7 @@ TEST_CASE("rhythm events: a zero-mean pitch residual; nothing without own speech
   for (int k = 0; k < 3000; ++k) {
     motion::prosody_frame p;
     p.energy_db = -60.f + 10.f * static_cast<float>(std::sin(k * 0.3));
-    motion::head_offset h;
+    ik::head_anglesf h;
     if (ev.push(p, h)) moving += h.pitch != 0.f || h.yaw != 0.f || h.roll != 0.f;
   }
   CHECK(moving == 0);

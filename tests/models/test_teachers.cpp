@@ -335,7 +335,7 @@ TEST_CASE("head teacher: docs/calibration.md §5 statistics on synthetic speech"
     motion::make_synthetic_prosody(span<const speech_interval>(a.data(), na),
                                    span<const speech_interval>(b.data(), nb), fps, 1700 + d,
                                    span<motion::prosody_frame>(pr));
-    std::vector<motion::head_offset> h(n);
+    std::vector<ik::head_anglesf> h(n);
     REQUIRE(motion::run_head_teacher(pr, fps, 2700 + d, h) == status::ok);
     std::vector<float> e(n), scratch(3 * (n + 2));
     for (std::size_t k = 0; k < n; ++k) e[k] = pr[k].energy_db;
@@ -357,7 +357,7 @@ TEST_CASE("head teacher: docs/calibration.md §5 statistics on synthetic speech"
 TEST_CASE("head teacher: deterministic and quiet without speech", "[models][head_teacher]") {
   const std::size_t n = 3000;
   std::vector<motion::prosody_frame> pr(n);  // silence, nobody speaks
-  std::vector<motion::head_offset> h1(n), h2(n);
+  std::vector<ik::head_anglesf> h1(n), h2(n);
   REQUIRE(motion::run_head_teacher(pr, 100.0, 5, h1) == status::ok);
   REQUIRE(motion::run_head_teacher(pr, 100.0, 5, h2) == status::ok);
   double mx = 0;
@@ -369,7 +369,7 @@ TEST_CASE("head teacher: deterministic and quiet without speech", "[models][head
   // Listening drift only: yaw stays within ~4 sd of the listening spread (1.9 deg).
   REQUIRE(mx < 8.0);
   REQUIRE(mx > 0.2);  // not frozen
-  std::vector<motion::head_offset> bad(n - 1);
+  std::vector<ik::head_anglesf> bad(n - 1);
   REQUIRE(motion::run_head_teacher(pr, 100.0, 5, bad) == status::invalid_argument);
 }
 

@@ -113,7 +113,7 @@ struct slow_head_settings : motion::controller_defaults {
 // No rhythmic head, so the head moves only with the gaze.
 struct no_rhythm {
   void reset() noexcept {}
-  void step(const s3gaze::audio::feature_frame&, float*) noexcept {}
+  void step(const s3gaze::audio::feature_frame&, s3gaze::ik::head_anglesf&) noexcept {}
 };
 using quiet = sp::default_config::with<sp::slot::rhythm<no_rhythm>>;
 

@@ -263,14 +263,14 @@ int run_dump(cli::args& a) {
       pr[k].speaking = f.speech;
       pr[k].partner_speaking = tr[o].frames[k].speech;
     }
-    std::vector<motion::head_offset> head(n);
+    std::vector<ik::head_anglesf> head(n);
     if (motion::run_head_teacher(pr, fps, seed * 2 + 1000 + static_cast<std::uint64_t>(s), head) != status::ok)
       return cli::bad_input("head teacher failed");
     // The speech-locked layers alone (the drift layer off; the event stream of the teacher is
     // a separate fork of its seed, so these are the same nods and phrase-final movements).
     motion::head_teacher_params no_drift;
     for (int ax = 0; ax < 3; ++ax) no_drift.drift_sd_speaking_deg[ax] = no_drift.drift_sd_listening_deg[ax] = 0.0;
-    std::vector<motion::head_offset> events(n);
+    std::vector<ik::head_anglesf> events(n);
     if (motion::run_head_teacher(pr, fps, seed * 2 + 1000 + static_cast<std::uint64_t>(s), events, no_drift) !=
         status::ok)
       return cli::bad_input("head teacher failed");

@@ -28,12 +28,32 @@ struct yaw_pitch {
   double pitch = 0.0;
 };
 
-/// Head angles (radians), body-local, R = Ry(yaw)·Rx(pitch)·Rz(roll).
-struct head_angles {
-  double pitch = 0.0;
-  double yaw = 0.0;
-  double roll = 0.0;
+/// Head angles (radians), body-local, R = Ry(yaw)·Rx(pitch)·Rz(roll): a head pose or a head
+/// rotation offset. The one type of head angles, in two precisions: head_angles (double) where
+/// the IK and the gaze controller compute, head_anglesf (float) where an offset travels between
+/// slots (the rhythm slot's output, animator_input::head_offset) and from the speech cues.
+template <class T>
+struct basic_head_angles {
+  T pitch = T(0);
+  T yaw = T(0);
+  T roll = T(0);
+
+  /// Adds o axis by axis, in T.
+  constexpr basic_head_angles& operator+=(const basic_head_angles& o) noexcept {
+    pitch += o.pitch;
+    yaw += o.yaw;
+    roll += o.roll;
+    return *this;
+  }
 };
+using head_angles = basic_head_angles<double>;
+using head_anglesf = basic_head_angles<float>;
+
+/// h in another precision, axis by axis (static_cast<U>).
+template <class U, class T>
+constexpr basic_head_angles<U> head_angles_cast(const basic_head_angles<T>& h) noexcept {
+  return basic_head_angles<U>{static_cast<U>(h.pitch), static_cast<U>(h.yaw), static_cast<U>(h.roll)};
+}
 
 /// What a gaze shift is for. Drives the most-probable head contribution (ik::default_head_policy):
 /// cognitive aversions carry more head than intimacy aversions (docs/calibration.md §2).

@@ -3,7 +3,8 @@
 // kit. The rhythm slot (pipeline/rhythm_slot.hpp) runs them causally on the live audio; the
 // head teacher (training/s3gaze/training/head_teacher.hpp, not installed) runs them offline to
 // label a corpus. Each cue constant lives here once:
-//   * prosody_frame / head_offset: one agent's per-frame prosody and a head rotation offset;
+//   * prosody_frame: one agent's per-frame prosody (head rotation offsets are
+//     ik::head_anglesf, ik/angles.hpp);
 //   * drift_params + drift_process: the slow drift (critically damped filtered noise per axis,
 //     sd following a smoothed speaking flag);
 //   * speech_cue_params: the cue law of the speech-locked movements (prominent energy peaks of
@@ -19,6 +20,7 @@
 
 #include "../core/math.hpp"
 #include "../core/rng.hpp"
+#include "../ik/angles.hpp"
 #include "f0_reference.hpp"
 
 namespace s3gaze::motion {
@@ -31,11 +33,6 @@ struct prosody_frame {
   bool voiced = false;
   bool speaking = false;
   bool partner_speaking = false;
-};
-
-/// Head rotation offset (radians), conventions.md signs (pitch positive down).
-struct head_offset {
-  float pitch = 0.f, yaw = 0.f, roll = 0.f;
 };
 
 // ---- cue constants --------------------------------------------------------------------
@@ -156,7 +153,7 @@ class drift_process {
     m_gain = 0.0;
   }
   /// One frame: three normal draws from r (pitch, yaw, roll), radians out.
-  head_offset step(bool speaking, rng& r) noexcept {
+  ik::head_anglesf step(bool speaking, rng& r) noexcept {
     m_gain += m_ga * ((speaking ? 1.0 : 0.0) - m_gain);
     double v[3];
     for (int a = 0; a < 3; ++a) {
@@ -165,7 +162,7 @@ class drift_process {
       const double sd = m_gain * m_sd_speaking[a] + (1.0 - m_gain) * m_sd_listening[a];
       v[a] = deg2rad(sd) * m_y2[a];
     }
-    head_offset o;
+    ik::head_anglesf o;
     o.pitch = static_cast<float>(v[0]);
     o.yaw = static_cast<float>(v[1]);
     o.roll = static_cast<float>(v[2]);

@@ -176,11 +176,7 @@ class s3_animator {
     } else {
       m_ctl.update_target_point(p);  // pursuit of a moving partner or hotspot
     }
-    ik::head_angles delta;
-    delta.pitch = in.head_offset[0];
-    delta.yaw = in.head_offset[1];
-    delta.roll = in.head_offset[2];
-    const motion::frame_pose pose = m_ctl.step(in.t_s, delta);
+    const motion::frame_pose pose = m_ctl.step(in.t_s, ik::head_angles_cast<double>(in.head_offset));
     out.head[0] = static_cast<float>(pose.head.pitch);
     out.head[1] = static_cast<float>(pose.head.yaw);
     out.head[2] = static_cast<float>(pose.head.roll);

@@ -75,8 +75,8 @@
 //                                void reset(std::uint64_t seed) noexcept;
 //                                void push_ahead(const frame_type& f) noexcept;   (as each
 //                                feature frame arrives, up to the turn tracker's lookahead ahead)
-//                 and in both:   void step(const frame_type& f, float* head_offset) noexcept;
-//                                (adds pitch, yaw, roll in radians to head_offset[0..3))
+//                 and in both:   void step(const frame_type& f, ik::head_anglesf& head_offset) noexcept;
+//                                (adds its pitch, yaw, roll in radians to head_offset)
 //                 default: net_rhythm<models::rhythm_v1>
 // Optional, on planner and animator, for pipeline::push_tag:
 //   status append_tags(span<const tag_span> all, std::size_t first_new) noexcept;
@@ -170,7 +170,7 @@ template <class T> using animator_step_op =
     decltype(std::declval<T&>().step(std::declval<const animator_input&>(), std::declval<agent_pose&>()));
 template <class T> using queue_frames_m = decltype(T::k_queue_frames);
 template <class T, class Fr> using push_ahead_op = decltype(std::declval<T&>().push_ahead(std::declval<const Fr&>()));
-template <class T, class Fr> using rhythm_step_op = decltype(std::declval<T&>().step(std::declval<const Fr&>(), std::declval<float*>()));
+template <class T, class Fr> using rhythm_step_op = decltype(std::declval<T&>().step(std::declval<const Fr&>(), std::declval<ik::head_anglesf&>()));
 
 template <class T>
 constexpr bool check_features() {
@@ -275,8 +275,8 @@ template <class T, class Fr>
 constexpr bool check_rhythm() {
   if constexpr (!detected<rhythm_step_op, T, Fr>) {
     static_assert(always_false<T>, "s3gaze config, slot `rhythm`: needs "
-                                   "`void step(const frame_type& f, float* head_offset) noexcept` (frame_type: the "
-                                   "features slot's; adds pitch, yaw, roll to head_offset[0..3))");
+                                   "`void step(const frame_type& f, ik::head_anglesf& head_offset) noexcept` "
+                                   "(frame_type: the features slot's; adds its pitch, yaw, roll to head_offset)");
     return false;
   } else if constexpr (detected<lookahead_frames_m, T>) {
     static_assert(detected<queue_frames_m, T> && detected<reset_seed_op, T> && detected<push_ahead_op, T, Fr>,

@@ -99,7 +99,7 @@ class rhythm_events {
 
   /// Frame j (= number of earlier pushes); returns true with `out` = the offset of frame
   /// j - delay once j >= delay.
-  bool push(const motion::prosody_frame& f, motion::head_offset& out) noexcept {
+  bool push(const motion::prosody_frame& f, ik::head_anglesf& out) noexcept {
     ++m_j;
     m_ring.push_overwrite(f);
     const long now = m_j - m_delay;  // the output frame
@@ -176,7 +176,7 @@ class rhythm_events {
     add(t0, m_p.nod_down_s, m_p.nod_hold_s, m_p.nod_up_s, dp, on ? amp * c[1] * m_p.nod_axis_sd[1] : 0.0,
         on ? amp * c[2] * m_p.nod_axis_sd[2] : 0.0);
   }
-  motion::head_offset value(long frame) noexcept {
+  ik::head_anglesf value(long frame) noexcept {
     const double t = static_cast<double>(frame) / m_fps;
     double v[3] = {0.0, 0.0, 0.0};
     std::size_t keep = 0;
@@ -189,7 +189,7 @@ class rhythm_events {
       for (int a = 0; a < 3; ++a) v[a] += q.d[a] * s;
     }
     m_n_pulses = keep;
-    motion::head_offset o;
+    ik::head_anglesf o;
     o.pitch = static_cast<float>(v[0]);
     o.yaw = static_cast<float>(v[1]);
     o.roll = static_cast<float>(v[2]);
@@ -284,7 +284,7 @@ class net_rhythm {
     pf.speaking = static_cast<bool>(f.speech);
     const bool have_ev = m_events.push(pf, q.ev);  // same frame as the network's output
     if (have_net) {
-      if (!have_ev) q.ev = motion::head_offset{};
+      if (!have_ev) q.ev = ik::head_anglesf{};
       (void)m_out.push(q);
     }
   }
@@ -292,29 +292,20 @@ class net_rhythm {
   /// Stage 2: the frame being decided; adds the network's output for it, the speech events
   /// and the drift.
   template <class Frame>
-  void step(const Frame& f, float* head_offset) noexcept {
+  void step(const Frame& f, ik::head_anglesf& head_offset) noexcept {
     if (!m_out.empty()) {
       const queued q = m_out.pop();
-      head_offset[0] += static_cast<float>(q.net.pitch);
-      head_offset[1] += static_cast<float>(q.net.yaw);
-      head_offset[2] += static_cast<float>(q.net.roll);
-      if (drift_enabled && events_enabled) {
-        head_offset[0] += q.ev.pitch;
-        head_offset[1] += q.ev.yaw;
-        head_offset[2] += q.ev.roll;
-      }
+      head_offset += ik::head_angles_cast<float>(q.net);
+      if (drift_enabled && events_enabled) head_offset += q.ev;
     }
     if (!drift_enabled) return;
-    const motion::head_offset d = m_drift.step(f.speech, m_rng);  // the teacher's layer 1
-    head_offset[0] += d.pitch;
-    head_offset[1] += d.yaw;
-    head_offset[2] += d.roll;
+    head_offset += m_drift.step(f.speech, m_rng);  // the teacher's layer 1
   }
 
  private:
   struct queued {
     ik::head_angles net;
-    motion::head_offset ev;
+    ik::head_anglesf ev;
   };
   head_type m_head;
   ring_buffer<queued, k_queue_frames> m_out;

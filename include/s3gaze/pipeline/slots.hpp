@@ -23,6 +23,7 @@
 #include "../core/math.hpp"
 #include "../core/span.hpp"
 #include "../gaze/scene.hpp"
+#include "../ik/angles.hpp"
 #include "inputs.hpp"
 
 namespace s3gaze::pipeline {
@@ -62,7 +63,7 @@ struct planner_input {
 struct animator_input {
   double t_s = 0.0;
   gaze_decision decision;
-  float head_offset[3] = {0.f, 0.f, 0.f};  ///< rhythmic head (pitch, yaw, roll), added to the head
+  ik::head_anglesf head_offset;  ///< rhythmic head (radians), added to the head
 };
 
 }  // namespace s3gaze::pipeline

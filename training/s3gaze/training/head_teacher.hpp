@@ -82,7 +82,7 @@ struct head_teacher_params : drift_params, speech_cue_params {
 
 namespace detail {
 /// A pulse: rise over `up` s from t0, hold, fall back over `down` s. Cost O(pulse length).
-inline void add_pulse(span<head_offset> out, double fps, double t0, double rise, double hold,
+inline void add_pulse(span<ik::head_anglesf> out, double fps, double t0, double rise, double hold,
                       double fall, double dp, double dy, double dr) noexcept {
   const long n = static_cast<long>(out.size());
   const double t_end = t0 + rise + hold + fall;
@@ -102,7 +102,7 @@ inline void add_pulse(span<head_offset> out, double fps, double t0, double rise,
 namespace detail {
 /// Layer 1: the drift, one step per frame.
 inline void teacher_drift(span<const prosody_frame> in, double fps, const head_teacher_params& p, rng& r,
-                          span<head_offset> out) noexcept {
+                          span<ik::head_anglesf> out) noexcept {
   drift_process drift;
   drift.reset(p, fps);
   for (std::size_t k = 0; k < in.size(); ++k) out[k] = drift.step(in[k].speaking, r);
@@ -114,7 +114,7 @@ inline void teacher_drift(span<const prosody_frame> in, double fps, const head_t
 class teacher_speech_events {
  public:
   teacher_speech_events(span<const prosody_frame> in, double fps, const head_teacher_params& p, rng& r,
-                        span<head_offset> out) noexcept
+                        span<ik::head_anglesf> out) noexcept
       : m_in(in), m_fps(fps), m_p(p), m_r(r), m_out(out) {
     m_half = peak_window_frames(fps);
     m_sep = static_cast<long>(std::lround(p.peak_min_separation_s * fps));
@@ -187,7 +187,7 @@ class teacher_speech_events {
   double m_fps;
   const head_teacher_params& m_p;
   rng& m_r;
-  span<head_offset> m_out;
+  span<ik::head_anglesf> m_out;
   long m_half = 1, m_sep = 0;
   f0_reference m_f0_ref;  // the speaker's running pitch reference (accents are above it)
   long m_last_peak = -1000000, m_run_start = -1, m_partner_run_start = -1;
@@ -199,7 +199,7 @@ class teacher_speech_events {
 class teacher_accent_steps {
  public:
   teacher_accent_steps(span<const prosody_frame> in, double fps, const head_teacher_params& p,
-                       span<head_offset> out) noexcept
+                       span<ik::head_anglesf> out) noexcept
       : m_in(in), m_p(p), m_out(out) {
     m_confirm = std::max(1L, static_cast<long>(std::lround(p.accent_confirm_s * fps)));
     const long lead = std::max(0L, static_cast<long>(std::lround(p.accent_lead_s * fps)));
@@ -226,7 +226,7 @@ class teacher_accent_steps {
         m_to[a] *= m_relax;
       }
       if (j >= 0) {
-        head_offset& o = m_out[static_cast<std::size_t>(j)];
+        ik::head_anglesf& o = m_out[static_cast<std::size_t>(j)];
         o.pitch += static_cast<float>(deg2rad(pose(j, 0)));
         o.yaw += static_cast<float>(deg2rad(pose(j, 1)));
         o.roll += static_cast<float>(deg2rad(pose(j, 2)));
@@ -288,7 +288,7 @@ class teacher_accent_steps {
 
   span<const prosody_frame> m_in;
   const head_teacher_params& m_p;
-  span<head_offset> m_out;
+  span<ik::head_anglesf> m_out;
   long m_confirm = 1, m_back = 1, m_adv = 1, m_sep = 0;
   double m_step_frames = 1.0, m_return_frames = 1.0, m_relax = 1.0, m_level_rate = 0.0;
   f0_reference m_ref;
@@ -303,7 +303,7 @@ class teacher_accent_steps {
 /// Runs the head teacher over a whole prosody track sampled at `fps`; writes one offset per
 /// frame into out (out.size() == in.size()).
 inline status run_head_teacher(span<const prosody_frame> in, double fps, std::uint64_t seed,
-                               span<head_offset> out, const head_teacher_params& p = {}) noexcept {
+                               span<ik::head_anglesf> out, const head_teacher_params& p = {}) noexcept {
   if (!(fps > 0.0) || out.size() != in.size()) return status::invalid_argument;
   rng r_drift(seed), r_event = rng(seed).fork(1);
   detail::teacher_drift(in, fps, p, r_drift, out);                       // layer 1
@@ -323,7 +323,7 @@ struct head_stats {
 
 /// Computes head_stats. `energy_db` (same length as `track`, may be empty) is the speech
 /// energy used for the coupling. `scratch` needs 3 * (track.size() * 30 / fps + 2) floats.
-inline status compute_head_stats(span<const head_offset> track, span<const float> energy_db,
+inline status compute_head_stats(span<const ik::head_anglesf> track, span<const float> energy_db,
                                  double fps, span<float> scratch, head_stats& out) noexcept {
   out = head_stats{};
   if (!(fps > 0.0) || track.size() < 4) return status::invalid_argument;
@@ -336,7 +336,7 @@ inline status compute_head_stats(span<const head_offset> track, span<const float
   auto sample = [&](std::size_t i, int axis) -> double {
     std::size_t k = static_cast<std::size_t>(i * fps / 30.0);
     if (k >= track.size()) k = track.size() - 1;
-    const head_offset& h = track[k];
+    const ik::head_anglesf& h = track[k];
     return rad2deg(static_cast<double>(axis == 0 ? h.pitch : axis == 1 ? h.yaw : h.roll));
   };
   auto smooth = [&](std::size_t i, int axis) -> double {
@@ -447,7 +447,7 @@ struct frame_interval {
 /// clip; `per_clip` receives compute_head_stats of each (at most per_clip.size()), and `median`
 /// their field-wise median. `scratch` as compute_head_stats for the longest clip. Returns the
 /// number of clips; 0 (median all zero) if none qualifies.
-inline std::size_t talking_head_stats(span<const head_offset> track, span<const float> energy_db, double fps,
+inline std::size_t talking_head_stats(span<const ik::head_anglesf> track, span<const float> energy_db, double fps,
                                       span<const frame_interval> clips, std::size_t min_frames,
                                       span<float> scratch, span<head_stats> per_clip, head_stats& median) noexcept {
   std::size_t n = 0;
