@@ -166,7 +166,7 @@ typedef struct s3gaze_options {
   double max_lag_seconds;    /* S3GAZE_STALL_SILENCE: allowed lag (default 0.5 s, < queue) */
   uint32_t word_capacity;    /* words pushed while streaming (default 4096 per agent) */
   uint32_t tag_capacity;     /* tags pushed while streaming (default 256) */
-  int32_t pad_tracks;        /* s3gaze_session_open: pad shorter WAVs with silence (default 0) */
+  int32_t pad_tracks;        /* loading a scene's media: pad shorter tracks with silence (default 0) */
 } s3gaze_options;
 
 S3GAZE_API void s3gaze_options_init(s3gaze_options* o);
@@ -177,7 +177,9 @@ typedef struct s3gaze_session s3gaze_session;
  * WAVs or a mix + RTTM, transcripts, the tagged script), paths relative to the file. */
 S3GAZE_API int s3gaze_session_open(const char* scene_path, const s3gaze_options* o, s3gaze_session** out);
 /* From scene JSON text; `base_dir` resolves the media paths in it (NULL = current directory);
- * `name` is used in error messages (NULL = "<scene>"). Media named in it are loaded. */
+ * `name` is used in error messages (NULL = "<scene>"). Media named in it are loaded as
+ * s3gaze_session_open loads them; a scene that names none loads without (give audio to
+ * s3gaze_animate or push it). */
 S3GAZE_API int s3gaze_session_from_json(const char* json_text, const char* base_dir, const char* name,
                                         const s3gaze_options* o, s3gaze_session** out);
 /* From plain structs (no media: give audio to s3gaze_animate or push it). */

@@ -135,99 +135,15 @@ std::vector<float> resample_whole(std::vector<float> x, int rate) {
   return out;
 }
 
-// The media of a parsed scene file, loaded as io::load_pipeline_job does for a path (the io
-// layer has no entry point for scene text; same rules, same messages).
-io::result<job_t> load_job_from_scene(io::scene_file<scene_t> sf, bool pad) {
-  job_t job;
-  job.scene = std::move(sf);
-  const auto& sc = job.scene.scene;
-  const std::size_t n = sc.agents.size();
-  bool all_audio = true, any_audio = false;
-  for (std::size_t a = 0; a < n; ++a) {
-    all_audio = all_audio && !job.scene.media[a].audio.empty();
-    any_audio = any_audio || !job.scene.media[a].audio.empty();
-  }
-  if (all_audio) {
-    for (std::size_t a = 0; a < n; ++a) {
-      auto w = io::read_wav_16k(job.scene.media[a].audio);
-      if (!w) return w.err();
-      job.tracks.push_back(std::move(w->samples));
-      job.track_paths.push_back(job.scene.media[a].audio);
-    }
-  } else if (!job.scene.mix.empty()) {
-    job.mode = s3gaze::pipeline::audio_mode::mixed;
-    if (job.scene.rttm.empty())
-      return io::make_error(job.scene.path, "/rttm", "the scene has a mix but no rttm saying who speaks when");
-    auto w = io::read_wav_16k(job.scene.mix);
-    if (!w) return w.err();
-    job.tracks.push_back(std::move(w->samples));
-    job.track_paths.push_back(job.scene.mix);
-    auto rttm = io::read_rttm(job.scene.rttm);
-    if (!rttm) return rttm.err();
-    for (const auto& e : rttm->segments) {
-      int agent = -1;
-      for (std::size_t a = 0; a < n; ++a)
-        if (job.scene.media[a].rttm_speaker == e.speaker) agent = static_cast<int>(a);
-      if (agent < 0)
-        return io::make_error(job.scene.rttm, "line " + std::to_string(e.line),
-                              "speaker '" + e.speaker + "' is not the rttm_speaker of any agent in " + job.scene.path);
-      job.speech.push_back({static_cast<std::uint8_t>(agent), e.start_s, e.end_s()});
-    }
-  } else if (any_audio) {
-    for (std::size_t a = 0; a < n; ++a)
-      if (job.scene.media[a].audio.empty())
-        return io::make_error(job.scene.path, "/agents/" + std::to_string(a),
-                              "agent '" + std::string(sc.agents[a].name.c_str()) +
-                                  "' has no 'audio' but other agents have, and the scene has no 'mix'");
-  }
-  std::size_t longest = 0, li = 0;
-  for (std::size_t i = 0; i < job.tracks.size(); ++i)
-    if (job.tracks[i].size() > longest) {
-      longest = job.tracks[i].size();
-      li = i;
-    }
-  for (std::size_t i = 0; i < job.tracks.size(); ++i) {
-    if (job.tracks[i].size() == longest) continue;
-    if (!pad)
-      return io::make_error(job.track_paths[i], "",
-                            "audio is " + std::to_string(job.tracks[i].size() / 16000.0) + " s long but " +
-                                job.track_paths[li] + " is " + std::to_string(longest / 16000.0) +
-                                " s; agent tracks must have the same length (s3gaze_options.pad_tracks pads them)");
-    job.tracks[i].resize(longest, 0.f);
-  }
-  if (longest == 0 && !job.tracks.empty()) return io::make_error(job.track_paths[0], "", "audio has no samples");
-  job.samples = longest;
-  job.words.resize(n);
-  std::vector<io::agent_speech> speech(n);
-  for (std::size_t a = 0; a < n; ++a) {
-    const std::string& tp = job.scene.media[a].transcript;
-    if (tp.empty()) {
-      for (const auto& s : job.speech)
-        if (s.agent == a) speech[a].vad.push_back({s.start_s, s.end_s});
-      continue;
-    }
-    auto tr = io::load_whisper(tp);
-    if (!tr) return tr.err();
-    speech[a] = io::speech_from_transcript(*tr);
-    const auto words = tr->words();
-    for (std::size_t i = 0; i < words.size(); ++i) {
-      s3gaze::pipeline::timed_word w;
-      w.start_s = words[i].start_s;
-      w.end_s = words[i].end_s;
-      w.ends_sentence = io::detail::ends_sentence(words[i].text);
-      if (!job.words[a].empty() && w.start_s < job.words[a].back().start_s)
-        return io::make_error(tp, "word " + std::to_string(i + 1), "word times go backwards");
-      job.words[a].push_back(w);
-    }
-  }
-  if (!job.scene.script.empty()) {
-    auto ps = io::load_script(job.scene.script, sc);
-    if (!ps) return ps.err();
-    auto tags = io::align_script(*ps, speech);
-    if (!tags) return tags.err();
-    job.tags = std::move(*tags);
-  }
-  return job;
+// How a session loads the media of a scene: io::load_pipeline_job's rules and messages, with
+// the C API's switch for padding named. `allow_no_media`: scene JSON text may name no media
+// (audio comes later, given to s3gaze_animate or pushed).
+io::pipeline_load_options load_options(const s3gaze_options* o, bool allow_no_media) {
+  io::pipeline_load_options lo;
+  lo.pad_tracks = o && o->pad_tracks;
+  lo.allow_no_media = allow_no_media;
+  lo.pad_hint = "s3gaze_options.pad_tracks pads shorter tracks with silence";
+  return lo;
 }
 
 // One agent's 16 kHz audio queue (a ring), its resampler and counters.
@@ -591,9 +507,7 @@ S3GAZE_API int s3gaze_session_open(const char* path, const s3gaze_options* o, s3
   *out = nullptr;
   if (int e = check_options(o); e != S3GAZE_OK) return e;
   S3GAZE_GUARD_BEGIN
-  io::pipeline_load_options lo;
-  lo.pad_tracks = o && o->pad_tracks;
-  auto job = io::load_pipeline_job<pipe_t>(path, lo);
+  auto job = io::load_pipeline_job<pipe_t>(path, load_options(o, false));
   if (!job) return fail_io(job.err());
   const bool media = !job->tracks.empty();
   return make_session(std::move(*job), media, o, out);
@@ -611,7 +525,7 @@ S3GAZE_API int s3gaze_session_from_json(const char* text, const char* base_dir, 
   if (base_dir && *base_dir) file = std::string(base_dir) + "/" + file;
   auto sf = io::parse_scene<scene_t>(text, file);
   if (!sf) return fail_io(sf.err());
-  auto job = load_job_from_scene(std::move(*sf), o && o->pad_tracks);
+  auto job = io::load_pipeline_job<pipe_t>(std::move(*sf), load_options(o, true));
   if (!job) return fail_io(job.err());
   const bool media = !job->tracks.empty();
   return make_session(std::move(*job), media, o, out);

@@ -11,6 +11,9 @@
  *  4. Stall rules: WAIT refuses with S3GAZE_ERR_QUEUE_FULL; SILENCE fills the late agent.
  *  5. Errors: codes and messages naming the file and the place; nothing aborts.
  *  6. Export: WORKDIR/capi_7.json (CTest compares it with the tool's JSON).
+ *  7. A scene from JSON text loads its media as the same scene from a file does (one loader,
+ *     io::load_pipeline_job): a script on per-agent audio without transcripts (placed on each
+ *     agent's voice activity) gives the same frames either way.
  */
 #include <math.h>
 #include <stdio.h>
@@ -426,6 +429,57 @@ static void test_errors(const char* workdir) {
   s3gaze_session_close(s);
 }
 
+/* Animates session s offline into a malloc'd copy of its frames (NULL on failure). */
+static s3gaze_frame* animate_copy(s3gaze_session* s, size_t* entries) {
+  const s3gaze_frame* owned = NULL;
+  size_t frames = 0, n = 0;
+  s3gaze_frame* copy;
+  *entries = 0;
+  if (s3gaze_animate(s, NULL, NULL, 0, &frames) != S3GAZE_OK || s3gaze_frames(s, &owned, &n) != S3GAZE_OK) return NULL;
+  *entries = n * s3gaze_agent_count(s);
+  copy = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * (*entries + 1));
+  memcpy(copy, owned, sizeof(s3gaze_frame) * *entries);
+  return copy;
+}
+
+static void test_json_equals_file(const char* scene, const char* workdir) {
+  char dir[1024], text[4096], path[1024];
+  const char* slash = strrchr(scene, '/');
+  size_t dn = slash ? (size_t)(slash - scene) : 1, na = 0, nb = 0;
+  s3gaze_options o;
+  s3gaze_session *a = NULL, *b = NULL;
+  s3gaze_frame *fa, *fb;
+  FILE* f;
+  REQUIRE(dn < sizeof dir);
+  memcpy(dir, slash ? scene : ".", dn);
+  dir[dn] = '\0';
+  sprintf(text,
+          "{\"fps\": 30, \"script\": \"%s/script.txt\", \"agents\": ["
+          "{\"name\": \"alice\", \"position\": [-0.6, 1.6, 0], \"facing\": [1, 0, 0], \"audio\": \"%s/alice.wav\"}, "
+          "{\"name\": \"bob\", \"position\": [0.6, 1.7, 0], \"facing\": [-1, 0, 0], \"audio\": \"%s/bob.wav\"}], "
+          "\"hotspots\": [{\"name\": \"poster\", \"position\": [0, 1.9, 2.2], \"salience\": 0.6}]}",
+          dir, dir, dir);
+  sprintf(path, "%s/script_vad.json", workdir);
+  f = fopen(path, "w");
+  REQUIRE(f != NULL);
+  fputs(text, f);
+  fclose(f);
+  s3gaze_options_init(&o);
+  o.seed = 7;
+  REQUIRE(s3gaze_session_open(path, &o, &a) == S3GAZE_OK);
+  REQUIRE(s3gaze_session_from_json(text, workdir, "script_vad.json", &o, &b) == S3GAZE_OK);
+  CHECK(s3gaze_media_samples(a) == s3gaze_media_samples(b) && s3gaze_media_samples(a) > 0);
+  fa = animate_copy(a, &na);
+  fb = animate_copy(b, &nb);
+  CHECK(fa != NULL && fb != NULL && na == nb && na > 1600);
+  if (fa && fb && na == nb) CHECK(first_difference(fa, fb, na) == na);
+  printf("json text = file: %lu entries\n", (unsigned long)na);
+  free(fa);
+  free(fb);
+  s3gaze_session_close(a);
+  s3gaze_session_close(b);
+}
+
 int main(int argc, char** argv) {
   if (argc != 4) {
     fprintf(stderr, "usage: capi_test_c SCENE REFERENCE.bin WORKDIR\n");
@@ -441,6 +495,7 @@ int main(int argc, char** argv) {
   test_structs_resampled();
   test_stall_rules();
   test_errors(argv[3]);
+  test_json_equals_file(argv[1], argv[3]);
   free(g_ref);
   if (g_failures) {
     fprintf(stderr, "%d check(s) failed\n", g_failures);

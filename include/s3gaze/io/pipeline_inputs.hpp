@@ -9,6 +9,9 @@
 // or, in steps:
 //   auto job = s3gaze::io::load_pipeline_job<s3gaze::pipeline::pipeline<>>("scene.json");
 //   auto anim = s3gaze::io::animate(*job, {});       // offline; opt.stream_block > 0 streams
+// A scene already parsed (io::parse_scene of JSON text, e.g. the C API's
+// s3gaze_session_from_json) loads its media with the same rules:
+//   auto job = s3gaze::io::load_pipeline_job<P>(std::move(*scene_file), opt);
 //
 // Input rules (README, "Inputs"):
 //  - Per-agent mode: every agent has `audio`. Mixed mode: the scene has `mix` and `rttm`, and
@@ -53,6 +56,11 @@ struct pipeline_load_options {
   /// Leave the audio on disk: check and measure every track (pipeline_job::sources) but read
   /// none into `tracks`; io::animate_to_file (io/animate_stream.hpp) then reads it in blocks.
   bool stream_audio = false;
+  /// A scene that names no media at all (no agent has `audio`, the scene has no `mix`) loads
+  /// with no tracks instead of failing: the caller gives the audio later (pushed or passed).
+  bool allow_no_media = false;
+  /// How the message for tracks of different lengths says to pad them (the caller's switch).
+  std::string pad_hint = "--pad pads shorter tracks with silence";
 };
 
 /// An audio track of a job: the file, the channel picked (-1: all averaged), its 16 kHz length.
@@ -155,17 +163,15 @@ std::vector<gaze::interval> voice_activity_segments(const std::vector<float>& tr
   return out;
 }
 
-/// Loads a scene file and its media (see the file comment for the rules).
+/// Loads the media of a parsed scene file (see the file comment for the rules); messages name
+/// the scene by its path (scene_file::path).
 template <class Pipeline>
-result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
+result<pipeline_job<Pipeline>> load_pipeline_job(scene_file<typename Pipeline::scene_type> scene,
                                                  const pipeline_load_options& opt = {}) {
   using job_t = pipeline_job<Pipeline>;
   job_t job;
-  {
-    auto sf = load_scene<typename Pipeline::scene_type>(scene_path);
-    if (!sf) return sf.err();
-    job.scene = std::move(*sf);
-  }
+  job.scene = std::move(scene);
+  const std::string& scene_path = job.scene.path;
   const auto& sc = job.scene.scene;
   const std::size_t n = sc.agents.size();
   auto agent_name = [&](std::size_t a) { return std::string(sc.agents[a].name.c_str()); };
@@ -180,8 +186,11 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
                                               " apart (closer than 0.2 m: probably a wrong position)"));
       }
     }
-  bool all_audio = true;
-  for (std::size_t a = 0; a < n; ++a) all_audio = all_audio && !job.scene.media[a].audio.empty();
+  bool all_audio = true, any_audio = false;
+  for (std::size_t a = 0; a < n; ++a) {
+    all_audio = all_audio && !job.scene.media[a].audio.empty();
+    any_audio = any_audio || !job.scene.media[a].audio.empty();
+  }
   // One track: read it (or, streaming, just open and measure it).
   auto add_track = [&](const std::string& path, int channel) -> result<void> {
     wav_options wo;
@@ -239,7 +248,7 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
                           "speaker '" + e.speaker + "' is not the rttm_speaker of any agent in " + scene_path);
       job.speech.push_back({static_cast<std::uint8_t>(agent), e.start_s, e.end_s()});
     }
-  } else {
+  } else if (any_audio || !opt.allow_no_media) {
     for (std::size_t a = 0; a < n; ++a)
       if (job.scene.media[a].audio.empty())
         return make_error(scene_path, "/agents/" + std::to_string(a),
@@ -259,7 +268,7 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
       return make_error(job.track_paths[i], "",
                         "audio is " + detail::seconds(job.sources[i].samples / 16000.0) + " long but " +
                             job.track_paths[li] + " is " + detail::seconds(longest / 16000.0) +
-                            "; agent tracks must have the same length (--pad pads shorter tracks with silence)");
+                            "; agent tracks must have the same length (" + opt.pad_hint + ")");
     if (i < job.tracks.size()) job.tracks[i].resize(longest, 0.f);
   }
   if (longest == 0 && !job.sources.empty()) return make_error(job.track_paths[0], "", "audio has no samples");
@@ -336,6 +345,15 @@ result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
     return e;
   }
   return job;
+}
+
+/// Loads a scene file and its media (see the file comment for the rules).
+template <class Pipeline>
+result<pipeline_job<Pipeline>> load_pipeline_job(const std::string& scene_path,
+                                                 const pipeline_load_options& opt = {}) {
+  auto sf = load_scene<typename Pipeline::scene_type>(scene_path);
+  if (!sf) return sf.err();
+  return load_pipeline_job<Pipeline>(std::move(*sf), opt);
 }
 
 /// The animation container (scene placement, hotspot paths, target names) for frame_count
