@@ -75,6 +75,10 @@ S3GAZE_API uint32_t s3gaze_abi_version(void);
 /* Library version, e.g. "0.1.0". */
 S3GAZE_API const char* s3gaze_version(void);
 
+/* The most agents a session holds (the pipeline's agent limit): the size of the per-agent
+ * arrays of s3gaze_options and s3gaze_stream_stats. */
+#define S3GAZE_MAX_AGENTS 8
+
 typedef enum s3gaze_status {
   S3GAZE_OK = 0,
   S3GAZE_ERR_INVALID_ARGUMENT = 1, /* a NULL pointer, a bad index, size or value */
@@ -160,7 +164,7 @@ typedef struct s3gaze_options {
   double fps;                /* output frame rate; 0 = the scene's (30 if it has none) */
   uint64_t seed;             /* all randomness derives from it (default 1) */
   /* streaming */
-  int32_t sample_rate[8];    /* per agent: the rate its pushes use (0 = 16000); 4000..384000 */
+  int32_t sample_rate[S3GAZE_MAX_AGENTS]; /* per agent: the rate its pushes use (0 = 16000); 4000..384000 */
   double queue_seconds;      /* per-agent audio queue (default 4 s) */
   int32_t stall_rule;        /* s3gaze_stall_rule (default S3GAZE_STALL_WAIT) */
   double max_lag_seconds;    /* S3GAZE_STALL_SILENCE: allowed lag (default 0.5 s, < queue) */
@@ -274,9 +278,9 @@ S3GAZE_API size_t s3gaze_frames_ready(const s3gaze_session* s);
 S3GAZE_API int s3gaze_stream_finish(s3gaze_session* s);
 
 typedef struct s3gaze_stream_stats {
-  uint64_t samples_in[8];       /* 16 kHz samples received per agent (after resampling) */
-  uint64_t silence_filled[8];   /* samples assumed silent by S3GAZE_STALL_SILENCE */
-  uint64_t samples_dropped[8];  /* late samples dropped because silence had covered them */
+  uint64_t samples_in[S3GAZE_MAX_AGENTS];      /* 16 kHz samples received per agent (after resampling) */
+  uint64_t silence_filled[S3GAZE_MAX_AGENTS];  /* samples assumed silent by S3GAZE_STALL_SILENCE */
+  uint64_t samples_dropped[S3GAZE_MAX_AGENTS]; /* late samples dropped because silence had covered them */
   uint64_t samples_processed;   /* per agent, into the pipeline */
   uint64_t frames_emitted;
 } s3gaze_stream_stats;

@@ -42,7 +42,8 @@ namespace io = s3gaze::io;
 
 static_assert(sizeof(s3gaze_frame) == 60, "s3gaze_frame layout is part of the ABI");
 static_assert(sizeof(s3gaze_feature_frame) == 134 * sizeof(float), "s3gaze_feature_frame layout is part of the ABI");
-static_assert(pipe_t::k_max_agents <= 8, "s3gaze_options.sample_rate has 8 entries");
+static_assert(S3GAZE_MAX_AGENTS == s3gaze::pipeline::k_agent_limit, "S3GAZE_MAX_AGENTS is the pipeline's agent limit");
+static_assert(pipe_t::k_max_agents <= S3GAZE_MAX_AGENTS, "s3gaze_options.sample_rate has S3GAZE_MAX_AGENTS entries");
 
 constexpr std::size_t k_err_size = 1024;
 thread_local char g_err[k_err_size] = "";
@@ -189,7 +190,7 @@ struct s3gaze_session {
   std::size_t n = 0;                // agents
   std::size_t tracks = 0;           // streamed tracks (1 in mixed mode)
   // streaming
-  agent_queue q[8];
+  agent_queue q[pipe_t::k_max_agents];
   std::vector<s3gaze_frame> ring;   // frames * n
   std::size_t ring_frames = 0, ring_head = 0, ring_count = 0;
   std::vector<agent_frame> scratch;
@@ -202,7 +203,7 @@ struct s3gaze_session {
     in.fps = fps;
     in.seed = opt.seed;
     in.mode = job.mode;
-    for (std::size_t a = 0; a < job.words.size() && a < 8; ++a) in.words[a] = job.words[a];
+    for (std::size_t a = 0; a < job.words.size() && a < pipe_t::k_max_agents; ++a) in.words[a] = job.words[a];
     in.tags = job.tags;
     in.speech = job.speech;
     in.stream_word_capacity = word_cap;
@@ -229,7 +230,7 @@ struct s3gaze_session {
       for (std::size_t a = 0; a < tracks; ++a) m = q[a].run(m);
       if (m == 0) return S3GAZE_OK;
       if (ring_free() < pipe->max_frames(m) || scratch_frames < pipe->max_frames(m)) return S3GAZE_OK;
-      s3gaze::span<const float> blocks[8];
+      s3gaze::span<const float> blocks[pipe_t::k_max_agents];
       for (std::size_t a = 0; a < tracks; ++a) blocks[a] = s3gaze::span<const float>(q[a].buf.data() + q[a].head, m);
       const auto r = pipe->process(s3gaze::span<const s3gaze::span<const float>>(blocks, tracks),
                                    s3gaze::span<agent_frame>(scratch.data(), scratch_frames * n));
@@ -422,7 +423,7 @@ int check_options(const s3gaze_options* o) noexcept {
                 "s3gaze_options.struct_size is %u, expected %zu (initialise it with s3gaze_options_init)",
                 o->struct_size, sizeof(s3gaze_options));
   if (!(o->fps >= 0.0 && o->fps <= 1000.0)) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.fps %g is not in [0, 1000]", o->fps);
-  for (int a = 0; a < 8; ++a)
+  for (int a = 0; a < S3GAZE_MAX_AGENTS; ++a)
     if (o->sample_rate[a] != 0 && !rate_ok(o->sample_rate[a]))
       return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.sample_rate[%d] %d is not in [%d, %d]", a, o->sample_rate[a],
                   k_min_rate, k_max_rate);
