@@ -138,6 +138,9 @@ class planner {
   static constexpr std::size_t k_max_agents = Config::max_agents;
   static constexpr std::size_t k_max_hotspots = Config::max_hotspots;
   static constexpr std::size_t k_lookahead_frames = 0;
+  /// Random stream id of agent 0's rng, forked from the planner's seed (agent a: + a).
+  /// Fixed: changing it changes every output.
+  static constexpr std::uint64_t k_agent_stream = 1;
   using scene_type = scene<Config::max_agents, Config::max_hotspots, Config::max_keys>;
   using state_machine_type = typename Config::state_machine;
   using target_walk_type = typename Config::target_walk;

@@ -170,9 +170,9 @@ class gaze_controller {
     head_ik.limits = params.head_limits;
     m_rig = rig;
     rng root(seed);
-    m_rng_eye = root.fork(1);
-    m_rng_head = root.fork(2);
-    m_rng_ms = root.fork(3);
+    m_rng_eye = root.fork(k_stream_eye);
+    m_rng_head = root.fork(k_stream_head);
+    m_rng_ms = root.fork(k_stream_microsaccade);
     m_targets.clear();
     m_gestures.clear();
     m_t = 0.0;
@@ -193,7 +193,7 @@ class gaze_controller {
     m_ms_t = params.microsaccades ? microsaccade_sampler::first_delay(m_rng_ms, params.microsaccade) : k_never;
     m_ms_count = 0;
     m_ms_last_amp = 0.0;
-    m_blink.reset(params.blink, root.fork(4), 0.0);
+    m_blink.reset(params.blink, root.fork(k_stream_blink), 0.0);
     return status::ok;
   }
 
@@ -310,6 +310,9 @@ class gaze_controller {
 
  private:
   static constexpr double k_never = 1e300;
+  /// Random stream ids, forked from init()'s seed: eye-target noise, head, microsaccades,
+  /// blinks. Fixed: changing one changes every output.
+  static constexpr std::uint64_t k_stream_eye = 1, k_stream_head = 2, k_stream_microsaccade = 3, k_stream_blink = 4;
 
   static bool finite3(const vec3d& v) noexcept {
     return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());

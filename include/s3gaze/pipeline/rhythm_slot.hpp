@@ -248,6 +248,9 @@ class net_rhythm {
   static constexpr std::size_t k_lookahead_frames = head_type::k_latency_frames;
   /// Outputs held between push_ahead() and step(): the pipeline's lead may be up to this.
   static constexpr std::size_t k_queue_frames = 128;
+  /// Random stream id of the speech-event layer, forked from reset()'s seed (the drift draws
+  /// from the seed itself). Fixed: changing it changes every output.
+  static constexpr std::uint64_t k_events_stream = 2;
 
   motion::drift_params drift = rhythm_slot_drift();         ///< the drift layer's law; read by reset()
   rhythm_event_params events = rhythm_slot_events();        ///< the event layer's law; read by reset()
@@ -269,7 +272,7 @@ class net_rhythm {
     m_rng.reseed(seed);
     m_drift.reset(drift, motion::k_rhythm_frame_rate);  // set `drift` before reset()
     m_events.reset(events, motion::k_rhythm_frame_rate, static_cast<long>(k_lookahead_frames),
-                   rng(seed).fork(2).next_u64());
+                   rng(seed).fork(k_events_stream).next_u64());
   }
 
   /// Stage 1: the agent's feature frame as soon as it exists.

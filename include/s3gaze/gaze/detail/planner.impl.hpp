@@ -52,7 +52,7 @@ void planner<Config>::reset() noexcept {
     agent_state& s = m_agents[a];
     s = agent_state{};
     s.sm.reset();
-    s.r = root.fork(a + 1);
+    s.r = root.fork(k_agent_stream + a);
     if (a < m_scene->agents.size()) {
       s.partner = m_scene->default_partner(a);
       s.tgt_agent = s.partner;
