@@ -23,7 +23,7 @@ measured against the exact speech times of CORPUS_DIR/dXXXX/timing.json (as the 
 measures the pipeline). The fit uses the training dialogues of common.split(); the held-out
 tenth is evaluated once at the end ("stats_fresh_seed" is then the held-out dialogues).
 """
-import argparse, json, os, subprocess, sys, time
+import argparse, json, os, subprocess, sys, tempfile, time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -137,7 +137,7 @@ def main():
     params = PARAMS_CUE if a.variant == "cue" else PARAMS
     if a.out is None:
         a.out = os.path.join(ROOT, "models", "data", "teacher_fit_cue.json" if a.variant == "cue" else "teacher_fit.json")
-    exe = "/tmp/s3gaze_teacher_eval_%d" % os.getpid()
+    exe = os.path.join(tempfile.gettempdir(), "s3gaze_teacher_eval_%d" % os.getpid())
     common.build("teacher_eval.cpp", exe, "-O2")
     fit_file = check_file = None
     if a.corpus:
