@@ -42,7 +42,8 @@ namespace io = s3gaze::io;
 
 static_assert(sizeof(s3gaze_frame) == 60, "s3gaze_frame layout is part of the ABI");
 static_assert(sizeof(s3gaze_feature_frame) == 134 * sizeof(float), "s3gaze_feature_frame layout is part of the ABI");
-static_assert(pipe_t::k_max_agents <= 8, "s3gaze_options.sample_rate has 8 entries");
+static_assert(S3GAZE_MAX_AGENTS == s3gaze::pipeline::k_agent_limit, "S3GAZE_MAX_AGENTS is the pipeline's agent limit");
+static_assert(pipe_t::k_max_agents <= S3GAZE_MAX_AGENTS, "s3gaze_options.sample_rate has S3GAZE_MAX_AGENTS entries");
 
 constexpr std::size_t k_err_size = 1024;
 thread_local char g_err[k_err_size] = "";
@@ -135,99 +136,15 @@ std::vector<float> resample_whole(std::vector<float> x, int rate) {
   return out;
 }
 
-// The media of a parsed scene file, loaded as io::load_pipeline_job does for a path (the io
-// layer has no entry point for scene text; same rules, same messages).
-io::result<job_t> load_job_from_scene(io::scene_file<scene_t> sf, bool pad) {
-  job_t job;
-  job.scene = std::move(sf);
-  const auto& sc = job.scene.scene;
-  const std::size_t n = sc.agents.size();
-  bool all_audio = true, any_audio = false;
-  for (std::size_t a = 0; a < n; ++a) {
-    all_audio = all_audio && !job.scene.media[a].audio.empty();
-    any_audio = any_audio || !job.scene.media[a].audio.empty();
-  }
-  if (all_audio) {
-    for (std::size_t a = 0; a < n; ++a) {
-      auto w = io::read_wav_16k(job.scene.media[a].audio);
-      if (!w) return w.err();
-      job.tracks.push_back(std::move(w->samples));
-      job.track_paths.push_back(job.scene.media[a].audio);
-    }
-  } else if (!job.scene.mix.empty()) {
-    job.mode = s3gaze::pipeline::audio_mode::mixed;
-    if (job.scene.rttm.empty())
-      return io::make_error(job.scene.path, "/rttm", "the scene has a mix but no rttm saying who speaks when");
-    auto w = io::read_wav_16k(job.scene.mix);
-    if (!w) return w.err();
-    job.tracks.push_back(std::move(w->samples));
-    job.track_paths.push_back(job.scene.mix);
-    auto rttm = io::read_rttm(job.scene.rttm);
-    if (!rttm) return rttm.err();
-    for (const auto& e : rttm->segments) {
-      int agent = -1;
-      for (std::size_t a = 0; a < n; ++a)
-        if (job.scene.media[a].rttm_speaker == e.speaker) agent = static_cast<int>(a);
-      if (agent < 0)
-        return io::make_error(job.scene.rttm, "line " + std::to_string(e.line),
-                              "speaker '" + e.speaker + "' is not the rttm_speaker of any agent in " + job.scene.path);
-      job.speech.push_back({static_cast<std::uint8_t>(agent), e.start_s, e.end_s()});
-    }
-  } else if (any_audio) {
-    for (std::size_t a = 0; a < n; ++a)
-      if (job.scene.media[a].audio.empty())
-        return io::make_error(job.scene.path, "/agents/" + std::to_string(a),
-                              "agent '" + std::string(sc.agents[a].name.c_str()) +
-                                  "' has no 'audio' but other agents have, and the scene has no 'mix'");
-  }
-  std::size_t longest = 0, li = 0;
-  for (std::size_t i = 0; i < job.tracks.size(); ++i)
-    if (job.tracks[i].size() > longest) {
-      longest = job.tracks[i].size();
-      li = i;
-    }
-  for (std::size_t i = 0; i < job.tracks.size(); ++i) {
-    if (job.tracks[i].size() == longest) continue;
-    if (!pad)
-      return io::make_error(job.track_paths[i], "",
-                            "audio is " + std::to_string(job.tracks[i].size() / 16000.0) + " s long but " +
-                                job.track_paths[li] + " is " + std::to_string(longest / 16000.0) +
-                                " s; agent tracks must have the same length (s3gaze_options.pad_tracks pads them)");
-    job.tracks[i].resize(longest, 0.f);
-  }
-  if (longest == 0 && !job.tracks.empty()) return io::make_error(job.track_paths[0], "", "audio has no samples");
-  job.samples = longest;
-  job.words.resize(n);
-  std::vector<io::agent_speech> speech(n);
-  for (std::size_t a = 0; a < n; ++a) {
-    const std::string& tp = job.scene.media[a].transcript;
-    if (tp.empty()) {
-      for (const auto& s : job.speech)
-        if (s.agent == a) speech[a].vad.push_back({s.start_s, s.end_s});
-      continue;
-    }
-    auto tr = io::load_whisper(tp);
-    if (!tr) return tr.err();
-    speech[a] = io::speech_from_transcript(*tr);
-    const auto words = tr->words();
-    for (std::size_t i = 0; i < words.size(); ++i) {
-      s3gaze::pipeline::timed_word w;
-      w.start_s = words[i].start_s;
-      w.end_s = words[i].end_s;
-      w.ends_sentence = io::detail::ends_sentence(words[i].text);
-      if (!job.words[a].empty() && w.start_s < job.words[a].back().start_s)
-        return io::make_error(tp, "word " + std::to_string(i + 1), "word times go backwards");
-      job.words[a].push_back(w);
-    }
-  }
-  if (!job.scene.script.empty()) {
-    auto ps = io::load_script(job.scene.script, sc);
-    if (!ps) return ps.err();
-    auto tags = io::align_script(*ps, speech);
-    if (!tags) return tags.err();
-    job.tags = std::move(*tags);
-  }
-  return job;
+// How a session loads the media of a scene: io::load_pipeline_job's rules and messages, with
+// the C API's switch for padding named. `allow_no_media`: scene JSON text may name no media
+// (audio comes later, given to s3gaze_animate or pushed).
+io::pipeline_load_options load_options(const s3gaze_options* o, bool allow_no_media) {
+  io::pipeline_load_options lo;
+  lo.pad_tracks = o && o->pad_tracks;
+  lo.allow_no_media = allow_no_media;
+  lo.pad_hint = "s3gaze_options.pad_tracks pads shorter tracks with silence";
+  return lo;
 }
 
 // One agent's 16 kHz audio queue (a ring), its resampler and counters.
@@ -273,7 +190,7 @@ struct s3gaze_session {
   std::size_t n = 0;                // agents
   std::size_t tracks = 0;           // streamed tracks (1 in mixed mode)
   // streaming
-  agent_queue q[8];
+  agent_queue q[pipe_t::k_max_agents];
   std::vector<s3gaze_frame> ring;   // frames * n
   std::size_t ring_frames = 0, ring_head = 0, ring_count = 0;
   std::vector<agent_frame> scratch;
@@ -286,7 +203,7 @@ struct s3gaze_session {
     in.fps = fps;
     in.seed = opt.seed;
     in.mode = job.mode;
-    for (std::size_t a = 0; a < job.words.size() && a < 8; ++a) in.words[a] = job.words[a];
+    for (std::size_t a = 0; a < job.words.size() && a < pipe_t::k_max_agents; ++a) in.words[a] = job.words[a];
     in.tags = job.tags;
     in.speech = job.speech;
     in.stream_word_capacity = word_cap;
@@ -313,7 +230,7 @@ struct s3gaze_session {
       for (std::size_t a = 0; a < tracks; ++a) m = q[a].run(m);
       if (m == 0) return S3GAZE_OK;
       if (ring_free() < pipe->max_frames(m) || scratch_frames < pipe->max_frames(m)) return S3GAZE_OK;
-      s3gaze::span<const float> blocks[8];
+      s3gaze::span<const float> blocks[pipe_t::k_max_agents];
       for (std::size_t a = 0; a < tracks; ++a) blocks[a] = s3gaze::span<const float>(q[a].buf.data() + q[a].head, m);
       const auto r = pipe->process(s3gaze::span<const s3gaze::span<const float>>(blocks, tracks),
                                    s3gaze::span<agent_frame>(scratch.data(), scratch_frames * n));
@@ -506,7 +423,7 @@ int check_options(const s3gaze_options* o) noexcept {
                 "s3gaze_options.struct_size is %u, expected %zu (initialise it with s3gaze_options_init)",
                 o->struct_size, sizeof(s3gaze_options));
   if (!(o->fps >= 0.0 && o->fps <= 1000.0)) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.fps %g is not in [0, 1000]", o->fps);
-  for (int a = 0; a < 8; ++a)
+  for (int a = 0; a < S3GAZE_MAX_AGENTS; ++a)
     if (o->sample_rate[a] != 0 && !rate_ok(o->sample_rate[a]))
       return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.sample_rate[%d] %d is not in [%d, %d]", a, o->sample_rate[a],
                   k_min_rate, k_max_rate);
@@ -592,9 +509,7 @@ S3GAZE_API int s3gaze_session_open(const char* path, const s3gaze_options* o, s3
   *out = nullptr;
   if (int e = check_options(o); e != S3GAZE_OK) return e;
   S3GAZE_GUARD_BEGIN
-  io::pipeline_load_options lo;
-  lo.pad_tracks = o && o->pad_tracks;
-  auto job = io::load_pipeline_job<pipe_t>(path, lo);
+  auto job = io::load_pipeline_job<pipe_t>(path, load_options(o, false));
   if (!job) return fail_io(job.err());
   const bool media = !job->tracks.empty();
   return make_session(std::move(*job), media, o, out);
@@ -612,7 +527,7 @@ S3GAZE_API int s3gaze_session_from_json(const char* text, const char* base_dir, 
   if (base_dir && *base_dir) file = std::string(base_dir) + "/" + file;
   auto sf = io::parse_scene<scene_t>(text, file);
   if (!sf) return fail_io(sf.err());
-  auto job = load_job_from_scene(std::move(*sf), o && o->pad_tracks);
+  auto job = io::load_pipeline_job<pipe_t>(std::move(*sf), load_options(o, true));
   if (!job) return fail_io(job.err());
   const bool media = !job->tracks.empty();
   return make_session(std::move(*job), media, o, out);
