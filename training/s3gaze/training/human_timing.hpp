@@ -239,7 +239,7 @@ inline status measure_agent(const std::vector<pipeline::agent_frame>& self,
   // ---- head: talking and listening clips, nods ---------------------------------------------
   const auto own = detail::speech_runs(self, fps), par = detail::speech_runs(partner, fps);
   const auto own_turns = detail::turns_of(own, par), par_turns = detail::turns_of(par, own);
-  std::vector<motion::head_offset> head(n);
+  std::vector<ik::head_anglesf> head(n);
   for (std::size_t k = 0; k < n; ++k) head[k] = {self[k].head[0], self[k].head[1], self[k].head[2]};
   const std::size_t min_frames = static_cast<std::size_t>(std::lround(def.talking_turn_min_s * fps));
   std::vector<float> scratch(3 * (static_cast<std::size_t>(n * 30.0 / fps) + 2));
