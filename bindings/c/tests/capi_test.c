@@ -19,6 +19,7 @@
  *     agent's voice activity) gives the same frames either way.
  */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -461,20 +462,34 @@ static void live_keys(live_key* ann, live_key* cam) {
   }
 }
 
-/* The scene JSON with the first `count` keys of each moving item. */
-static void live_json(char* out, const live_key* ann, const live_key* cam, int count) {
+/* Appends printf-formatted text at out + *n, bounded by cap (stops at a full buffer). */
+static void append(char* out, size_t* n, size_t cap, const char* fmt, ...) {
+  va_list ap;
+  int w;
+  if (*n >= cap) return;
+  va_start(ap, fmt);
+  w = vsnprintf(out + *n, cap - *n, fmt, ap);
+  va_end(ap);
+  if (w > 0) *n += (size_t)w < cap - *n ? (size_t)w : cap - *n - 1;
+}
+
+/* The scene JSON with the first `count` keys of each moving item (into out[0, cap)). */
+static void live_json(char* out, size_t cap, const live_key* ann, const live_key* cam, int count) {
   int i;
-  char* p = out;
-  p += sprintf(p, "{\"fps\": 30, \"agents\": [{\"name\": \"ann\", \"partner\": \"ben\", \"keys\": [");
+  size_t n = 0;
+  out[0] = '\0';
+  append(out, &n, cap, "{\"fps\": 30, \"agents\": [{\"name\": \"ann\", \"partner\": \"ben\", \"keys\": [");
   for (i = 0; i < count; ++i)
-    p += sprintf(p, "%s{\"t\": %.17g, \"position\": [%.9g, %.9g, %.9g], \"facing\": [%.9g, %.9g, %.9g]}", i ? ", " : "",
-                 ann[i].t, ann[i].pos[0], ann[i].pos[1], ann[i].pos[2], ann[i].facing[0], ann[i].facing[1], ann[i].facing[2]);
-  p += sprintf(p, "]}, {\"name\": \"ben\", \"position\": [0.5, 1.65, 0.0], \"facing\": [-1, 0, 0]}],"
-                  " \"hotspots\": [{\"name\": \"cam\", \"keys\": [");
+    append(out, &n, cap, "%s{\"t\": %.17g, \"position\": [%.9g, %.9g, %.9g], \"facing\": [%.9g, %.9g, %.9g]}",
+           i ? ", " : "", ann[i].t, ann[i].pos[0], ann[i].pos[1], ann[i].pos[2], ann[i].facing[0], ann[i].facing[1],
+           ann[i].facing[2]);
+  append(out, &n, cap,
+         "]}, {\"name\": \"ben\", \"position\": [0.5, 1.65, 0.0], \"facing\": [-1, 0, 0]}],"
+         " \"hotspots\": [{\"name\": \"cam\", \"keys\": [");
   for (i = 0; i < count; ++i)
-    p += sprintf(p, "%s{\"t\": %.17g, \"position\": [%.9g, %.9g, %.9g], \"salience\": %.9g}", i ? ", " : "", cam[i].t,
-                 cam[i].pos[0], cam[i].pos[1], cam[i].pos[2], cam[i].salience);
-  sprintf(p, "]}]}");
+    append(out, &n, cap, "%s{\"t\": %.17g, \"position\": [%.9g, %.9g, %.9g], \"salience\": %.9g}", i ? ", " : "",
+           cam[i].t, cam[i].pos[0], cam[i].pos[1], cam[i].pos[2], cam[i].salience);
+  append(out, &n, cap, "]}]}");
 }
 
 static void test_live_scene(void) {
@@ -506,14 +521,14 @@ static void test_live_scene(void) {
   au.samples = samples;
   au.sample_rate = 16000;
   au.sample_format = S3GAZE_SAMPLES_F32;
-  live_json(json, ann, cam, LIVE_KEYS);
+  live_json(json, sizeof json, ann, cam, LIVE_KEYS);
   REQUIRE(s3gaze_session_from_json(json, NULL, "live-full", &o, &full) == S3GAZE_OK);
   nf = s3gaze_frame_count_for(full, samples, 16000);
   ref = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
   still = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
   got = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * 2 * (nf + 8));
   REQUIRE(s3gaze_animate(full, &au, ref, nf, &nf) == S3GAZE_OK);
-  live_json(json, ann, cam, 1);
+  live_json(json, sizeof json, ann, cam, 1);
   REQUIRE(s3gaze_session_from_json(json, NULL, "live-first-keys", &o, &live) == S3GAZE_OK);
   REQUIRE(s3gaze_animate(live, &au, still, nf, &nstill) == S3GAZE_OK);
   CHECK(nstill == nf);
