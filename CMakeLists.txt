@@ -166,6 +166,8 @@ if(S3GAZE_DISPATCH)
   add_library(s3gaze::dispatch ALIAS s3gaze_dispatch)
   target_link_libraries(s3gaze_dispatch PUBLIC s3gaze)
   target_compile_definitions(s3gaze_dispatch INTERFACE S3GAZE_DISPATCH=1)
+  # Position-independent: the bindings' shared library (libs3gaze.so) and users' plugins link it.
+  set_target_properties(s3gaze_dispatch PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set(_s3gaze_isas
     "sse2="
     "avx2=-mavx2 -mfma -mf16c"
@@ -181,6 +183,7 @@ if(S3GAZE_DISPATCH)
       separate_arguments(_flags UNIX_COMMAND "${_flags}")
     endif()
     add_library(s3gaze_dispatch_${_isa} OBJECT src/dispatch/isa_table.cpp)
+    set_target_properties(s3gaze_dispatch_${_isa} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_link_libraries(s3gaze_dispatch_${_isa} PRIVATE s3gaze)
     target_compile_definitions(s3gaze_dispatch_${_isa} PRIVATE S3GAZE_ISA_NAME=${_isa})
     target_compile_options(s3gaze_dispatch_${_isa} PRIVATE ${_flags})
