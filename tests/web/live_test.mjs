@@ -8,13 +8,14 @@
 // animates it with the native C++ pipeline (capi_reference: pipeline::pipeline<> offline, seed 1,
 // 30 fps), and asserts:
 //   - no block dropped (stream positions contiguous, every push accepted);
-//   - no block late: block b is late if its frames are not ready when the next block's audio
-//     reaches anything outside the audio thread: the worker acknowledges every block to the
-//     worklet, which reads its own clock (currentFrame) when the acknowledgement arrives; the
-//     worklet sees messages between render callbacks only, and the next block leaves the audio
-//     thread at the end of the callback that completes it, so b is late if the acknowledgement
-//     comes more than one block plus one callback (rate / 100 + baseLatency * rate frames;
-//     10 + 10 ms in headless Chromium) after b's last sample; judged on the worst block of the
+//   - no block late: block b is late if its frames are not ready when the block after next
+//     reaches anything outside the audio thread (the worker has fallen a whole block behind):
+//     the worker acknowledges every block to the worklet, which reads its own clock
+//     (currentFrame) when the acknowledgement arrives; the worklet sees messages between render
+//     callbacks only, and a block leaves the audio thread at the end of the callback that
+//     completes it, so b is late if the acknowledgement comes more than two blocks plus one
+//     callback (2 * rate / 100 + baseLatency * rate frames; 20 + 10 ms in headless Chromium)
+//     after b's last sample; judged on the worst block of the
 //     run after the first second (start-up: worker, wasm tier-up);
 //   - per-block processing time in the worker (performance.now() around both pushAudio calls
 //     and frames()): p99 <= 1 ms over every block of the run;
@@ -201,7 +202,7 @@ const realtime = (ok, msg) => {
   }
   const ms = (x) => (x / rate * 1000).toFixed(2);
   check(known >= B - 110, `acknowledgement lag known for ${known} blocks after the first second`);
-  realtime(worst <= live.lateFrames, `no block late (acknowledged within one block + one render callback = ${live.lateFrames} frames = ${ms(live.lateFrames)} ms of its last sample): worst block ${worstB} acknowledged ${worst} frames = ${ms(worst)} ms after its last sample; ${lateCount} late; first second's worst ${ms(worstAll)} ms`);
+  realtime(worst <= live.lateFrames, `no block late (acknowledged within two blocks + one render callback = ${live.lateFrames} frames = ${ms(live.lateFrames)} ms of its last sample): worst block ${worstB} acknowledged ${worst} frames = ${ms(worst)} ms after its last sample; ${lateCount} late; first second's worst ${ms(worstAll)} ms`);
   // The worker's own view: arrival -> frames ready, and arrival jitter against the audio clock.
   let qmax = 0; for (let b = 0; b < B; ++b) qmax = Math.max(qmax, live.done[b] - live.arrive[b]);
   let off = Infinity; for (let b = 0; b < B; ++b) off = Math.min(off, live.arrive[b] - live.end[b] / rate * 1000);

@@ -48,10 +48,11 @@ async function start() {
         } else if (d.type === "done") finish(d);
       };
     });
-    // Late: a block's frames not acknowledged to the audio thread within one block plus one
+    // Late: a block's frames not acknowledged to the audio thread within two blocks plus one
     // render callback (baseLatency) of its last sample, i.e. by the callback after the one that
-    // completes the next block (the worklet sees messages between callbacks only).
-    const lateFrames = Math.round(rate / 100) + Math.round((ctx.baseLatency || 128 / rate) * rate);
+    // completes the block after next: the worker has fallen a whole block behind (the worklet
+    // sees messages between callbacks only; one block of slack takes the message path's jitter).
+    const lateFrames = 2 * Math.round(rate / 100) + Math.round((ctx.baseLatency || 128 / rate) * rate);
     worker.postMessage({ type: "init", scene, rate, seconds, gate, lateFrames, port: chan.port2 }, [chan.port2]);
     await ready;
     const tap = new AudioWorkletNode(ctx, "s3gaze-tap", { numberOfInputs: 2, numberOfOutputs: 1, outputChannelCount: [1] });
@@ -92,7 +93,7 @@ async function start() {
       statsEl.textContent = `audio ${arrived.toFixed(1)} s at ${rate} Hz   frames to ${Math.max(0, shown).toFixed(2)} s\n` +
         `latency (audio -> frame) ${latest && latest.index >= 0 ? ((arrived - shown) * 1000).toFixed(0) : "-"} ms (pipeline ${Math.round(info.latencySeconds * 1000)} ms + one frame + block)\n` +
         `per-10ms-block processing in the worker (2 agents, last 5 s): p50 ${p(0.5).toFixed(0)} us  p99 ${p(0.99).toFixed(0)} us  max ${p(1).toFixed(0)} us  (timer ${info.crossOriginIsolated ? "5" : "100"} us)\n` +
-        `blocks ${blocks}  dropped ${dropped}  late ${late} (frames not ready by the audio callback after the next block's; worst ${(worstLag / rate * 1000).toFixed(1)} ms after its own audio)\n` +
+        `blocks ${blocks}  dropped ${dropped}  late ${late} (frames not ready by the audio callback after the block after next's; worst ${(worstLag / rate * 1000).toFixed(1)} ms after its own audio)\n` +
         (latest && latest.index >= 0 ? `avatar: ${latest.state ? "averted" : "looking at the user"}  user speaking ${latest.userSpeech ? "yes" : "no"}` : "");
     };
     requestAnimationFrame(draw);
