@@ -139,6 +139,42 @@ struct json_reader {
     }
     return true;
   }
+  /// A key list (agents' and hotspots' "keys"): a non-empty array of at most `max_keys`
+  /// objects {t, position, FIELD}, times not going backwards, a position in the first key;
+  /// a later key that omits position or FIELD holds the previous key's. `read_field(json,
+  /// where, value)` reads FIELD into the key's `member`. Appends to `keys` (empty on entry).
+  template <class Key, class T, class Keys, class ReadField>
+  bool key_list(const nlohmann::json& ks, const std::string& where, std::size_t max_keys, const char* field,
+                T Key::*member, Keys& keys, ReadField&& read_field) {
+    if (!ks.is_array() || ks.empty()) return fail(where, "expected a non-empty array of keys");
+    if (ks.size() > max_keys)
+      return fail(where, std::to_string(ks.size()) + " keys, but this build allows at most " +
+                             std::to_string(max_keys) + " (compile-time maximum)");
+    for (std::size_t k = 0; k < ks.size(); ++k) {
+      const std::string wk = where + "/" + std::to_string(k);
+      if (!only_keys(ks[k], wk, {"t", "position", field})) return false;
+      Key key;
+      if (!ks[k].contains("t")) return fail(wk + "/t", "missing field 't'");
+      if (!number(ks[k]["t"], wk + "/t", key.t_s)) return false;
+      if (k > 0 && key.t_s < keys[k - 1].t_s)
+        return fail(wk + "/t", "time " + std::to_string(key.t_s) + " s goes backwards (previous key at " +
+                                   std::to_string(keys[k - 1].t_s) + " s)");
+      if (ks[k].contains("position")) {
+        if (!vec3(ks[k]["position"], wk + "/position", key.position)) return false;
+      } else if (k > 0) {
+        key.position = keys[k - 1].position;
+      } else {
+        return fail(wk + "/position", "the first key needs a position");
+      }
+      if (ks[k].contains(field)) {
+        if (!read_field(ks[k][field], wk + "/" + field, key.*member)) return false;
+      } else if (k > 0) {
+        key.*member = keys[k - 1].*member;
+      }
+      keys.push_back(key);
+    }
+    return true;
+  }
 };
 
 }  // namespace detail
@@ -208,39 +244,15 @@ result<scene_file<Scene>> parse_scene(const std::string& text, const std::string
       // A moving agent: keys {t, position, facing}; position/facing then live in the keys.
       if (ja.contains("position") || ja.contains("facing"))
         return make_error(file, w + "/keys", "a moving agent gives 'position' and 'facing' in its keys, not beside them");
-      const nlohmann::json& ks = ja["keys"];
-      if (!ks.is_array() || ks.empty()) return make_error(file, w + "/keys", "expected a non-empty array of keys");
-      if (ks.size() > Scene::k_max_keys)
-        return make_error(file, w + "/keys",
-                          std::to_string(ks.size()) + " keys, but this build allows at most " +
-                              std::to_string(Scene::k_max_keys) + " (compile-time maximum)");
-      for (std::size_t k = 0; k < ks.size(); ++k) {
-        const std::string wk = w + "/keys/" + std::to_string(k);
-        if (!r.only_keys(ks[k], wk, {"t", "position", "facing"})) return bad();
-        gaze::agent_key key;
-        if (!ks[k].contains("t")) return make_error(file, wk + "/t", "missing field 't'");
-        if (!r.number(ks[k]["t"], wk + "/t", key.t_s)) return bad();
-        if (k > 0 && key.t_s < akeys[k - 1].t_s)
-          return make_error(file, wk + "/t",
-                            "time " + std::to_string(key.t_s) + " s goes backwards (previous key at " +
-                                std::to_string(akeys[k - 1].t_s) + " s)");
-        if (ks[k].contains("position")) {
-          if (!r.vec3(ks[k]["position"], wk + "/position", key.position)) return bad();
-        } else if (k > 0) {
-          key.position = akeys[k - 1].position;
-        } else {
-          return make_error(file, wk + "/position", "the first key needs a position");
-        }
-        if (ks[k].contains("facing")) {
-          if (!r.vec3(ks[k]["facing"], wk + "/facing", key.facing)) return bad();
-          const float n = key.facing.norm();
-          if (!(n > 1e-6f)) return make_error(file, wk + "/facing", "facing must not be zero");
-          key.facing /= n;
-        } else if (k > 0) {
-          key.facing = akeys[k - 1].facing;
-        }
-        akeys.push_back(key);
-      }
+      const bool keys_ok = r.key_list(ja["keys"], w + "/keys", Scene::k_max_keys, "facing", &gaze::agent_key::facing, akeys,
+                                      [&](const nlohmann::json& j, const std::string& wf, s3gaze::vec3& facing) {
+                                        if (!r.vec3(j, wf, facing)) return false;
+                                        const float n = facing.norm();
+                                        if (!(n > 1e-6f)) return r.fail(wf, "facing must not be zero");
+                                        facing /= n;
+                                        return true;
+                                      });
+      if (!keys_ok) return bad();
       a.position = akeys[0].position;
       a.facing = akeys[0].facing;
     } else {
@@ -357,37 +369,9 @@ result<scene_file<Scene>> parse_scene(const std::string& text, const std::string
       } else {
         if (jh.contains("salience"))
           return make_error(file, w + "/salience", "with 'keys', give salience in each key");
-        const nlohmann::json& ks = jh["keys"];
-        if (!ks.is_array() || ks.empty())
-          return make_error(file, w + "/keys", "expected a non-empty array of keys");
-        if (ks.size() > Scene::k_max_keys)
-          return make_error(file, w + "/keys",
-                            std::to_string(ks.size()) + " keys, but this build allows at most " +
-                                std::to_string(Scene::k_max_keys) + " (compile-time maximum)");
-        for (std::size_t k = 0; k < ks.size(); ++k) {
-          const std::string wk = w + "/keys/" + std::to_string(k);
-          if (!r.only_keys(ks[k], wk, {"t", "position", "salience"})) return bad();
-          gaze::hotspot_key key;
-          if (!ks[k].contains("t")) return make_error(file, wk + "/t", "missing field 't'");
-          if (!r.number(ks[k]["t"], wk + "/t", key.t_s)) return bad();
-          if (k > 0 && key.t_s < h.keys[k - 1].t_s)
-            return make_error(file, wk + "/t",
-                              "time " + std::to_string(key.t_s) + " s goes backwards (previous key at " +
-                                  std::to_string(h.keys[k - 1].t_s) + " s)");
-          if (ks[k].contains("position")) {
-            if (!r.vec3(ks[k]["position"], wk + "/position", key.position)) return bad();
-          } else if (k > 0) {
-            key.position = h.keys[k - 1].position;
-          } else {
-            return make_error(file, wk + "/position", "the first key needs a position");
-          }
-          if (ks[k].contains("salience")) {
-            if (!read_salience(ks[k]["salience"], wk + "/salience", key.salience)) return bad();
-          } else if (k > 0) {
-            key.salience = h.keys[k - 1].salience;
-          }
-          h.keys.push_back(key);
-        }
+        if (!r.key_list(jh["keys"], w + "/keys", Scene::k_max_keys, "salience", &gaze::hotspot_key::salience, h.keys,
+                        read_salience))
+          return bad();
       }
       if (jh.contains("extensions") && !jh["extensions"].is_object())
         return make_error(file, w + "/extensions", "expected an object");
