@@ -110,6 +110,11 @@ internal static class Native {
   [DllImport(Lib)] public static extern int s3gaze_export(IntPtr s, Frame[] f, UIntPtr n, byte[] path, byte[] format);
   [DllImport(Lib)] public static extern int s3gaze_read_wav(byte[] path, out IntPtr samples, out UIntPtr n, out int rate);
   [DllImport(Lib)] public static extern void s3gaze_free(IntPtr p);
+  // minor ABI 1: a scene that changes while live
+  [DllImport(Lib)] public static extern uint s3gaze_abi_minor();
+  [DllImport(Lib)] public static extern int s3gaze_set_agent_pose(IntPtr s, UIntPtr agent, double t, float[] position, float[] facing);
+  [DllImport(Lib)] public static extern int s3gaze_set_hotspot(IntPtr s, UIntPtr hotspot, double t, float[] position, float salience);
+  [DllImport(Lib)] public static extern double s3gaze_next_scene_time(IntPtr s);
 
   public static byte[] Utf8(string s) { return s == null ? null : Encoding.UTF8.GetBytes(s + "\0"); }
   public static string Str(IntPtr p) {
@@ -159,6 +164,12 @@ public sealed class Session : IDisposable {
     if (abi != AbiVersion) throw new S3GazeException(Status.State, "s3gaze library ABI " + abi + ", this binding needs " + AbiVersion);
   }
   public static string Version { get { return Native.Str(Native.s3gaze_version()); } }
+  /// The loaded library's minor ABI version (0 for libraries older than s3gaze_abi_minor).
+  public static uint AbiMinor {
+    get {
+      try { return Native.s3gaze_abi_minor(); } catch (EntryPointNotFoundException) { return 0; }
+    }
+  }
   public static double LatencySeconds { get { return Native.s3gaze_latency_seconds(); } }
 
   /// From a scene file (its WAVs, transcripts and script are loaded).
@@ -226,6 +237,38 @@ public sealed class Session : IDisposable {
     return (int)got;
   }
   public int FramesReady { get { return (int)Native.s3gaze_frames_ready(h); } }
+
+  // A scene that changes while live (minor ABI 1; docs/engines.md): each call appends a key at
+  // stream time t (seconds of pushed audio) to the item's keys, as agents[].keys / hotspots[].keys
+  // in a scene file; a key given before the stream decides past the previous key gives the frames
+  // of the same keys at init bit for bit. Errors throw S3GazeException (nothing changed):
+  // InvalidArgument (unknown index, zero facing), OutOfRange (time going backwards, salience
+  // above 1), Capacity (key list full), NonFinite, State (no stream).
+  static void NeedMinor1(string name) {
+    if (AbiMinor < 1) throw new S3GazeException(Status.State, name + ": the loaded libs3gaze is older than minor ABI version 1");
+  }
+  static void Check3(float[] v, string name) {
+    if (v == null || v.Length != 3) throw new ArgumentException(name + " must hold 3 floats (x, y, z)", name);
+  }
+  /// The agent's eye midpoint `position` and `facing` direction (world, metres) at time t.
+  public void SetAgentPose(int agent, double t, float[] position, float[] facing) {
+    NeedMinor1("SetAgentPose");
+    Check3(position, "position");
+    Check3(facing, "facing");
+    Native.Check(Native.s3gaze_set_agent_pose(h, (UIntPtr)agent, t, position, facing));
+  }
+  /// Hotspot `hotspot` (0-based among the scene's hotspots) at `position` (null: the previous
+  /// key's) with `salience` 0..1 (negative: the previous key's) at time t.
+  public void SetHotspot(int hotspot, double t, float[] position, float salience = -1f) {
+    NeedMinor1("SetHotspot");
+    if (position != null) Check3(position, "position");
+    Native.Check(Native.s3gaze_set_hotspot(h, (UIntPtr)hotspot, t, position, salience));
+  }
+  /// Earliest time SetAgentPose / SetHotspot accept (the decided time; trails the audio by
+  /// LatencySeconds).
+  public double NextSceneTime {
+    get { NeedMinor1("NextSceneTime"); return Native.s3gaze_next_scene_time(h); }
+  }
   /// Ends the stream; returns false if frames must be pulled first (then call it again).
   public bool Finish() {
     int code = Native.s3gaze_stream_finish(h);

@@ -7,6 +7,8 @@
 //  2. Errors arrive as S3GazeException with the library's code and message.
 //  3. UnityFrame: the conversion to Unity's left-handed Y-up frame, checked against rotation
 //     matrices built from the conventions (docs/conventions.md) and Unity's Euler order.
+//  4. A scene that changes while live: keys given through SetAgentPose / SetHotspot while
+//     streaming give the frames of the same keys at init, byte for byte; errors throw.
 using System;
 using System.IO;
 using System.Runtime.InteropServices;
@@ -180,6 +182,117 @@ static class S3GazeTest {
     }
   }
 
+  // ---- A scene that changes while live -----------------------------------------------------
+  // ann moves (7 keys) and the hotspot cam moves with a salience jump (a capture): a session
+  // holding only the first keys, given the others through SetAgentPose / SetHotspot while
+  // streaming (each before the stream decides past the previous key), streams the frames of a
+  // session that held every key from the start, byte for byte (the C test's case 7, in C#).
+  const int LiveKeys = 7;
+  static double AnnT(int i) { return i == 0 ? 0.0 : 0.85 * i + 0.013; }
+  static float[] AnnPos(int i) { return new[] { -0.5f + 0.04f * (i % 3), 1.6f, 0.1f * (i % 2) }; }
+  static float[] AnnFacing(int i) { return (i % 3) == 2 ? new[] { 0f, 0f, 1f } : new[] { 1f, 0f, 0f }; }
+  static double CamT(int i) { return 0.7 * i; }
+  static float[] CamPos(int i) { return new[] { -1.0f + 0.3f * i, 1.5f, 1.5f }; }
+  static float CamSalience(int i) { return i == 4 ? 0.9f : 0.3f; }
+  static string G(double v) { return v.ToString("R", System.Globalization.CultureInfo.InvariantCulture); }
+  static string V(float[] v) { return "[" + G(v[0]) + ", " + G(v[1]) + ", " + G(v[2]) + "]"; }
+  static string LiveJson(int count) {
+    var sb = new System.Text.StringBuilder("{\"fps\": 30, \"agents\": [{\"name\": \"ann\", \"partner\": \"ben\", \"keys\": [");
+    for (int i = 0; i < count; ++i)
+      sb.Append((i > 0 ? ", " : "") + "{\"t\": " + G(AnnT(i)) + ", \"position\": " + V(AnnPos(i)) + ", \"facing\": " + V(AnnFacing(i)) + "}");
+    sb.Append("]}, {\"name\": \"ben\", \"position\": [0.5, 1.65, 0.0], \"facing\": [-1, 0, 0]}], \"hotspots\": [{\"name\": \"cam\", \"keys\": [");
+    for (int i = 0; i < count; ++i)
+      sb.Append((i > 0 ? ", " : "") + "{\"t\": " + G(CamT(i)) + ", \"position\": " + V(CamPos(i)) + ", \"salience\": " + G(CamSalience(i)) + "}");
+    sb.Append("]}]}");
+    return sb.ToString();
+  }
+
+  // Streams `s` in 10 ms blocks of the two tracks; `live` (or null) is called before each block
+  // with the time the pushed audio reaches after it.
+  static Frame[] Stream(Session s, float[][] tr, Action<double> live) {
+    var all = new Frame[2 * (tr[0].Length / 160 + 64)];
+    var buf = new Frame[2 * 64];
+    var blk = new float[160];
+    int got = 0;
+    s.Reset();
+    Action drain = () => { int k; while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; } };
+    for (int off = 0; off < tr[0].Length; off += 160) {
+      if (live != null) live((off + 160) / 16000.0);
+      for (int a = 0; a < 2; ++a) {
+        Array.Copy(tr[a], off, blk, 0, 160);
+        Check(s.PushF32(a, blk, 160, 16000), "push accepted");
+      }
+      drain();
+    }
+    while (!s.Finish()) drain();
+    drain();
+    Array.Resize(ref all, got * 2);
+    return all;
+  }
+
+  static void Live() {
+    Check(Session.AbiMinor >= 1, "the library has minor ABI >= 1");
+    const int samples = 16000 * 7;
+    var tr = new float[2][];
+    for (int a = 0; a < 2; ++a) {
+      tr[a] = new float[samples];
+      for (int i = 0; i < samples; ++i) {
+        double t = i / 16000.0;
+        bool on = ((int)(t / 1.7) % 2) == a;
+        tr[a][i] = on ? (float)(0.3 * Math.Sin(2 * Math.PI * (a == 1 ? 120 : 190) * t) * (0.6 + 0.4 * Math.Sin(2 * Math.PI * 4 * t))) : 0f;
+      }
+    }
+    var o = new Options { Seed = 13 };
+    Frame[] full, still, live;
+    using (var s = Session.FromJson(LiveJson(LiveKeys), null, o)) full = Stream(s, tr, null);
+    using (var s = Session.FromJson(LiveJson(1), null, o)) {
+      still = Stream(s, tr, null);
+      double lat = Session.LatencySeconds;
+      int nextAnn = 1, nextCam = 1;
+      live = Stream(s, tr, reach => {
+        while (nextAnn < LiveKeys && reach > AnnT(nextAnn - 1) + lat - 0.02) {
+          Check(s.NextSceneTime <= AnnT(nextAnn - 1), "ann's key is not decided past yet");
+          s.SetAgentPose(0, AnnT(nextAnn), AnnPos(nextAnn), AnnFacing(nextAnn));
+          ++nextAnn;
+        }
+        while (nextCam < LiveKeys && reach > CamT(nextCam - 1) + lat - 0.02) {
+          Check(s.NextSceneTime <= CamT(nextCam - 1), "cam's key is not decided past yet");
+          s.SetHotspot(0, CamT(nextCam), CamPos(nextCam), CamSalience(nextCam));
+          ++nextCam;
+        }
+      });
+      Check(nextAnn == LiveKeys && nextCam == LiveKeys, "every key was given while streaming");
+      // errors while a stream runs: codes and messages, nothing changed
+      s.Reset();
+      s.PushF32(0, new float[160], 16000);
+      double t0 = s.NextSceneTime + 10.0;
+      var pos = new[] { 0f, 1.6f, 0f };
+      var fac = new[] { 0f, 0f, 1f };
+      Action<Action, Status, string> expect = (call, code, text) => {
+        try {
+          call();
+          Check(false, "throws " + code + ": " + text);
+        } catch (S3GazeException e) {
+          Check(e.Code == code && e.Message.Contains(text), "live error " + code + ": " + e.Message);
+        }
+      };
+      expect(() => s.SetAgentPose(2, t0, pos, fac), Status.InvalidArgument, "unknown agent 2");
+      expect(() => s.SetHotspot(1, t0, pos, 0.5f), Status.InvalidArgument, "unknown hotspot 1");
+      expect(() => s.SetAgentPose(0, t0, pos, new[] { 0f, 0f, 0f }), Status.InvalidArgument, "");
+      expect(() => s.SetHotspot(0, t0, pos, 1.5f), Status.OutOfRange, "salience 1.5 above 1");
+      expect(() => s.SetHotspot(0, double.NaN, pos, 0.5f), Status.NonFinite, "");
+      try {
+        s.SetAgentPose(0, t0, new[] { 0f, 1f }, fac);
+        Check(false, "a 2-float position throws");
+      } catch (ArgumentException) {
+      }
+    }
+    Console.WriteLine("live: " + live.Length / 2 + " frames streamed with keys given live; reference " + full.Length / 2);
+    Check(full.Length > 2 * 200 && live.Length == full.Length && still.Length == full.Length, "frame counts");
+    Check(!Same(Bytes(full, full.Length), Bytes(still, still.Length)), "the motion changes the frames");
+    Check(Same(Bytes(live, live.Length), Bytes(full, full.Length)), "keys given live = the same keys at init, byte for byte");
+  }
+
   static int Main(string[] args) {
     if (args.Length != 2) {
       Console.Error.WriteLine("usage: S3GazeTest SCENE REFERENCE.bin");
@@ -189,6 +302,7 @@ static class S3GazeTest {
     Streaming(args[0], args[1]);
     Errors(args[0]);
     Unity();
+    Live();
     if (failures > 0) {
       Console.Error.WriteLine(failures + " check(s) failed");
       return 1;
