@@ -118,28 +118,6 @@ endif()
 add_library(s3gaze_test_weights INTERFACE)
 target_include_directories(s3gaze_test_weights INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/tests/support/weights)
 
-# ---- install / package -----------------------------------------------------------------
-if(S3GAZE_INSTALL)
-  include(CMakePackageConfigHelpers)
-  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY models/s3gaze/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/s3gaze
-          OPTIONAL FILES_MATCHING PATTERN "*.hpp")
-  set(_targets s3gaze)
-  if(S3GAZE_HAS_IO)
-    list(APPEND _targets s3gaze_io)
-  endif()
-  install(TARGETS ${_targets} EXPORT s3gazeTargets)
-  install(EXPORT s3gazeTargets NAMESPACE s3gaze:: DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
-  configure_package_config_file(cmake/s3gazeConfig.cmake.in
-    ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfig.cmake
-    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
-  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfigVersion.cmake
-    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfig.cmake
-                ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfigVersion.cmake
-          DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
-endif()
-
 # ---- project-internal flags for our own programs ---------------------------------------
 add_library(s3gaze_dev_flags INTERFACE)
 target_compile_options(s3gaze_dev_flags INTERFACE
@@ -164,6 +142,7 @@ option(S3GAZE_DISPATCH "Build s3gaze::dispatch (run-time ISA dispatch) and use i
 if(S3GAZE_DISPATCH)
   add_library(s3gaze_dispatch STATIC src/dispatch/select.cpp)
   add_library(s3gaze::dispatch ALIAS s3gaze_dispatch)
+  set_target_properties(s3gaze_dispatch PROPERTIES EXPORT_NAME dispatch)
   target_link_libraries(s3gaze_dispatch PUBLIC s3gaze)
   target_compile_definitions(s3gaze_dispatch INTERFACE S3GAZE_DISPATCH=1)
   # Position-independent: the bindings' shared library (libs3gaze.so) and users' plugins link it.
@@ -193,6 +172,33 @@ if(S3GAZE_DISPATCH)
     target_link_libraries(s3gaze_dev_flags INTERFACE s3gaze_dispatch)
     set(S3GAZE_DEV_DISPATCH ON)  # tests/: the per-ISA runs (cmake/dispatch_tests.cmake)
   endif()
+endif()
+
+# ---- install / package -----------------------------------------------------------------
+if(S3GAZE_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY models/s3gaze/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/s3gaze
+          OPTIONAL FILES_MATCHING PATTERN "*.hpp")
+  set(_targets s3gaze)
+  if(S3GAZE_HAS_IO)
+    list(APPEND _targets s3gaze_io)
+  endif()
+  if(TARGET s3gaze_dispatch)
+    # s3gaze::dispatch: the compiled kernel tables (static, position-independent), so that a
+    # find_package user's portable build picks the CPU's widest kernels too
+    list(APPEND _targets s3gaze_dispatch)
+  endif()
+  install(TARGETS ${_targets} EXPORT s3gazeTargets)
+  install(EXPORT s3gazeTargets NAMESPACE s3gaze:: DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
+  configure_package_config_file(cmake/s3gazeConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/s3gazeConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/s3gaze/cmake)
 endif()
 
 if(S3GAZE_BUILD_HEADER_CHECK)

@@ -8,10 +8,12 @@ function(run)
     message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
   endif()
 endfunction()
-# 1. install s3gaze (headers only; no tests) into WORK/prefix
+# 1. install s3gaze (headers, and on x86-64 the compiled s3gaze::dispatch tables; no tests)
+# into WORK/prefix
 run(${CMAKE_COMMAND} -S ${SRC} -B ${WORK}/lib -G ${GENERATOR} -DS3GAZE_BUILD_TESTS=OFF
     -DS3GAZE_BUILD_EXAMPLES=OFF -DS3GAZE_BUILD_HEADER_CHECK=OFF -DS3GAZE_INSTALL=ON
-    -DCMAKE_INSTALL_PREFIX=${WORK}/prefix)
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=${WORK}/prefix)
+run(${CMAKE_COMMAND} --build ${WORK}/lib)
 run(${CMAKE_COMMAND} --install ${WORK}/lib)
 # 1b. the installed file list: what a shipped game needs, no training kit, no test weights,
 # no viewer bundle.
@@ -43,6 +45,18 @@ run(${CMAKE_COMMAND} -S ${SRC}/tests/consumer -B ${WORK}/pkg -G ${GENERATOR}
     -DS3GAZE_CONSUME=package -DCMAKE_PREFIX_PATH=${WORK}/prefix)
 run(${CMAKE_COMMAND} --build ${WORK}/pkg)
 run(${WORK}/pkg/app)
+cmake_host_system_information(RESULT _arch QUERY OS_PLATFORM)
+if(_arch MATCHES "^(x86_64|AMD64|amd64)$")
+  if(NOT EXISTS ${WORK}/pkg/app_dispatch)
+    message(FATAL_ERROR "packaging: find_package(s3gaze) gave no s3gaze::dispatch on x86-64")
+  endif()
+  execute_process(COMMAND ${WORK}/pkg/app_dispatch RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "packaging: app_dispatch failed (${rc}):\n${out}\n${err}")
+  endif()
+  string(STRIP "${out}" out)
+  message(STATUS "${out}")
+endif()
 # 3. add_subdirectory
 run(${CMAKE_COMMAND} -S ${SRC}/tests/consumer -B ${WORK}/sub -G ${GENERATOR}
     -DS3GAZE_CONSUME=subdir -DS3GAZE_SRC=${SRC})
