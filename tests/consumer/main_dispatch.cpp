@@ -16,15 +16,13 @@
 int main() {
   using pipe_t = s3gaze::pipeline::pipeline<>;
   pipe_t::scene_type sc;
-  s3gaze::gaze::agent a, b;
-  a.name = "a";
-  a.position = s3gaze::vec3(-0.6f, 1.6f, 0.f);
-  a.facing = s3gaze::vec3(1.f, 0.f, 0.f);
-  b.name = "b";
-  b.position = s3gaze::vec3(0.6f, 1.65f, 0.f);
-  b.facing = s3gaze::vec3(-1.f, 0.f, 0.f);
-  sc.agents.push_back(a);
-  sc.agents.push_back(b);
+  for (int s = 0; s < 2; ++s) {  // two agents 1.2 m apart, face to face
+    s3gaze::gaze::agent a;
+    a.name = s ? "b" : "a";
+    a.position = s3gaze::vec3(s ? 0.6f : -0.6f, 1.6f, 0.f);
+    a.facing = s3gaze::vec3(s ? -1.f : 1.f, 0.f, 0.f);
+    sc.agents.push_back(a);
+  }
   std::vector<float> tr[2];
   for (int s = 0; s < 2; ++s) {
     tr[s].resize(16000 * 4);
