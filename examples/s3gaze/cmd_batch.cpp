@@ -17,7 +17,8 @@
 #include "command.hpp"
 
 static const char* k_batch_usage =
-    "usage: s3gaze batch MANIFEST [-j N] [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [--strict] [-q]\n"
+    "usage: s3gaze batch MANIFEST [-j N] [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [--strict]\n"
+    "                    [--no-face-scan] [-q]\n"
     "\n"
     "Animates every scene listed in MANIFEST: one job per line, 'SCENE.json OUTPUT' separated\n"
     "by whitespace (paths relative to the manifest's directory; wrap a path containing spaces\n"
@@ -27,7 +28,8 @@ static const char* k_batch_usage =
     "\n"
     "options:\n"
     "  -j, --jobs N       worker threads (default: the number of cores)\n"
-    "  --format, --fps, --seed, --stream, --pad, --strict   as for s3gaze animate, for every job\n"
+    "  --format, --fps, --seed, --stream, --pad, --strict, --no-face-scan\n"
+    "                     as for s3gaze animate, for every job\n"
     "  -q, --quiet        no progress bar and no per-job lines\n"
     "\n"
     "Progress: when stdout is a terminal, a progress bar on stderr; otherwise (CI, cluster jobs,\n"
@@ -79,7 +81,7 @@ bool split_line(const std::string& line, std::vector<std::string>& f, std::strin
 static int run_batch(s3gaze::cli::args& a) {
   using namespace s3gaze;
   std::string err;
-  if (!a.parse({"-j", "--jobs", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "-q", "--quiet"}, err))
+  if (!a.parse({"-j", "--jobs", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--no-face-scan", "-q", "--quiet"}, err))
     return cli::bad_input(err + " (see s3gaze help batch)");
   if (a.positional().size() != 1) return cli::bad_input("batch needs exactly one MANIFEST (see s3gaze help batch)");
   const std::string manifest = a.positional()[0];

@@ -3,6 +3,7 @@
 // and latency, no allocation after init(), input validation, and the script tags' effect.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -789,4 +790,72 @@ TEST_CASE("set_agent_pose and set_hotspot check their input and their capacity",
   std::vector<sp::agent_frame> buf(p->frames_left() * 2);
   REQUIRE(p->finish(buf).st == s3gaze::status::ok);
   CHECK(p->set_agent_pose(0, 5.0, pos, fac) == s3gaze::status::invalid_argument);  // after finish
+}
+
+TEST_CASE("face scanning: in eye contact the fixations move about the partner's face; switchable", "[pipeline][face_scan]") {
+  const scene_t sc = two_agent_scene();
+  std::vector<float> a, b;
+  dialogue(40.0, a, b);
+  sp::run_inputs in;
+  in.fps = 100;  // one frame per decision tick
+  in.seed = 3;
+  const auto on = offline(sc, in, a, b);
+  in.face_scan.enabled = false;
+  const auto off = offline(sc, in, a, b);
+  REQUIRE(on.size() == off.size());
+  REQUIRE(on.size() == 2 * 4000);
+  std::size_t focus = 0, moved = 0, outside = 0, stare = 0;
+  std::vector<double> follow;  // eye-in-head change over a fixation change / the change's angle
+  for (std::size_t a_i = 0; a_i < 2; ++a_i) {
+    const s3gaze::gaze::agent& face = sc.agents[1 - a_i];
+    for (std::size_t k = 1; k < on.size() / 2; ++k) {
+      const sp::agent_frame& f = on[2 * k + a_i];
+      const sp::agent_frame& p = on[2 * (k - 1) + a_i];
+      const sp::agent_frame& g = off[2 * k + a_i];
+      // off: focus on the partner looks at its eye midpoint
+      if (g.state == 0 && g.target == static_cast<int>(1 - a_i))
+        stare += (s3gaze::vec3(g.look_at[0], g.look_at[1], g.look_at[2]) - face.position).norm() < 1e-6f ? 0 : 1;
+      if (f.state != 0 || f.target != static_cast<int>(1 - a_i) || p.state != 0 || p.target != f.target) continue;
+      ++focus;
+      const s3gaze::vec3 d = s3gaze::vec3(f.look_at[0], f.look_at[1], f.look_at[2]) - face.position;
+      const float u = d.dot(face.left()), v = d.y(), w = d.dot(face.forward());
+      outside += (std::abs(u) <= 0.5f * face.rig.interocular_m + 0.01f + 1e-5f && v <= 0.015f + 1e-5f &&
+                  v >= face.rig.mouth_from_eyes.y() - 0.01f - 1e-5f && std::abs(w) < 1e-5f)
+                     ? 0
+                     : 1;
+      if (std::memcmp(f.look_at, p.look_at, sizeof f.look_at) == 0) continue;
+      ++moved;
+      // The eyes go there: the eye-in-head rotation from the frame before to 120 ms after
+      // (a 2 deg saccade takes about 25 ms; the head hardly moves in 120 ms), against the
+      // angle of the change seen from the agent.
+      const std::size_t k2 = k + 12;
+      const s3gaze::vec3 me = sc.agents[a_i].position;
+      const s3gaze::vec3 r0 = (s3gaze::vec3(p.look_at[0], p.look_at[1], p.look_at[2]) - me).normalized();
+      const s3gaze::vec3 r1 = (s3gaze::vec3(f.look_at[0], f.look_at[1], f.look_at[2]) - me).normalized();
+      const double jump = std::acos(std::min(1.0, static_cast<double>(r0.dot(r1))));
+      if (k2 >= on.size() / 2 || jump < 0.5 * 3.14159265358979 / 180) continue;
+      const sp::agent_frame& f2 = on[2 * k2 + a_i];
+      if (f2.state != 0 || std::memcmp(f2.look_at, f.look_at, sizeof f.look_at) != 0) continue;  // still that fixation
+      const double dy = f2.eye_left[1] - p.eye_left[1], dp = f2.eye_left[0] - p.eye_left[0];
+      follow.push_back(std::sqrt(dy * dy + dp * dp) / jump);
+    }
+  }
+  std::sort(follow.begin(), follow.end());
+  const double follow_median = follow.empty() ? 0.0 : follow[follow.size() / 2];
+  INFO(focus << " focus frames, " << moved << " fixation changes; eye change / fixation change: median "
+             << follow_median << " over " << follow.size());
+  REQUIRE(focus > 2000);
+  CHECK(stare == 0);
+  CHECK(outside == 0);  // the reported look-at point stays on the partner's face
+  // 178-211 ms median fixations: about 4-5 changes per second of focus (3-7 allowed)
+  CHECK(moved > 3 * focus / 100);
+  CHECK(moved < 7 * focus / 100);
+  REQUIRE(follow.size() > 50);
+  CHECK(follow_median > 0.7);  // the eyes carry the fixation changes (the head adds little)
+  CHECK(follow_median < 1.3);
+  // invalid parameters are refused at init
+  auto pl = std::make_unique<pipe_t>();
+  sp::run_inputs bad;
+  bad.face_scan.speaking_median_s = -1;
+  CHECK(pl->init(sc, bad) == s3gaze::status::invalid_argument);
 }

@@ -80,6 +80,7 @@ struct animate_options {
   double fps = 0.0;              ///< > 0 overrides the scene's fps
   std::uint64_t seed = 1;
   std::size_t stream_block = 0;  ///< 0: offline run(); else process() in blocks of this many samples
+  bool face_scan = true;         ///< fixations move about the partner's face in eye contact (gaze/face_scan.hpp)
 };
 
 /// Everything a pipeline run needs, loaded and checked.
@@ -461,6 +462,7 @@ pipeline::run_inputs make_run_inputs(const pipeline_job<Pipeline>& job, const an
   pipeline::run_inputs in;
   in.fps = opt.fps > 0 ? opt.fps : job.scene.fps;
   in.seed = opt.seed;
+  in.face_scan.enabled = opt.face_scan;
   in.mode = job.mode;
   for (std::size_t a = 0; a < job.words.size() && a < Pipeline::k_max_agents; ++a) in.words[a] = job.words[a];
   in.tags = job.tags;

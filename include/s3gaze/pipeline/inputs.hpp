@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "../core/span.hpp"
+#include "../gaze/face_scan.hpp"
 #include "../gaze/tags.hpp"
 
 namespace s3gaze::pipeline {
@@ -60,6 +61,9 @@ struct run_inputs {
   /// Extra capacity for words/tags pushed while streaming (beyond those given here).
   std::size_t stream_word_capacity = 0;
   std::size_t stream_tag_capacity = 0;
+  /// Face scanning in eye contact (gaze/face_scan.hpp); enabled = false: the eyes hold the
+  /// partner's eye midpoint (with microsaccades only).
+  gaze::face_scan_params face_scan{};
 };
 
 }  // namespace s3gaze::pipeline

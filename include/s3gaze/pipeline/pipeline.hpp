@@ -153,6 +153,7 @@ inline constexpr std::uint64_t aversion = 100;  ///< + agent
 inline constexpr std::uint64_t planner = 200;
 inline constexpr std::uint64_t animator = 300;  ///< + agent
 inline constexpr std::uint64_t rhythm = 400;    ///< + agent
+inline constexpr std::uint64_t face_scan = 500; ///< + agent
 }  // namespace stream_id
 
 /// Result of process()/finish()/run(): a status and the number of frames written (each
@@ -256,8 +257,11 @@ class pipeline : private checked_config<Config> {
           m_speech.data[j - 1] = t;
         }
     }
+    if (!in.face_scan.valid()) return fail(status::invalid_argument, "run_inputs::face_scan has a parameter out of range");
+    m_face_scan = in.face_scan;
     rng root(in.seed);
     for (std::size_t a = 0; a < m_n; ++a) {
+      m_scan[a].reset(in.face_scan, root.fork(stream_id::face_scan + a).next_u64());
       m_features[a].reset();
       m_tracker[a].reset();
       m_tracker[a].set_sentences(m_sentences[a].view());
@@ -706,6 +710,19 @@ class pipeline : private checked_config<Config> {
     }
     gaze_decision dec[k_max_agents];
     m_planner.step(pin, dec);
+    // Face scanning (gaze/face_scan.hpp): in focus on an agent, the fixations move about its face.
+    for (std::size_t a = 0; a < m_n; ++a) {
+      const int tg = dec[a].target;
+      if (m_face_scan.enabled && dec[a].state == 0 && tg >= 0 && static_cast<std::size_t>(tg) < m_n &&
+          static_cast<std::size_t>(tg) != a) {
+        bool fresh = false;
+        dec[a].look_at = m_scan[a].step(t, m_scene.agent_at(a, t), m_scene.agent_at(static_cast<std::size_t>(tg), t), tg,
+                                        pin.speaking[a], fresh);
+        dec[a].shift = dec[a].shift || fresh;
+      } else {
+        m_scan[a].idle();
+      }
+    }
     tick_out& cur = m_cur;
     for (std::size_t a = 0; a < m_n; ++a) {
       if (dec[a].partner >= 0) m_partner[a] = dec[a].partner;
@@ -828,6 +845,8 @@ class pipeline : private checked_config<Config> {
   aversion_type m_aversion[k_max_agents];
   planner_type m_planner;
   animator_type m_animator[k_max_agents];
+  gaze::face_scanner m_scan[k_max_agents];
+  gaze::face_scan_params m_face_scan{};
   rhythm_type m_rhythm[k_max_agents];
 
   std::size_t m_samples = 0;  ///< real samples pushed
