@@ -153,7 +153,7 @@ inline constexpr std::uint64_t aversion = 100;  ///< + agent
 inline constexpr std::uint64_t planner = 200;
 inline constexpr std::uint64_t animator = 300;  ///< + agent
 inline constexpr std::uint64_t rhythm = 400;    ///< + agent
-inline constexpr std::uint64_t face_scan = 500; ///< + agent
+inline constexpr std::uint64_t face_scan = 600; ///< + agent
 }  // namespace stream_id
 
 /// Result of process()/finish()/run(): a status and the number of frames written (each
