@@ -151,19 +151,21 @@ def table(runs, targets):
             "median over its own turns ≥ %g s (turns from the output's `speech`)" % d["talking_turn_min_s"],
             "%.2f; +%.2f (%s)" % (cal["head_speed_energy_r"], cal["head_lead_s"], src["head_speed_energy_r"]),
             voice),
-        row("head sd pitch / yaw (°), speaking vs listening",
-            "as above, over own turns vs the partner's turns ≥ %g s" % d["talking_turn_min_s"], "—",
-            lambda p: "%.2f / %.2f vs %.2f / %.2f" % (p["talking"]["sd_deg"][0], p["talking"]["sd_deg"][1],
-                                                      p["listening"]["sd_deg"][0], p["listening"]["sd_deg"][1])),
-        row("head speed p50 / p90 (°/s), speaking vs listening", "pitch+yaw speed, as above", "—",
-            lambda p: "%.1f / %.1f vs %.1f / %.1f" % (p["talking"]["speed_p50"], p["talking"]["speed_p90"],
-                                                      p["listening"]["speed_p50"], p["listening"]["speed_p90"])),
+        row("head sd pitch / yaw / roll (°), speaking vs listening",
+            "as above (5-frame mean at 30 fps), median over own turns vs over the partner's turns ≥ %g s"
+            % d["talking_turn_min_s"], "—",
+            lambda p: "%.2f / %.2f / %.2f vs %.2f / %.2f / %.2f" % (tuple(p["talking"]["sd_deg"]) + tuple(p["listening"]["sd_deg"]))),
+        row("head speed mean / p50 / p90 (°/s), speaking vs listening", "pitch+yaw angular speed, as above", "—",
+            lambda p: "%.1f / %.1f / %.1f vs %.1f / %.1f / %.1f" % (
+                p["talking"]["speed_mean"], p["talking"]["speed_p50"], p["talking"]["speed_p90"],
+                p["listening"]["speed_mean"], p["listening"]["speed_p50"], p["listening"]["speed_p90"])),
         row("nods at the partner's long pauses",
-            "long pause: the partner silent ≥ %g s after a speech run ≥ %g s, the agent silent; nod: pitch down by "
-            "≥ %g° from an earlier frame within %g–%g s of the pause's start"
-            % (d["long_pause_min_s"], d["long_pause_after_speech_s"], d["nod_min_deg"], d["nod_window_s"][0],
-               d["nod_window_s"][1]), "—",
-            lambda p: "%d of %d" % (p["nods"], p["long_pauses"])),
+            "long pause: the partner silent ≥ %g s after a speech run ≥ %g s (runs of the output's `speech`), the "
+            "agent silent at its start; nod: starting %g–%g s after the pause's start, the head's pitch goes down by "
+            "≥ %g° and back up by ≥ %g of that within %g s"
+            % (d["long_pause_min_s"], d["long_pause_after_speech_s"], d["nod_window_s"][0], d["nod_window_s"][1],
+               d["nod_min_deg"], d["nod_return_share"], d["nod_max_s"]), "—",
+            lambda p: "%d of %d (%.2f)" % (p["nods"], p["long_pauses"], p["nods"] / p["long_pauses"] if p["long_pauses"] else 0.0)),
         row("lid openness following eye pitch", "not in the output", "—", lambda p: "n/a"),
     ]
     return "\n".join(lines)

@@ -2,7 +2,8 @@
 // The human-timing statistics (training/s3gaze/training/human_timing.hpp) on a made-up 60 s
 // animation at 100 fps whose answers are known by construction: bouts, eye eccentricity and
 // motor-limit runs, two saccades per eye, the head leading a voice envelope by 0.2 s, a still
-// listener and one nod at one of the partner's two long pauses. The thresholds come from
+// listener and one nod at one of the partner's two long pauses (at the other the head goes down
+// and stays down: not a nod). The thresholds come from
 // models/data/human_timing_targets.json, as s3gaze-train stats reads them; the last case runs
 // the tool on the same animation written as JSON, and on bad input.
 #include <catch2/catch.hpp>
@@ -42,6 +43,8 @@ training::timing_definitions definitions() {
   d.nod_min_deg = j.at("nod_min_deg");
   d.nod_window_s[0] = j.at("nod_window_s").at(0);
   d.nod_window_s[1] = j.at("nod_window_s").at(1);
+  d.nod_return_share = j.at("nod_return_share");
+  d.nod_max_s = j.at("nod_max_s");
   REQUIRE(d.valid());
   // The construction below assumes these (it would need other numbers otherwise).
   REQUIRE(d.saccade_speed_deg_s > 20.0);
@@ -56,6 +59,8 @@ training::timing_definitions definitions() {
   REQUIRE(d.nod_window_s[0] <= 0.1);
   REQUIRE(d.nod_window_s[1] >= 0.3);
   REQUIRE(d.nod_window_s[1] <= 1.4);
+  REQUIRE(d.nod_max_s >= 0.45);
+  REQUIRE(d.nod_max_s <= 1.0);
   REQUIRE(d.talking_turn_min_s <= 9.0);
   return d;
 }
@@ -98,9 +103,11 @@ scene make() {
       s.energy_a[k] = static_cast<float>(-40.0 + 20.0 * std::abs(std::cos(2.0 * k_pi * f_hz * (t - lead_s))));
     }
     // B speaks in [20.5, 23), [23.6, 26), [26.2, 29.5): long pauses at 23.0 (0.6 s) and 29.5 (to
-    // the end); A nods (3 deg down and back) once, 0.1 s into the first.
+    // the end); A nods (3 deg down and back) once, 0.1 s into the first; 0.1 s into the second
+    // A's head goes 3 deg down in 0.3 s and stays there until A speaks (a gaze shift, no nod).
     s.b[k].speech = (in(t, 20.5, 23.0) || in(t, 23.6, 26.0) || in(t, 26.2, 29.5)) ? 1.f : 0.f;
     if (in(t, 23.1, 23.5)) f.head[0] = static_cast<float>(deg2rad(3.0 * std::sin(k_pi * (t - 23.1) / 0.4)));
+    if (in(t, 29.6, 31.0)) f.head[0] = static_cast<float>(deg2rad(std::min(3.0, 10.0 * (t - 29.6))));
   }
   return s;
 }
@@ -152,7 +159,12 @@ TEST_CASE("human timing: every figure on a made-up animation with known answers"
   REQUIRE(f.n_listening == 1);
   CHECK(f.listening.sd_deg[0] < 0.5 * f.talking.sd_deg[0]);
   CHECK(f.listening.speed_p90 < 0.5 * f.talking.speed_p90);
-  // Nods: one at the first of the partner's two long pauses.
+  CHECK(f.listening.speed_mean < 0.5 * f.talking.speed_mean);
+  CHECK(f.talking.speed_mean > 0.0);
+  // The speaker's pitch: 4 deg sin at 0.4 Hz, mean speed 4 * 0.4 * 4 = 6.4 deg/s (a little under,
+  // after §5's 5-frame smoothing at 30 fps).
+  CHECK(f.talking.speed_mean == Approx(6.4).epsilon(0.05));
+  // Nods: one at the first of the partner's two long pauses, none at the second.
   CHECK(f.long_pauses == 2);
   CHECK(f.nods == 1);
   CHECK(f.nod_share == Approx(0.5));

@@ -57,6 +57,8 @@ bool load_definitions(const json& j, training::timing_definitions& d, std::strin
     d.nod_min_deg = x.at("nod_min_deg").get<double>();
     d.nod_window_s[0] = x.at("nod_window_s").at(0).get<double>();
     d.nod_window_s[1] = x.at("nod_window_s").at(1).get<double>();
+    d.nod_return_share = x.at("nod_return_share").get<double>();
+    d.nod_max_s = x.at("nod_max_s").get<double>();
   } catch (const std::exception& e) {
     err = std::string("definitions: ") + e.what();
     return false;
@@ -95,6 +97,7 @@ json dist_json(const training::distribution& d) {
 json head_json(const motion::head_stats& h, std::size_t clips) {
   return {{"clips", clips},
           {"sd_deg", {h.sd_deg[0], h.sd_deg[1], h.sd_deg[2]}},
+          {"speed_mean", h.speed_mean},
           {"speed_p50", h.speed_p50},
           {"speed_p90", h.speed_p90}};
 }
@@ -110,6 +113,7 @@ json figures_json(const training::timing_figures& f) {
             {"listening", head_json(f.listening, f.n_listening)},
             {"long_pauses", f.long_pauses},
             {"nods", f.nods},
+            {"nod_share", f.nod_share},
             {"lid", nullptr}};
   j["talking"] = head_json(f.talking, f.n_talking);
   j["head_voice"] = f.has_energy ? json{{"best_r", f.talking.best_r}, {"best_lag_s", f.talking.best_lag_s}} : json(nullptr);
@@ -181,12 +185,12 @@ void print_figures(const char* who, const training::timing_figures& f, const tra
                 cal_note(cal, {"head_speed_energy_r", "head_lead_s"}).c_str());
   else
     std::printf("  head vs voice: n/a (no audio)\n");
-  std::printf("  head sd pitch/yaw/roll, speed p50/p90: speaking (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f deg/s;"
-              " listening (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f deg/s\n",
-              f.n_talking, f.talking.sd_deg[0], f.talking.sd_deg[1], f.talking.sd_deg[2], f.talking.speed_p50,
-              f.talking.speed_p90, f.n_listening, f.listening.sd_deg[0], f.listening.sd_deg[1], f.listening.sd_deg[2],
-              f.listening.speed_p50, f.listening.speed_p90);
-  std::printf("  nods at the partner's long pauses: %zu of %zu\n", f.nods, f.long_pauses);
+  std::printf("  head sd pitch/yaw/roll, speed mean/p50/p90: speaking (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f/%.1f deg/s;"
+              " listening (%zu turns) %.2f/%.2f/%.2f deg, %.1f/%.1f/%.1f deg/s\n",
+              f.n_talking, f.talking.sd_deg[0], f.talking.sd_deg[1], f.talking.sd_deg[2], f.talking.speed_mean,
+              f.talking.speed_p50, f.talking.speed_p90, f.n_listening, f.listening.sd_deg[0], f.listening.sd_deg[1],
+              f.listening.sd_deg[2], f.listening.speed_mean, f.listening.speed_p50, f.listening.speed_p90);
+  std::printf("  nods at the partner's long pauses: %zu of %zu (%.2f)\n", f.nods, f.long_pauses, f.nod_share);
   std::printf("  lid openness: n/a (not in the output)\n");
 }
 

@@ -317,6 +317,7 @@ inline status run_head_teacher(span<const prosody_frame> in, double fps, std::ui
 struct head_stats {
   double sd_deg[3] = {0, 0, 0};      ///< pitch, yaw, roll
   double speed_p50 = 0, speed_p90 = 0, speed_p99 = 0;  ///< pitch+yaw angular speed, deg/s
+  double speed_mean = 0;             ///< its mean, deg/s
   double autocorr_1e_s = 0;          ///< mean over pitch and yaw of the first lag below 1/e
   double best_r = 0, best_lag_s = 0; ///< speed vs energy (dB): max r over lags; lag > 0 = head leads
 };
@@ -409,6 +410,9 @@ inline status compute_head_stats(span<const ik::head_anglesf> track, span<const 
     out.best_r = best;
     out.best_lag_s = best_lag;
   }
+  double speed_sum = 0;
+  for (std::size_t i = 0; i < m; ++i) speed_sum += spd[i];
+  out.speed_mean = speed_sum / static_cast<double>(m);
   std::sort(spd, spd + m);
   out.speed_p50 = spd[m / 2];
   out.speed_p90 = spd[m * 9 / 10];
@@ -431,6 +435,7 @@ inline status median_head_stats(span<head_stats> clips, head_stats& out) noexcep
   out.speed_p50 = med([](const head_stats& c) { return c.speed_p50; });
   out.speed_p90 = med([](const head_stats& c) { return c.speed_p90; });
   out.speed_p99 = med([](const head_stats& c) { return c.speed_p99; });
+  out.speed_mean = med([](const head_stats& c) { return c.speed_mean; });
   out.autocorr_1e_s = med([](const head_stats& c) { return c.autocorr_1e_s; });
   out.best_r = med([](const head_stats& c) { return c.best_r; });
   out.best_lag_s = med([](const head_stats& c) { return c.best_lag_s; });

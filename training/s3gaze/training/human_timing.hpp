@@ -25,13 +25,17 @@
 //   energy_db, at the frame's time) over the agent's own turns of at least
 //   `talking_turn_min_s` (gaze::segment_turns of the output's `speech` runs); r and lag at
 //   the best lag, lag > 0 = head leads.
-// - listener against speaker: the same statistics over the partner's turns of at least
-//   `talking_turn_min_s` (the agent listening) against the agent's own turns.
+// - listener against speaker: the same statistics (spread: sd of pitch, yaw and roll; speed:
+//   pitch+yaw angular speed, mean, p50 and p90) over the partner's turns of at least
+//   `talking_turn_min_s` (the agent listening) against the agent's own turns (the agent
+//   speaking), each the median over turns.
 // - long pause of the partner: a silence of the partner of at least `long_pause_min_s` after
 //   a partner speech run of at least `long_pause_after_speech_s`, the agent not speaking when
-//   it starts. Nod: inside [pause start + nod_window_s[0], pause start + nod_window_s[1]] the
-//   head's pitch rises (pitch + is downward) by at least `nod_min_deg` from an earlier frame
-//   of the window.
+//   it starts. Nod: a down-and-back movement of the head's pitch (pitch + is downward) that
+//   starts inside [pause start + nod_window_s[0], pause start + nod_window_s[1]]: from a frame
+//   i there, the pitch goes down by at least `nod_min_deg` to a frame j and comes back up by
+//   at least `nod_return_share` of that descent at a frame k, with k - i <= `nod_max_s` (a
+//   slow drift or a gaze shift that stays down is not a nod).
 #pragma once
 
 #include <algorithm>
@@ -56,10 +60,12 @@ struct timing_definitions {
   double talking_turn_min_s = 0;
   double long_pause_min_s = 0, long_pause_after_speech_s = 0;
   double nod_min_deg = 0, nod_window_s[2] = {0, 0};
+  double nod_return_share = 0, nod_max_s = 0;
   bool valid() const noexcept {
     return saccade_speed_deg_s > 0 && eccentricity_deg[0] > 0 && eccentricity_deg[1] > 0 &&
            at_limit_within_deg >= 0 && talking_turn_min_s > 0 && long_pause_min_s > 0 &&
-           long_pause_after_speech_s >= 0 && nod_min_deg > 0 && nod_window_s[1] > nod_window_s[0];
+           long_pause_after_speech_s >= 0 && nod_min_deg > 0 && nod_window_s[1] > nod_window_s[0] &&
+           nod_return_share > 0 && nod_return_share <= 1 && nod_max_s > 0;
   }
 };
 
@@ -115,6 +121,22 @@ struct timing_figures {
 };
 
 namespace detail {
+/// Whether pitch (degrees, + down; frames i0..) has a nod starting at a frame in [i0, i1]: down
+/// by >= min_deg and back up by >= share of the descent within max_frames of its start.
+inline bool has_nod(const std::vector<double>& pitch, long i0, long i1, long max_frames, double min_deg,
+                    double share) {
+  const long n = static_cast<long>(pitch.size());
+  for (long i = std::max(0L, i0); i <= i1 && i < n; ++i) {
+    double peak = pitch[static_cast<std::size_t>(i)];
+    for (long k = i + 1; k <= i + max_frames && k < n; ++k) {
+      const double p = pitch[static_cast<std::size_t>(k)];
+      const double down = peak - pitch[static_cast<std::size_t>(i)];
+      if (down >= min_deg && peak - p >= share * down) return true;
+      peak = std::max(peak, p);
+    }
+  }
+  return false;
+}
 inline double nearest_rank(const std::vector<double>& sorted, double q) {
   if (sorted.empty()) return 0.0;
   std::size_t r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size()) - 1e-9));
@@ -255,6 +277,8 @@ inline status measure_agent(const std::vector<pipeline::agent_frame>& self,
   out.has_energy = !energy_db.empty();
   clips(own_turns, energy_db, out.talking);
   clips(par_turns, {}, out.listening);
+  std::vector<double> pitch_deg(n);
+  for (std::size_t k = 0; k < n; ++k) pitch_deg[k] = rad2deg(static_cast<double>(self[k].head[0]));
   for (std::size_t i = 0; i < par.size(); ++i) {
     const double p0 = par[i].end_s, p1 = i + 1 < par.size() ? par[i + 1].start_s : n / fps;
     if (p1 - p0 < def.long_pause_min_s || par[i].end_s - par[i].start_s < def.long_pause_after_speech_s) continue;
@@ -262,14 +286,8 @@ inline status measure_agent(const std::vector<pipeline::agent_frame>& self,
     if (k0 >= n || self[k0].speech > 0.5f) continue;
     ++out.long_pauses;
     const long w0 = std::lround((p0 + def.nod_window_s[0]) * fps), w1 = std::lround((p0 + def.nod_window_s[1]) * fps);
-    double lo = 1e30;
-    bool nod = false;
-    for (long k = std::max(0L, w0); k <= w1 && k < static_cast<long>(n); ++k) {
-      const double p = rad2deg(static_cast<double>(self[static_cast<std::size_t>(k)].head[0]));
-      if (p - lo >= def.nod_min_deg) nod = true;
-      lo = std::min(lo, p);
-    }
-    if (nod) ++out.nods;
+    if (detail::has_nod(pitch_deg, w0, w1, std::lround(def.nod_max_s * fps), def.nod_min_deg, def.nod_return_share))
+      ++out.nods;
   }
   return status::ok;
 }
