@@ -292,3 +292,41 @@ TEST_CASE("listener nods at the partner's pauses", "[motion][rhythm]") {
   }
   CHECK(s.count() == 0);
 }
+
+TEST_CASE("listener nods: a pause is a silence of cue_s; shorter gaps join the partner's speech", "[motion][rhythm]") {
+  listener_nod_params p;
+  p.cue_s = 0.2;
+  p.p_nod = 1.0;
+  p.min_turn_s = 0.7;
+  p.delay_min_s = 0.2;
+  p.delay_max_s = 0.4;
+  p.refractory_s = 0.8;
+  // Every 4 s: the partner speaks 0.6 s, a 0.1 s gap, 1.8 s more, then pauses 1.5 s. The gap is
+  // no pause (and does not cut the 0.6 s of speech from the rest: no pause would count
+  // otherwise until 0.7 s of speech); each long pause gets exactly one nod.
+  listener_nods n;
+  n.reset(7, 100.0, p);
+  int nods = 0;
+  bool prev_nodding = false;
+  for (int k = 0; k < 100 * 300; ++k) {
+    const double t = k * 0.01, ph = std::fmod(t, 4.0);
+    const bool partner = (ph < 0.6 - 1e-9) || (ph >= 0.7 - 1e-9 && ph < 2.5 - 1e-9);
+    const ik::head_angles d = n.step(false, partner);
+    const bool nodding = d.pitch > 0.0;
+    if (nodding && !prev_nodding) {
+      ++nods;
+      const double delay = ph - 2.5;
+      INFO("nod at " << t << " s, " << delay << " s after the pause began");
+      REQUIRE(delay >= 0.19);
+      REQUIRE(delay <= 0.42);
+    }
+    prev_nodding = nodding;
+  }
+  CHECK(nods == 75);
+  CHECK(n.count() == 75);
+  // Too little speech before each pause (0.5 s): no nods.
+  listener_nods q;
+  q.reset(7, 100.0, p);
+  for (int k = 0; k < 100 * 60; ++k) (void)q.step(false, std::fmod(k * 0.01, 2.0) < 0.5 - 1e-9);
+  CHECK(q.count() == 0);
+}

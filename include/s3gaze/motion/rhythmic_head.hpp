@@ -34,9 +34,13 @@
 // inputs are replaced by 0 before the network. push() is noexcept and does not allocate.
 //
 // listener_nods: small nods of a listener at the partner's pauses (the partner spoke for at least
-// min_turn_s and stopped): with probability p_nod, after U(0.15, 0.35) s, a single sin² nod of
-// amplitude N(4°, 1°) clamped to [2°, 7°] lasting 0.45 s; none while the agent itself speaks,
-// none within refractory_s of the previous one.
+// min_turn_s and has been silent for cue_s): with probability p_nod, U(delay_min_s, delay_max_s)
+// after the pause began (at the earliest when it is seen), a single sin² nod of amplitude
+// N(4°, 1°) clamped to [2°, 7°] lasting 0.45 s; none while the agent itself speaks, none within
+// refractory_s of the previous one. The partner's speech before a pause is counted over runs
+// joined across silences shorter than cue_s (cue_s = 0: every silence is a pause). The
+// defaults here: cue_s 0, p_nod 0.5, delay U(0.15, 0.35) s, refractory 2.5 s; the pipeline's
+// backchannel layer sets its own (pipeline::listener_backchannel_params()).
 //
 // Not guaranteed: realism with untrained or random weights (the default-models issue trains
 // them); bit-identity across SIMD instruction sets (net runtime: float rounding only).
@@ -216,6 +220,7 @@ class rhythmic_head {
 
 struct listener_nod_params {
   double min_turn_s = 0.8;
+  double cue_s = 0.0;  ///< the partner's silence that makes a pause (0: any)
   double p_nod = 0.5;
   double delay_min_s = 0.15, delay_max_s = 0.35;
   double amplitude_mean = deg2rad(4.0), amplitude_sd = deg2rad(1.0);
@@ -235,6 +240,8 @@ class listener_nods {
     m_dt = 1.0 / fps;
     m_frame = 0;
     m_partner_run_s = 0.0;
+    m_silence_frames = 0;
+    m_pause_seen = false;
     m_prev_partner = false;
     m_nod_t0 = -1e9;
     m_nod_amp = 0.0;
@@ -247,15 +254,25 @@ class listener_nods {
     ++m_frame;
     if (partner_speaking) {
       m_partner_run_s += m_dt;
-    } else if (m_prev_partner) {  // the partner just paused
-      if (!self_speaking && m_partner_run_s >= m_p.min_turn_s && t - m_last_nod >= m_p.refractory_s &&
-          m_rng.bernoulli(m_p.p_nod)) {
-        m_nod_t0 = t + m_rng.uniform(m_p.delay_min_s, m_p.delay_max_s);
-        m_nod_amp = clamp(m_rng.normal(m_p.amplitude_mean, m_p.amplitude_sd), m_p.amplitude_min, m_p.amplitude_max);
-        m_last_nod = m_nod_t0;
-        ++m_count;
+      m_silence_frames = 0;
+      m_pause_seen = false;
+    } else if (m_prev_partner || m_silence_frames > 0) {
+      ++m_silence_frames;  // of this silence, this frame included
+      long need = std::lround(m_p.cue_s / m_dt);
+      if (need < 1) need = 1;
+      if (!m_pause_seen && m_silence_frames >= need) {  // the partner paused
+        m_pause_seen = true;
+        const double onset = t - static_cast<double>(m_silence_frames - 1) * m_dt;  // its first silent frame
+        if (!self_speaking && m_partner_run_s >= m_p.min_turn_s && t - m_last_nod >= m_p.refractory_s &&
+            m_rng.bernoulli(m_p.p_nod)) {
+          const double t0 = onset + m_rng.uniform(m_p.delay_min_s, m_p.delay_max_s);
+          m_nod_t0 = t0 > t ? t0 : t;
+          m_nod_amp = clamp(m_rng.normal(m_p.amplitude_mean, m_p.amplitude_sd), m_p.amplitude_min, m_p.amplitude_max);
+          m_last_nod = m_nod_t0;
+          ++m_count;
+        }
+        m_partner_run_s = 0.0;
       }
-      m_partner_run_s = 0.0;
     }
     m_prev_partner = partner_speaking;
     ik::head_angles d;
@@ -275,6 +292,8 @@ class listener_nods {
   double m_dt = 0.01;
   std::uint64_t m_frame = 0;
   double m_partner_run_s = 0.0;
+  long m_silence_frames = 0;
+  bool m_pause_seen = false;
   bool m_prev_partner = false;
   double m_nod_t0 = -1e9, m_nod_amp = 0.0, m_last_nod = -1e9;
   long long m_count = 0;
