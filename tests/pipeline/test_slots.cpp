@@ -5,6 +5,7 @@
 // replacing a part by an identical one changes no bit.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -110,7 +111,8 @@ struct slow_head_settings : motion::controller_defaults {
     return p;
   }
 };
-// No rhythmic head, so the head moves only with the gaze.
+// No rhythmic head, so the head moves only with the gaze (and the listener nods of the
+// backchannel layer, the same in every run here).
 struct no_rhythm {
   void reset() noexcept {}
   void step(const s3gaze::audio::feature_frame&, s3gaze::ik::head_anglesf&) noexcept {}
@@ -158,6 +160,46 @@ TEST_CASE("init() keeps what was set on the slots", "[pipeline][slots]") {
   CHECK(p->animator_slot(1).params.eye_gain == 1.0);
   CHECK(p->animator_slot(1).head_ik().weights.w_e == 0.5);
   CHECK(p->animator_slot(0).params.eye_gain == motion::controller_params{}.eye_gain);
+}
+
+TEST_CASE("the listener-backchannel layer nods the listener's head; backchannel(a).enabled = false before init() removes it",
+          "[pipeline][slots]") {
+  // The test dialogue: alternating 2.5 s turns with 0.4 s pauses, so each agent listens to 2.5 s
+  // of speech and a pause (>= cue_s = 0.2 s) about every 5.8 s: nods at 4 of 5 of them.
+  const auto on = run<quiet>();
+  const auto off = run<quiet>([](auto& p) {
+    for (std::size_t a = 0; a < 2; ++a) p.backchannel(a).enabled = false;
+  });
+  CHECK_FALSE(same_bits(on, off));
+  // The gaze decisions are the same; the head pitch goes down (pitch + is down) by a nod's
+  // amplitude (2-7 deg) where the layer nods, and only while the agent does not speak at the
+  // nod's start.
+  double most_down[2] = {0.0, 0.0};
+  for (std::size_t i = 0; i < on.size(); ++i) {
+    REQUIRE(on[i].state == off[i].state);
+    REQUIRE(on[i].target == off[i].target);
+    most_down[i % 2] = std::max(most_down[i % 2], static_cast<double>(on[i].head[0] - off[i].head[0]));
+  }
+  for (int a = 0; a < 2; ++a) {
+    INFO("agent " << a << ": the nods' largest pitch " << s3gaze::rad2deg(most_down[a]) << " deg");
+    CHECK(most_down[a] > s3gaze::deg2rad(1.5));
+    CHECK(most_down[a] < s3gaze::deg2rad(7.5));
+  }
+  // Off: the same bits as a layer whose nods never happen (p_nod = 0).
+  const auto never = run<quiet>([](auto& p) {
+    for (std::size_t a = 0; a < 2; ++a) p.backchannel(a).params.p_nod = 0.0;
+  });
+  CHECK(same_bits(never, off));
+  // init() keeps what was set.
+  auto p = std::make_unique<sp::pipeline<>>();
+  p->backchannel(1).enabled = false;
+  p->backchannel(0).params.p_nod = 0.25;
+  sp::run_inputs in;
+  REQUIRE(p->init(dyad<sp::pipeline<>::scene_type>(), in) == s3gaze::status::ok);
+  CHECK_FALSE(p->backchannel(1).enabled);
+  CHECK(p->backchannel(0).enabled);
+  CHECK(p->backchannel(0).params.p_nod == 0.25);
+  CHECK(p->backchannel(1).params.p_nod == sp::listener_backchannel_law().p_nod);
 }
 
 TEST_CASE("the velocity profile slot shapes every sub-movement, and the same shape changes nothing", "[pipeline][slots]") {

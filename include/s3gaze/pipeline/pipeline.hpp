@@ -48,6 +48,17 @@
 //
 // Each slot's randomness is forked from the run's seed with a fixed stream id (stream_id).
 //
+// Listener backchannels (listener_backchannel, per agent, on by default; backchannel(a) before
+// init()): a listener nods at the partner's pauses. After at least min_turn_s = 0.7 s of the
+// partner's speech (Ward & Tsukahara 2000's rule: a backchannel cue after at least 700 ms of
+// speech, none within 800 ms of the previous one), once the partner has been silent for
+// cue_s = 0.2 s while the agent itself is silent, with probability p_nod = 0.8: one sin² nod
+// (pitch down and back, amplitude N(4°, 1°) clamped to [2°, 7°], 0.45 s) starting
+// U(0.2, 0.4) s after the pause began; none within refractory_s = 0.8 s of the previous nod.
+// The nod is added to the head offset like the rhythm slot's movements (the eyes keep their
+// target). It uses the decided tick's speaking flags only (causal: no lookahead), one step per
+// tick, from its own random stream (stream_id::backchannel + agent). enabled = false removes it.
+//
 // Not guaranteed: the same bits across CPUs/compilers for the trigonometry in the IK (the
 // same build gives the same bits for every block size, which is what is tested).
 #pragma once
@@ -73,6 +84,7 @@
 #include "../gaze/aversion_features.hpp"
 #include "../gaze/aversion_policy.hpp"
 #include "../gaze/net_aversion.hpp"
+#include "../motion/rhythmic_head.hpp"
 #include "components.hpp"
 #include "contract.hpp"
 #include "rhythm_slot.hpp"
@@ -153,7 +165,30 @@ inline constexpr std::uint64_t aversion = 100;  ///< + agent
 inline constexpr std::uint64_t planner = 200;
 inline constexpr std::uint64_t animator = 300;  ///< + agent
 inline constexpr std::uint64_t rhythm = 400;    ///< + agent
+inline constexpr std::uint64_t backchannel = 500;  ///< + agent
 }  // namespace stream_id
+
+/// The listener-backchannel law of the pipeline (see the top of this file): the nod of
+/// motion::listener_nods triggered as Ward & Tsukahara's rule (after 0.7 s of speech, none
+/// within 0.8 s of the previous), at partner silences of at least 0.2 s, in 4 of 5 of them.
+/// The values are chosen, not fitted.
+inline motion::listener_nod_params listener_backchannel_law() noexcept {
+  motion::listener_nod_params p;
+  p.min_turn_s = 0.7;
+  p.cue_s = 0.2;
+  p.p_nod = 0.8;
+  p.delay_min_s = 0.2;
+  p.delay_max_s = 0.4;
+  p.refractory_s = 0.8;
+  return p;  // amplitude N(4, 1) deg in [2, 7] deg, 0.45 s: motion::listener_nod_params
+}
+
+/// The listener-backchannel layer's run-time parameters (pipeline::backchannel(a), read by
+/// init()).
+struct listener_backchannel {
+  bool enabled = true;  ///< false: no listener nods
+  motion::listener_nod_params params = listener_backchannel_law();
+};
 
 /// Result of process()/finish()/run(): a status and the number of frames written (each
 /// frame is agent_count() consecutive agent_frame values, frame-major).
@@ -268,6 +303,7 @@ class pipeline : private checked_config<Config> {
         m_rhythm[a].reset();
       m_delay[a].clear();
       m_partner[a] = m_scene.default_partner(a);
+      m_nods[a].reset(root.fork(stream_id::backchannel + a).next_u64(), 100.0, m_backchannel[a].params);
     }
     if (status s = m_planner.reset(m_scene, m_tags.view(), root.fork(stream_id::planner).next_u64()); !ok(s))
       return fail(s, "the planner slot refused the scene or the tags");
@@ -294,6 +330,8 @@ class pipeline : private checked_config<Config> {
   planner_type& planner_slot() noexcept { return m_planner; }
   animator_type& animator_slot(std::size_t a) noexcept { return m_animator[a]; }
   rhythm_type& rhythm_slot(std::size_t a) noexcept { return m_rhythm[a]; }
+  /// The listener-backchannel layer of agent a (listener nods; see the top of this file).
+  listener_backchannel& backchannel(std::size_t a) noexcept { return m_backchannel[a]; }
 
   std::size_t agent_count() const noexcept { return m_n; }
   /// What the last failing init()/run()/process()/finish() found wrong, in words (e.g.
@@ -716,6 +754,8 @@ class pipeline : private checked_config<Config> {
       const gaze::agent posed = m_scene.agent_at(a, t);
       ain.agent = &posed;
       m_rhythm[a].step(ff, ain.head_offset);
+      if (m_backchannel[a].enabled)
+        ain.head_offset += ik::head_angles_cast<float>(m_nods[a].step(m_timing[a].own_speaking, m_timing[a].partner_speaking));
       agent_pose pose;
       m_animator[a].step(ain, pose);
       const float blink = pose.blink;
@@ -829,6 +869,8 @@ class pipeline : private checked_config<Config> {
   planner_type m_planner;
   animator_type m_animator[k_max_agents];
   rhythm_type m_rhythm[k_max_agents];
+  listener_backchannel m_backchannel[k_max_agents];
+  motion::listener_nods m_nods[k_max_agents];
 
   std::size_t m_samples = 0;  ///< real samples pushed
   std::size_t m_pushed = 0;   ///< samples pushed including finish()'s padding
