@@ -16,10 +16,14 @@
 // features, against docs/calibration.md §5, measured as §5 was: on talking clips (the agent's own
 // turns of at least 5 s, median over turns).
 //
-// Five test cases, all of which must pass: gaze vs §1; the slot on talking turns vs every §5
+// Listening heads: the full pipeline's head output, measured by the human-timing statistics
+// (training/s3gaze/training/human_timing.hpp): listeners' heads calmer than speakers', and
+// listener nods at the partner's long pauses (the pipeline's backchannel layer).
+//
+// Six test cases, all of which must pass: gaze vs §1; the slot on talking turns vs every §5
 // check; the slot and the network alone (its raw output) over the whole dialogue moving with the
-// speech on every axis; the network alone on the agents' talking turns vs every §5 check
-// (docs/models.md has the measured figures).
+// speech on every axis; the network alone on the agents' talking turns vs every §5 check;
+// listening heads (docs/models.md has the measured figures).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -42,6 +46,7 @@
 #include <s3gaze/io/pipeline_inputs.hpp>
 #include <s3gaze/io/wav.hpp>
 #include <s3gaze/training/head_teacher.hpp>
+#include <s3gaze/training/human_timing.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "support/head_checks.hpp"
@@ -227,11 +232,9 @@ void check_moves_with_speech(int s, bool network_alone, const char* label) {
   CHECK(H.best_r > 0.3);
 }
 
-}  // namespace
-
-TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
-  const std::string dir = dialogue_dir();
-  const nlohmann::json timing = read_json(dir + "/timing.json");
+// The full pipeline (default_config, seed 5) on the dialogue at 100 fps with its transcripts:
+// frame-major agent frames (2 per frame). backchannel = false switches the listener nods off.
+std::vector<pipeline::agent_frame> run_pipeline(const std::string& dir, bool backchannel = true) {
   using pipe_t = pipeline::pipeline<>;
   auto job = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
   REQUIRE(job);
@@ -244,14 +247,60 @@ TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibra
   in.seed = 5;
   for (std::size_t a = 0; a < 2; ++a) in.words[a] = job->words[a];
   auto p = std::make_unique<pipe_t>();
+  for (std::size_t a = 0; a < 2; ++a) p->backchannel(a).enabled = backchannel;
   REQUIRE(p->init(job->scene.scene, in) == status::ok);
   std::vector<span<const float>> tracks;
   for (const auto& t : job->tracks) tracks.emplace_back(t.data(), t.size());
   std::vector<pipeline::agent_frame> frames(p->frame_count(job->samples) * 2);
   const auto r = p->run(span<const span<const float>>(tracks.data(), tracks.size()), frames);
   REQUIRE(r.st == status::ok);
-  const std::size_t n = r.frames;
-  REQUIRE(n >= 60000);
+  REQUIRE(r.frames >= 60000);
+  frames.resize(r.frames * 2);
+  return frames;
+}
+
+// The human-timing definitions (models/data/human_timing_targets.json, as s3gaze-train stats
+// reads them).
+training::timing_definitions timing_definitions() {
+  const auto j = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json").at("definitions");
+  training::timing_definitions d;
+  d.saccade_speed_deg_s = j.at("saccade_speed_deg_s");
+  d.eccentricity_deg[0] = j.at("eccentricity_deg").at(0);
+  d.eccentricity_deg[1] = j.at("eccentricity_deg").at(1);
+  d.at_limit_within_deg = j.at("at_limit_within_deg");
+  d.talking_turn_min_s = j.at("talking_turn_min_s");
+  d.long_pause_min_s = j.at("long_pause_min_s");
+  d.long_pause_after_speech_s = j.at("long_pause_after_speech_s");
+  d.nod_min_deg = j.at("nod_min_deg");
+  d.nod_window_s[0] = j.at("nod_window_s").at(0);
+  d.nod_window_s[1] = j.at("nod_window_s").at(1);
+  d.nod_return_share = j.at("nod_return_share");
+  d.nod_max_s = j.at("nod_max_s");
+  REQUIRE(d.valid());
+  return d;
+}
+
+// The human-timing figures (training/s3gaze/training/human_timing.hpp) of agent s of
+// frame-major two-agent frames, without the speech energy (no head-voice figures).
+training::timing_figures timing_of(const std::vector<pipeline::agent_frame>& frames, int s) {
+  const std::size_t n = frames.size() / 2;
+  std::vector<pipeline::agent_frame> self(n), partner(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    self[k] = frames[k * 2 + s];
+    partner[k] = frames[k * 2 + 1 - s];
+  }
+  training::timing_raw raw;
+  REQUIRE(training::measure_agent(self, partner, {}, 100.0, timing_definitions(), raw) == status::ok);
+  return training::summarize(raw);
+}
+
+}  // namespace
+
+TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
+  const std::string dir = dialogue_dir();
+  const nlohmann::json timing = read_json(dir + "/timing.json");
+  const std::vector<pipeline::agent_frame> frames = run_pipeline(dir);
+  const std::size_t n = frames.size() / 2;
 
   // ---- gaze: §1 statistics over both agents (their frames concatenated) -------------------
   std::vector<std::uint8_t> focus;
@@ -338,4 +387,40 @@ TEST_CASE("default models over a 10-minute unseen dialogue: the rhythm network a
   // (motion/rhythm_features.hpp, 71 and 72) and the speed-energy term in training, its time scale
   // missed (1/e 0.30 / 0.27 s) and this case was tagged [!mayfail].
   for (int s = 0; s < 2; ++s) check_talking_turns(s, true, "network alone");
+}
+
+TEST_CASE("default models over a 10-minute unseen dialogue: listeners' heads are calmer than speakers' and nod at the partner's long pauses",
+          "[models][realism]") {
+  // The full pipeline's head output (gaze shifts included), measured by the human-timing
+  // statistics (docs/models.md, "Human timing"): per agent, the spread (sd of pitch, yaw, roll)
+  // and the pitch+yaw speed (mean, p90) over the partner's turns of at least 5 s (listening)
+  // are below those over the agent's own turns (speaking), each the median over turns; and the
+  // agent nods (down by >= 1.5 deg and back within 0.8 s, starting within 1 s) at at least half
+  // of the partner's long pauses (>= 0.4 s after >= 1 s of speech). Without the backchannel
+  // layer (pipeline::listener_backchannel::enabled = false) the nods are reported, not checked.
+  const std::string dir = dialogue_dir();
+  const std::vector<pipeline::agent_frame> with = run_pipeline(dir), without = run_pipeline(dir, false);
+  std::size_t pauses = 0, nods = 0;
+  for (int s = 0; s < 2; ++s) {
+    const training::timing_figures f = timing_of(with, s), off = timing_of(without, s);
+    const motion::head_stats &T = f.talking, &L = f.listening;
+    INFO("agent " << s << ": speaking (" << f.n_talking << " turns) sd " << T.sd_deg[0] << " " << T.sd_deg[1] << " "
+                  << T.sd_deg[2] << " deg, speed mean/p90 " << T.speed_mean << " / " << T.speed_p90
+                  << " deg/s; listening (" << f.n_listening << " turns) sd " << L.sd_deg[0] << " " << L.sd_deg[1]
+                  << " " << L.sd_deg[2] << " deg, speed mean/p90 " << L.speed_mean << " / " << L.speed_p90
+                  << " deg/s; nods at " << f.nods << " of " << f.long_pauses << " long pauses of the partner ("
+                  << off.nods << " without the backchannel layer)");
+    REQUIRE(f.n_talking >= 5);
+    REQUIRE(f.n_listening >= 5);
+    for (int a = 0; a < 3; ++a) CHECK(L.sd_deg[a] < T.sd_deg[a]);
+    CHECK(L.speed_mean < T.speed_mean);
+    CHECK(L.speed_p90 < T.speed_p90);
+    REQUIRE(f.long_pauses >= 20);
+    CHECK(f.nod_share >= 0.5);
+    CHECK(off.long_pauses == f.long_pauses);  // the layer moves the head only
+    pauses += f.long_pauses;
+    nods += f.nods;
+  }
+  INFO("both agents: nods at " << nods << " of " << pauses << " long pauses");
+  CHECK(2 * nods >= pauses);
 }
