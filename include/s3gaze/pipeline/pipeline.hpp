@@ -49,12 +49,13 @@
 // Each slot's randomness is forked from the run's seed with a fixed stream id (stream_id).
 //
 // Listener backchannels (listener_backchannel, per agent, on by default; backchannel(a) before
-// init()): a listener nods at the partner's pauses. After at least min_turn_s = 0.7 s of the
-// partner's speech (Ward & Tsukahara 2000's rule: a backchannel cue after at least 700 ms of
-// speech, none within 800 ms of the previous one), once the partner has been silent for
-// cue_s = 0.2 s while the agent itself is silent, with probability p_nod = 0.8: one sin² nod
+// init()): a listener nods at the partner's pauses. Two conditions are Ward & Tsukahara's
+// (2000) backchannel rule's: at least min_turn_s = 0.7 s of the partner's speech before, none
+// within refractory_s = 0.8 s of the previous nod; their cue (a low-pitch region of 110 ms) is
+// replaced by a pause: once the partner has been silent for cue_s = 0.2 s while the agent
+// itself is silent (both chosen, not fitted), with probability p_nod = 0.8: one sin² nod
 // (pitch down and back, amplitude N(4°, 1°) clamped to [2°, 7°], 0.45 s) starting
-// U(0.2, 0.4) s after the pause began; none within refractory_s = 0.8 s of the previous nod.
+// U(0.2, 0.4) s after the pause began.
 // The nod is added to the head offset like the rhythm slot's movements (the eyes keep their
 // target). It uses the decided tick's speaking flags only (causal: no lookahead), one step per
 // tick, from its own random stream (stream_id::backchannel + agent). enabled = false removes it.
@@ -169,9 +170,9 @@ inline constexpr std::uint64_t backchannel = 500;  ///< + agent
 }  // namespace stream_id
 
 /// The listener-backchannel law of the pipeline (see the top of this file): the nod of
-/// motion::listener_nods triggered as Ward & Tsukahara's rule (after 0.7 s of speech, none
-/// within 0.8 s of the previous), at partner silences of at least 0.2 s, in 4 of 5 of them.
-/// The values are chosen, not fitted.
+/// motion::listener_nods after 0.7 s of the partner's speech and none within 0.8 s of the
+/// previous (Ward & Tsukahara's conditions), at partner silences of at least 0.2 s, in 4 of 5
+/// of them. The values are chosen, not fitted.
 inline motion::listener_nod_params listener_backchannel_law() noexcept {
   motion::listener_nod_params p;
   p.min_turn_s = 0.7;
