@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "../motion/eyelid.hpp"
+
 namespace s3gaze::pipeline {
 
 /// Gaze state of an agent.
@@ -32,6 +34,9 @@ struct agent_frame {
   float blink;            ///< eyelid closure, 0 open .. 1 closed
   std::int16_t target;    ///< index into the animation's target names, -1 none
   float speech;           ///< this agent speaking: 0 or 1 (may be fractional when smoothed)
+  float lid[2];           ///< upper-lid closure of the left, right eye: 0 the level-gaze lid, 1 closed,
+                          ///< negative raised; follows the eye's pitch and includes the blink
+                          ///< (motion/eyelid.hpp, set_lids)
 };
 
 static_assert(std::is_trivially_copyable<agent_frame>::value, "agent_frame must stay POD");
@@ -39,7 +44,13 @@ static_assert(std::is_standard_layout<agent_frame>::value, "agent_frame must sta
 
 /// A frame with everything at rest: looking straight ahead, eyes open, no target.
 constexpr agent_frame neutral_frame() noexcept {
-  return agent_frame{{0.f, 0.f, 0.f}, {0.f, 0.f}, {0.f, 0.f}, {0.f, 0.f, 0.f}, 0, 0.f, 0.f, -1, 0.f};
+  return agent_frame{{0.f, 0.f, 0.f}, {0.f, 0.f}, {0.f, 0.f}, {0.f, 0.f, 0.f}, 0, 0.f, 0.f, -1, 0.f, {0.f, 0.f}};
+}
+
+/// Sets the frame's lids from its eyes' pitch and its blink (the law of motion/eyelid.hpp).
+constexpr void set_lids(agent_frame& f) noexcept {
+  f.lid[0] = motion::upper_lid_closure(f.eye_left[0], f.blink);
+  f.lid[1] = motion::upper_lid_closure(f.eye_right[0], f.blink);
 }
 
 }  // namespace s3gaze::pipeline

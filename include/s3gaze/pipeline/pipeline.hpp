@@ -735,6 +735,7 @@ class pipeline : private checked_config<Config> {
       f.blink = blink;
       f.target = dec[a].target;
       f.speech = m_timing[a].own_speaking ? 1.f : 0.f;
+      set_lids(f);
     }
     for (std::size_t a = 0; a < m_n; ++a) (void)m_delay[a].pop();
     ++m_ticks;
@@ -802,6 +803,7 @@ class pipeline : private checked_config<Config> {
     for (int i = 0; i < 3; ++i) f.look_at[i] = l(a.look_at[i], b.look_at[i]);
     f.p_avert = l(a.p_avert, b.p_avert);
     f.blink = l(a.blink, b.blink);
+    set_lids(f);  // the lid law of the emitted frame's own pitch and blink (not interpolated)
     return f;
   }
 
