@@ -45,6 +45,7 @@ inline s3gaze::io::animation synthetic_animation(std::size_t frames = 90, double
       f.blink = (k % 45) < 4 ? static_cast<float>(1.0 - std::fabs(static_cast<double>(k % 45) - 1.5) / 2.0) : 0.f;
       f.target = static_cast<std::int16_t>(f.state ? 2 + static_cast<int>(k % 2) : 1 - g);
       f.speech = ((k / 30) % 2) == static_cast<std::size_t>(g) ? 1.f : 0.f;
+      pipeline::set_lids(f);
       t.frames.push_back(f);
     }
     a.agents.push_back(std::move(t));

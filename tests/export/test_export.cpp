@@ -252,6 +252,7 @@ TEST_CASE("JSON round trip", "[export][json]") {
       bad += std::fabs(f.p_avert - h.p_avert) > tv;
       bad += std::fabs(f.blink - h.blink) > tv;
       bad += std::fabs(f.speech - h.speech) > tv;
+      for (int i = 0; i < 2; ++i) bad += std::fabs(f.lid[i] - h.lid[i]) > tv;
     }
     CHECK(bad == 0);
   }
@@ -281,6 +282,12 @@ TEST_CASE("JSON reader: the documented version-1 example", "[export][json]") {
   CHECK(a->agents[0].facing_yaw == Approx(deg2rad(180.0)).margin(1e-6));
   // speech is optional: absent -> 0
   CHECK(f.speech == 0.f);
+  // lid is optional: absent -> the law of the frame's pitch and blink (10 deg down: 0.2; the
+  // blink of frame 2 closes the lid).
+  CHECK(f.lid[0] == Approx(0.2).margin(1e-6));
+  CHECK(f.lid[1] == Approx(0.2).margin(1e-6));
+  CHECK(a->agents[0].frames[0].lid[0] == 0.f);
+  CHECK(a->agents[0].frames[2].lid[1] == Approx(1.0).margin(1e-6));
 }
 
 TEST_CASE("JSON reader errors name file, place and problem", "[export][json]") {
@@ -304,6 +311,12 @@ TEST_CASE("JSON reader errors name file, place and problem", "[export][json]") {
   REQUIRE_FALSE(missing);
   CHECK(missing.err().where == "/agents/1");
   CHECK(missing.err().problem.find("blink") != std::string::npos);
+
+  j = nlohmann::json::parse(text);
+  j["agents"][1]["lid"][3] = {0.5};
+  auto lid_shape = io::parse_animation_json(j.dump(), "x.json");
+  REQUIRE_FALSE(lid_shape);
+  CHECK(lid_shape.err().where.find("/agents/1/lid/3") == 0);
 
   j = nlohmann::json::parse(text);
   j["agents"][0]["head"][2] = {1, 2};
@@ -330,7 +343,7 @@ TEST_CASE("CSV: a row per frame and agent", "[export][csv]") {
   REQUIRE(ls.size() == 1 + 50 * 2);
   CHECK(ls[0] == io::k_csv_header);
   const std::size_t ncol = split(ls[0], ',').size();
-  CHECK(ncol == 19);
+  CHECK(ncol == 21);
   for (std::size_t i = 1; i < ls.size(); ++i) REQUIRE(split(ls[i], ',').size() == ncol);
   // row for frame 7, agent bob = line 1 + 7*2 + 1
   auto c = split(ls[1 + 7 * 2 + 1], ',');
@@ -339,6 +352,9 @@ TEST_CASE("CSV: a row per frame and agent", "[export][csv]") {
   CHECK(std::stod(c[4]) == Approx(rad2deg(static_cast<double>(a.agents[1].frames[7].head[1]))).margin(1e-4));
   CHECK(std::stoi(c[16]) == a.agents[1].frames[7].target);
   CHECK(c[17] == a.target_names[static_cast<std::size_t>(a.agents[1].frames[7].target)]);
+  // The lids (last two columns): the frame's upper-lid closure per eye.
+  CHECK(std::stod(c[19]) == Approx(a.agents[1].frames[7].lid[0]).margin(5e-5));
+  CHECK(std::stod(c[20]) == Approx(a.agents[1].frames[7].lid[1]).margin(5e-5));
 }
 
 TEST_CASE("BVH parses back with the right channels and frames", "[export][bvh]") {
@@ -574,7 +590,11 @@ TEST_CASE("Live Link Face CSV layout", "[export][livelink]") {
     CHECK(std::stod(c[54]) == Approx(f.head[1]).margin(1e-6));  // HeadYaw (radians)
     CHECK(std::stod(c[55]) == Approx(f.head[0]).margin(1e-6));  // HeadPitch
     CHECK(std::stod(c[57]) == Approx(f.eye_left[1]).margin(1e-6));
-    CHECK(std::stod(c[2]) == Approx(f.blink).margin(1e-6));
+    // EyeBlink* = the lid's closure (>= the blink when looking down), EyeWide* its rise.
+    CHECK(std::stod(c[2]) == Approx(std::max(0.f, f.lid[0])).margin(1e-6));
+    CHECK(std::stod(c[9]) == Approx(std::max(0.f, f.lid[1])).margin(1e-6));
+    CHECK(std::stod(c[8]) == Approx(std::max(0.f, -f.lid[0]) / motion::k_lid_raise_max).margin(1e-6));  // EyeWideLeft
+    CHECK(std::stod(c[15]) == Approx(std::max(0.f, -f.lid[1]) / motion::k_lid_raise_max).margin(1e-6));
     for (std::size_t k = 2; k < 54; ++k) {
       const double v = std::stod(c[k]);
       CHECK((v >= 0 && v <= 1));
@@ -592,6 +612,7 @@ TEST_CASE("ARKit eye blendshape weights: golden angles", "[export][arkit]") {
   f.eye_left[0] = static_cast<float>(deg2rad(-12.5));   // up
   f.eye_right[0] = static_cast<float>(deg2rad(50.0));   // down, saturates
   f.blink = 0.25f;
+  pipeline::set_lids(f);
   auto b = io::compute_eye_blendshapes(f, o);
   // tolerance: float angle conversion, 1e-5
   CHECK(b.look_out_l == Approx(0.5).margin(1e-5));
@@ -602,8 +623,23 @@ TEST_CASE("ARKit eye blendshape weights: golden angles", "[export][arkit]") {
   CHECK(b.look_down_l == 0.f);
   CHECK(b.look_down_r == 1.f);
   CHECK(b.look_up_r == 0.f);
-  CHECK(b.blink_l == 0.25f);
-  CHECK(b.blink_r == 0.25f);
+  // Lids: left eye 12.5 deg up raises the lid by 0.8 x 12.5 / 50 = 0.2 (closure -0.2), and the
+  // quarter blink closes a quarter of the rest: c = -0.2 + 1.2 x 0.25 = 0.1. Right eye 50 deg
+  // down: the lid is closed by the gaze alone.
+  CHECK(b.blink_l == Approx(0.1).margin(1e-5));
+  CHECK(b.wide_l == 0.f);
+  CHECK(b.blink_r == Approx(1.0).margin(1e-5));
+  CHECK(b.wide_r == 0.f);
+  // No blink: looking 12.5 deg up opens the lid wide by 0.2 / 0.56; 20 deg down lowers it 0.4.
+  f.blink = 0.f;
+  f.eye_right[0] = static_cast<float>(deg2rad(20.0));
+  pipeline::set_lids(f);
+  b = io::compute_eye_blendshapes(f, o);
+  CHECK(b.blink_l == 0.f);
+  CHECK(b.wide_l == Approx(0.2 / 0.56).margin(1e-5));
+  CHECK(b.blink_r == Approx(0.4).margin(1e-5));
+  CHECK(b.wide_r == 0.f);
+  CHECK(b.look_down_r == Approx(0.8).margin(1e-5));
 
   const auto a = synthetic_animation(20);
   auto text = io::encode_arkit(a);
@@ -613,8 +649,8 @@ TEST_CASE("ARKit eye blendshape weights: golden angles", "[export][arkit]") {
   CHECK(ls[0] == io::k_arkit_header);
   for (std::size_t i = 1; i < ls.size(); ++i) {
     auto c = split(ls[i], ',');
-    REQUIRE(c.size() == 13);
-    for (std::size_t k = 3; k < 13; ++k) CHECK((std::stod(c[k]) >= 0 && std::stod(c[k]) <= 1));
+    REQUIRE(c.size() == 15);
+    for (std::size_t k = 3; k < 15; ++k) CHECK((std::stod(c[k]) >= 0 && std::stod(c[k]) <= 1));
   }
 }
 

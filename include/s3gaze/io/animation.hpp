@@ -416,7 +416,8 @@ namespace detail::exp {
 inline result<void> validate_frame(const agent_frame& f, std::size_t i, std::size_t k, std::size_t targets,
                                    const std::string& file) {
   const bool fin = finite3(f.head, 3) && finite3(f.eye_left, 2) && finite3(f.eye_right, 2) && finite3(f.look_at, 3) &&
-                   std::isfinite(f.p_avert) && std::isfinite(f.blink) && std::isfinite(f.speech);
+                   std::isfinite(f.p_avert) && std::isfinite(f.blink) && std::isfinite(f.speech) &&
+                   std::isfinite(f.lid[0]) && std::isfinite(f.lid[1]);
   const bool target_ok = f.target >= -1 && (f.target < 0 || static_cast<std::size_t>(f.target) < targets);
   if (fin && target_ok && f.state <= 1) return {};  // the common case builds no strings
   const std::string w = "agents[" + std::to_string(i) + "]";
@@ -474,25 +475,33 @@ inline result<void> validate(const animation& a, const std::string& file) {
 struct eye_blendshapes {
   float blink_l, look_down_l, look_in_l, look_out_l, look_up_l;
   float blink_r, look_down_r, look_in_r, look_out_r, look_up_r;
+  float wide_l, wide_r;
 };
 
-/// weight = clamp(angle / range, 0, 1) in each blendshape's direction. Left eye: looking out
-/// = toward the character's left = positive yaw; right eye: out = negative yaw; up = negative
-/// pitch (pitch is + downward), down = positive pitch.
+/// Gaze: weight = clamp(angle / range, 0, 1) in each blendshape's direction. Left eye: looking
+/// out = toward the character's left = positive yaw; right eye: out = negative yaw; up =
+/// negative pitch (pitch is + downward), down = positive pitch.
+/// Lids, from each eye's upper-lid closure c (agent_frame::lid, motion/eyelid.hpp; it follows
+/// the eye's pitch and includes the blink): eyeBlink = clamp(c, 0, 1), so looking down lowers
+/// the lid partly (c = pitch / 50° without a blink) and a blink closes it fully; eyeWide =
+/// clamp(−c / k_lid_raise_max, 0, 1), the lid raised by looking up (1 at the eyes' 35° upward
+/// limit).
 inline eye_blendshapes compute_eye_blendshapes(const agent_frame& f, const export_options& o) {
   auto w = [](double angle_rad, double range_deg) {
     const double v = angle_rad * detail::exp::k_deg / range_deg;
     return static_cast<float>(v < 0 ? 0 : v > 1 ? 1 : v);
   };
+  auto clamp01 = [](float v) { return !(v > 0.f) ? 0.f : v > 1.f ? 1.f : v; };
   const double yr = o.eye_yaw_range_deg, ur = o.eye_up_range_deg, dr = o.eye_down_range_deg;
-  const float blink = f.blink < 0 ? 0.f : f.blink > 1 ? 1.f : f.blink;
   eye_blendshapes b{};
-  b.blink_l = blink;
+  b.blink_l = clamp01(f.lid[0]);
+  b.wide_l = clamp01(-f.lid[0] / motion::k_lid_raise_max);
   b.look_down_l = w(f.eye_left[0], dr);
   b.look_up_l = w(-f.eye_left[0], ur);
   b.look_out_l = w(f.eye_left[1], yr);
   b.look_in_l = w(-f.eye_left[1], yr);
-  b.blink_r = blink;
+  b.blink_r = clamp01(f.lid[1]);
+  b.wide_r = clamp01(-f.lid[1] / motion::k_lid_raise_max);
   b.look_down_r = w(f.eye_right[0], dr);
   b.look_up_r = w(-f.eye_right[0], ur);
   b.look_out_r = w(-f.eye_right[1], yr);

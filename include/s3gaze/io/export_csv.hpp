@@ -3,7 +3,8 @@
 //
 // Columns: frame,time_s,agent,head_pitch_deg,head_yaw_deg,head_roll_deg,eye_left_pitch_deg,
 // eye_left_yaw_deg,eye_right_pitch_deg,eye_right_yaw_deg,look_at_x,look_at_y,look_at_z,state,
-// p_avert,blink,target,target_name,speech. Rows are ordered by frame, then by agent.
+// p_avert,blink,target,target_name,speech,lid_left,lid_right (upper-lid closure per eye,
+// agent_frame::lid). Rows are ordered by frame, then by agent.
 #pragma once
 
 #include <string>
@@ -15,7 +16,7 @@ namespace s3gaze::io {
 inline constexpr const char* k_csv_header =
     "frame,time_s,agent,head_pitch_deg,head_yaw_deg,head_roll_deg,eye_left_pitch_deg,eye_left_yaw_deg,"
     "eye_right_pitch_deg,eye_right_yaw_deg,look_at_x,look_at_y,look_at_z,state,p_avert,blink,target,"
-    "target_name,speech";
+    "target_name,speech,lid_left,lid_right";
 
 namespace detail::exp {
 
@@ -52,6 +53,8 @@ struct csv_rows {
     o += ',';
     if (f.target >= 0) o += targets[static_cast<std::size_t>(f.target)];
     num(f.speech, 4);
+    num(f.lid[0], 4);
+    num(f.lid[1], 4);
     o += '\n';
   }
 };

@@ -3,7 +3,7 @@
 // and its reader. Schema: docs/output-formats.md, "JSON".
 //
 // Angles are written in degrees with 4 decimals (0.0001 deg = 1.7e-6 rad), positions in metres
-// with 4 decimals (0.1 mm), p_avert / blink / speech with 4 decimals. A round trip therefore
+// with 4 decimals (0.1 mm), p_avert / blink / speech / lid with 4 decimals. A round trip therefore
 // reproduces angles within 1e-4 deg (plus float rounding) and the other values within 5e-5.
 #pragma once
 
@@ -92,7 +92,8 @@ bool emit_json(const animation& a, std::string& o, Flush&& flush) {
                     series("p_avert", [&](const agent_frame& f) { append_fixed(o, f.p_avert, 4); }) &&
                     series("blink", [&](const agent_frame& f) { append_fixed(o, f.blink, 4); }) &&
                     series("target", [&](const agent_frame& f) { append_int(o, f.target); }) &&
-                    series("speech", [&](const agent_frame& f) { append_fixed(o, f.speech, 4); }, true);
+                    series("speech", [&](const agent_frame& f) { append_fixed(o, f.speech, 4); }) &&
+                    series("lid", [&](const agent_frame& f) { vec(f.lid, 2, 1.0, 4); }, true);
     if (!ok) return false;
     o += "    }";
   }
@@ -270,6 +271,7 @@ inline result<animation> parse_animation_json(const std::string& text, const std
     const njson* bl = r.frames(g, p, "blink", nf, true);
     const njson* tg = r.frames(g, p, "target", nf, true);
     const njson* sp = r.frames(g, p, "speech", nf, false);
+    const njson* ld = r.frames(g, p, "lid", nf, false);
     if (!r.problem.empty()) return done();
     for (std::size_t k = 0; k < nf; ++k) {
       agent_frame& f = t.frames[k];
@@ -296,6 +298,11 @@ inline result<animation> parse_animation_json(const std::string& text, const std
       if (sp) {
         if (!r.number((*sp)[k], p + "/speech" + ks, v)) return done();
         f.speech = static_cast<float>(v);
+      }
+      if (ld) {
+        if (!r.fvec((*ld)[k], p + "/lid" + ks, f.lid, 2, 1.0)) return done();
+      } else {
+        pipeline::set_lids(f);  // a file without lids: the law of its pitch and blink
       }
     }
     a.agents.push_back(std::move(t));

@@ -7,7 +7,7 @@
 // HeadYaw, HeadPitch, HeadRoll, LeftEyeYaw, LeftEyePitch, LeftEyeRoll, RightEyeYaw,
 // RightEyePitch, RightEyeRoll in radians. So each row has 2 + 61 = 63 fields. One face per
 // file (write_animation writes one file per agent). s3gaze drives the eye blendshapes
-// (EyeBlink*, EyeLook*) and the head/eye angles; the other blendshapes are 0.
+// (EyeBlink*, EyeLook*, EyeWide*: compute_eye_blendshapes) and the head/eye angles; the other blendshapes are 0.
 // Angle signs are s3gaze's (yaw + toward the character's left, pitch + down, roll + top of
 // the head toward the character's right); remap in Unreal's Live Link remap asset if the rig
 // wants others. Timecode "HH:MM:SS:FF.mmm": FF is the frame within the second at the
@@ -68,7 +68,9 @@ inline result<std::string> encode_livelink(const animation& a, std::size_t agent
     const eye_blendshapes b = compute_eye_blendshapes(f, opt);
     float bs[52] = {};
     bs[0] = b.blink_l; bs[1] = b.look_down_l; bs[2] = b.look_in_l; bs[3] = b.look_out_l; bs[4] = b.look_up_l;
+    bs[6] = b.wide_l;
     bs[7] = b.blink_r; bs[8] = b.look_down_r; bs[9] = b.look_in_r; bs[10] = b.look_out_r; bs[11] = b.look_up_r;
+    bs[13] = b.wide_r;
     o += livelink_timecode(opt.timecode_start_s + frame_time(a, k), a.fps);
     o += ",61";
     for (float v : bs) {
