@@ -75,8 +75,9 @@ S3GAZE_API uint32_t s3gaze_abi_version(void);
 /* Minor ABI version: bumped when functions are added (compatible: programs built against an
  * older minor keep working). A program that calls a function added in minor m checks
  * s3gaze_abi_minor() >= m. Minor 1: s3gaze_set_agent_pose, s3gaze_set_hotspot,
- * s3gaze_next_scene_time, s3gaze_abi_minor. (Libraries without s3gaze_abi_minor are minor 0.) */
-#define S3GAZE_ABI_MINOR 1u
+ * s3gaze_next_scene_time, s3gaze_abi_minor. Minor 2: s3gaze_frame_lids. (Libraries without
+ * s3gaze_abi_minor are minor 0.) */
+#define S3GAZE_ABI_MINOR 2u
 S3GAZE_API uint32_t s3gaze_abi_minor(void);
 /* Library version, e.g. "0.1.0". */
 S3GAZE_API const char* s3gaze_version(void);
@@ -234,6 +235,12 @@ S3GAZE_API int s3gaze_animate(s3gaze_session* s, const s3gaze_audio* audio, s3ga
                               size_t out_capacity, size_t* frames_out);
 /* The frames of the last s3gaze_animate(out = NULL), owned by the session. */
 S3GAZE_API int s3gaze_frames(const s3gaze_session* s, const s3gaze_frame** frames, size_t* frame_count);
+
+/* Upper-lid closure of the left and right eye of a frame (minor ABI 2): 0 the level-gaze lid,
+ * 1 closed, negative raised. The lid follows each eye's pitch (down 1:1, up 0.8:1, closed at
+ * 50 deg down) and includes the blink: c = g + (1 - g) * blink (docs/output-formats.md,
+ * "Eyelids"): the values the pipeline gives its own frames (the JSON's "lid"). */
+S3GAZE_API int s3gaze_frame_lids(const s3gaze_frame* frame, float lids[2]);
 
 /* ---- streaming --------------------------------------------------------------------------- */
 

@@ -121,6 +121,7 @@ agent_frame from_c(const s3gaze_frame& c) noexcept {
   f.speech = c.speech;
   f.state = static_cast<std::uint8_t>(c.state);
   f.target = static_cast<std::int16_t>(c.target);
+  s3gaze::pipeline::set_lids(f);
   return f;
 }
 
@@ -466,6 +467,12 @@ extern "C" {
 
 S3GAZE_API uint32_t s3gaze_abi_version(void) { return S3GAZE_ABI_VERSION; }
 S3GAZE_API uint32_t s3gaze_abi_minor(void) { return S3GAZE_ABI_MINOR; }
+S3GAZE_API int s3gaze_frame_lids(const s3gaze_frame* frame, float lids[2]) {
+  if (!frame || !lids) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_frame_lids: NULL frame or lids");
+  lids[0] = s3gaze::motion::upper_lid_closure(frame->eye_left[0], frame->blink);
+  lids[1] = s3gaze::motion::upper_lid_closure(frame->eye_right[0], frame->blink);
+  return S3GAZE_OK;
+}
 S3GAZE_API const char* s3gaze_version(void) { return S3GAZE_VERSION_STRING; }
 S3GAZE_API const char* s3gaze_last_error(void) { return g_err; }
 S3GAZE_API const char* s3gaze_status_name(int st) {

@@ -89,6 +89,31 @@ static void test_offline(const char* scene, const char* workdir) {
   printf("offline: %lu frames; reference %lu entries\n", (unsigned long)n, (unsigned long)g_ref_n);
   REQUIRE(n * 2 == g_ref_n && n > 800);
   CHECK(first_difference(owned, g_ref, g_ref_n) == g_ref_n);
+  /* lids (minor ABI 2): each eye's lid follows its pitch (closure = 1.0 x pitch / 50 deg down,
+   * 0.8 x pitch / 50 deg up, without a blink) and a blink closes it */
+  CHECK(s3gaze_abi_minor() >= 2u);
+  {
+    size_t i, down = 0, up = 0, closed = 0;
+    const double k = 180.0 / 3.14159265358979323846;
+    for (i = 0; i < 2 * n; ++i) {
+      float lids[2];
+      int e;
+      REQUIRE(s3gaze_frame_lids(&owned[i], lids) == S3GAZE_OK);
+      for (e = 0; e < 2; ++e) {
+        const double p = (e ? owned[i].eye_right[0] : owned[i].eye_left[0]) * k;
+        const double g = p >= 0 ? (p / 50.0 > 1 ? 1 : p / 50.0) : (0.8 * p / 50.0 < -0.56 ? -0.56 : 0.8 * p / 50.0);
+        const double b = owned[i].blink < 0 ? 0 : owned[i].blink > 1 ? 1 : owned[i].blink;
+        CHECK(fabs(lids[e] - (g + (1 - g) * b)) < 1e-5);
+        if (p > 10 && b == 0) down += lids[e] > 0.19f;
+        if (p < -10 && b == 0) up += lids[e] < -0.15f;
+        if (b > 0.999) closed += lids[e] > 0.999f;
+      }
+    }
+    printf("offline: lids lowered by down gaze in %lu eye frames, raised in %lu, closed by blinks in %lu\n",
+           (unsigned long)down, (unsigned long)up, (unsigned long)closed);
+    CHECK(s3gaze_frame_lids(NULL, NULL) == S3GAZE_ERR_INVALID_ARGUMENT);
+    CHECK(strstr(s3gaze_last_error(), "s3gaze_frame_lids") != NULL);
+  }
   /* caller-provided array; too small first */
   cap = s3gaze_frame_count_for(s, s3gaze_media_samples(s), 16000);
   CHECK(cap == n);

@@ -221,14 +221,29 @@ def _tracks(frames, n, names):
             "blink": c["blink"].astype(_np.float64),
             "target": c["target"].astype(_np.int32),
             "speech": c["speech"].astype(_np.float64),
+            "lid": _lids(c),
         }
+    return out
+
+
+def _lids(c):
+    """(frames, 2) upper-lid closure of the left and right eye: the law of include/s3gaze/motion/eyelid.hpp
+    (docs/output-formats.md, "Eyelids") on the frames' eye pitch (radians) and blink, in float32."""
+    f32 = _np.float32
+    close, up_max = f32(0.87266463), f32(0.8) * f32(0.61086524) / f32(0.87266463)
+    b = _np.clip(_np.nan_to_num(c["blink"].astype(f32)), f32(0), f32(1))
+    out = _np.empty((len(c), 2), dtype=_np.float64)
+    for e, key in enumerate(("eye_left", "eye_right")):
+        p = c[key][:, 0].astype(f32) if len(c) else _np.zeros(0, f32)
+        g = _np.where(p >= 0, _np.minimum(f32(1), f32(1.0) * p / close), _np.maximum(-up_max, f32(0.8) * p / close))
+        out[:, e] = (g + (f32(1) - g) * b).astype(f32)
     return out
 
 
 class Animation:
     """The frames of a run: `anim[name]` (or `anim.agents[name]`) is a dict of NumPy arrays named as
     in the JSON output (head, eye_left, eye_right in degrees; look_at in metres; state, p_avert,
-    blink, target, speech). `raw` keeps the C frames (radians), frame-major."""
+    blink, target, speech, lid: (frames, 2) upper-lid closure per eye). `raw` keeps the C frames (radians), frame-major."""
 
     def __init__(self, session, raw):
         self._s = session

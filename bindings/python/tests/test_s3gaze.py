@@ -46,7 +46,7 @@ def test_animate_equals_tool_json(anim, tool_json):
     assert anim.target_names == j["targets"]
     for ja in j["agents"]:
         a = anim[ja["name"]]
-        for key in ("head", "eye_left", "eye_right", "look_at", "p_avert", "blink", "speech"):
+        for key in ("head", "eye_left", "eye_right", "look_at", "p_avert", "blink", "speech", "lid"):
             ref = np.asarray(ja[key], dtype=np.float64)
             assert a[key].shape == ref.shape, key
             assert np.max(np.abs(a[key] - ref)) <= JSON_TOL, key
