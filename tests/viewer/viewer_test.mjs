@@ -137,6 +137,16 @@ try {
           `left eye at frame ${k}: ${JSON.stringify(eyes.left)} vs ${a.eye_left[k]}`);
     check(Math.abs(eyes.right.pitch - a.eye_right[k][0]) < 1e-3 && Math.abs(eyes.right.yaw - a.eye_right[k][1]) < 1e-3,
           `right eye at frame ${k}`);
+    // Upper lids: turned down by the file's lid closure x 50 deg (docs/output-formats.md,
+    // "Eyelids"); at a frame where a lid is away from level, so a viewer ignoring it fails.
+    const kl = a.lid ? Math.max(0, a.lid.findIndex((l) => Math.abs(l[0]) > 0.1)) : -1;
+    check(kl >= 0, 'the file has lids away from level');
+    if (kl >= 0) {
+      const lids = await page.evaluate((t) => { s3gaze.seek(t); return s3gaze.shownLids(0); }, kl / anim.fps);
+      const want = a.lid[kl].map((l) => Math.max(-0.56, Math.min(1, l)) * 50);
+      check(Math.abs(lids[0] - want[0]) < 1e-3 && Math.abs(lids[1] - want[1]) < 1e-3 && Math.abs(want[0]) > 5,
+            `lids at frame ${kl}: shown ${lids} deg vs file ${want}`);
+    }
   }
   // Seeking with the mouse: click the timeline at 60 % of its plotted width.
   {

@@ -37,6 +37,8 @@ const api = {
   agents: () => (state.anim ? state.anim.agents.map((a) => a.name) : []),
   shownHead: (i) => shownAngles(state.views[i].head, 'YXZ'),
   shownEyes: (i) => ({ left: shownAngles(state.views[i].eyeL, 'YXZ'), right: shownAngles(state.views[i].eyeR, 'YXZ') }),
+  // upper-lid rotation shown (degrees down from the level-gaze lid) of the left and right eye
+  shownLids: (i) => state.views[i].lids.map((l) => l.rotation.x / DEG),
   expectedHead: (i, t) => { const s = sample(state.anim.agents[i], t); return { pitch: s.head[0], yaw: s.head[1], roll: s.head[2] }; },
   frameAt: (t) => frameIndex(t),
   source: () => state.source,
@@ -81,6 +83,20 @@ const cone = new ConeGeometry(1, 1, 16);
 const matSkin = new MeshStandardMaterial({ color: 0xd9ad8c, roughness: 0.75 });
 const matWhite = new MeshStandardMaterial({ color: 0xf4f4f4, roughness: 0.3 });
 const matPupil = new MeshStandardMaterial({ color: 0x111318, roughness: 0.3 });
+const matLid = new MeshStandardMaterial({ color: 0xc99878, roughness: 0.7 });
+// Eyelids (motion/eyelid.hpp): spherical caps just outside the eyeball, in the head's frame.
+// The upper lid's margin sits 25 deg above the eye's centre at level gaze and turns down by
+// closure x 50 deg (closure = the frame's "lid": 1 meets the lower lid, whose margin is fixed
+// 25 deg below the centre; negative = raised).
+const LID_MARGIN_DEG = 25, LID_CLOSE_DEG = 50;
+const upperLidGeom = new SphereGeometry(1, 32, 12, 0, 2 * Math.PI, 0, (90 - LID_MARGIN_DEG) * DEG);
+const lowerLidGeom = new SphereGeometry(1, 32, 12, 0, 2 * Math.PI, (90 + LID_MARGIN_DEG) * DEG, (90 - LID_MARGIN_DEG) * DEG);
+// The lid law for files without "lid" (as the library's set_lids: down 1:1, up 0.8:1, closed at 50 deg).
+function lidFromLaw(pitchDeg, blink) {
+  const g = pitchDeg >= 0 ? Math.min(1, pitchDeg / LID_CLOSE_DEG) : Math.max(-0.8 * 35 / LID_CLOSE_DEG, 0.8 * pitchDeg / LID_CLOSE_DEG);
+  const b = Math.max(0, Math.min(1, blink));
+  return g + (1 - g) * b;
+}
 const matHot = new MeshStandardMaterial({ color: 0xffd54f, emissive: 0x5a4500 });
 
 function makeAgent(a, i) {
@@ -106,7 +122,7 @@ function makeAgent(a, i) {
   nose.rotation.x = Math.PI / 2;
   nose.position.set(0, 0.0, 0.09);
   head.add(nose);
-  const eyes = [];
+  const eyes = [], lids = [];
   for (const side of ['left', 'right']) {
     // the writer always gives the offsets; the fallback is io::eye_offset of the default rig
     const off = a[`eye_${side}_offset`] || [side === 'left' ? 0.0315 : -0.0315, 0.09, 0.08];
@@ -121,6 +137,17 @@ function makeAgent(a, i) {
     eye.add(pupil);
     head.add(eye);
     eyes.push(eye);
+    const lidPivot = new Group();  // at the eye's centre, does not turn with the eye
+    lidPivot.position.set(...off);
+    const upper = new Mesh(upperLidGeom, matLid);
+    upper.scale.setScalar(0.0152);
+    const lower = new Mesh(lowerLidGeom, matLid);
+    lower.scale.setScalar(0.0150);
+    const upperPivot = new Group();
+    upperPivot.add(upper);
+    lidPivot.add(upperPivot, lower);
+    head.add(lidPivot);
+    lids.push(upperPivot);
   }
   // gaze rays: one per eye, drawn in world space
   const rays = eyes.map(() => {
@@ -136,7 +163,7 @@ function makeAgent(a, i) {
   label.style.color = '#' + color.toString(16).padStart(6, '0');
   label.textContent = a.name;
   $('labels').appendChild(label);
-  return { root, head, eyeL: eyes[0], eyeR: eyes[1], rays, label, color };
+  return { root, head, eyeL: eyes[0], eyeR: eyes[1], lids, rays, label, color };
 }
 
 function makeHotspot(h) {
@@ -210,6 +237,9 @@ function sample(a, t) {
     lookAt: lerpArr(a.look_at[k], a.look_at[k1], u),
     state: a.state[k], p: a.p_avert[k], blink: lerp(a.blink[k], a.blink[k1], u), target: a.target[k],
     speech: a.speech ? a.speech[k] : 0,
+    lid: a.lid ? lerpArr(a.lid[k], a.lid[k1], u)
+      : [0, 1].map((e) => lidFromLaw(lerp((e ? a.eye_right : a.eye_left)[k][0], (e ? a.eye_right : a.eye_left)[k1][0], u),
+                                     lerp(a.blink[k], a.blink[k1], u))),
   };
 }
 
@@ -306,9 +336,8 @@ function applyPose() {
     v.head.quaternion.setFromEuler(_e.set(s.head[0] * DEG, s.head[1] * DEG, s.head[2] * DEG, 'YXZ'));
     v.eyeL.quaternion.setFromEuler(_e.set(s.eyeL[0] * DEG, s.eyeL[1] * DEG, 0, 'YXZ'));
     v.eyeR.quaternion.setFromEuler(_e.set(s.eyeR[0] * DEG, s.eyeR[1] * DEG, 0, 'YXZ'));
-    // blinks: squash the eyeballs vertically
-    const open = 1 - 0.85 * Math.max(0, Math.min(1, s.blink));
-    for (const e of [v.eyeL, v.eyeR]) e.scale.set(1, open, 1);
+    // lids: the upper lid turns down by closure x 50 deg (it includes the blink)
+    v.lids.forEach((l, e) => { l.rotation.x = Math.max(-0.56, Math.min(1, s.lid[e])) * LID_CLOSE_DEG * DEG; });
     v.root.updateMatrixWorld(true);
     const look = new Vector3(...s.lookAt);
     [v.eyeL, v.eyeR].forEach((eye, k) => {
