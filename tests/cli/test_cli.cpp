@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
@@ -20,6 +21,9 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "s3gaze/core/math.hpp"
+#include "s3gaze/motion/eyelid.hpp"
 
 #include "cli_fixture.hpp"
 
@@ -298,4 +302,37 @@ TEST_CASE("demo writes every format from the shipped dialogue", "[cli][demo]") {
   // The audio the JSON names sits beside it.
   CHECK(j["agents"][0]["audio"] == "alice.wav");
   CHECK(run("demo -o " + f.p("d2") + " --data " + f.p("nowhere")).code == 2);
+
+  // The lids follow the eyes' pitch over the whole demo (both agents, both eyes; frames without
+  // a blink): the Pearson r of lid closure and eye pitch, the lid lower when looking down
+  // (> 10 deg) than level (within 5 deg), higher when looking up (< -10 deg). On every frame
+  // each lid is the law of its eye's pitch and the blink (motion/eyelid.hpp) within the file's
+  // rounding, at least the blink when the eye looks down (the blink partly hidden), and closed
+  // by a full blink.
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, m = 0, sum[3] = {0, 0, 0}, cnt[3] = {0, 0, 0}, worst = 0;
+  for (const auto& ag : j["agents"])
+    for (std::size_t k = 0; k < ag["lid"].size(); ++k)
+      for (int e = 0; e < 2; ++e) {
+        const double p = ag[e ? "eye_right" : "eye_left"][k][0].get<double>(), y = ag["lid"][k][e].get<double>();
+        const float law = s3gaze::motion::upper_lid_closure(static_cast<float>(s3gaze::deg2rad(p)), ag["blink"][k].get<float>());
+        worst = std::max(worst, std::fabs(y - law));
+        const double b = ag["blink"][k].get<double>();
+        if (p > 0) CHECK(y >= b - 1e-4);
+        if (b >= 0.9999) CHECK(y >= 0.9998);
+        if (b != 0) continue;
+        sx += p, sy += y, sxx += p * p, syy += y * y, sxy += p * y, m += 1;
+        const int bin = std::fabs(p) <= 5 ? 0 : p > 10 ? 1 : p < -10 ? 2 : -1;
+        if (bin >= 0) sum[bin] += y, cnt[bin] += 1;
+      }
+  REQUIRE(m > 1000);
+  const double lid_r = (sxy - sx * sy / m) / std::sqrt((sxx - sx * sx / m) * (syy - sy * sy / m));
+  const double level = sum[0] / cnt[0], down = cnt[1] ? sum[1] / cnt[1] : 0, up = cnt[2] ? sum[2] / cnt[2] : 0;
+  std::printf("demo lids: r %.3f over %.0f eye frames; mean closure level %.3f (%.0f), down %.3f (%.0f), up %.3f (%.0f); "
+              "largest difference from the law %.2g\n", lid_r, m, level, cnt[0], down, cnt[1], up, cnt[2], worst);
+  CHECK(worst < 2e-4);
+  CHECK(lid_r > 0.95);
+  REQUIRE(cnt[1] > 20);
+  REQUIRE(cnt[2] > 20);
+  CHECK(down > level + 0.15);
+  CHECK(up < level - 0.1);
 }
