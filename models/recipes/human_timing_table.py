@@ -164,7 +164,16 @@ def table(runs, targets):
             % (d["long_pause_min_s"], d["long_pause_after_speech_s"], d["nod_min_deg"], d["nod_window_s"][0],
                d["nod_window_s"][1]), "—",
             lambda p: "%d of %d" % (p["nods"], p["long_pauses"])),
-        row("lid openness following eye pitch", "not in the output", "—", lambda p: "n/a"),
+        row("lid closure vs eye pitch: r; mean level / down / up",
+            "per eye: the output's `lid` (upper-lid closure: 0 the level-gaze lid, 1 closed, negative raised) "
+            "against the eye's pitch over the frames without a blink (`blink` 0), both eyes' frames pooled; Pearson "
+            "r; mean over the frames with pitch within ±%g°, more than %g° down, more than %g° up"
+            % (d["lid_level_deg"], d["lid_down_deg"], d["lid_down_deg"]),
+            "upper lid follows vertical gaze about %g:1 down, %g:1 up (%s)" % (cal["lid_gaze_gain_down"],
+                                                                         cal["lid_gaze_gain_up"],
+                                                                         src["lid_gaze_gain_down"]),
+            lambda p: "%.2f; %.3f / %.3f / %.3f" % (p["lid"]["pitch_r"], p["lid"]["mean_level"], p["lid"]["mean_down"],
+                                                    p["lid"]["mean_up"])),
     ]
     return "\n".join(lines)
 

@@ -42,6 +42,8 @@ training::timing_definitions definitions() {
   d.nod_min_deg = j.at("nod_min_deg");
   d.nod_window_s[0] = j.at("nod_window_s").at(0);
   d.nod_window_s[1] = j.at("nod_window_s").at(1);
+  d.lid_level_deg = j.at("lid_level_deg");
+  d.lid_down_deg = j.at("lid_down_deg");
   REQUIRE(d.valid());
   // The construction below assumes these (it would need other numbers otherwise).
   REQUIRE(d.saccade_speed_deg_s > 20.0);
@@ -57,6 +59,8 @@ training::timing_definitions definitions() {
   REQUIRE(d.nod_window_s[1] >= 0.3);
   REQUIRE(d.nod_window_s[1] <= 1.4);
   REQUIRE(d.talking_turn_min_s <= 9.0);
+  REQUIRE(d.lid_level_deg <= 5.0);
+  REQUIRE(d.lid_down_deg < 20.0);
   return d;
 }
 
@@ -101,6 +105,9 @@ scene make() {
     // the end); A nods (3 deg down and back) once, 0.1 s into the first.
     s.b[k].speech = (in(t, 20.5, 23.0) || in(t, 23.6, 26.0) || in(t, 26.2, 29.5)) ? 1.f : 0.f;
     if (in(t, 23.1, 23.5)) f.head[0] = static_cast<float>(deg2rad(3.0 * std::sin(k_pi * (t - 23.1) / 0.4)));
+    // Lids: the right eye's 35 deg jump lowers its lid (closure 35 / 50 = 0.7), no blinks.
+    pipeline::set_lids(f);
+    pipeline::set_lids(s.b[k]);
   }
   return s;
 }
@@ -175,6 +182,48 @@ TEST_CASE("human timing: every figure on a made-up animation with known answers"
   CHECK(p.share_above[0] == Approx(f.share_above[0]));
 }
 
+TEST_CASE("human timing: lid closure against eye pitch", "[training][human_timing]") {
+  const auto def = definitions();
+  // 10 s at 100 fps: both eyes level for 4 s (a full blink of 0.2 s inside: left out), 20 deg
+  // down for 3 s, 20 deg up for 3 s; lids by the law (down 20/50 = 0.4, up -0.8 * 20/50 = -0.32).
+  std::vector<pipeline::agent_frame> a(1000, pipeline::neutral_frame()), b = a;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const float p = k < 400 ? 0.f : k < 700 ? static_cast<float>(deg2rad(20.0)) : static_cast<float>(deg2rad(-20.0));
+    a[k].eye_left[0] = a[k].eye_right[0] = p;
+    a[k].blink = k >= 100 && k < 120 ? 1.f : 0.f;
+    pipeline::set_lids(a[k]);
+    pipeline::set_lids(b[k]);
+  }
+  training::timing_raw raw;
+  REQUIRE(training::measure_agent(a, b, {}, fps, def, raw) == status::ok);
+  const auto f = training::summarize(raw);
+  REQUIRE(f.lid_frames[0] == 760);
+  REQUIRE(f.lid_frames[1] == 600);
+  REQUIRE(f.lid_frames[2] == 600);
+  CHECK(f.lid_mean[0] == 0.0);
+  CHECK(f.lid_mean[1] == Approx(0.4).epsilon(1e-5));
+  CHECK(f.lid_mean[2] == Approx(-0.32).epsilon(1e-5));
+  // r of the lids and the pitches, computed here directly.
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  for (const auto& fr : a)
+    for (int e = 0; e < 2 && fr.blink == 0.f; ++e) {
+      const double x = rad2deg(static_cast<double>(e ? fr.eye_right[0] : fr.eye_left[0])), y = fr.lid[e];
+      sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y;
+    }
+  const double m = 1960.0;
+  const double r = (sxy - sx * sy / m) / std::sqrt((sxx - sx * sx / m) * (syy - sy * sy / m));
+  CHECK(f.lid_pitch_r == Approx(r).epsilon(1e-9));
+  CHECK(f.lid_pitch_r > 0.99);
+  // A blink left in would count: the blink's frames are what the definition leaves out.
+  REQUIRE(raw.lid_n == 1960.0);
+  // Lids that ignore the pitch: r 0, means equal.
+  for (auto& fr : a) fr.lid[0] = fr.lid[1] = 0.1f;
+  REQUIRE(training::measure_agent(a, b, {}, fps, def, raw) == status::ok);
+  const auto g = training::summarize(raw);
+  CHECK(g.lid_pitch_r == 0.0);
+  CHECK(g.lid_mean[1] == Approx(g.lid_mean[0]));
+}
+
 TEST_CASE("human timing: bad input is refused", "[training][human_timing]") {
   const auto def = definitions();
   const scene s = make();
@@ -235,7 +284,9 @@ TEST_CASE("human timing: s3gaze-train stats on the made-up animation written as 
   CHECK(a.at("long_pauses").get<int>() == 2);
   CHECK(a.at("nods").get<int>() == 1);
   CHECK(a.at("head_voice").is_null());  // no audio in the made-up animation
-  CHECK(a.at("lid").is_null());
+  CHECK(a.at("lid").at("mean_down").get<double>() == Approx(0.7).epsilon(1e-5));  // the right eye's 35 deg
+  CHECK(a.at("lid").at("frames").at(1).get<int>() == 50);
+  CHECK(a.at("lid").at("pitch_r").get<double>() > 0.9);
   CHECK(j.at("eye_motor_range_deg").at("yaw").get<double>() == Approx(45.0));
   // Pooled: agent b never changes state and has no saccades.
   CHECK(j.at("pooled").at("aversions_per_min").get<double>() == Approx(1.5));

@@ -56,6 +56,8 @@ bool load_definitions(const json& j, training::timing_definitions& d, std::strin
     d.long_pause_after_speech_s = x.at("long_pause_after_speech_s").get<double>();
     d.nod_min_deg = x.at("nod_min_deg").get<double>();
     d.nod_window_s[0] = x.at("nod_window_s").at(0).get<double>();
+    d.lid_level_deg = x.at("lid_level_deg").get<double>();
+    d.lid_down_deg = x.at("lid_down_deg").get<double>();
     d.nod_window_s[1] = x.at("nod_window_s").at(1).get<double>();
   } catch (const std::exception& e) {
     err = std::string("definitions: ") + e.what();
@@ -110,7 +112,11 @@ json figures_json(const training::timing_figures& f) {
             {"listening", head_json(f.listening, f.n_listening)},
             {"long_pauses", f.long_pauses},
             {"nods", f.nods},
-            {"lid", nullptr}};
+            {"lid", {{"pitch_r", f.lid_pitch_r},
+                     {"mean_level", f.lid_mean[0]},
+                     {"mean_down", f.lid_mean[1]},
+                     {"mean_up", f.lid_mean[2]},
+                     {"frames", {f.lid_frames[0], f.lid_frames[1], f.lid_frames[2]}}}}};
   j["talking"] = head_json(f.talking, f.n_talking);
   j["head_voice"] = f.has_energy ? json{{"best_r", f.talking.best_r}, {"best_lag_s", f.talking.best_lag_s}} : json(nullptr);
   return j;
@@ -187,7 +193,11 @@ void print_figures(const char* who, const training::timing_figures& f, const tra
               f.talking.speed_p90, f.n_listening, f.listening.sd_deg[0], f.listening.sd_deg[1], f.listening.sd_deg[2],
               f.listening.speed_p50, f.listening.speed_p90);
   std::printf("  nods at the partner's long pauses: %zu of %zu\n", f.nods, f.long_pauses);
-  std::printf("  lid openness: n/a (not in the output)\n");
+  std::printf("  lid closure vs eye pitch: r %.3f; mean %.3f level (|pitch| <= %g deg, %zu eye frames), %.3f down"
+              " (> %g deg, %zu), %.3f up (< -%g deg, %zu)%s\n",
+              f.lid_pitch_r, f.lid_mean[0], d.lid_level_deg, f.lid_frames[0], f.lid_mean[1], d.lid_down_deg,
+              f.lid_frames[1], f.lid_mean[2], d.lid_down_deg, f.lid_frames[2],
+              cal_note(cal, {"lid_gaze_gain_down", "lid_gaze_gain_up"}).c_str());
 }
 
 int run_stats(cli::args& a) {

@@ -32,6 +32,11 @@
 //   it starts. Nod: inside [pause start + nod_window_s[0], pause start + nod_window_s[1]] the
 //   head's pitch rises (pitch + is downward) by at least `nod_min_deg` from an earlier frame
 //   of the window.
+// - lids, per eye: the output's upper-lid closure `lid` (0 the level-gaze lid, 1 closed,
+//   negative raised) against the same eye's pitch (+ downward) over the frames without a blink
+//   (`blink` 0: the lid's gaze coupling, not the blinks), both eyes' frames pooled: the Pearson
+//   r, and the mean closure over the frames whose pitch is within `lid_level_deg` of level,
+//   more than `lid_down_deg` downward and more than `lid_down_deg` upward.
 #pragma once
 
 #include <algorithm>
@@ -56,10 +61,12 @@ struct timing_definitions {
   double talking_turn_min_s = 0;
   double long_pause_min_s = 0, long_pause_after_speech_s = 0;
   double nod_min_deg = 0, nod_window_s[2] = {0, 0};
+  double lid_level_deg = 0, lid_down_deg = 0;
   bool valid() const noexcept {
     return saccade_speed_deg_s > 0 && eccentricity_deg[0] > 0 && eccentricity_deg[1] > 0 &&
            at_limit_within_deg >= 0 && talking_turn_min_s > 0 && long_pause_min_s > 0 &&
-           long_pause_after_speech_s >= 0 && nod_min_deg > 0 && nod_window_s[1] > nod_window_s[0];
+           long_pause_after_speech_s >= 0 && nod_min_deg > 0 && nod_window_s[1] > nod_window_s[0] &&
+           lid_level_deg > 0 && lid_down_deg >= lid_level_deg;
   }
 };
 
@@ -75,6 +82,10 @@ struct timing_raw {
   bool has_energy = false;
   std::vector<motion::head_stats> talking, listening;  ///< per clip
   std::size_t long_pauses = 0, nods = 0;
+  /// Lids (eye frames): sums for the lid-pitch correlation (pitch in degrees), and the lid's sum
+  /// and count over level, down and up frames.
+  double lid_n = 0, lid_sx = 0, lid_sy = 0, lid_sxx = 0, lid_syy = 0, lid_sxy = 0;
+  double lid_sum[3] = {0, 0, 0}, lid_count[3] = {0, 0, 0};  ///< level, down, up
 
   void append(const timing_raw& o) {
     seconds += o.seconds;
@@ -91,6 +102,16 @@ struct timing_raw {
     listening.insert(listening.end(), o.listening.begin(), o.listening.end());
     long_pauses += o.long_pauses;
     nods += o.nods;
+    lid_n += o.lid_n;
+    lid_sx += o.lid_sx;
+    lid_sy += o.lid_sy;
+    lid_sxx += o.lid_sxx;
+    lid_syy += o.lid_syy;
+    lid_sxy += o.lid_sxy;
+    for (int i = 0; i < 3; ++i) {
+      lid_sum[i] += o.lid_sum[i];
+      lid_count[i] += o.lid_count[i];
+    }
   }
 };
 
@@ -112,6 +133,9 @@ struct timing_figures {
   motion::head_stats talking, listening;        ///< medians over clips
   std::size_t long_pauses = 0, nods = 0;
   double nod_share = 0;                         ///< nods / long pauses (0 without pauses)
+  double lid_pitch_r = 0;                       ///< Pearson r of lid closure and eye pitch
+  double lid_mean[3] = {0, 0, 0};               ///< mean lid closure: level, down, up frames
+  std::size_t lid_frames[3] = {0, 0, 0};        ///< eye frames in each
 };
 
 namespace detail {
@@ -229,6 +253,19 @@ inline status measure_agent(const std::vector<pipeline::agent_frame>& self,
         }
       }
       std::copy(d, d + 3, prev);
+      if (self[k].blink != 0.f) continue;
+      const double pd = rad2deg(static_cast<double>(e[0])), lid = self[k].lid[eye];
+      out.lid_n += 1;
+      out.lid_sx += pd;
+      out.lid_sy += lid;
+      out.lid_sxx += pd * pd;
+      out.lid_syy += lid * lid;
+      out.lid_sxy += pd * lid;
+      const int bin = std::abs(pd) <= def.lid_level_deg ? 0 : pd > def.lid_down_deg ? 1 : pd < -def.lid_down_deg ? 2 : -1;
+      if (bin >= 0) {
+        out.lid_sum[bin] += lid;
+        out.lid_count[bin] += 1;
+      }
     }
     if (in_sacc) {
       out.saccade_amp_deg.push_back(detail::angle_deg(start, prev));
@@ -294,6 +331,15 @@ inline timing_figures summarize(const timing_raw& r) {
   f.long_pauses = r.long_pauses;
   f.nods = r.nods;
   f.nod_share = r.long_pauses ? double(r.nods) / double(r.long_pauses) : 0.0;
+  if (r.lid_n > 1) {
+    const double vx = r.lid_sxx - r.lid_sx * r.lid_sx / r.lid_n, vy = r.lid_syy - r.lid_sy * r.lid_sy / r.lid_n;
+    const double cxy = r.lid_sxy - r.lid_sx * r.lid_sy / r.lid_n;
+    f.lid_pitch_r = vx > 1e-12 * r.lid_sxx && vy > 1e-12 * r.lid_syy ? cxy / std::sqrt(vx * vy) : 0.0;
+  }
+  for (int i = 0; i < 3; ++i) {
+    f.lid_frames[i] = static_cast<std::size_t>(r.lid_count[i]);
+    f.lid_mean[i] = r.lid_count[i] > 0 ? r.lid_sum[i] / r.lid_count[i] : 0.0;
+  }
   return f;
 }
 
