@@ -45,7 +45,8 @@ bool same_bits(const sp::agent_frame& x, const sp::agent_frame& y) {
          std::memcmp(x.eye_right, y.eye_right, sizeof x.eye_right) == 0 &&
          std::memcmp(x.look_at, y.look_at, sizeof x.look_at) == 0 && x.state == y.state &&
          std::memcmp(&x.p_avert, &y.p_avert, 4) == 0 && std::memcmp(&x.blink, &y.blink, 4) == 0 &&
-         x.target == y.target && std::memcmp(&x.speech, &y.speech, 4) == 0;
+         x.target == y.target && std::memcmp(&x.speech, &y.speech, 4) == 0 &&
+         std::memcmp(x.lid, y.lid, sizeof x.lid) == 0;
 }
 
 // Streams the tracks in hops of 160 samples (as the image does) and then finishes.
