@@ -297,7 +297,9 @@ def bone_basis(rig, bone, R_char):
 
 
 def apply_animation(context, rigs, anim):
-    """anim: {agent name: {"head": (N,3) deg, "eye_left": (N,2), "eye_right": (N,2), "blink": (N,)}}.
+    """anim: {agent name: {"head": (N,3) deg, "eye_left": (N,2), "eye_right": (N,2), "blink": (N,),
+    optional "lid": (N,2)}}. Blink shape keys: max(0, lid) per eye (the upper lid, which follows
+    the eye's pitch and includes the blink; docs/output-formats.md, "Eyelids"), else the blink.
     Writes keyframes from the scene's start frame. Returns {agent: frames written}."""
     frame0 = context.scene.frame_start
     d2r = math.pi / 180.0
@@ -347,9 +349,12 @@ def apply_animation(context, rigs, anim):
                         key.animation_data_create()
                     kact = key.animation_data.action or bpy.data.actions.new(m.name + "_s3gaze_blink")
                     key.animation_data.action = kact
-                    for nm in (lname, rname):
+                    lid = a.get("lid")
+                    for e, nm in enumerate((lname, rname)):
                         if nm in kb:
-                            _write(kact, 'key_blocks["%s"].value' % nm, [float(b) for b in a["blink"]], frame0, "blink", 1)
+                            vals = ([max(0.0, float(x[e])) for x in lid] if lid is not None
+                                    else [float(b) for b in a["blink"]])
+                            _write(kact, 'key_blocks["%s"].value' % nm, vals, frame0, "blink", 1)
                     break
         done[r.name] = n
     scene = context.scene

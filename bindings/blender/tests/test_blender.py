@@ -15,7 +15,7 @@ built (it keeps it in the text block "s3gaze_scene.json"), and checks frame by f
     look-at point on the frames where the JSON's own eye geometry does (saccades, vergence
     limits and microsaccades leave the eyes off the point on some frames, in the JSON too), and
     within 0.05 degrees of the JSON's own eye ray on every frame;
-  - blink shape key keys equal the JSON's blink;
+  - blink shape key keys equal the JSON's max(0, lid) (the upper lid, blink included);
   - the moving hotspot was resampled to at most 64 keys;
   - "Import s3gaze JSON" of the tool's file writes the same keys.
 """
@@ -210,13 +210,15 @@ check(hits["both"] == hits["json_frames"], "Blender's eye rays pass within 0.5 d
 
 # blink keys
 kact = face.data.shape_keys.animation_data.action
-for nm in ("eyeBlinkLeft", "eyeBlinkRight"):
+for e, nm in enumerate(("eyeBlinkLeft", "eyeBlinkRight")):
     fc = kact.fcurves.find('key_blocks["%s"].value' % nm)
     check(fc is not None and len(fc.keyframe_points) == N, "%s keys" % nm)
     if fc is not None:
-        d = max(abs(fc.keyframe_points[k].co[1] - agents["alice"]["blink"][k]) for k in range(N))
-        check(d <= 0.5e-4 + 1e-6, "%s equals the JSON's blink (max diff %g)" % (nm, d))
+        # the upper lid (follows the eye's pitch, includes the blink): max(0, lid)
+        d = max(abs(fc.keyframe_points[k].co[1] - max(0.0, agents["alice"]["lid"][k][e])) for k in range(N))
+        check(d <= 0.5e-4 + 1e-6, "%s equals the JSON's max(0, lid) (max diff %g)" % (nm, d))
         check(max(agents["alice"]["blink"]) > 0.5, "alice blinks")
+        check(max(fc.keyframe_points[k].co[1] for k in range(N)) > 0.99, "a blink closes the lid")
 
 
 # Import s3gaze JSON: the tool's file gives the same keys
