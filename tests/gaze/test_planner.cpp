@@ -837,3 +837,65 @@ TEST_CASE("planner aversion fixations follow the shifted gamma on the frame grid
   INFO("n = " << frames.size() << " D = " << D);
   REQUIRE(D < 1.949 / std::sqrt(N));  // alpha = 0.001
 }
+
+TEST_CASE("targets out of reach: the walk skips them, a capture of one lets go after 0.3 s",
+          "[gaze][planner][scene]") {
+  // A at the origin faces +Z, B faces it from z = 1.2. "behind" is 180° from A's facing (in
+  // front of B); "side" is 60° to A's left (in reach of both).
+  scene_t sc = dyad();
+  add_static(sc, "behind", vec3(0.0f, 1.6f, -2.0f), 0.9f);
+  add_static(sc, "side", vec3(1.7f, 1.6f, 1.0f), 0.3f);
+  scene_t::hotspot_type flash;  // salience jump at 3 s, behind A
+  flash.name = "flash";
+  flash.keys.push_back({0.0, vec3(0.3f, 1.6f, -2.0f), 0.1f});
+  flash.keys.push_back({3.0, vec3(0.3f, 1.6f, -2.0f), 0.1f});
+  flash.keys.push_back({3.0, vec3(0.3f, 1.6f, -2.0f), 0.9f});
+  sc.hotspots.push_back(flash);
+  plan_t p;
+  REQUIRE(p.init(sc, span<const tag_span>(), 11) == status::ok);
+  auto r = run(p, 6000, [](double t, plan_t::input& in) { in.p_avert[0] = in.p_avert[1] = square(t, 1.5); });
+  int a_behind = 0, b_behind = 0, a_flash = 0, b_flash = 0;
+  for (const auto& f : r.frames) {
+    if (f.agents[0].target_hotspot == 0) ++a_behind;
+    if (f.agents[1].target_hotspot == 0) ++b_behind;
+    if (f.agents[0].target_hotspot == 2) ++a_flash;
+    if (f.agents[1].target_hotspot == 2) ++b_flash;
+  }
+  INFO("frames on 'behind': A " << a_behind << ", B " << b_behind << "; on 'flash': A " << a_flash << ", B " << b_flash);
+  CHECK(a_behind == 0);  // never chosen by A's walk
+  CHECK(b_behind > 0);   // B's walk does choose it
+  CHECK(a_flash == 30);  // captured at 3 s, let go after 0.3 s
+  CHECK(b_flash >= 100);  // in reach of B: held for capture_hold_s (1 s; then the walk may keep it)
+}
+
+TEST_CASE("a hotspot that moves out of reach is let go by the walk", "[gaze][planner][scene]") {
+  // One salient hotspot 1.5 m from A (at the origin, facing +Z), swinging between 10° and 130°
+  // to A's left every 8 s: in reach (within 95° of the facing) most of the time, out of reach
+  // otherwise. Whenever A's target is the hotspot, the hotspot is in reach at that frame.
+  scene_t sc = dyad();
+  scene_t::hotspot_type h;
+  h.name = "swing";
+  const double pi = 3.14159265358979323846;
+  auto angle_at = [&](double t) { return (70.0 + 60.0 * std::sin(2.0 * pi * t / 8.0)) * pi / 180.0; };
+  for (int k = 0; k <= 60; ++k) {
+    const double t = 1.0 * k, ang = angle_at(t);
+    h.keys.push_back({t, vec3(static_cast<float>(1.5 * std::sin(ang)), 1.6f, static_cast<float>(1.5 * std::cos(ang))), 1.0f});
+  }
+  sc.hotspots.push_back(h);
+  plan_t p;
+  REQUIRE(p.init(sc, span<const tag_span>(), 13) == status::ok);
+  auto r = run(p, 6000, [](double t, plan_t::input& in) { in.p_avert[0] = in.p_avert[1] = square(t, 1.5); });
+  int on = 0, on_out_of_reach = 0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    if (r.frames[i].agents[0].target_hotspot != 0) continue;
+    ++on;
+    const vec3 q = sc.hotspots[0].position_at(static_cast<double>(i) / 100.0);
+    const double deg = std::atan2(static_cast<double>(q.x()), static_cast<double>(q.z())) * 180.0 / pi;
+    worst = std::max(worst, deg);
+    if (deg > 95.0 + 0.5) ++on_out_of_reach;  // one frame of motion (≤ 0.4°) of slack
+  }
+  INFO("frames on the hotspot " << on << ", of them out of reach " << on_out_of_reach << "; farthest " << worst << " deg");
+  CHECK(on > 100);  // the walk does choose it while in reach
+  CHECK(on_out_of_reach == 0);
+}

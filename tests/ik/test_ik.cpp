@@ -190,7 +190,11 @@ TEST_CASE("head solution keeps the eyes inside their reach and the head inside i
   rng r(5);
   for (int i = 0; i < 5000; ++i) {
     head_query q;
-    q.gaze = {r.uniform(-rad(110), rad(110)), r.uniform(-rad(70), rad(75))};
+    // any gaze the head range plus the eye reach covers (head ±75°, 45° up, 50° down; eyes
+    // their comfortable 24° / 20°)
+    const double ymax = hc.limits.yaw_max + hc.eye_reach.yaw_max;
+    q.gaze = {r.uniform(-ymax, ymax), r.uniform(-(hc.limits.pitch_up + hc.eye_reach.pitch_up),
+                                                 hc.limits.pitch_down + hc.eye_reach.pitch_down)};
     q.current_head = {r.uniform(-rad(75), rad(75)), r.uniform(-rad(45), rad(50))};
     q.dwell_s = r.uniform(-0.5, 2.0);
     q.kind = static_cast<gaze_kind>(r.uniform_int(5));

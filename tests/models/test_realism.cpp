@@ -16,7 +16,10 @@
 // features, against docs/calibration.md §5, measured as §5 was: on talking clips (the agent's own
 // turns of at least 5 s, median over turns).
 //
-// Five test cases, all of which must pass: gaze vs §1; the slot on talking turns vs every §5
+// Eyes: where they rest in the head and how fast they move (tests/support/eye_checks.hpp),
+// per eye of both agents, as on the demo (tests/models/test_eye_in_head.cpp).
+//
+// Six test cases, all of which must pass: the eyes in the head; gaze vs §1; the slot on talking turns vs every §5
 // check; the slot and the network alone (its raw output) over the whole dialogue moving with the
 // speech on every axis; the network alone on the agents' talking turns vs every §5 check
 // (docs/models.md has the measured figures).
@@ -44,6 +47,7 @@
 #include <s3gaze/training/head_teacher.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
+#include "support/eye_checks.hpp"
 #include "support/head_checks.hpp"
 
 using namespace s3gaze;
@@ -228,6 +232,41 @@ void check_moves_with_speech(int s, bool network_alone, const char* label) {
 }
 
 }  // namespace
+
+TEST_CASE("default models over a 10-minute unseen dialogue: eyes rest near the head's direction, no impossible eye movements",
+          "[models][realism]") {
+  const std::string dir = dialogue_dir();
+  using pipe_t = pipeline::pipeline<>;
+  auto job = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
+  REQUIRE(job);
+  REQUIRE(job->tracks.size() == 2);
+  pipeline::run_inputs in;
+  in.fps = 100.0;
+  in.seed = 5;
+  for (std::size_t a = 0; a < 2; ++a) in.words[a] = job->words[a];
+  auto p = std::make_unique<pipe_t>();
+  REQUIRE(p->init(job->scene.scene, in) == status::ok);
+  std::vector<span<const float>> tracks;
+  for (const auto& t : job->tracks) tracks.emplace_back(t.data(), t.size());
+  std::vector<pipeline::agent_frame> frames(p->frame_count(job->samples) * 2);
+  const auto r = p->run(span<const span<const float>>(tracks.data(), tracks.size()), frames);
+  REQUIRE(r.st == status::ok);
+  REQUIRE(r.frames >= 60000);
+  frames.resize(r.frames * 2);
+  for (std::size_t a = 0; a < 2; ++a) {
+    for (bool right : {false, true}) {
+      const s3gaze_test::eye_stats s = s3gaze_test::eye_in_head_stats(frames, 2, a, right, 100.0);
+      INFO("agent " << a << (right ? " right eye: " : " left eye: ") << s.str());
+      REQUIRE(s.ok);
+      CHECK(s.share_over_30 <= 0.01);
+      CHECK(s.share_over_25 <= 0.03);
+      CHECK(s.longest_at_limit_s <= 0.2);
+      CHECK(s.max_saccade_deg <= 40.0);
+      CHECK(s.peak_speed_deg_s <= 700.0);
+      CHECK(s.saccades > 100);
+    }
+  }
+}
 
 TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
   const std::string dir = dialogue_dir();

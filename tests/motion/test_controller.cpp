@@ -81,8 +81,9 @@ TEST_CASE("property: any reachable target, start pose and body transform settles
     // random starting pose
     c.set_pose(ik::head_angles{r.uniform(-0.6, 0.6), r.uniform(-1.1, 1.1), 0.0},
                point_at(rig, r.uniform(-100, 100), r.uniform(-50, 50), r.uniform(0.5, 4)));
-    // a target reachable by construction: head inside its range, mid-eye direction inside the
-    // eye reach (40 / 30 deg) minus the vergence of the nearest distance
+    // a target reachable by construction: head inside its range, mid-eye direction inside
+    // 40 / 30 deg (the soft knee of the eye motor range) minus the vergence of the nearest
+    // distance
     const ik::head_angles ht{rad(r.uniform(-40, 45)), rad(r.uniform(-70, 70)), 0.0};
     const ik::yaw_pitch et{rad(r.uniform(-36, 36)), rad(r.uniform(-26, 26))};
     const double dist = r.uniform(0.5, 4.0);

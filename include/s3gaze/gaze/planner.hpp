@@ -18,7 +18,13 @@
 //      (both: no-aversion wins)
 //   3. scene capture: a hotspot whose salience crosses τ = 0.5 upward (s(t−dt) <= τ < s(t))
 //      draws the gaze (look_at) for capture_hold_s (1 s) or until its salience falls to
-//      <= τ; a hotspot zeroed by the agent's directional tag does not capture.
+//      <= τ; a hotspot zeroed by the agent's directional tag does not capture. A hotspot out of
+//      reach (see below) holds the gaze at most capture_unreachable_hold_s (0.3 s): the head
+//      turns toward it as far as the neck allows and the gaze lets go.
+// Reach: a point more than reach_yaw (cos: reach_cos, 95°: the head's ±75° plus the eyes'
+// comfortable 20°) to the side of the agent's facing, measured horizontally from its eyes,
+// is out of reach: the aversion walk does not choose it, and an averted gaze on a hotspot that
+// moves out of reach starts a new walk step.
 //   4. partner change (N-party)        -> focus on the new partner (a gaze shift)
 //   5. mutual gaze (listeners only)    -> an averted listener whose partner is speaking and
 //      STARTED looking at it (focus on this listener) after the listener's aversion began
@@ -85,6 +91,8 @@ struct planner_params {
   double frame_rate_hz = 100.0;
   float capture_tau = 0.5f;            ///< salience-jump threshold τ
   double capture_hold_s = 1.0;         ///< how long a salience jump holds the gaze at most
+  double capture_unreachable_hold_s = 0.3;  ///< the same for a hotspot out of reach
+  float reach_cos = -0.0871557f;       ///< cos of the reach angle (95°) from the facing
   double mutual_reaction_s = 0.25;     ///< listener's delay to meet the speaker's gaze
   double partner_min_speech_s = 0.25;  ///< speech needed before a speaker becomes partner
   double turn_bridge_s = 0.3;          ///< pauses shorter than this do not end a turn
@@ -233,6 +241,7 @@ class planner {
   vec3 current_point(std::size_t a, double t) const noexcept;
   void begin_walk_step(std::size_t a, const active_tags& tags, double t) noexcept;
   bool opposite(std::size_t a, const active_tags& tags, const vec3& p) const noexcept;
+  bool reachable(std::size_t a, const vec3& p) const noexcept;
 
   const scene_type* m_scene = nullptr;
   span<const tag_span> m_tags;

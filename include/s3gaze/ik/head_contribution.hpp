@@ -13,7 +13,11 @@
 //
 // Long holds (d → 1) pull the head toward the gaze, short glances (d → 0) keep it where it is.
 // Afterwards the head is moved just enough that the eye-in-head angle stays inside the eye
-// reach (a margin inside the motor range), then clamped to the head range.
+// reach, then clamped to the head range. The reach is the eyes' comfortable range, not their
+// motor range: people keep the eyes within about 20–25° of the head and turn the head for the
+// rest (docs/calibration.md §3: eye amplitude saturating near 35°, the customary oculomotor
+// range), so the head carries every part of a held gaze beyond 24° horizontally and 20°
+// vertically (the eyes rest there, under the ±45°/±35° motor range).
 //
 // Default policy g (default_head_policy), per axis, with A the gaze angle:
 //   g(A) = sign(A) · slope(kind) · ramp(|A| − dead_zone),
@@ -23,7 +27,8 @@
 // aversion 0.85, intimacy aversion 0.35 (Andrist et al. 2013: head carries 0.4 of cognitive and
 // 0.1 of intimacy aversions); the vertical slope is 0.8 times the horizontal one.
 // Default weights w_p = 1, w_h = 0.5, w_e = 0.05: with a held gaze (d = 1) this gives a head
-// share of 4.8% at 10° and 46% at 40° horizontally (tests/ik/test_ik.cpp).
+// share of 4.8% at 10° and 46% at 40° horizontally (tests/ik/test_ik.cpp); beyond about 50°
+// the eye reach sets the head (the share grows to 1 − 24°/A).
 //
 // Not guaranteed: these defaults are a literature-based model, not fitted to motion capture;
 // a learned mapping replaces it by supplying another Policy.
@@ -124,8 +129,9 @@ class head_contribution {
   head_weights weights{};
   params_type policy_params{};
   /// Eye reach used when planning the head: the eyes are kept inside this box once the head
-  /// has arrived (a margin inside the ±45°/±35° motor range leaves room for vergence).
-  eye_limits eye_reach{deg2rad(40.0), deg2rad(30.0), deg2rad(30.0)};
+  /// has arrived: their comfortable range (see the file comment), well inside the ±45°/±35°
+  /// motor range.
+  eye_limits eye_reach{deg2rad(24.0), deg2rad(20.0), deg2rad(20.0)};
   head_limits limits{};
 
   static double dwell_weight(double dwell_s) noexcept {

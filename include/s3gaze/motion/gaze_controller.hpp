@@ -8,7 +8,11 @@
 //    toward a noisy target (σ = (1 − α)‖Δθ‖/3 per axis), main-sequence duration (≥ 100 ms);
 //    then every 200 ms a new one toward the remaining error, exact once the error is under
 //    `eye_exact_below`. Sub-movements superpose, so a new command during a shift never makes
-//    a velocity step.
+//    a velocity step. A shift larger than the eyes carry in one saccade is split (head-free
+//    gaze shifts, docs/calibration.md §3): the saccade goes only as far as keeps the eye within
+//    `eye_saccade_reach` of the head and its amplitude within `eye_saccade_max`; the rest of
+//    the gaze displacement is one sub-movement with the head's start and duration, so the
+//    head carries it and the eye-in-head angle moves between two values inside the reach.
 //  * Head: the settings' head solver (ik::head_contribution<> by default) gives the head target
 //    (closed form of the paper's objective, then refined with the real eye positions so the
 //    eyes end inside the eye reach, then the head range). One sub-movement (α = 0: no noise,
@@ -17,8 +21,7 @@
 //  * Eyes: each frame the look-at point is rebuilt from the gaze state and each eye's angles
 //    are computed from it in that eye's frame (ik::eye_angles), so the eyes hold a world point
 //    while the head moves (vestibulo-ocular reflex) and converge on near points. Eye angles
-//    are clamped to the motor range; while the head is still on its way to a far target the
-//    eyes may wait at their limit.
+//    are clamped to the motor range (reached only for targets past the head range).
 //  * Microsaccades (motion/microsaccade.hpp) in fixations, as conjugate eye rotations added to
 //    both eyes' angles (the look-at point does not include them), blinks (motion/blink.hpp), gestures
 //    (motion/gesture.hpp) and an optional per-frame head delta (the rhythmic head controller,
@@ -70,12 +73,21 @@ struct controller_params {
   ik::head_limits head_limits{};     ///< neck range
   /// Eye angles saturate smoothly (C¹) within this margin of the motor range, so an eye that
   /// reaches its limit before the head arrives has no velocity step (0 = hard clamp). The
-  /// head planner keeps settled eyes inside head_ik.eye_reach (40° / 30°), below the knee.
+  /// head planner keeps settled eyes inside head_ik.eye_reach (24° / 20°), far below the knee.
   double eye_soft_margin = deg2rad(5.0);
   double eye_gain = 0.9;             ///< α of the eye sub-movements, in [0.5, 1]
   double eye_min_duration_s = 0.1;   ///< paper: 100 ms (longer per the main sequence)
   double eye_correction_interval_s = 0.2;  ///< paper: a new eye sub-movement every 200 ms
   double eye_exact_below = deg2rad(2.5);   ///< remaining error under which a sub-movement is exact
+  /// Largest eye-in-head amplitude of one saccade (docs/calibration.md §3: eye amplitude in
+  /// head-free gaze shifts saturates near 35°); the head carries the rest of the shift.
+  double eye_saccade_max = deg2rad(30.0);
+  /// A saccade ends with the eye at most this far from the head's direction at its start
+  /// (pivot angles); the head carries the rest.
+  double eye_saccade_reach = deg2rad(20.0);
+  /// The head is planned so that each settled eye ends within this eccentricity of the head
+  /// (both axes together), besides the head solver's eye_reach box.
+  double eye_rest_max = deg2rad(20.0);
   double head_duration_s = 0.6;      ///< paper: 600 ms
   double head_peak_velocity = deg2rad(150.0);  ///< longer head movements for large shifts
   double head_latency_min_s = 0.1, head_latency_max_s = 0.2;  ///< head starts after the eyes
@@ -94,6 +106,8 @@ struct controller_params {
     if (!(eye_gain >= 0.5 && eye_gain <= 1.0)) return status::invalid_argument;
     if (!(eye_min_duration_s > 0.0) || !(eye_correction_interval_s > 0.0)) return status::invalid_argument;
     if (!(eye_exact_below >= 0.0) || !(head_duration_s > 0.0) || !(head_peak_velocity > 0.0))
+      return status::invalid_argument;
+    if (!(eye_saccade_max > 0.0) || !(eye_saccade_reach > 0.0) || !(eye_rest_max > 0.0))
       return status::invalid_argument;
     if (!(head_latency_min_s >= 0.0) || head_latency_max_s < head_latency_min_s) return status::invalid_argument;
     if (!(pursuit_max_velocity >= 0.0) || !(min_distance_m > 0.0) || !(head_replan > 0.0)) return status::invalid_argument;
@@ -189,6 +203,7 @@ class gaze_controller {
     m_kind = gaze_kind::focus;
     m_tick_t = k_never;
     m_head_t = k_never;
+    m_carry_start = -k_never;
     // the neutral start is a fixation too
     m_ms_t = params.microsaccades ? microsaccade_sampler::first_delay(m_rng_ms, params.microsaccade) : k_never;
     m_ms_count = 0;
@@ -210,6 +225,7 @@ class gaze_controller {
     m_ms.reset(zero2);
     m_tick_t = k_never;
     m_head_t = k_never;
+    m_carry_start = -k_never;
     m_ms_t = m_p.microsaccades ? m_t + microsaccade_sampler::first_delay(m_rng_ms, m_p.microsaccade) : k_never;
     m_have_target = true;
   }
@@ -402,7 +418,14 @@ class gaze_controller {
     m_eye.planned_end(cur);
     body_angles(c.point_world, cur[0], m_target);
     m_have_target = true;
-    // eyes: primary sub-movement now, corrections every 200 ms
+    // head: target now, movement after the latency (no eye random draws here)
+    double h_now[2];
+    m_head.position(te, h_now);
+    plan_head(te, c.dwell_s);
+    m_head_t = te + m_rng_head.uniform(m_p.head_latency_min_s, m_p.head_latency_max_s);
+    // eyes: the part of the shift the head carries (if any), then the saccade now, then
+    // corrections every 200 ms
+    carry_with_head(te, cur, h_now);
     eye_submovement(te);
     m_tick_t = te + m_p.eye_correction_interval_s;
     // fixational offset back to zero with the saccade
@@ -413,14 +436,60 @@ class gaze_controller {
       m_ms.add(te, m_p.eye_min_duration_s, back);
     }
     m_ms_t = k_never;
-    // head: target now, movement after the latency
-    plan_head(te, c.dwell_s);
-    m_head_t = te + m_rng_head.uniform(m_p.head_latency_min_s, m_p.head_latency_max_s);
     if (m_p.blinks) {
       double h[2];
       m_head.planned_end(h);
       m_blink.on_shift(te, norm2(m_head_target.yaw - h[0], m_head_target.pitch - h[1]));
     }
+  }
+
+  // Head movement duration for a displacement of a (rad).
+  double head_duration(double a) const noexcept {
+    const double dur = velocity_profile::k_peak_velocity * a / m_p.head_peak_velocity;
+    return dur < m_p.head_duration_s ? m_p.head_duration_s : dur;
+  }
+
+  // Largest s in [0, 1] such that a saccade over s·(dy, dp) from eye-in-head (ey, ep) keeps
+  // s·|d| <= eye_saccade_max and ends within eye_saccade_reach (or, starting outside it, does
+  // not end farther out than it started).
+  double saccade_fraction(double ey, double ep, double dy, double dp) const noexcept {
+    const double dd = dy * dy + dp * dp;
+    if (!(dd > 0.0)) return 1.0;
+    double s = 1.0;
+    const double amax = m_p.eye_saccade_max;
+    if (dd > amax * amax) s = amax / std::sqrt(dd);
+    const double r = m_p.eye_saccade_reach;
+    const double b = ey * dy + ep * dp, c = ey * ey + ep * ep - r * r;
+    // |e + s d|² = dd s² + 2 b s + (|e|² − r²)
+    if (dd * s * s + 2.0 * b * s + c <= 0.0) return s;
+    double sr;
+    if (c > 0.0) {
+      sr = -2.0 * b / dd;  // outside: not farther out than the start
+    } else {
+      sr = (-b + std::sqrt(b * b - dd * c)) / dd;
+    }
+    if (!(sr > 0.0)) sr = 0.0;
+    return sr < s ? sr : s;
+  }
+
+  // The part of the shift from the planned gaze `from` to m_target that the eyes do not carry
+  // in one saccade: one gaze sub-movement with the head's start (m_head_t) and duration, so the
+  // head carries it. A carried part of an earlier shift that has not started is dropped first
+  // (its head movement was replaced by this shift's; only carried parts start later than now).
+  void carry_with_head(double te, double from[3], const double h_now[2]) noexcept {
+    if (m_carry_start > te) {  // not started: it contributes nothing yet, so dropping it is smooth
+      m_eye.drop_unstarted(te);
+      m_eye.planned_end(from);
+    }
+    m_carry_start = -k_never;
+    const double dy = m_target[0] - from[0], dp = m_target[1] - from[1];
+    const double s = saccade_fraction(from[0] - h_now[0], from[1] - h_now[1], dy, dp);
+    if (s >= 1.0) return;
+    double hp[2];
+    m_head.planned_end(hp);
+    const double d[3] = {(1.0 - s) * dy, (1.0 - s) * dp, 0.0};
+    m_carry_start = m_head_t;
+    m_eye.add(m_carry_start, head_duration(norm2(m_head_target.yaw - hp[0], m_head_target.pitch - hp[1])), d);
   }
 
   void plan_head(double te, double dwell_s) noexcept {
@@ -447,8 +516,19 @@ class gaze_controller {
       const double ry = excess(r.yaw, -reach.yaw_max, reach.yaw_max);
       const double lp = excess(l.pitch, -reach.pitch_up, reach.pitch_down);
       const double rp = excess(r.pitch, -reach.pitch_up, reach.pitch_down);
-      const double ey = std::fabs(ly) > std::fabs(ry) ? ly : ry;
-      const double ep = std::fabs(lp) > std::fabs(rp) ? lp : rp;
+      double ey = std::fabs(ly) > std::fabs(ry) ? ly : ry;
+      double ep = std::fabs(lp) > std::fabs(rp) ? lp : rp;
+      // eccentricity of the farther eye beyond eye_rest_max: move the head along it
+      if (ey == 0.0 && ep == 0.0) {
+        const double nl = norm2(l.yaw, l.pitch), nr = norm2(r.yaw, r.pitch);
+        const ik::yaw_pitch& e = nl > nr ? l : r;
+        const double n = nl > nr ? nl : nr;
+        if (n > m_p.eye_rest_max + 1e-9) {
+          const double k = 1.0 - m_p.eye_rest_max / n;
+          ey = k * e.yaw;
+          ep = k * e.pitch;
+        }
+      }
       if (ey == 0.0 && ep == 0.0) break;
       // behind the head the eye yaw wraps: push toward the side the gaze state turns to
       head.yaw += (std::fabs(ey) > k_pi * 0.5) ? (m_target[0] >= head.yaw ? 1.0 : -1.0) * deg2rad(30.0) : ey;
@@ -465,9 +545,7 @@ class gaze_controller {
     const double d[2] = {m_head_target.yaw - h[0], m_head_target.pitch - h[1]};
     const double a = norm2(d[0], d[1]);
     if (a == 0.0) return;
-    double dur = velocity_profile::k_peak_velocity * a / m_p.head_peak_velocity;
-    if (dur < m_p.head_duration_s) dur = m_p.head_duration_s;
-    m_head.add(te, dur, d);
+    m_head.add(te, head_duration(a), d);
   }
 
   void correct(double te) noexcept {
@@ -597,6 +675,7 @@ class gaze_controller {
   vec3d m_target_point{0.0, 0.0, 1.0};
   double m_target[3] = {0.0, 0.0, 0.0};
   double m_drift[2] = {0.0, 0.0};  // pursuit since the last head plan
+  double m_carry_start = -k_never;  // start of the last part carried with the head (carry_with_head)
   double m_track_t = 0.0;           // time of the last pursuit check
   ik::yaw_pitch m_head_target{};
   gaze_kind m_kind = gaze_kind::focus;

@@ -140,6 +140,19 @@ class submovement_sum {
     }
   }
 
+  /// Removes the sub-movements that start after t: they contribute nothing up to t, so the
+  /// curve up to t is unchanged (a planned movement that is called off).
+  void drop_unstarted(double t) noexcept {
+    for (std::size_t j = 0; j < m_active.size();) {
+      if (m_active[j].t0 > t) {
+        for (std::size_t k = j + 1; k < m_active.size(); ++k) m_active[k - 1] = m_active[k];
+        m_active.pop_back();
+      } else {
+        ++j;
+      }
+    }
+  }
+
   /// Shifts the whole curve (base) by d: used for pursuit of a slowly moving target.
   void offset(const double* d) noexcept {
     for (int i = 0; i < Dim; ++i) m_base[i] += d[i];

@@ -2,6 +2,7 @@
 // gaze/detail/planner.impl.hpp: bodies of gaze::planner (included by gaze/planner.hpp).
 #pragma once
 
+#include <cmath>
 #include <cstring>
 
 namespace s3gaze::gaze {
@@ -14,7 +15,8 @@ status planner<Config>::init(const scene_type& sc, span<const tag_span> tags, st
   if (st != status::ok) return st;
   if (!(params.frame_rate_hz > 0.0) || !(params.capture_hold_s >= 0.0) ||
       !(params.mutual_reaction_s >= 0.0) || !(params.partner_min_speech_s >= 0.0) ||
-      !(params.turn_bridge_s >= 0.0) || !(params.cognitive_window_s >= 0.0))
+      !(params.turn_bridge_s >= 0.0) || !(params.cognitive_window_s >= 0.0) ||
+      !(params.capture_unreachable_hold_s >= 0.0) || !(params.reach_cos >= -1.0f && params.reach_cos <= 1.0f))
     return status::invalid_argument;
   m_scene = &sc;
   const status ts = set_tags(tags);
@@ -105,6 +107,17 @@ bool planner<Config>::opposite(std::size_t a, const active_tags& tags, const vec
 }
 
 template <class Config>
+bool planner<Config>::reachable(std::size_t a, const vec3& p) const noexcept {
+  const agent& me = m_posed[a];
+  const vec3 d = p - me.eye_midpoint();
+  const float x = d.x(), z = d.z();
+  const float n = std::sqrt(x * x + z * z);
+  if (!(n > 1e-6f)) return true;  // straight above or below: the head's pitch decides
+  const vec3 f = me.forward();
+  return f.x() * x + f.z() * z >= m_params.reach_cos * n;
+}
+
+template <class Config>
 void planner<Config>::begin_walk_step(std::size_t a, const active_tags& tags, double t) noexcept {
   agent_state& s = m_agents[a];
   const agent& me = m_posed[a];
@@ -116,7 +129,7 @@ void planner<Config>::begin_walk_step(std::size_t a, const active_tags& tags, do
   for (std::size_t h = 0; h < m_scene->hotspots.size(); ++h) {
     if (!(m_sal[h] > 0.0f)) continue;
     const vec3 p = m_scene->hotspots[h].position_at(t);
-    if (opposite(a, tags, p)) continue;
+    if (opposite(a, tags, p) || !reachable(a, p)) continue;
     walk_candidate c;
     c.point = p;
     c.salience = m_sal[h];
@@ -127,7 +140,7 @@ void planner<Config>::begin_walk_step(std::size_t a, const active_tags& tags, do
     for (std::size_t b = 0; b < m_scene->agents.size(); ++b) {
       if (b == a || static_cast<int>(b) == s.partner) continue;
       const vec3 p = m_posed[b].eye_midpoint();
-      if (opposite(a, tags, p)) continue;
+      if (opposite(a, tags, p) || !reachable(a, p)) continue;
       walk_candidate c;
       c.point = p;
       c.salience = m_params.other_agent_salience;
@@ -191,7 +204,9 @@ bool planner<Config>::override_rules(std::size_t a, const active_tags& tags, dou
   // rule 3: scene capture
   const float tau = m_params.capture_tau;
   if (s.capture_hotspot >= 0 &&
-      (t >= s.capture_until_s || !(m_sal[static_cast<std::size_t>(s.capture_hotspot)] > tau)))
+      (t >= s.capture_until_s || !(m_sal[static_cast<std::size_t>(s.capture_hotspot)] > tau) ||
+       (t >= s.capture_until_s - m_params.capture_hold_s + m_params.capture_unreachable_hold_s &&
+        !reachable(a, m_scene->hotspots[static_cast<std::size_t>(s.capture_hotspot)].position_at(t)))))
     s.capture_hotspot = -1;
   int best = -1;
   float best_s = -1.0f;
@@ -259,8 +274,9 @@ bool planner<Config>::choose_target(std::size_t a, const choice& c, target_kind 
     s.focus_partner_since = -1;
     if (c.mode == target_kind::avert) {
       if (prev_mode != target_kind::avert) s.aversion_start = n;
-      const bool leave = prev_mode != target_kind::avert || t >= s.fixation_end_s ||
-                         opposite(a, tags, current_point(a, t));
+      const vec3 cur = current_point(a, t);
+      const bool leave = prev_mode != target_kind::avert || t >= s.fixation_end_s || opposite(a, tags, cur) ||
+                         (s.tgt_hotspot >= 0 && !reachable(a, cur));
       if (leave) {
         begin_walk_step(a, tags, t);
         new_target = true;
