@@ -16,11 +16,14 @@
 // features, against docs/calibration.md §5, measured as §5 was: on talking clips (the agent's own
 // turns of at least 5 s, median over turns).
 //
+// Eyes: where they rest in the head and how fast they move (tests/support/eye_checks.hpp),
+// per eye of both agents, as on the demo (tests/models/test_eye_in_head.cpp).
+//
 // Listening heads: the full pipeline's head output, measured by the human-timing statistics
 // (training/s3gaze/training/human_timing.hpp): listeners' heads calmer than speakers', and
 // listener nods at the partner's long pauses (the pipeline's backchannel layer).
 //
-// Six test cases, all of which must pass: gaze vs §1; the slot on talking turns vs every §5
+// Seven test cases, all of which must pass: the eyes in the head; gaze vs §1; the slot on talking turns vs every §5
 // check; the slot and the network alone (its raw output) over the whole dialogue moving with the
 // speech on every axis; the network alone on the agents' talking turns vs every §5 check;
 // listening heads (docs/models.md has the measured figures).
@@ -49,6 +52,7 @@
 #include <s3gaze/training/human_timing.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
+#include "support/eye_checks.hpp"
 #include "support/head_checks.hpp"
 
 using namespace s3gaze;
@@ -276,6 +280,8 @@ training::timing_definitions timing_definitions() {
   d.nod_window_s[1] = j.at("nod_window_s").at(1);
   d.nod_return_share = j.at("nod_return_share");
   d.nod_max_s = j.at("nod_max_s");
+  d.lid_level_deg = j.at("lid_level_deg");
+  d.lid_down_deg = j.at("lid_down_deg");
   REQUIRE(d.valid());
   return d;
 }
@@ -295,6 +301,25 @@ training::timing_figures timing_of(const std::vector<pipeline::agent_frame>& fra
 }
 
 }  // namespace
+
+TEST_CASE("default models over a 10-minute unseen dialogue: eyes rest near the head's direction, no impossible eye movements",
+          "[models][realism]") {
+  const std::string dir = dialogue_dir();
+  const std::vector<pipeline::agent_frame> frames = run_pipeline(dir);
+  for (std::size_t a = 0; a < 2; ++a) {
+    for (bool right : {false, true}) {
+      const s3gaze_test::eye_stats s = s3gaze_test::eye_in_head_stats(frames, 2, a, right, 100.0);
+      INFO("agent " << a << (right ? " right eye: " : " left eye: ") << s.str());
+      REQUIRE(s.ok);
+      CHECK(s.share_over_30 <= 0.01);
+      CHECK(s.share_over_25 <= 0.03);
+      CHECK(s.longest_at_limit_s <= 0.2);
+      CHECK(s.max_saccade_deg <= 40.0);
+      CHECK(s.peak_speed_deg_s <= 700.0);
+      CHECK(s.saccades > 100);
+    }
+  }
+}
 
 TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
   const std::string dir = dialogue_dir();
