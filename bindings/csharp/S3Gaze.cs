@@ -115,6 +115,8 @@ internal static class Native {
   [DllImport(Lib)] public static extern int s3gaze_set_agent_pose(IntPtr s, UIntPtr agent, double t, float[] position, float[] facing);
   [DllImport(Lib)] public static extern int s3gaze_set_hotspot(IntPtr s, UIntPtr hotspot, double t, float[] position, float salience);
   [DllImport(Lib)] public static extern double s3gaze_next_scene_time(IntPtr s);
+  // minor ABI 2: eyelids that follow the eyes
+  [DllImport(Lib)] public static extern int s3gaze_frame_lids(ref Frame f, [Out] float[] lids);
 
   public static byte[] Utf8(string s) { return s == null ? null : Encoding.UTF8.GetBytes(s + "\0"); }
   public static string Str(IntPtr p) {
@@ -263,6 +265,14 @@ public sealed class Session : IDisposable {
     NeedMinor1("SetHotspot");
     if (position != null) Check3(position, "position");
     Native.Check(Native.s3gaze_set_hotspot(h, (UIntPtr)hotspot, t, position, salience));
+  }
+  /// Upper-lid closure of the frame's left and right eye (minor ABI 2): 0 the level-gaze lid,
+  /// 1 closed, negative raised; the lid follows the eye's pitch and includes the blink
+  /// (docs/output-formats.md, "Eyelids"). ARKit: eyeBlink = max(0, lid), eyeWide = max(0, -lid) / 0.56.
+  public static void FrameLids(Frame f, float[] lids) {
+    if (AbiMinor < 2) throw new S3GazeException(Status.State, "FrameLids: the loaded libs3gaze is older than minor ABI version 2");
+    if (lids == null || lids.Length < 2) throw new ArgumentException("lids must hold 2 floats (left, right)", "lids");
+    Native.Check(Native.s3gaze_frame_lids(ref f, lids));
   }
   /// Earliest time SetAgentPose / SetHotspot accept (the decided time; trails the audio by
   /// LatencySeconds).

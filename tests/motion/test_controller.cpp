@@ -64,10 +64,13 @@ vec3d point_at(const agent_rig& rig, double yaw_deg, double pitch_deg, double di
 }
 }  // namespace
 
-TEST_CASE("property: any reachable target, start pose and body transform settles within 0.5 deg",
+TEST_CASE("property: any reachable target, start pose and body transform settles within 0.35 deg",
           "[motion][controller]") {
   rng r(2024);
   controller_params p;
+  // settled, the gaze is off its target only by the fixational offset, which microsaccades keep
+  // within their radius (0.35 deg); 1e-4 deg of slack for float rounding
+  const double tol = deg(p.microsaccade.radius) + 1e-4;
   double worst = 0.0, worst_exact = 0.0;
   for (int trial = 0; trial < 400; ++trial) {
     // odd trials without microsaccades: then the eyes land exactly (the last eye sub-movement
@@ -109,12 +112,12 @@ TEST_CASE("property: any reachable target, start pose and body transform settles
           REQUIRE(deg(e) < 1e-3);
         }
         INFO("trial " << trial << " t " << f.t_s << " error " << deg(e) << " deg; head " << deg(f.head.yaw) << " " << deg(f.head.pitch) << " eyes " << deg(f.eye_left.yaw) << " " << deg(f.eye_left.pitch) << " " << deg(f.eye_right.yaw) << " " << deg(f.eye_right.pitch) << " want head " << deg(ht.yaw) << " " << deg(ht.pitch) << " eye " << deg(et.yaw) << " " << deg(et.pitch) << " dist " << dist);
-        REQUIRE(deg(e) < 0.5);
+        REQUIRE(deg(e) < tol);
       }
     }
   }
   INFO("worst settled error " << deg(worst) << " deg; without microsaccades " << deg(worst_exact) << " deg");
-  CHECK(deg(worst) < 0.5);
+  CHECK(deg(worst) < tol);
 }
 
 TEST_CASE("targets behind the character: no NaN, no flip, limits held", "[motion][controller]") {

@@ -77,6 +77,24 @@ static class S3GazeTest {
       int averted = 0;
       foreach (var f in off) averted += f.State;
       Check(averted > 0 && averted < off.Length, "both gaze states occur");
+      // Lids (minor ABI 2): the law of each eye's pitch and the blink, c = g + (1 - g) blink
+      // with g = pitch / 50 deg down (1:1), 0.8 pitch / 50 deg up, within [-0.56, 1].
+      var lids = new float[2];
+      int lowered = 0, raised = 0;
+      double worstLid = 0;
+      foreach (var f in off) {
+        Session.FrameLids(f, lids);
+        for (int e = 0; e < 2; ++e) {
+          double p = (e == 0 ? f.EyeLeftPitch : f.EyeRightPitch) * 180.0 / Math.PI;
+          double g = p >= 0 ? Math.Min(1.0, p / 50.0) : Math.Max(-0.56, 0.8 * p / 50.0);
+          double want = g + (1 - g) * f.Blink;
+          worstLid = Math.Max(worstLid, Math.Abs(lids[e] - want));
+          if (f.Blink == 0 && lids[e] > 0.1) ++lowered;
+          if (f.Blink == 0 && lids[e] < -0.1) ++raised;
+        }
+      }
+      Console.WriteLine("lids: worst |lid - law| " + worstLid.ToString("E2") + ", lowered " + lowered + ", raised " + raised);
+      Check(worstLid < 1e-4 && lowered > 0 && raised > 0, "FrameLids follows the eyes' pitch and the blink");
     }
   }
 

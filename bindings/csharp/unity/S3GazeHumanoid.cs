@@ -24,6 +24,7 @@ public class S3GazeHumanoid : MonoBehaviour {
   Transform head, eyeL, eyeR;
   Quaternion headRest, eyeLRest, eyeRRest;
   int blinkL = -1, blinkR = -1;
+  float[] lids = new float[2];
   int rate;
   // audio thread -> main thread ring (single producer, single consumer)
   float[] ring = new float[1 << 16];
@@ -84,8 +85,11 @@ public class S3GazeHumanoid : MonoBehaviour {
     if (eyeL) eyeL.rotation = qh * (root * Quaternion.Euler(x, y, 0) * inv) * headRestWorld * eyeLRest;
     S3Gaze.UnityFrame.EyeRightEuler(last, out x, out y);
     if (eyeR) eyeR.rotation = qh * (root * Quaternion.Euler(x, y, 0) * inv) * headRestWorld * eyeRRest;
-    if (blinkL >= 0) face.SetBlendShapeWeight(blinkL, 100f * last.Blink);
-    if (blinkR >= 0) face.SetBlendShapeWeight(blinkR, 100f * last.Blink);
+    // The lids follow the eyes' pitch and include the blink (S3Gaze.Session.FrameLids; ARKit:
+    // eyeBlink = max(0, lid)); a library older than minor ABI 2 gives the blink alone.
+    if (S3Gaze.Session.AbiMinor >= 2) S3Gaze.Session.FrameLids(last, lids); else lids[0] = lids[1] = last.Blink;
+    if (blinkL >= 0) face.SetBlendShapeWeight(blinkL, 100f * Mathf.Max(0f, lids[0]));
+    if (blinkR >= 0) face.SetBlendShapeWeight(blinkR, 100f * Mathf.Max(0f, lids[1]));
   }
 
   void OnDestroy() { if (session != null) session.Dispose(); }
