@@ -89,7 +89,7 @@ struct summary {
   std::size_t frames = 0, averted = 0, follows_p = 0, changes = 0;
 };
 
-// The first agent once its head has arrived: frames whose look-at point has not changed for
+// The first agent once its head has arrived: frames whose gaze target has not changed for
 // the last second. Means in degrees of |conjugate eye yaw| (both eyes' yaw in the head,
 // averaged, so vergence cancels) and |head yaw|.
 struct settled {
@@ -102,8 +102,12 @@ settled settle(const s3gaze::io::animation& a) {
   const auto& fr = a.agents[0].frames;
   std::size_t still = 0;
   for (std::size_t k = 1; k < fr.size(); ++k) {
-    const bool same = fr[k].look_at[0] == fr[k - 1].look_at[0] && fr[k].look_at[1] == fr[k - 1].look_at[1] &&
-                      fr[k].look_at[2] == fr[k - 1].look_at[2];
+    // the same target: the same agent or hotspot (whose look-at point moves about a face with
+    // face scanning), or the same ambient point
+    const bool same = fr[k].state == fr[k - 1].state && fr[k].target == fr[k - 1].target &&
+                      (fr[k].target >= 0 || (fr[k].look_at[0] == fr[k - 1].look_at[0] &&
+                                             fr[k].look_at[1] == fr[k - 1].look_at[1] &&
+                                             fr[k].look_at[2] == fr[k - 1].look_at[2]));
     still = same ? still + 1 : 0;
     if (still < 100) continue;
     ++s.frames;

@@ -268,21 +268,9 @@ std::vector<pipeline::agent_frame> run_pipeline(const std::string& dir, bool bac
 training::timing_definitions timing_definitions() {
   const auto j = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json").at("definitions");
   training::timing_definitions d;
-  d.saccade_speed_deg_s = j.at("saccade_speed_deg_s");
-  d.eccentricity_deg[0] = j.at("eccentricity_deg").at(0);
-  d.eccentricity_deg[1] = j.at("eccentricity_deg").at(1);
-  d.at_limit_within_deg = j.at("at_limit_within_deg");
-  d.talking_turn_min_s = j.at("talking_turn_min_s");
-  d.long_pause_min_s = j.at("long_pause_min_s");
-  d.long_pause_after_speech_s = j.at("long_pause_after_speech_s");
-  d.nod_min_deg = j.at("nod_min_deg");
-  d.nod_window_s[0] = j.at("nod_window_s").at(0);
-  d.nod_window_s[1] = j.at("nod_window_s").at(1);
-  d.nod_return_share = j.at("nod_return_share");
-  d.nod_max_s = j.at("nod_max_s");
-  d.lid_level_deg = j.at("lid_level_deg");
-  d.lid_down_deg = j.at("lid_down_deg");
-  REQUIRE(d.valid());
+  const char* bad = training::timing_definitions_from_json(j, d);
+  INFO("definitions: " << (bad ? bad : "ok"));
+  REQUIRE(bad == nullptr);
   return d;
 }
 

@@ -130,8 +130,14 @@ struct constant_velocity {
 }  // namespace
 
 TEST_CASE("animator parameters set through animator_slot() before init() reach the controller", "[pipeline][slots]") {
-  const auto base = run<quiet>();
-  const auto slow = run<quiet>([](auto& p) {
+  // The listener nods are added to the head outside the animator: off, so the head's fastest
+  // step is the controller's.
+  const auto nods_off = [](auto& p) {
+    for (std::size_t a = 0; a < 2; ++a) p.backchannel(a).enabled = false;
+  };
+  const auto base = run<quiet>(nods_off);
+  const auto slow = run<quiet>([&](auto& p) {
+    nods_off(p);
     for (std::size_t a = 0; a < 2; ++a) {
       p.animator_slot(a).params.head_duration_s = 1.5;
       p.animator_slot(a).params.head_peak_velocity = s3gaze::deg2rad(40.0);
@@ -141,10 +147,11 @@ TEST_CASE("animator parameters set through animator_slot() before init() reach t
   CHECK(max_head_step(slow) < max_head_step(base));  // a slower head
   // the same parameters from the configuration (the animator's settings) give the same bits
   using cfg = quiet::with<sp::slot::animator<sp::s3_animator<slow_head_settings>>>;
-  CHECK(same_bits(run<cfg>(), slow));
+  CHECK(same_bits(run<cfg>(nods_off), slow));
   // head-contribution weights through the slot: a head that holds still (all weight on the
   // current head) moves less than the default
-  const auto still = run<quiet>([](auto& p) {
+  const auto still = run<quiet>([&](auto& p) {
+    nods_off(p);
     for (std::size_t a = 0; a < 2; ++a) p.animator_slot(a).head_ik().weights = ik::head_weights{0.0, 1.0, 0.0};
   });
   CHECK_FALSE(same_bits(base, still));

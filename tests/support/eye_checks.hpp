@@ -49,21 +49,8 @@ inline s3gaze::training::timing_definitions timing_definitions_from_repo() {
   if (!f) return d;  // invalid (all zero): measure_agent refuses it
   const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
   if (j.is_discarded() || !j.contains("definitions")) return d;
-  const nlohmann::json& x = j["definitions"];
-  d.saccade_speed_deg_s = x.value("saccade_speed_deg_s", 0.0);
-  if (x.contains("eccentricity_deg") && x["eccentricity_deg"].size() == 2) {
-    d.eccentricity_deg[0] = x["eccentricity_deg"][0].get<double>();
-    d.eccentricity_deg[1] = x["eccentricity_deg"][1].get<double>();
-  }
-  d.at_limit_within_deg = x.value("at_limit_within_deg", -1.0);
-  d.talking_turn_min_s = x.value("talking_turn_min_s", 0.0);
-  d.long_pause_min_s = x.value("long_pause_min_s", 0.0);
-  d.long_pause_after_speech_s = x.value("long_pause_after_speech_s", -1.0);
-  d.nod_min_deg = x.value("nod_min_deg", 0.0);
-  if (x.contains("nod_window_s") && x["nod_window_s"].size() == 2) {
-    d.nod_window_s[0] = x["nod_window_s"][0].get<double>();
-    d.nod_window_s[1] = x["nod_window_s"][1].get<double>();
-  }
+  if (s3gaze::training::timing_definitions_from_json(j["definitions"], d) != nullptr)
+    return s3gaze::training::timing_definitions{};  // invalid (all zero): measure_agent refuses it
   return d;
 }
 

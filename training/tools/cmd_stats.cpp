@@ -45,28 +45,14 @@ const char* k_stats_usage =
     "exit codes: 0 ok, 1 internal failure, 2 bad input (the message names the file and the problem)";
 
 bool load_definitions(const json& j, training::timing_definitions& d, std::string& err) {
-  try {
-    const json& x = j.at("definitions");
-    d.saccade_speed_deg_s = x.at("saccade_speed_deg_s").get<double>();
-    d.eccentricity_deg[0] = x.at("eccentricity_deg").at(0).get<double>();
-    d.eccentricity_deg[1] = x.at("eccentricity_deg").at(1).get<double>();
-    d.at_limit_within_deg = x.at("at_limit_within_deg").get<double>();
-    d.talking_turn_min_s = x.at("talking_turn_min_s").get<double>();
-    d.long_pause_min_s = x.at("long_pause_min_s").get<double>();
-    d.long_pause_after_speech_s = x.at("long_pause_after_speech_s").get<double>();
-    d.nod_min_deg = x.at("nod_min_deg").get<double>();
-    d.nod_window_s[0] = x.at("nod_window_s").at(0).get<double>();
-    d.lid_level_deg = x.at("lid_level_deg").get<double>();
-    d.lid_down_deg = x.at("lid_down_deg").get<double>();
-    d.nod_window_s[1] = x.at("nod_window_s").at(1).get<double>();
-    d.nod_return_share = x.at("nod_return_share").get<double>();
-    d.nod_max_s = x.at("nod_max_s").get<double>();
-  } catch (const std::exception& e) {
-    err = std::string("definitions: ") + e.what();
+  const auto x = j.find("definitions");
+  if (x == j.end() || !x->is_object()) {
+    err = "definitions: no \"definitions\" object";
     return false;
   }
-  if (!d.valid()) {
-    err = "definitions: a threshold is out of range";
+  if (const char* bad = training::timing_definitions_from_json(*x, d)) {
+    err = std::string("definitions: ") + bad +
+          (bad == training::k_definitions_out_of_range ? "" : ": missing or not a number (or a pair of numbers)");
     return false;
   }
   return true;

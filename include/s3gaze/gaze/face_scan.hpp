@@ -36,7 +36,9 @@
 namespace s3gaze::gaze {
 
 struct face_scan_params {
-  bool enabled = true;
+  /// Off by default: with the eye-range planning of the gaze controller, a fixation change
+  /// during a large head-and-eye shift can still give an eye saccade above 40 deg (docs/models.md).
+  bool enabled = false;
   // fixation durations: gamma(shape) scaled to the median (seconds)
   double speaking_shape = 2.96, speaking_median_s = 0.178;
   double listening_shape = 2.10, listening_median_s = 0.211;

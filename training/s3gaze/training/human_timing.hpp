@@ -76,6 +76,52 @@ struct timing_definitions {
   }
 };
 
+/// timing_definitions_from_json's answer when every key is there but valid() fails.
+inline constexpr const char* k_definitions_out_of_range = "a threshold out of range";
+
+/// Reads the definitions from the "definitions" object of models/data/human_timing_targets.json
+/// (any nlohmann::json-like type: find, end, is_number, is_array, size, get<double>). Returns
+/// nullptr and fills `d` when every key is there and valid() holds; else the name of the first
+/// missing or non-numeric key, or k_definitions_out_of_range. Throws nothing.
+template <class Json>
+const char* timing_definitions_from_json(const Json& x, timing_definitions& d) {
+  const auto num = [&x](const char* key, double* v, std::size_t n) {
+    const auto it = x.find(key);
+    if (it == x.end()) return false;
+    if (n == 1) {
+      if (!it->is_number()) return false;
+      v[0] = it->template get<double>();
+      return true;
+    }
+    if (!it->is_array() || it->size() != n) return false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(*it)[i].is_number()) return false;
+      v[i] = (*it)[i].template get<double>();
+    }
+    return true;
+  };
+  struct field {
+    const char* key;
+    double* v;
+    std::size_t n;
+  };
+  const field fields[] = {{"saccade_speed_deg_s", &d.saccade_speed_deg_s, 1},
+                          {"eccentricity_deg", d.eccentricity_deg, 2},
+                          {"at_limit_within_deg", &d.at_limit_within_deg, 1},
+                          {"talking_turn_min_s", &d.talking_turn_min_s, 1},
+                          {"long_pause_min_s", &d.long_pause_min_s, 1},
+                          {"long_pause_after_speech_s", &d.long_pause_after_speech_s, 1},
+                          {"nod_min_deg", &d.nod_min_deg, 1},
+                          {"nod_window_s", d.nod_window_s, 2},
+                          {"nod_return_share", &d.nod_return_share, 1},
+                          {"nod_max_s", &d.nod_max_s, 1},
+                          {"lid_level_deg", &d.lid_level_deg, 1},
+                          {"lid_down_deg", &d.lid_down_deg, 1}};
+  for (const field& f : fields)
+    if (!num(f.key, f.v, f.n)) return f.key;
+  return d.valid() ? nullptr : k_definitions_out_of_range;
+}
+
 /// The raw material of one agent (or of several, pooled by append()).
 struct timing_raw {
   double seconds = 0;
