@@ -56,19 +56,7 @@ void check_eyes(const std::string& scene_path, const std::string& label) {
     const auto frames = run_scene(scene_path, seed, agents);
     REQUIRE(agents >= 1);
     REQUIRE(frames.size() >= agents * 2000);
-    for (std::size_t a = 0; a < agents; ++a) {
-      for (bool right : {false, true}) {
-        const s3gaze_test::eye_stats s = s3gaze_test::eye_in_head_stats(frames, agents, a, right, 100.0);
-        INFO(label << ", seed " << seed << ", agent " << a << (right ? " right eye: " : " left eye: ") << s.str());
-        REQUIRE(s.ok);
-        CHECK(s.share_over_30 <= 0.01);
-        CHECK(s.share_over_25 <= 0.03);
-        CHECK(s.longest_at_limit_s <= 0.2);
-        CHECK(s.max_saccade_deg <= 40.0);
-        CHECK(s.peak_speed_deg_s <= 700.0);
-        CHECK(s.saccades > 10);  // the eyes do move
-      }
-    }
+    s3gaze_test::check_eye_targets(frames, agents, label + ", seed " + std::to_string(seed), 10);
   }
 }
 

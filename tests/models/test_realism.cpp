@@ -294,19 +294,7 @@ TEST_CASE("default models over a 10-minute unseen dialogue: eyes rest near the h
           "[models][realism]") {
   const std::string dir = dialogue_dir();
   const std::vector<pipeline::agent_frame> frames = run_pipeline(dir);
-  for (std::size_t a = 0; a < 2; ++a) {
-    for (bool right : {false, true}) {
-      const s3gaze_test::eye_stats s = s3gaze_test::eye_in_head_stats(frames, 2, a, right, 100.0);
-      INFO("agent " << a << (right ? " right eye: " : " left eye: ") << s.str());
-      REQUIRE(s.ok);
-      CHECK(s.share_over_30 <= 0.01);
-      CHECK(s.share_over_25 <= 0.03);
-      CHECK(s.longest_at_limit_s <= 0.2);
-      CHECK(s.max_saccade_deg <= 40.0);
-      CHECK(s.peak_speed_deg_s <= 700.0);
-      CHECK(s.saccades > 100);
-    }
-  }
+  s3gaze_test::check_eye_targets(frames, 2, "unseen dialogue, seed 5", 100);
 }
 
 TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include <s3gaze/pipeline/animation.hpp>
@@ -81,6 +82,27 @@ inline eye_stats eye_in_head_stats(const std::vector<s3gaze::pipeline::agent_fra
   s.max_saccade_deg = f.saccade_amp.max;
   s.peak_speed_deg_s = f.saccade_peak.max;
   return s;
+}
+
+/// Issue 27's eye targets, checked on each eye of each agent of frames[k * agents + a] (100 fps):
+/// beyond 30 deg in <= 1 % of frames, beyond 25 deg in <= 3 %, at the motor limit <= 0.2 s at a
+/// time, no saccade above 40 deg, peak speed <= 700 deg/s, and more than `min_saccades` saccades
+/// (the eyes do move). `label` names the run in the messages.
+inline void check_eye_targets(const std::vector<s3gaze::pipeline::agent_frame>& frames, std::size_t agents,
+                              const std::string& label, std::size_t min_saccades) {
+  for (std::size_t a = 0; a < agents; ++a) {
+    for (bool right : {false, true}) {
+      const eye_stats s = eye_in_head_stats(frames, agents, a, right, 100.0);
+      INFO(label << ", agent " << a << (right ? " right eye: " : " left eye: ") << s.str());
+      REQUIRE(s.ok);
+      CHECK(s.share_over_30 <= 0.01);
+      CHECK(s.share_over_25 <= 0.03);
+      CHECK(s.longest_at_limit_s <= 0.2);
+      CHECK(s.max_saccade_deg <= 40.0);
+      CHECK(s.peak_speed_deg_s <= 700.0);
+      CHECK(s.saccades > min_saccades);
+    }
+  }
 }
 
 }  // namespace s3gaze_test
