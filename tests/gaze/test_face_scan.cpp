@@ -56,7 +56,7 @@ scan_stats run(bool speaking, double seconds, std::uint64_t seed, const agent& m
   for (long k = 0; k * 0.01 < seconds; ++k) {
     const double t = k * 0.01;
     bool fresh = false;
-    const vec3 p = s.step(t, me, face, 1, speaking, fresh);
+    const vec3 p = s.step(t, me, face, 1, speaking, false, fresh);
     const vec3 local = p - face.position;
     const float u = local.dot(face.left()), v = local.y();
     r.max_u = std::max(r.max_u, std::abs(u));
@@ -109,22 +109,22 @@ TEST_CASE("face scan: the fixation point follows a moving partner; deterministic
   a.reset(face_scan_params{}, 5);
   b.reset(face_scan_params{}, 5);
   bool fa = false, fb = false;
-  const vec3 p0 = a.step(0.0, me, face, 1, false, fa);
+  const vec3 p0 = a.step(0.0, me, face, 1, false, false, fa);
   CHECK(fa);
-  const vec3 q0 = b.step(0.0, me, face, 1, false, fb);
+  const vec3 q0 = b.step(0.0, me, face, 1, false, false, fb);
   CHECK((p0 - q0).norm() == 0.f);
   // The partner steps 10 cm forward within the fixation: the point moves with it.
   agent moved = face;
   moved.position = face.position + vec3(0.f, 0.f, 0.1f);
-  const vec3 p1 = a.step(0.01, me, moved, 1, false, fa);
+  const vec3 p1 = a.step(0.01, me, moved, 1, false, false, fa);
   CHECK_FALSE(fa);  // the shortest draw is well above 10 ms for these parameters (p < 1e-3)
   CHECK((p1 - p0 - vec3(0.f, 0.f, 0.1f)).norm() < 1e-5f);
   // After idle (an aversion), the next focus is a new fixation.
   a.idle();
-  (void)a.step(0.02, me, moved, 1, false, fa);
+  (void)a.step(0.02, me, moved, 1, false, false, fa);
   CHECK(fa);
   // A new target is a new fixation too.
-  (void)a.step(0.03, me, moved, 2, false, fa);
+  (void)a.step(0.03, me, moved, 2, false, false, fa);
   CHECK(fa);
 }
 

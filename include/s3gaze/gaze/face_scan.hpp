@@ -50,12 +50,17 @@ struct face_scan_params {
   float side_margin_m = 0.01f, above_eyes_m = 0.015f, below_mouth_m = 0.01f;
   // the shortest fixation (seconds): a gamma draw below it is raised to it (one 10 ms tick)
   double min_fixation_s = 0.01;
+  // after a gaze shift of the planner's (a turn to the partner), the first fixation lasts at
+  // least this long, so that the head-and-eye shift ends before the fixations move (seconds;
+  // the head's sub-movement takes about 0.6 s)
+  double settle_s = 0.6;
 
   bool valid() const noexcept {
     return speaking_shape >= 1 && speaking_median_s > 0 && listening_shape >= 1 && listening_median_s > 0 &&
            speaking_amplitude_deg >= 0 && listening_amplitude_deg >= 0 && speaking_amplitude_deg < 20 &&
            listening_amplitude_deg < 20 && centre_toward_mouth >= 0 && centre_toward_mouth <= 1 &&
-           side_margin_m >= 0 && above_eyes_m >= 0 && below_mouth_m >= 0 && min_fixation_s > 0;
+           side_margin_m >= 0 && above_eyes_m >= 0 && below_mouth_m >= 0 && min_fixation_s > 0 &&
+           settle_s >= 0 && settle_s < 10;
   }
 };
 
@@ -82,16 +87,20 @@ class face_scanner {
   }
 
   /// One decision tick at time t_s: `me` looks at `face` (the agent `target`, posed at t_s)
-  /// in the focus state; `speaking` = this agent speaks now. Returns the fixation point
-  /// (world) and sets `new_fixation` when a fixation starts at this tick.
-  vec3 step(double t_s, const agent& me, const agent& face, int target, bool speaking, bool& new_fixation) noexcept {
+  /// in the focus state; `speaking` = this agent speaks now; `shift` = the planner chose this
+  /// gaze target at this tick. Returns the fixation point (world) and sets `new_fixation` when
+  /// a fixation starts at this tick.
+  vec3 step(double t_s, const agent& me, const agent& face, int target, bool speaking, bool shift,
+            bool& new_fixation) noexcept {
     new_fixation = false;
-    if (!m_active || target != m_target || t_s >= m_next_t) {
+    const bool settle = shift || !m_active || target != m_target;
+    if (settle || t_s >= m_next_t) {
       draw(me, face, speaking);
       m_active = true;
       m_target = target;
       double d = speaking ? m_rng.gamma(m_p.speaking_shape, m_scale[1]) : m_rng.gamma(m_p.listening_shape, m_scale[0]);
       if (!(d >= m_p.min_fixation_s)) d = m_p.min_fixation_s;
+      if (settle && d < m_p.settle_s) d = m_p.settle_s;
       m_next_t = t_s + d;
       new_fixation = true;
       ++m_fixations;

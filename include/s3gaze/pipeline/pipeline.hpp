@@ -757,7 +757,7 @@ class pipeline : private checked_config<Config> {
           static_cast<std::size_t>(tg) != a) {
         bool fresh = false;
         dec[a].look_at = m_scan[a].step(t, m_scene.agent_at(a, t), m_scene.agent_at(static_cast<std::size_t>(tg), t), tg,
-                                        pin.speaking[a], fresh);
+                                        pin.speaking[a], dec[a].shift, fresh);
         dec[a].shift = dec[a].shift || fresh;
       } else {
         m_scan[a].idle();
