@@ -55,7 +55,7 @@ inline bool parse_u64(const std::string& s, std::uint64_t& v) {
   return true;
 }
 
-/// --format/--fps/--seed/--stream/--pad/--face-scan into `req`; false + err on a bad value.
+/// --format/--fps/--seed/--stream/--pad/--no-face-scan into `req`; false + err on a bad value.
 inline bool parse_animate_options(const args& a, animate_request& req, std::string& err) {
   if (a.has("--format") && a.get("--format") == "viewer") {
     req.viewer = true;
@@ -89,7 +89,11 @@ inline bool parse_animate_options(const args& a, animate_request& req, std::stri
     }
     req.run.stream_block = static_cast<std::size_t>(b);
   }
-  req.run.face_scan = a.has("--face-scan");
+  if (a.has("--face-scan") && a.has("--no-face-scan")) {
+    err = "--face-scan and --no-face-scan contradict each other (face scanning is on by default)";
+    return false;
+  }
+  req.run.face_scan = !a.has("--no-face-scan");
   req.load.pad_tracks = a.has("--pad");
   req.load.strict = a.has("--strict");
   return true;

@@ -11,7 +11,7 @@
 
 static const char* k_usage =
     "usage: s3gaze animate SCENE.json -o OUT [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [--strict]\n"
-    "                      [--face-scan]\n"
+    "                      [--no-face-scan]\n"
     "\n"
     "Animates the heads and eyes of the agents of SCENE.json (schema: docs/scene-schema.md):\n"
     "one WAV per agent (agent 'audio', or one 'channel' of a shared file) or one mixed WAV plus\n"
@@ -37,8 +37,9 @@ static const char* k_usage =
     "  --pad              pad shorter agent tracks with silence (default: tracks of different\n"
     "                     lengths are an error)\n"
     "  --strict           warnings are errors (exit 2)\n"
-    "  --face-scan        in eye contact the fixations move about the partner's face (default:\n"
-    "                     the eyes hold its eye midpoint; docs/models.md)\n"
+    "  --no-face-scan     in eye contact the eyes hold the partner's eye midpoint (default: the\n"
+    "                     fixations move about the partner's face; docs/models.md); --face-scan,\n"
+    "                     the default, is accepted too\n"
     "  -q, --quiet        print nothing on success (warnings still go to stderr)\n"
     "\n"
     "warnings (stderr, exit 0) for valid but probably wrong input: fewer than half of an\n"
@@ -51,7 +52,7 @@ static const char* k_usage =
 static int run_animate(s3gaze::cli::args& a) {
   using namespace s3gaze;
   std::string err;
-  if (!a.parse({"-o", "--output", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--face-scan", "-q", "--quiet"}, err))
+  if (!a.parse({"-o", "--output", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--face-scan", "--no-face-scan", "-q", "--quiet"}, err))
     return cli::bad_input(err + " (see s3gaze help animate)");
   if (a.positional().size() != 1) return cli::bad_input("animate needs exactly one SCENE.json (see s3gaze help animate)");
   cli::animate_request req;

@@ -18,7 +18,7 @@
 
 static const char* k_batch_usage =
     "usage: s3gaze batch MANIFEST [-j N] [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [--strict]\n"
-    "                    [--face-scan] [-q]\n"
+    "                    [--no-face-scan] [-q]\n"
     "\n"
     "Animates every scene listed in MANIFEST: one job per line, 'SCENE.json OUTPUT' separated\n"
     "by whitespace (paths relative to the manifest's directory; wrap a path containing spaces\n"
@@ -28,7 +28,7 @@ static const char* k_batch_usage =
     "\n"
     "options:\n"
     "  -j, --jobs N       worker threads (default: the number of cores)\n"
-    "  --format, --fps, --seed, --stream, --pad, --strict, --face-scan\n"
+    "  --format, --fps, --seed, --stream, --pad, --strict, --no-face-scan (--face-scan)\n"
     "                     as for s3gaze animate, for every job\n"
     "  -q, --quiet        no progress bar and no per-job lines\n"
     "\n"
@@ -81,7 +81,7 @@ bool split_line(const std::string& line, std::vector<std::string>& f, std::strin
 static int run_batch(s3gaze::cli::args& a) {
   using namespace s3gaze;
   std::string err;
-  if (!a.parse({"-j", "--jobs", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--face-scan", "-q", "--quiet"}, err))
+  if (!a.parse({"-j", "--jobs", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--face-scan", "--no-face-scan", "-q", "--quiet"}, err))
     return cli::bad_input(err + " (see s3gaze help batch)");
   if (a.positional().size() != 1) return cli::bad_input("batch needs exactly one MANIFEST (see s3gaze help batch)");
   const std::string manifest = a.positional()[0];

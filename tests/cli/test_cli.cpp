@@ -130,6 +130,53 @@ TEST_CASE("animate --stream BLOCK gives byte-identical output to the offline run
   CHECK(slurp(f.dir / "mix.json") == slurp(f.dir / "mix160.json"));
 }
 
+TEST_CASE("face scanning is the default; --no-face-scan holds the partner's eye midpoint", "[cli][face_scan]") {
+  const std::string scene = "'" + demo_dir() + "/scene.json'";
+  const float eyes[2][3] = {{-0.6f, 1.6f, 0.0f}, {0.6f, 1.7f, 0.0f}};  // the demo scene's agents (static)
+  fixture f;
+  // 100 fps: one frame per decision tick (at other rates a frame can blend two ticks' points)
+  REQUIRE(run("animate " + scene + " -o " + f.p("on.json") + " -q --fps 100").code == 0);
+  REQUIRE(run("animate " + scene + " -o " + f.p("off.json") + " -q --fps 100 --no-face-scan").code == 0);
+  REQUIRE(run("animate " + scene + " -o " + f.p("alias.json") + " -q --fps 100 --face-scan").code == 0);
+  CHECK(slurp(f.dir / "alias.json") == slurp(f.dir / "on.json"));  // --face-scan: the default
+  const auto on = nlohmann::json::parse(slurp(f.dir / "on.json"));
+  const auto off = nlohmann::json::parse(slurp(f.dir / "off.json"));
+  REQUIRE(on["agents"].size() == 2);
+  REQUIRE(off["agents"].size() == 2);
+  for (int a = 0; a < 2; ++a) {
+    CAPTURE(a);
+    const int partner = 1 - a;
+    // distance of each focus frame's look-at point from the partner's eye midpoint
+    auto distances = [&](const nlohmann::json& j) {
+      std::vector<double> d;
+      const auto& ag = j["agents"][a];
+      for (std::size_t k = 0; k < ag["state"].size(); ++k) {
+        if (ag["state"][k].get<int>() != 0 || ag["target"][k].get<int>() != partner) continue;
+        double s = 0;
+        for (int c = 0; c < 3; ++c) {
+          const double e = ag["look_at"][k][c].get<double>() - eyes[partner][c];
+          s += e * e;
+        }
+        d.push_back(std::sqrt(s));
+      }
+      return d;
+    };
+    const auto d_off = distances(off), d_on = distances(on);
+    REQUIRE(d_off.size() > 100);
+    REQUIRE(d_on.size() > 100);
+    CHECK(*std::max_element(d_off.begin(), d_off.end()) < 1e-4);  // a stare at the eye midpoint
+    std::size_t away = 0;
+    for (double d : d_on) away += d > 2e-3 ? 1 : 0;
+    CHECK(away > d_on.size() / 2);                                 // the fixations move about the face
+    CHECK(*std::max_element(d_on.begin(), d_on.end()) < 0.12);    // and stay on it
+  }
+  const auto both = run("animate " + scene + " -o " + f.p("both.json") + " --face-scan --no-face-scan");
+  CHECK(both.code == 2);
+  CHECK(contains(both.out, "--no-face-scan"));
+  CHECK_FALSE(fs::exists(f.dir / "both.json"));
+  CHECK(contains(run("help animate").out, "--no-face-scan"));
+}
+
 TEST_CASE("bad input: exit code 2 and file, place and problem", "[cli][errors]") {
   fixture f;
   const std::string anim = "animate ";

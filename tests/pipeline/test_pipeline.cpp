@@ -799,10 +799,10 @@ TEST_CASE("face scanning: in eye contact the fixations move about the partner's 
   sp::run_inputs in;
   in.fps = 100;  // one frame per decision tick
   in.seed = 3;
-  CHECK_FALSE(in.face_scan.enabled);  // off by default
-  const auto off = offline(sc, in, a, b);
-  in.face_scan.enabled = true;
+  CHECK(in.face_scan.enabled);  // on by default
   const auto on = offline(sc, in, a, b);
+  in.face_scan.enabled = false;
+  const auto off = offline(sc, in, a, b);
   REQUIRE(on.size() == off.size());
   REQUIRE(on.size() == 2 * 4000);
   std::size_t focus = 0, moved = 0, outside = 0, stare = 0;

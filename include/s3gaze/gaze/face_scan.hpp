@@ -36,9 +36,9 @@
 namespace s3gaze::gaze {
 
 struct face_scan_params {
-  /// Off by default: with the eye-range planning of the gaze controller, a fixation change
-  /// during a large head-and-eye shift can still give an eye saccade above 40 deg (docs/models.md).
-  bool enabled = false;
+  /// On by default; false: the eyes hold the partner's eye midpoint in eye contact (with
+  /// microsaccades).
+  bool enabled = true;
   // fixation durations: gamma(shape) scaled to the median (seconds)
   double speaking_shape = 2.96, speaking_median_s = 0.178;
   double listening_shape = 2.10, listening_median_s = 0.211;

@@ -80,7 +80,7 @@ struct animate_options {
   double fps = 0.0;              ///< > 0 overrides the scene's fps
   std::uint64_t seed = 1;
   std::size_t stream_block = 0;  ///< 0: offline run(); else process() in blocks of this many samples
-  bool face_scan = false;        ///< fixations move about the partner's face in eye contact (gaze/face_scan.hpp)
+  bool face_scan = true;         ///< fixations move about the partner's face in eye contact (gaze/face_scan.hpp)
 };
 
 /// Everything a pipeline run needs, loaded and checked.

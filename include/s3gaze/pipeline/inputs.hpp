@@ -61,7 +61,7 @@ struct run_inputs {
   /// Extra capacity for words/tags pushed while streaming (beyond those given here).
   std::size_t stream_word_capacity = 0;
   std::size_t stream_tag_capacity = 0;
-  /// Face scanning in eye contact (gaze/face_scan.hpp); off by default (enabled = false: the
+  /// Face scanning in eye contact (gaze/face_scan.hpp); on by default (enabled = false: the
   /// eyes hold the partner's eye midpoint, with microsaccades).
   gaze::face_scan_params face_scan{};
 };

@@ -749,7 +749,7 @@ class pipeline : private checked_config<Config> {
     }
     gaze_decision dec[k_max_agents];
     m_planner.step(pin, dec);
-    // Face scanning (gaze/face_scan.hpp, run_inputs::face_scan, off by default): in focus on an
+    // Face scanning (gaze/face_scan.hpp, run_inputs::face_scan, on by default): in focus on an
     // agent, the fixations move about its face; each new fixation is a small gaze shift.
     for (std::size_t a = 0; a < m_n; ++a) {
       const int tg = dec[a].target;
