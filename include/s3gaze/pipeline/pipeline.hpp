@@ -749,6 +749,8 @@ class pipeline : private checked_config<Config> {
     }
     gaze_decision dec[k_max_agents];
     m_planner.step(pin, dec);
+    // The agents posed at t, once per tick (face scanning and the animators use them).
+    for (std::size_t a = 0; a < m_n; ++a) m_posed[a] = m_scene.agent_at(a, t);
     // Face scanning (gaze/face_scan.hpp, run_inputs::face_scan, on by default): in focus on an
     // agent, the fixations move about its face; each new fixation is a small gaze shift.
     for (std::size_t a = 0; a < m_n; ++a) {
@@ -756,7 +758,7 @@ class pipeline : private checked_config<Config> {
       if (m_face_scan.enabled && dec[a].state == 0 && tg >= 0 && static_cast<std::size_t>(tg) < m_n &&
           static_cast<std::size_t>(tg) != a) {
         bool fresh = false;
-        dec[a].look_at = m_scan[a].step(t, m_scene.agent_at(a, t), m_scene.agent_at(static_cast<std::size_t>(tg), t), tg,
+        dec[a].look_at = m_scan[a].step(t, m_posed[a], m_posed[static_cast<std::size_t>(tg)], tg,
                                         pin.speaking[a], dec[a].shift, fresh);
         dec[a].shift = dec[a].shift || fresh;
       } else {
@@ -770,8 +772,7 @@ class pipeline : private checked_config<Config> {
       animator_input ain;
       ain.t_s = t;
       ain.decision = dec[a];
-      const gaze::agent posed = m_scene.agent_at(a, t);
-      ain.agent = &posed;
+      ain.agent = &m_posed[a];
       m_rhythm[a].step(ff, ain.head_offset);
       if (m_backchannel[a].enabled)
         ain.head_offset += ik::head_angles_cast<float>(m_nods[a].step(m_timing[a].own_speaking, m_timing[a].partner_speaking));
@@ -890,6 +891,7 @@ class pipeline : private checked_config<Config> {
   planner_type m_planner;
   animator_type m_animator[k_max_agents];
   gaze::face_scanner m_scan[k_max_agents];
+  gaze::agent m_posed[k_max_agents];  ///< the agents posed at the current tick's time
   gaze::face_scan_params m_face_scan{};
   rhythm_type m_rhythm[k_max_agents];
   listener_backchannel m_backchannel[k_max_agents];
