@@ -19,7 +19,7 @@ typedef struct s3gw {
   s3gaze_session* s;
   size_t agents, cap; /* cap: frames per s3gw_pull */
   s3gaze_frame* tmp;
-  float *head, *eye_left, *eye_right, *look_at, *blink, *p_avert, *speech;
+  float *head, *eye_left, *eye_right, *look_at, *blink, *p_avert, *speech, *lid;
   int32_t *state, *target;
 } s3gw;
 
@@ -34,6 +34,7 @@ void s3gw_close(s3gw* g) {
   free(g->blink);
   free(g->p_avert);
   free(g->speech);
+  free(g->lid);
   free(g->state);
   free(g->target);
   free(g);
@@ -67,10 +68,11 @@ s3gw* s3gw_open(const char* json, const char* name, double fps, double seed, con
   g->blink = (float*)calloc(m, sizeof(float));
   g->p_avert = (float*)calloc(m, sizeof(float));
   g->speech = (float*)calloc(m, sizeof(float));
+  g->lid = (float*)calloc(m * 2, sizeof(float));
   g->state = (int32_t*)calloc(m, sizeof(int32_t));
   g->target = (int32_t*)calloc(m, sizeof(int32_t));
   if (!g->tmp || !g->head || !g->eye_left || !g->eye_right || !g->look_at || !g->blink || !g->p_avert || !g->speech ||
-      !g->state || !g->target) {
+      !g->lid || !g->state || !g->target) {
     s3gw_close(g);
     return NULL;
   }
@@ -82,7 +84,7 @@ size_t s3gw_agents(const s3gw* g) { return g->agents; }
 size_t s3gw_capacity(const s3gw* g) { return g->cap; }
 
 /* Field addresses: 0 head, 1 eye_left, 2 eye_right, 3 look_at, 4 blink, 5 p_avert, 6 speech,
- * 7 state, 8 target. */
+ * 7 state, 8 target, 9 lid (left, right: s3gaze_frame_lids). */
 void* s3gw_field(const s3gw* g, int field) {
   switch (field) {
     case 0: return g->head;
@@ -94,6 +96,7 @@ void* s3gw_field(const s3gw* g, int field) {
     case 6: return g->speech;
     case 7: return g->state;
     case 8: return g->target;
+    case 9: return g->lid;
     default: return NULL;
   }
 }
@@ -115,6 +118,7 @@ int s3gw_pull(s3gw* g) {
     g->speech[i] = f->speech;
     g->state[i] = f->state;
     g->target[i] = f->target;
+    (void)s3gaze_frame_lids(f, g->lid + 2 * i);
   }
   return (int)got;
 }

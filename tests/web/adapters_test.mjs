@@ -7,11 +7,13 @@
 //    and a positive yaw turns the face toward the character's left (+X of its root), a positive
 //    pitch downward.
 // 2. Ready Player Me / TalkingHead rig (bones Head, LeftEye, RightEye; ARKit eye morphs): bone
-//    mode and ARKit-weight mode (weights as the library's ARKit exporter computes them).
+//    mode and ARKit-weight mode (weights as the library's ARKit exporter computes them); the
+//    eyeBlink*/eyeWide* morphs follow each eye's lid (not the blink alone).
 // 3. A real @pixiv/three-vrm VRM built from a minimal humanoid (raw bones rolled): the normalized
 //    bones driven, vrm.update() copies them to the raw bones, whose world rotations must obey 1;
-//    blinks through the VRM expression manager.
-// 4. The wasm pipeline drives a rig: frames of the demo's first seconds applied each frame.
+//    per-eye blinks (from the lids) through the VRM expression manager.
+// 4. The wasm pipeline drives a rig: frames of the demo's first seconds applied each frame; the
+//    frames' lid follows the eyelid law, and the rig's blink weights follow the lid.
 import * as THREE from "three";
 import { VRM, VRMHumanoid, VRMExpressionManager, VRMExpression } from "@pixiv/three-vrm";
 import { S3Gaze } from "s3gaze";
@@ -27,10 +29,18 @@ const rnd = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 214748364
 const randomQuat = () => new THREE.Quaternion().setFromEuler(new THREE.Euler(rnd() * 2, rnd() * 2, rnd() * 2));
 
 // A synthetic batch of one frame for one agent, in the layout gaze.frames() returns.
-function frameOf({ head = [0, 0, 0], eyeL = [0, 0], eyeR = [0, 0], blink = 0 }) {
+function frameOf({ head = [0, 0, 0], eyeL = [0, 0], eyeR = [0, 0], blink = 0, lid = [blink, blink] }) {
   return { count: 1, agents: 1, first: 0, head: Float32Array.from(head), eyeLeft: Float32Array.from(eyeL),
     eyeRight: Float32Array.from(eyeR), lookAt: new Float32Array(3), blink: Float32Array.of(blink),
-    pAvert: new Float32Array(1), speech: new Float32Array(1), state: new Int32Array(1), target: new Int32Array(1) };
+    pAvert: new Float32Array(1), speech: new Float32Array(1), state: new Int32Array(1), target: new Int32Array(1),
+    lid: Float32Array.from(lid) };
+}
+// The upper-lid closure law (motion/eyelid.hpp), to check the frames' lid: gaze part g (down
+// 1:1, up 0.8:1, closed at 50 deg down, raised at most 0.8 * 35 / 50), then g + (1 - g) blink.
+function lidLaw(pitch, blink) {
+  const g = pitch >= 0 ? Math.min(pitch / (50 * DEG), 1) : Math.max(0.8 * pitch / (50 * DEG), -0.8 * 35 / 50);
+  const b = Math.min(Math.max(blink, 0), 1);
+  return g + (1 - g) * b;
 }
 
 // A character: root (rotated to face -X in the world, as the demo's bob) > body > neck > head >
@@ -97,15 +107,24 @@ function checkConventions(label, c, rig, f, { eyes = true } = {}) {
   const c = makeCharacter({ head: "Head", leftEye: "LeftEye", rightEye: "RightEye" }, THREE.Bone);
   const mesh = new THREE.Mesh(new THREE.BufferGeometry(), new THREE.MeshBasicMaterial());
   const names = ["eyeBlinkLeft", "eyeBlinkRight", "eyeLookDownLeft", "eyeLookUpLeft", "eyeLookOutLeft", "eyeLookInLeft",
-    "eyeLookDownRight", "eyeLookUpRight", "eyeLookOutRight", "eyeLookInRight", "mouthSmile"];
+    "eyeLookDownRight", "eyeLookUpRight", "eyeLookOutRight", "eyeLookInRight", "eyeWideLeft", "eyeWideRight", "mouthSmile"];
   mesh.morphTargetDictionary = Object.fromEntries(names.map((n, i) => [n, i]));
   mesh.morphTargetInfluences = new Array(names.length).fill(0);
   c.root.add(mesh);
-  const f = frameOf({ head: [0.1, 0.2, -0.05], eyeL: [10 * DEG, 15 * DEG], eyeR: [-12.5 * DEG, 15 * DEG], blink: 0.75 });
+  // blink 0.75; the lids (which include the blink and the eyes' pitch) 0.8 and 0.6
+  const f = frameOf({ head: [0.1, 0.2, -0.05], eyeL: [10 * DEG, 15 * DEG], eyeR: [-12.5 * DEG, 15 * DEG], blink: 0.75,
+    lid: [0.8, 0.6] });
   const rig = talkingHeadRig(c.root);
   checkConventions("talkinghead bones", c, rig, f);
   const w = (n) => mesh.morphTargetInfluences[mesh.morphTargetDictionary[n]];
-  check(Math.abs(w("eyeBlinkLeft") - 0.75) < 1e-6 && Math.abs(w("eyeBlinkRight") - 0.75) < 1e-6, "talkinghead: blink morphs = frame blink");
+  check(Math.abs(w("eyeBlinkLeft") - 0.8) < 1e-6 && Math.abs(w("eyeBlinkRight") - 0.6) < 1e-6,
+    `talkinghead: eyeBlink morphs = each eye's lid (${w("eyeBlinkLeft").toFixed(3)}, ${w("eyeBlinkRight").toFixed(3)})`);
+  check(w("eyeWideLeft") === 0 && w("eyeWideRight") === 0, "talkinghead: eyeWide 0 for lids below level");
+  // Raised lids (looking up): eyeWide = -lid / 0.56, eyeBlink 0.
+  rig.apply(frameOf({ eyeL: [-20 * DEG, 0], eyeR: [-35 * DEG, 0], lid: [-0.28, -0.56] }), 0, 0);
+  check(Math.abs(w("eyeWideLeft") - 0.5) < 1e-6 && Math.abs(w("eyeWideRight") - 1) < 1e-6 && w("eyeBlinkLeft") === 0 &&
+    w("eyeBlinkRight") === 0, `talkinghead: raised lids -> eyeWide (${w("eyeWideLeft").toFixed(3)}, ${w("eyeWideRight").toFixed(3)}), eyeBlink 0`);
+  rig.apply(f, 0, 0);
   check(w("eyeLookOutLeft") === 0, "talkinghead bones mode: eyeLook* morphs untouched");
   const c2 = makeCharacter({ head: "Head", leftEye: "LeftEye", rightEye: "RightEye" }, THREE.Bone);
   c2.root.add(mesh);
@@ -144,9 +163,9 @@ function checkConventions(label, c, rig, f, { eyes = true } = {}) {
   const rig = vrmRig(vrm);
   c.update = () => { vrm.update(0); c.root.updateMatrixWorld(true); };
   checkConventions("three-vrm raw bones after vrm.update()", c, rig,
-    frameOf({ head: [0.12, -0.3, 0.08], eyeL: [0.1, 0.2], eyeR: [0.1, 0.15], blink: 0.6 }));
-  check(Math.abs(em.getValue("blinkLeft") - 0.6) < 1e-6 && Math.abs(em.getValue("blinkRight") - 0.6) < 1e-6,
-    "three-vrm: blinkLeft/blinkRight expressions = frame blink");
+    frameOf({ head: [0.12, -0.3, 0.08], eyeL: [0.1, 0.2], eyeR: [0.1, 0.15], blink: 0.6, lid: [0.7, 0.65] }));
+  check(Math.abs(em.getValue("blinkLeft") - 0.7) < 1e-6 && Math.abs(em.getValue("blinkRight") - 0.65) < 1e-6,
+    `three-vrm: blinkLeft/blinkRight expressions = each eye's lid (${em.getValue("blinkLeft").toFixed(3)}, ${em.getValue("blinkRight").toFixed(3)})`);
   const fwd = checkConventions("three-vrm yaw", c, rig, frameOf({ head: [0, 0.3, 0] }));
   check(fwd.x > 0.29, `three-vrm: yaw +0.3 turns the face to the character's left (+X): ${fwd.x.toFixed(4)}`);
 }
@@ -158,9 +177,11 @@ function checkConventions(label, c, rig, f, { eyes = true } = {}) {
     { name: "avatar", position: [0, 1.6, 0], facing: [0, 0, 1] }] };
   const gaze = await S3Gaze.create({ scene, sampleRate: 48000 });
   const c = makeCharacter();
-  const rig = new ThreeGazeRig({ root: c.root, head: c.head, leftEye: c.eyeL, rightEye: c.eyeR });
+  const blinks = [0, 0];
+  const rig = new ThreeGazeRig({ root: c.root, head: c.head, leftEye: c.eyeL, rightEye: c.eyeR,
+    blink: (l, r) => { blinks[0] = l; blinks[1] = r; } });
   const block = new Float32Array(480), silence = new Float32Array(480);
-  let applied = 0, finite = true, maxTurn = 0;
+  let applied = 0, finite = true, maxTurn = 0, lidErr = 0, blinkErr = 0, lidNotBlink = 0;
   const rest = c.head.quaternion.clone();
   for (let b = 0; b < 800; ++b) {
     for (let i = 0; i < 480; ++i) block[i] = (Math.floor(b / 150) % 2 === 0 ? 0.3 : 0) * Math.sin(2 * Math.PI * 200 * (b * 480 + i) / 48000);
@@ -168,9 +189,17 @@ function checkConventions(label, c, rig, f, { eyes = true } = {}) {
     gaze.pushAudio(1, block);
     for (;;) {
       const f = gaze.frames();
+      if (f.lid.length !== gaze.capacity * f.agents * 2) lidErr = Infinity;
       for (let k = 0; k < f.count; ++k) {
         rig.apply(f, 1, k);
         applied++;
+        const i = k * f.agents + 1;
+        for (let e = 0; e < 2; ++e) {
+          const lid = f.lid[2 * i + e], pitch = (e ? f.eyeRight : f.eyeLeft)[2 * i];
+          lidErr = Math.max(lidErr, Math.abs(lid - lidLaw(pitch, f.blink[i])));
+          blinkErr = Math.max(blinkErr, Math.abs(blinks[e] - Math.min(Math.max(lid, 0), 1)));
+          if (Math.abs(lid - f.blink[i]) > 0.01) lidNotBlink++;
+        }
         const q = c.head.quaternion;
         finite &&= Number.isFinite(q.x + q.y + q.z + q.w);
         maxTurn = Math.max(maxTurn, angleBetween(q, rest));
@@ -180,6 +209,9 @@ function checkConventions(label, c, rig, f, { eyes = true } = {}) {
   }
   check(applied > 60, `pipeline -> rig: ${applied} frames applied`);
   check(finite && maxTurn > 0.5 * DEG, `pipeline -> rig: head poses finite, largest turn ${(maxTurn / DEG).toFixed(2)} deg`);
+  check(lidErr < 1e-5, `pipeline frames: lid follows the eyelid law of the eye's pitch and the blink (max error ${lidErr.toExponential(2)})`);
+  check(lidNotBlink > 0, `pipeline frames: the lid differs from the blink on ${lidNotBlink} eye-frames (the pitch counts)`);
+  check(blinkErr < 1e-6, `pipeline -> rig: blink(left, right) = clamp(lid) (max error ${blinkErr.toExponential(2)})`);
   gaze.close();
 }
 

@@ -17,7 +17,8 @@ export interface MorphBinding { mesh: Object3D & { morphTargetInfluences: number
 
 export declare class ThreeGazeRig {
   constructor(o: { root: Object3D; head: Object3D; leftEye?: Object3D | null; rightEye?: Object3D | null;
-    blink?: ((weight: number) => void) | null; morphs?: MorphBinding[] | null; eyeBones?: boolean });
+    /** eyeBlinkLeft/Right weights (0..1) from the frame's lids. */
+    blink?: ((left: number, right: number) => void) | null; morphs?: MorphBinding[] | null; eyeBones?: boolean });
   /** Poses frame k of the batch `f` for agent `agent`. */
   apply(f: Frames, agent: number, k: number): void;
 }

@@ -50,17 +50,24 @@ export class NodeDriver {
   restore() { this.node.quaternion.copy(this.rest); }
 }
 
-// ARKit eye weights as s3gaze's exporter writes them (io::compute_eye_blendshapes): weight =
-// clamp(angle / range); yaw range 30 deg (in/out), up 25, down 25.
+// ARKit eye weights as s3gaze's exporter writes them (io::compute_eye_blendshapes, the ARKit
+// and Live Link writers): gaze weight = clamp(angle / range); yaw range 30 deg (in/out), up 25,
+// down 25. Lids from each eye's upper-lid closure c (frames' `lid`, motion/eyelid.hpp: it
+// follows the eye's pitch and includes the blink): eyeBlink = clamp(c, 0, 1), eyeWide =
+// clamp(-c / LID_RAISE_MAX, 0, 1), LID_RAISE_MAX = 0.8 * 35 / 50 (motion::k_lid_raise_max: the
+// lid's rise at the eyes' 35 deg upward limit).
 const DEG = Math.PI / 180;
-const clamp01 = (v) => (v < 0 ? 0 : v > 1 ? 1 : v);
+const LID_RAISE_MAX = (0.8 * 35) / 50;
+const clamp01 = (v) => (v > 0 ? (v > 1 ? 1 : v) : 0);
 /** ARKit eye blendshape weights of one frame into `out` (an object reused by the caller). */
 export function arkitEyeWeights(f, i, out = {}, ranges = { yaw: 30, up: 25, down: 25 }) {
   const lp = f.eyeLeft[2 * i], ly = f.eyeLeft[2 * i + 1], rp = f.eyeRight[2 * i], ry = f.eyeRight[2 * i + 1];
   const y = ranges.yaw * DEG, u = ranges.up * DEG, d = ranges.down * DEG;
-  const b = clamp01(f.blink[i]);
-  out.eyeBlinkLeft = b;
-  out.eyeBlinkRight = b;
+  const cl = f.lid[2 * i], cr = f.lid[2 * i + 1];
+  out.eyeBlinkLeft = clamp01(cl);
+  out.eyeBlinkRight = clamp01(cr);
+  out.eyeWideLeft = clamp01(-cl / LID_RAISE_MAX);
+  out.eyeWideRight = clamp01(-cr / LID_RAISE_MAX);
   out.eyeLookDownLeft = clamp01(lp / d);
   out.eyeLookUpLeft = clamp01(-lp / u);
   out.eyeLookOutLeft = clamp01(ly / y);
@@ -78,8 +85,9 @@ const _r = new Quaternion();
 
 /**
  * A character made of three.js nodes: { root, head, leftEye, rightEye } (eyes optional),
- * `blink(weight)` optional. apply(frames, agent, k) poses frame k (of the batch
- * gaze.frames() returned) of agent `agent`. Allocates nothing per call.
+ * `blink(left, right)` optional: the eyeBlinkLeft/Right weights from the lids (arkitEyeWeights;
+ * looking down lowers them partly, a blink closes them). apply(frames, agent, k) poses frame k
+ * (of the batch gaze.frames() returned) of agent `agent`. Allocates nothing per call.
  */
 export class ThreeGazeRig {
   constructor({ root, head, leftEye = null, rightEye = null, blink = null, morphs = null, eyeBones = true }) {
@@ -97,9 +105,10 @@ export class ThreeGazeRig {
     this.head.set(_h);
     if (this.leftEye) this.leftEye.set(eyeQuaternion(f.eyeLeft[2 * i], f.eyeLeft[2 * i + 1], _l));
     if (this.rightEye) this.rightEye.set(eyeQuaternion(f.eyeRight[2 * i], f.eyeRight[2 * i + 1], _r));
-    if (this.blink) this.blink(f.blink[i]);
+    if (!this.blink && !this.morphs) return;
+    const w = arkitEyeWeights(f, i, this._w);
+    if (this.blink) this.blink(w.eyeBlinkLeft, w.eyeBlinkRight);
     if (this.morphs) {
-      const w = arkitEyeWeights(f, i, this._w);
       for (const m of this.morphs) {
         const infl = m.mesh.morphTargetInfluences;
         for (const name in m.index) {
@@ -111,14 +120,15 @@ export class ThreeGazeRig {
   }
 }
 
-const ARKIT_EYES = ["eyeBlinkLeft", "eyeBlinkRight", "eyeLookDownLeft", "eyeLookUpLeft", "eyeLookOutLeft",
+const ARKIT_EYES = ["eyeBlinkLeft", "eyeBlinkRight", "eyeWideLeft", "eyeWideRight", "eyeLookDownLeft", "eyeLookUpLeft", "eyeLookOutLeft",
   "eyeLookInLeft", "eyeLookDownRight", "eyeLookUpRight", "eyeLookOutRight", "eyeLookInRight"];
 
 /**
  * A Ready Player Me / TalkingHead avatar (glTF scene, facing +Z): bones named Head, LeftEye,
- * RightEye; morph targets eyeBlinkLeft/Right and eyeLook* on its meshes.
- * mode "bones" (default): head and eye bones, blink morphs; "arkit": head bone, eyes and blinks as
- * ARKit morph weights (for rigs without eye bones); "both": eye bones and eyeLook* morphs.
+ * RightEye; morph targets eyeBlinkLeft/Right, eyeWideLeft/Right and eyeLook* on its meshes.
+ * mode "bones" (default): head and eye bones, lid morphs (eyeBlink*, eyeWide*, from the lids);
+ * "arkit": head bone, eyes and lids as ARKit morph weights (for rigs without eye bones); "both":
+ * eye bones and eyeLook* morphs.
  */
 export function talkingHeadRig(avatar, { mode = "bones" } = {}) {
   const find = (n) => avatar.getObjectByName(n);
@@ -139,7 +149,8 @@ export function talkingHeadRig(avatar, { mode = "bones" } = {}) {
  * A @pixiv/three-vrm VRM (VRM 1.0, or 0.x after VRMUtils.rotateVRM0: facing +Z). Head and eye
  * bones through vrm.humanoid (normalized bones when the humanoid has them, since three-vrm
  * copies those onto the raw rig in vrm.update()); blinks through vrm.expressionManager
- * ("blinkLeft"/"blinkRight", or "blink"). A VRM whose eyes are not bones (expression look-at)
+ * ("blinkLeft"/"blinkRight" from each eye's lid, or "blink" from their mean; VRM has no
+ * preset for a raised lid, so eyeWide is not driven). A VRM whose eyes are not bones (expression look-at)
  * gets vrm.lookAt.yaw/pitch (degrees) set from the mean of both eyes instead.
  * three-vrm sets its normalized bones up in the world axes at load time, while the model's root
  * is unrotated (as its loader does); placing or turning vrm.scene afterwards is fine.
@@ -156,8 +167,8 @@ export function vrmRig(vrm) {
   let blink = null;
   if (em) {
     const has = (n) => (em.getExpression ? !!em.getExpression(n) : true);
-    if (has("blinkLeft") && has("blinkRight")) blink = (w) => { em.setValue("blinkLeft", w); em.setValue("blinkRight", w); };
-    else if (has("blink")) blink = (w) => em.setValue("blink", w);
+    if (has("blinkLeft") && has("blinkRight")) blink = (l, r) => { em.setValue("blinkLeft", l); em.setValue("blinkRight", r); };
+    else if (has("blink")) blink = (l, r) => em.setValue("blink", 0.5 * (l + r));
   }
   const le = bone("leftEye"), re = bone("rightEye");
   const rig = new ThreeGazeRig({ root, head, leftEye: le, rightEye: re, blink });

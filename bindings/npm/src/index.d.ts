@@ -73,7 +73,7 @@ export interface Frames {
   eyeRight: Float32Array;
   /** world point looked at (3 floats, metres). */
   lookAt: Float32Array;
-  /** eyelid closure 0 open .. 1 closed. */
+  /** blink closure 0 open .. 1 closed (the blink alone; `lid` adds the eye's pitch). */
   blink: Float32Array;
   pAvert: Float32Array;
   speech: Float32Array;
@@ -81,6 +81,10 @@ export interface Frames {
   state: Int32Array;
   /** index into S3Gaze.targets, -1 none. */
   target: Int32Array;
+  /** upper-lid closure of the left and right eye per entry (2 floats): 0 the level-gaze lid,
+   * 1 closed, negative raised (to -0.56 at the eyes' upward limit). It follows the eye's pitch
+   * (down 1:1, up 0.8:1, closed at 50 deg down) and includes the blink (s3gaze_frame_lids). */
+  lid: Float32Array;
 }
 
 export interface Tag {

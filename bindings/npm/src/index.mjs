@@ -173,6 +173,7 @@ export class S3Gaze {
     o.speech = f(6, Float32Array, 1);
     o.state = f(7, Int32Array, 1);
     o.target = f(8, Int32Array, 1);
+    o.lid = f(9, Float32Array, 2);
   }
 
   /**
@@ -258,7 +259,9 @@ export class S3Gaze {
    * The frames ready now (at most `capacity`; call again while count === capacity). The same
    * object and the same typed arrays every call; entries [k * agents + a] for k < count:
    * head (pitch, yaw, roll), eyeLeft/eyeRight (pitch, yaw), lookAt (x, y, z), blink, pAvert,
-   * speech, state (0 focus, 1 averted), target (index into targets, -1 none). `first` is the
+   * speech, state (0 focus, 1 averted), target (index into targets, -1 none), lid (left, right:
+   * upper-lid closure, 0 level gaze, 1 closed, negative raised; it follows the eye's pitch and
+   * includes the blink). `first` is the
    * index of frame 0 of this batch in the stream (its time is first / fps).
    */
   frames() {
