@@ -130,7 +130,7 @@ TEST_CASE("animate --stream BLOCK gives byte-identical output to the offline run
   CHECK(slurp(f.dir / "mix.json") == slurp(f.dir / "mix160.json"));
 }
 
-TEST_CASE("face scanning is the default; --no-face-scan holds the partner's eye midpoint", "[cli][face_scan]") {
+TEST_CASE("face scanning is the default, --no-face-scan holds the partner's eye midpoint", "[cli][face_scan]") {
   const std::string scene = "'" + demo_dir() + "/scene.json'";
   const float eyes[2][3] = {{-0.6f, 1.6f, 0.0f}, {0.6f, 1.7f, 0.0f}};  // the demo scene's agents (static)
   fixture f;

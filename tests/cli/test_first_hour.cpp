@@ -94,7 +94,7 @@ TEST_CASE("batch: missing output folders are created, one line per job off a ter
   CHECK(contains(run("help batch").out, "are created before the work starts"));
 }
 
-TEST_CASE("warnings for valid but probably wrong input; --strict makes them errors", "[cli][first-hour][warnings]") {
+TEST_CASE("warnings for valid but probably wrong input, --strict makes them errors", "[cli][first-hour][warnings]") {
   fixture f;
   const std::string anim = "animate " + f.p("scene.json") + " -o " + f.p("o.json");
   // a clean scene: no warning

@@ -102,7 +102,7 @@ TEST_CASE("face scan: fixation durations and amplitudes follow the conversation 
   CHECK(sp.max_u > 0.03f);  // it does scan across the eyes
 }
 
-TEST_CASE("face scan: the fixation point follows a moving partner; deterministic; restarts after idle", "[face_scan]") {
+TEST_CASE("face scan: the fixation point follows a moving partner, deterministic, restarts after idle", "[face_scan]") {
   const agent me = make("me", -0.6f, 1.f);
   agent face = make("face", 0.6f, -1.f);
   face_scanner a, b;

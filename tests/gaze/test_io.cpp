@@ -470,7 +470,7 @@ TEST_CASE("no transcript: the script is laid on each agent's own voice activity"
   }
 }
 
-TEST_CASE("io::animate(scene path) in one call; init()/run() say what is wrong", "[gaze][io][api]") {
+TEST_CASE("io::animate(scene path) in one call, init()/run() say what is wrong", "[gaze][io][api]") {
   using pipe_t = pipeline::pipeline<>;
   const std::string demo = std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo/";
   auto anim = io::animate(demo + "scene_mix.json");

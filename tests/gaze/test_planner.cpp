@@ -241,7 +241,7 @@ TEST_CASE("aversion features: fixed order, clamps, symmetry", "[gaze][features]"
   REQUIRE(assemble_aversion_features(own, other, t, span<float>(small, 10)) == status::invalid_argument);
 }
 
-TEST_CASE("turn timing: elapsed, bridging, sentence end; streamed == offline", "[gaze][features]") {
+TEST_CASE("turn timing: elapsed, bridging, sentence end, streamed == offline", "[gaze][features]") {
   // speech [1.00, 3.00) with a 0.2 s pause at [2.0, 2.2) (bridged), then [4.0, 5.0)
   const std::size_t n = 700;
   std::vector<std::uint8_t> own(n, 0), other(n, 0);
@@ -519,7 +519,7 @@ TEST_CASE("three-party: listeners follow the speaker, a speaker addresses the pr
   REQUIRE(shift);
 }
 
-TEST_CASE("style aversion_frequency 0 never averts; same seed same output; no allocation", "[gaze][planner]") {
+TEST_CASE("style aversion_frequency 0 never averts, same seed same output, no allocation", "[gaze][planner]") {
   scene_t sc = dyad();
   sc.agents[0].style.aversion_frequency = 0.0f;
   plan_t p;

@@ -205,7 +205,7 @@ TEST_CASE("rhythm slot: drift_enabled = false is the network alone, with the fit
   CHECK(mismatches == 0);
 }
 
-TEST_CASE("rhythm events: a zero-mean pitch residual; nothing without own speech", "[models][rhythm_slot]") {
+TEST_CASE("rhythm events: a zero-mean pitch residual, nothing without own speech", "[models][rhythm_slot]") {
   const std::vector<audio::feature_frame> ff = synthetic_frames(600.0, 21);
   pipeline::rhythm_events ev;
   ev.reset(pipeline::rhythm_slot_events(), 100.0, 16, 1234);

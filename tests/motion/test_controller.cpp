@@ -268,7 +268,7 @@ TEST_CASE("velocity profiles are smooth: no step in velocity", "[motion][control
   }
 }
 
-TEST_CASE("eye peak velocity stays on the saccade main sequence; the head lags the eyes",
+TEST_CASE("eye peak velocity stays on the saccade main sequence, the head lags the eyes",
           "[motion][controller]") {
   const double fps = 2000.0;
   for (double amp : {5.0, 10.0, 20.0, 30.0, 45.0, 60.0, 90.0}) {
@@ -556,7 +556,7 @@ TEST_CASE("deterministic: streamed, offline in blocks and at other frame rates",
   CHECK(a.blink_count() == c30.blink_count());
 }
 
-TEST_CASE("step() does not allocate; bad parameters are rejected", "[motion][controller]") {
+TEST_CASE("step() does not allocate, bad parameters are rejected", "[motion][controller]") {
   controller_params p;
   const agent_rig rig = front_rig();
   gaze_controller<> c;
@@ -698,7 +698,7 @@ TEST_CASE("non-finite inputs are rejected and never reach the output", "[motion]
   CHECK(d.init(p, broken, 1) == status::non_finite);
 }
 
-TEST_CASE("small target jumps are saccades, not steps; slow motion is pursuit", "[motion][controller]") {
+TEST_CASE("small target jumps are saccades, not steps, slow motion is pursuit", "[motion][controller]") {
   controller_params p;
   p.microsaccades = false;
   const agent_rig rig = front_rig();

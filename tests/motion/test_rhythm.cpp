@@ -127,7 +127,7 @@ TEST_CASE("rhythm feature vector layout", "[motion][rhythm]") {
   CHECK(x[rhythm_index::energy_re_level] == 0.0f);
 }
 
-TEST_CASE("rhythmic head streams with the stated latency; output finite and bounded", "[motion][rhythm]") {
+TEST_CASE("rhythmic head streams with the stated latency, output finite and bounded", "[motion][rhythm]") {
   STATIC_REQUIRE(rhythmic_head<>::k_latency_frames == 16);
   STATIC_REQUIRE(rhythmic_head<>::k_latency_s <= 0.3);
   const random_weights w(0.15, 1);
@@ -293,7 +293,7 @@ TEST_CASE("listener nods at the partner's pauses", "[motion][rhythm]") {
   CHECK(s.count() == 0);
 }
 
-TEST_CASE("listener nods: a pause is a silence of cue_s; shorter gaps join the partner's speech", "[motion][rhythm]") {
+TEST_CASE("listener nods: a pause is a silence of cue_s, shorter gaps join the partner's speech", "[motion][rhythm]") {
   listener_nod_params p;
   p.cue_s = 0.2;
   p.p_nod = 1.0;

@@ -477,7 +477,7 @@ TEST_CASE("tags pushed mid-stream act exactly as if given to init", "[pipeline][
   }
 }
 
-TEST_CASE("a tag pushed too late is refused; its clipped copy acts as if given to init", "[pipeline][stream][tags]") {
+TEST_CASE("a tag pushed too late is refused, its clipped copy acts as if given to init", "[pipeline][stream][tags]") {
   const scene_t sc = two_agent_scene();
   std::vector<float> a, b;
   dialogue(12.0, a, b);
@@ -792,7 +792,7 @@ TEST_CASE("set_agent_pose and set_hotspot check their input and their capacity",
   CHECK(p->set_agent_pose(0, 5.0, pos, fac) == s3gaze::status::invalid_argument);  // after finish
 }
 
-TEST_CASE("face scanning: in eye contact the fixations move about the partner's face; switchable", "[pipeline][face_scan]") {
+TEST_CASE("face scanning: in eye contact the fixations move about the partner's face, switchable", "[pipeline][face_scan]") {
   const scene_t sc = two_agent_scene();
   std::vector<float> a, b;
   dialogue(40.0, a, b);

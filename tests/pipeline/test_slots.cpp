@@ -169,7 +169,7 @@ TEST_CASE("init() keeps what was set on the slots", "[pipeline][slots]") {
   CHECK(p->animator_slot(0).params.eye_gain == motion::controller_params{}.eye_gain);
 }
 
-TEST_CASE("the listener-backchannel layer nods the listener's head; backchannel(a).enabled = false before init() removes it",
+TEST_CASE("the listener-backchannel layer nods the listener's head, backchannel(a).enabled = false before init() removes it",
           "[pipeline][slots]") {
   // The test dialogue: alternating 2.5 s turns with 0.4 s pauses, so each agent listens to 2.5 s
   // of speech and a pause (>= cue_s = 0.2 s) about every 5.8 s: nods at 4 of 5 of them.

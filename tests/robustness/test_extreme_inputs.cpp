@@ -348,7 +348,7 @@ void check_tool_json(const fs::path& p, std::size_t agents, std::size_t samples1
 // =============================================================================================
 // Audio content.
 
-TEST_CASE("silence only: finite, in the limits, frame_count frames; streamed == offline", "[robustness][audio]") {
+TEST_CASE("silence only: finite, in the limits, frame_count frames, streamed == offline", "[robustness][audio]") {
   const auto sc = two_agents();
   const std::vector<std::vector<float>> tr(2, std::vector<float>(5 * 16000, 0.f));
   const auto off = run_offline(sc, tr);
@@ -463,7 +463,7 @@ TEST_CASE("NaN / Inf in a float WAV: wav_options::allow_non_finite sanitises it 
   check_frames(off.frames, 2, tr[0].size(), 30);
 }
 
-TEST_CASE("a 0-sample WAV is a clear error; a 1-sample WAV gives one frame", "[robustness][wav][cli]") {
+TEST_CASE("a 0-sample WAV is a clear error, a 1-sample WAV gives one frame", "[robustness][wav][cli]") {
   scratch s;
   s.text("scene.json", two_agent_scene());
   s.wav("a.wav", {});
@@ -601,7 +601,7 @@ struct eight_config : s3gaze::pipeline::default_config {
 };
 }  // namespace
 
-TEST_CASE("ten agents: a clear capacity error; the largest configurable group (8) runs", "[robustness][scene][cli]") {
+TEST_CASE("ten agents: a clear capacity error, the largest configurable group (8) runs", "[robustness][scene][cli]") {
   // default_config::max_agents is 4, and pipeline<Config> static_asserts max_agents <= 8, so no
   // configuration holds ten agents: ten must be a clear error, and 8 (the maximum) must work.
   STATIC_REQUIRE(pipe_t::k_max_agents == 4);
