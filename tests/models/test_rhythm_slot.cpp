@@ -182,7 +182,8 @@ TEST_CASE("rhythm slot: the output of frame t uses audio up to t + k_lookahead_f
   CHECK(differs_later);  // the later audio does matter
 }
 
-TEST_CASE("rhythm slot: drift_enabled = false is the network alone, with the fitted gain", "[models][rhythm_slot]") {
+TEST_CASE("rhythm slot: drift_enabled = false is the network alone, with the fitted gain, leading by k_lead_frames",
+          "[models][rhythm_slot]") {
   const std::vector<audio::feature_frame> ff = synthetic_frames(20.0, 4);
   auto s = std::make_unique<slot_t>();
   s->drift_enabled = false;
@@ -192,16 +193,23 @@ TEST_CASE("rhythm slot: drift_enabled = false is the network alone, with the fit
   h->net().bind<models::rhythm_v1>();
   for (int a = 0; a < 3; ++a) h->params.output_scale[a] = pipeline::k_rhythm_slot_gain[a];
   h->reset();
-  std::size_t t = 0, mismatches = 0;
+  static_assert(slot_t::k_lookahead_frames == slot_t::head_type::k_latency_frames + slot_t::k_lead_frames,
+                "the slot's lookahead is the network's latency plus the head lead");
+  static_assert(slot_t::k_lead_frames == pipeline::k_rhythm_head_lead_frames, "the documented lead");
+  // The network's output of frame j is the slot's output at frame j - k_lead_frames.
+  std::size_t j = 0, compared = 0, mismatches = 0;
   for (std::size_t k = 0; k < ff.size() + slot_t::k_lookahead_frames; ++k) {
     ik::head_angles a;
-    if (h->push_frame(k < ff.size() ? ff[k] : ff.back(), motion::transcript_cues{}, a) && t < ff.size()) {
+    if (!h->push_frame(k < ff.size() ? ff[k] : ff.back(), motion::transcript_cues{}, a)) continue;
+    if (j >= slot_t::k_lead_frames && j - slot_t::k_lead_frames < ff.size()) {
+      const std::size_t t = j - slot_t::k_lead_frames;
       mismatches += o[3 * t] != static_cast<float>(a.pitch) || o[3 * t + 1] != static_cast<float>(a.yaw) ||
                     o[3 * t + 2] != static_cast<float>(a.roll);
-      ++t;
+      ++compared;
     }
+    ++j;
   }
-  CHECK(t == ff.size());
+  CHECK(compared == ff.size());
   CHECK(mismatches == 0);
 }
 

@@ -15,11 +15,13 @@
 //     movements (prominent energy peaks of own speech, f0 accents, ends of speech runs) run
 //     causally on the same audio features, adding what the network cannot learn: the yaw and
 //     roll components the teacher gives them with random signs, and in pitch the residual of the teacher's down nods
-//     around their expectation (zero mean; the network predicts the expectation). Each
-//     movement starts as soon as the slot's lookahead lets it see its cue (a peak needs
-//     motion::k_peak_window_s of audio after it), i.e. at the peak rather than lead_s +
-//     nod_down_s / 2 before it as in the teacher: the network's pitch leads the energy (by
-//     about 0.2 s), these movements follow it (their fastest point about 0.1 s after the peak);
+//     around their expectation (zero mean; the network predicts the expectation). The layer
+//     runs with the slot's whole lookahead (k_lookahead_frames: its output for frame t sees
+//     the audio up to t + k_lookahead_frames), so each movement starts where the teacher's law
+//     puts it, or as soon as its cue is seen if that is later: a phrase-final movement
+//     k_phrase_final_lead_s before its speech run ends, as in the teacher; a peak's nod, which
+//     is seen motion::k_peak_window_s after the peak, 0.26 s before it (the teacher: lead_s +
+//     nod_down_s / 2 = 0.29 s), its fastest point 0.15 s before the peak (the teacher 0.18 s);
 //   * the slow drift (the teacher's layer 1, motion::drift_process: critically damped
 //     filtered noise, sd per axis larger while speaking), from the slot's seed (s3gaze::rng),
 //     causally, one step per frame.
@@ -30,15 +32,24 @@
 // models/data/rhythm_slot_fit.json; models/tools/export_fits.py generates
 // s3gaze/models/rhythm_slot_fit.hpp from it, which this header reads (the fit's figures are in
 // the JSON and docs/models.md, not here).
+// The head leads the voice: step() for frame t adds the network's output for frame
+// t + k_lead_frames (k_rhythm_head_lead_s = 0.25 s), and the event layer, run with the
+// lookahead this needs, starts its movements where the teacher's law puts them (above); the
+// drift, which follows no cue, is at frame t. People's head movements precede the speech
+// energy they go with (docs/calibration.md §5: the head's speed correlates best with the energy
+// about 0.18 s later); with the network at frame t and the events at their cue, the slot's
+// speed followed the energy (best lag about -0.07 s on own turns: the nods started at their
+// peak, the network's phrase-end movements follow the energy's drop). The value is chosen, not
+// fitted (docs/models.md, "Rhythm", has the measured lead).
 // Feeding: the pipeline pushes every feature frame as it arrives (push_ahead, stage 1, which
 // runs k_turn_lookahead_ticks ahead of the decisions) and calls step() when it decides that
-// frame; the network's latency (k_lookahead_frames = 16 frames) is hidden inside the turn
-// tracker's 1 s lookahead, so the output of frame t is ready when frame t is decided and the
-// head is not delayed. The output of frame t uses audio up to frame t + k_lookahead_frames
-// only (the events are computed with the network's output, at push time), so it does not
-// depend on how far ahead the caller pushes. At the end of the stream the pipeline pads
-// silence through stage 1, which drains the network. noexcept, allocation-free, deterministic
-// for a seed.
+// frame; the slot's lookahead (k_lookahead_frames = the network's 16 frames + k_lead_frames)
+// is hidden inside the turn tracker's 1 s lookahead (a static_assert of the pipeline), so the
+// output for frame t + k_lead_frames is ready when frame t is decided and the head is not
+// delayed. The output of frame t uses audio up to frame t + k_lookahead_frames only (the
+// events are computed with the network's output, at push time), so it does not depend on how
+// far ahead the caller pushes. At the end of the stream the pipeline pads silence through
+// stage 1, which drains the network. noexcept, allocation-free, deterministic for a seed.
 #pragma once
 
 #include <cmath>
@@ -239,13 +250,22 @@ inline rhythm_event_params rhythm_slot_events() noexcept {
   return p;
 }
 
+/// How far the network's output leads the frame the slot adds it to, and how much more
+/// lookahead the event layer gets (see the top of this file): chosen, not fitted.
+inline constexpr double k_rhythm_head_lead_s = 0.25;
+inline constexpr std::size_t k_rhythm_head_lead_frames =
+    static_cast<std::size_t>(k_rhythm_head_lead_s * motion::k_rhythm_frame_rate + 0.5);
+static_assert(k_rhythm_head_lead_frames == 25, "the head lead is documented as 25 frames (0.25 s)");
+
 template <class Weights>
 class net_rhythm {
  public:
   using model_type = typename Weights::model;
   using head_type = motion::rhythmic_head<model_type>;
-  /// Frames the slot must be pushed ahead of step() (the network's latency).
-  static constexpr std::size_t k_lookahead_frames = head_type::k_latency_frames;
+  /// Frames by which the network's output leads the frame step() adds it to.
+  static constexpr std::size_t k_lead_frames = k_rhythm_head_lead_frames;
+  /// Frames the slot must be pushed ahead of step() (the network's latency + the lead).
+  static constexpr std::size_t k_lookahead_frames = head_type::k_latency_frames + k_lead_frames;
   /// Outputs held between push_ahead() and step(): the pipeline's lead may be up to this.
   static constexpr std::size_t k_queue_frames = 128;
   /// Random stream id of the speech-event layer, forked from reset()'s seed (the drift draws
@@ -269,6 +289,7 @@ class net_rhythm {
   void reset(std::uint64_t seed) noexcept {
     m_head.reset();
     m_out.clear();
+    m_skip = k_lead_frames;  // frames 0 .. k_lead_frames - 1 lead no frame
     m_rng.reseed(seed);
     m_drift.reset(drift, motion::k_rhythm_frame_rate);  // set `drift` before reset()
     m_events.reset(events, motion::k_rhythm_frame_rate, static_cast<long>(k_lookahead_frames),
@@ -288,12 +309,16 @@ class net_rhythm {
     const bool have_ev = m_events.push(pf, q.ev);  // same frame as the network's output
     if (have_net) {
       if (!have_ev) q.ev = ik::head_anglesf{};
-      (void)m_out.push(q);
+      if (m_skip > 0)
+        --m_skip;  // the network's output of frame j is added at frame j - k_lead_frames (with
+                   // the events of that frame: their delay is k_lookahead_frames)
+      else
+        (void)m_out.push(q);
     }
   }
 
-  /// Stage 2: the frame being decided; adds the network's output for it, the speech events
-  /// and the drift.
+  /// Stage 2: the frame t being decided; adds the network's output for frame t + k_lead_frames,
+  /// the speech events and the drift for t.
   template <class Frame>
   void step(const Frame& f, ik::head_anglesf& head_offset) noexcept {
     if (!m_out.empty()) {
@@ -312,6 +337,7 @@ class net_rhythm {
   };
   head_type m_head;
   ring_buffer<queued, k_queue_frames> m_out;
+  std::size_t m_skip = k_lead_frames;
   rng m_rng{};
   motion::drift_process m_drift;
   rhythm_events m_events;
