@@ -3,7 +3,7 @@
 # Regenerates the default models from nothing:
 #   corpus (espeak-ng) -> features + teacher labels (s3gaze-train dump_features) -> training (PyTorch)
 #   -> models/data/*.json (committed sources) -> models/s3gaze/models/*.hpp (export_weights.py for the
-#   weights, export_fits.py for the fitted constants: dwell minima, rhythm slot, teacher fits).
+#   weights, export_fits.py for the fitted constants: state-machine hold times, rhythm slot, teacher fits).
 #
 # Usage: models/recipes/make_all.sh [WORK_DIR]      (default WORK_DIR=build/models-work)
 # Environment: BUILD (cmake build dir for the s3gaze-train tool; default build/models),
@@ -62,9 +62,6 @@ fi
 $PY "$ROOT/models/recipes/train_aversion.py" --dumps "$WORK/dump" --out-json "$ROOT/models/data/aversion_v1.json" \
   --metrics "$ROOT/models/data/aversion_v1_metrics.json" --hidden 32 --epochs 14 --lr 0.006 --audio-noise 0.5 --audio-offset 0.5 \
   --budget-min "$AV_BUDGET" --threads "$THREADS"
-# The planner's minimum bout durations for this network (models/data/dwell_fit.json; the
-# script regenerates models/s3gaze/models/dwell_fit.hpp, which default_config reads).
-$PY "$ROOT/models/recipes/calibrate_dwell.py" --dumps "$WORK/dump"
 # Rhythm (as the shipped model): a first run, then a fine-tune with the speed-energy coupling
 # term (--energy-corr-w) at a lower learning rate, one thread (it was run beside another job);
 # the fine-tune keeps, of its start and its epochs, the one with the most held-out tracks inside
@@ -76,6 +73,22 @@ $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROO
   --lr 0.001 --energy-corr-w 10 --select s5 --budget-min "$RH_CONT_BUDGET" --threads 1
 # The headers first: the slot calibration and the check data run the exported network.
 "$ROOT/models/recipes/export_models.sh"
+# The state machine's hold times (calibrate_hold.py) on `s3gaze animate` outputs of two training
+# dialogues with the exported networks: a fit from the simulation, then one correction step
+# against the pipeline animated with that fit.
+cmake --build "$BUILD" --target s3gaze_tool -j2
+mkdir -p "$WORK/hold"
+for b in d0000 d0001; do
+  (cd "$ROOT/models/recipes" && $PY -c "import sys, human_timing_table as h; h.write_job_files(sys.argv[1])" "$WORK/corpus/$b")
+  "$BUILD/bin/s3gaze" animate "$WORK/corpus/$b/scene.json" -o "$WORK/hold/$b.json" --fps 100 --seed 1 -q
+done
+$PY "$ROOT/models/recipes/calibrate_hold.py" "$WORK/hold/d0000.json" "$WORK/hold/d0001.json"
+cmake --build "$BUILD" --target s3gaze_tool -j2
+for b in d0000 d0001; do
+  "$BUILD/bin/s3gaze" animate "$WORK/corpus/$b/scene.json" -o "$WORK/hold/$b.pipeline.json" --fps 100 --seed 1 -q
+done
+$PY "$ROOT/models/recipes/calibrate_hold.py" "$WORK/hold/d0000.json" "$WORK/hold/d0001.json" \
+  --pipeline "$WORK/hold/d0000.pipeline.json" "$WORK/hold/d0001.pipeline.json"
 # The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training
 # tracks into models/data/rhythm_slot_fit.json; the script regenerates
 # models/s3gaze/models/rhythm_slot_fit.hpp, which rhythm_slot.hpp reads.

@@ -19,7 +19,7 @@ Doubles are written with %.17g, so each parses back to exactly the double the JS
 (Python's json reads the JSON decimal into the nearest double, as a C++ compiler reads the
 literal). The output is a pure function of the JSON files (no time stamps, no absolute paths):
 tests/net/test_generator.cpp re-runs this script and diffs every header with the committed one.
-The fitting recipes (calibrate_rhythm_slot.py, calibrate_dwell.py, fit_teacher.py) write the
+The fitting recipes (calibrate_rhythm_slot.py, calibrate_hold.py, fit_teacher.py) write the
 JSON; models/recipes/export_models.sh runs this script after them.
 """
 import argparse
@@ -117,15 +117,14 @@ def dwell_fit():
     rel = "models/data/dwell_fit.json"
     j, sha = load(rel)
     best = need(j, "best", rel)
-    recipe = "models/recipes/calibrate_dwell.py"
-    mf, ma = int(need(best, "min_focus_frames", rel)), int(need(best, "min_averted_frames", rel))
-    body = ["/// The default configuration's gaze::dwell_state_machine minima (frames at 100 Hz), fitted",
-            f"/// for {j.get('model', 'the aversion network')} on the training corpus.",
+    recipe = "models/recipes/calibrate_hold.py"
+    keys = ("focus_hold_mu", "focus_hold_sigma", "averted_hold_mu", "averted_hold_sigma")
+    v = {k: float(need(best, k, rel)) for k in keys}
+    body = ["/// The default configuration's gaze::hold_state_machine hold-time log-normals (log seconds),",
+            f"/// fitted for {j.get('model', 'the aversion network')} so the output bouts match calibration.md §1.",
             "struct dwell_fit {"] + provenance("dwell_fit", rel, sha, recipe) + [
-        f"  static constexpr int k_min_focus_frames = {mf};",
-        f"  static constexpr int k_min_averted_frames = {ma};",
-        "};"]
-    return "dwell_fit", header("dwell_fit", rel, sha, recipe, "what: minimum focus / aversion bout durations",
+        f"  static constexpr double k_{k} = {f17(v[k])};" for k in keys] + ["};"]
+    return "dwell_fit", header("dwell_fit", rel, sha, recipe, "what: focus / aversion hold-time distributions",
                                "s3gaze::models", body)
 
 

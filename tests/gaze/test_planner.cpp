@@ -148,6 +148,71 @@ TEST_CASE("state machine: thresholds and what delta-p is measured against", "[ga
   REQUIRE_FALSE(sm.step(0.95f));
 }
 
+namespace {
+struct test_hold_fit {  // log seconds: median holds 1.0 s focus, 0.5 s averted
+  static constexpr double k_focus_hold_mu = 0.0, k_focus_hold_sigma = 0.8;
+  static constexpr double k_averted_hold_mu = -0.6931471805599453, k_averted_hold_sigma = 0.6;
+};
+}  // namespace
+
+TEST_CASE("hold state machine: log-normal holds, then the S3 rules; seeded", "[gaze][state]") {
+  // p always asks for the other state (0.8 while focused, 0.2 while averted: a clear Δp swing of
+  // 0.6, under urgent_delta), so every bout lasts exactly its drawn hold (at least one frame):
+  // the bouts' log-durations have the fit's mean and sd.
+  hold_state_machine<test_hold_fit> m;
+  m.seed(99);
+  std::vector<double> lf, la;
+  bool s = false;
+  int len = 0;
+  for (int k = 0; k < 2000000 && la.size() < 4000; ++k) {
+    const bool v = m.step(s ? 0.2f : 0.8f);
+    ++len;
+    if (v != s) {
+      if (k > len) (s ? la : lf).push_back(std::log(len / 100.0));
+      s = v;
+      len = 0;
+    }
+  }
+  REQUIRE(la.size() == 4000);
+  auto mean_sd = [](const std::vector<double>& v, double& mean, double& sd) {
+    mean = 0;
+    for (double x : v) mean += x;
+    mean /= v.size();
+    sd = 0;
+    for (double x : v) sd += (x - mean) * (x - mean);
+    sd = std::sqrt(sd / (v.size() - 1));
+  };
+  double mf, sf, ma, sa;
+  mean_sd(lf, mf, sf);
+  mean_sd(la, ma, sa);
+  CHECK(std::abs(mf - test_hold_fit::k_focus_hold_mu) < 0.05);
+  CHECK(std::abs(sf - test_hold_fit::k_focus_hold_sigma) < 0.05);
+  CHECK(std::abs(ma - test_hold_fit::k_averted_hold_mu) < 0.05);
+  CHECK(std::abs(sa - test_hold_fit::k_averted_hold_sigma) < 0.05);
+  // While the hold runs the state is kept whatever p does; the same seed gives the same states.
+  hold_state_machine<test_hold_fit> a, b;
+  a.seed(5);
+  b.seed(5);
+  const int hold = a.hold_left();
+  REQUIRE(hold > 1);
+  for (int k = 0; k + 1 < hold; ++k) REQUIRE_FALSE(a.step(k % 2 ? 0.6f : 0.3f));  // a swing under urgent_delta
+  for (int k = 0; k + 1 < hold; ++k) b.step(k % 2 ? 0.6f : 0.3f);
+  rng r(3);
+  for (int k = 0; k < 20000; ++k) {
+    const float x = static_cast<float>(r.uniform());
+    REQUIRE(a.step(x) == b.step(x));
+  }
+  // reset() restarts the seeded stream: the same first hold.
+  a.reset();
+  REQUIRE(a.hold_left() == hold);
+  // A swing beyond urgent_delta across the threshold ends the hold at once.
+  a.reset();
+  REQUIRE(a.hold_left() > 2);
+  a.force(false, 0.1f);            // the same state: the trough restarts at 0.1, the hold stays
+  REQUIRE_FALSE(a.step(0.75f));  // a swing of 0.65 from the trough 0.1: held
+  REQUIRE(a.step(0.85f));        // 0.75: averts inside the hold
+}
+
 TEST_CASE("dwell state machine: minimum bout durations, otherwise the S3 rules", "[gaze][state]") {
   // With both minima 0 it is s3_state_machine, frame for frame, on a random p sequence.
   rng r(4711);

@@ -6,7 +6,7 @@
 // /usr/bin/python3; about a minute) into the test's working directory and reused by later runs.
 //
 // Gaze: the full pipeline (default_config: trained aversion network -> planner state machine
-// with the calibrated minimum bout durations -> IK) at 100 frames per second, with each
+// with the fitted hold times -> IK) at 100 frames per second, with each
 // agent's transcript (Whisper JSON written from the corpus's word and sentence times, so "time
 // until the sentence ends" is known, as in training), against docs/calibration.md §1. Turns for the
 // statistics come from the corpus's exact speech times (gaze::segment_turns), as §1's
@@ -23,7 +23,12 @@
 // (training/s3gaze/training/human_timing.hpp): listeners' heads calmer than speakers', and
 // listener nods at the partner's long pauses (the pipeline's backchannel layer).
 //
-// Seven test cases, all of which must pass: the eyes in the head; gaze vs §1; the slot on talking turns vs every §5
+// Human timing (docs/models.md, "Human timing"): the default pipeline as `s3gaze animate`
+// runs it (io::animate, 100 fps) on this dialogue, seeds 1-3, measured
+// with the training kit's statistics (training/human_timing.hpp, the ones `s3gaze-train stats`
+// prints), against docs/calibration.md §1's aversion rate and bout deciles (two test cases).
+//
+// Seven further test cases, all of which must pass: the eyes in the head; gaze vs §1; the slot on talking turns vs every §5
 // check; the slot and the network alone (its raw output) over the whole dialogue moving with the
 // speech on every axis; the network alone on the agents' talking turns vs every §5 check;
 // listening heads (docs/models.md has the measured figures).
@@ -288,7 +293,72 @@ training::timing_figures timing_of(const std::vector<pipeline::agent_frame>& fra
   return training::summarize(raw);
 }
 
+// §1 (models/data/human_timing_targets.json): 11.6 aversions per minute (60 s / (3.75 + 1.44 s))
+// within ±15 %; deciles 2-9 of the focus and aversion bouts within ×/÷ 1.35 of §1's empirical
+// deciles; the mean focus bout at least 3.2 s. Measured on the output `state` of the default
+// pipeline (io::animate as `s3gaze animate SCENE --fps 100 --seed N` runs it) for seeds 1-3,
+// both agents' bouts pooled over the seeds (training::timing_raw::append), as
+// training/human_timing.hpp defines them.
+void check_human_timing(const std::string& scene_path, const char* label) {
+  const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
+  const training::timing_definitions def = timing_definitions();
+  const auto& cal = tg.at("calibration");
+  const double fm = cal.at("focus_bout_mean_s").at("value").get<double>();
+  const double am = cal.at("aversion_bout_mean_s").at("value").get<double>();
+  const auto fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
+  const auto ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
+  REQUIRE(fd.size() == 9);
+  REQUIRE(ad.size() == 9);
+  using pipe_t = pipeline::pipeline<>;
+  auto job = io::load_pipeline_job<pipe_t>(scene_path);
+  REQUIRE(job);
+  training::timing_raw pooled;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    io::animate_options opt;
+    opt.fps = 100.0;
+    opt.seed = seed;
+    auto anim = io::animate(*job, opt);
+    REQUIRE(anim);
+    REQUIRE(anim->agents.size() == 2);
+    for (int s = 0; s < 2; ++s) {
+      training::timing_raw r;
+      REQUIRE(training::measure_agent(anim->agents[s].frames, anim->agents[1 - s].frames, {}, 100.0, def, r) ==
+              status::ok);
+      pooled.append(r);
+    }
+  }
+  const training::timing_figures f = training::summarize(pooled);
+  const double rate = 60.0 / (fm + am);
+  INFO(label << ", seeds 1-3 pooled: " << f.aversions_per_min << " aversions/min (target " << rate << ")");
+  INFO("focus bouts: n " << f.focus.n << ", mean " << f.focus.mean << " s, deciles " << f.focus.decile[0] << " "
+       << f.focus.decile[1] << " " << f.focus.decile[2] << " " << f.focus.decile[3] << " " << f.focus.decile[4] << " "
+       << f.focus.decile[5] << " " << f.focus.decile[6] << " " << f.focus.decile[7] << " " << f.focus.decile[8]);
+  INFO("aversion bouts: n " << f.aversion.n << ", mean " << f.aversion.mean << " s, deciles " << f.aversion.decile[0]
+       << " " << f.aversion.decile[1] << " " << f.aversion.decile[2] << " " << f.aversion.decile[3] << " "
+       << f.aversion.decile[4] << " " << f.aversion.decile[5] << " " << f.aversion.decile[6] << " "
+       << f.aversion.decile[7] << " " << f.aversion.decile[8]);
+  CHECK(std::abs(f.aversions_per_min / rate - 1.0) <= 0.15);
+  CHECK(f.focus.mean >= 3.2);
+  for (int q = 1; q < 9; ++q) {  // deciles 2-9
+    INFO("decile " << q + 1);
+    CHECK(f.focus.decile[q] >= fd[q] / 1.35);
+    CHECK(f.focus.decile[q] <= fd[q] * 1.35);
+    CHECK(f.aversion.decile[q] >= ad[q] / 1.35);
+    CHECK(f.aversion.decile[q] <= ad[q] * 1.35);
+  }
+}
+
 }  // namespace
+
+TEST_CASE("default pipeline over a 10-minute unseen dialogue, seeds 1-3: aversion rate and bout deciles vs "
+          "docs/calibration.md §1", "[models][realism][human_timing]") {
+  check_human_timing(dialogue_dir() + "/scene.json", "realism dialogue");
+}
+
+TEST_CASE("default pipeline on the demo scene, seeds 1-3: aversion rate and bout deciles vs docs/calibration.md §1",
+          "[models][realism][human_timing]") {
+  check_human_timing(std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo/scene.json", "demo");
+}
 
 TEST_CASE("default models over a 10-minute unseen dialogue: eyes rest near the head's direction, no impossible eye movements",
           "[models][realism]") {

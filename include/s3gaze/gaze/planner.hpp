@@ -137,6 +137,12 @@ struct is_state_machine<M, std::void_t<decltype(std::declval<M&>().reset()), dec
     : std::integral_constant<bool, std::is_convertible<decltype(std::declval<M&>().step(0.5f)), bool>::value &&
                                        noexcept(std::declval<M&>().reset()) && noexcept(std::declval<M&>().step(0.5f)) &&
                                        noexcept(std::declval<M&>().force(true, 0.5f))> {};
+/// A state machine with `void seed(std::uint64_t) noexcept` (its own random stream, e.g.
+/// gaze::hold_state_machine) is seeded per agent after reset().
+template <class M, class = void>
+struct has_seed : std::false_type {};
+template <class M>
+struct has_seed<M, std::void_t<decltype(std::declval<M&>().seed(std::uint64_t{0}))>> : std::true_type {};
 }  // namespace detail
 
 template <class Config = planner_defaults>
@@ -153,6 +159,9 @@ class planner {
   /// Random stream id of agent 0's rng, forked from the planner's seed (agent a: + a).
   /// Fixed: changing it changes every output.
   static constexpr std::uint64_t k_agent_stream = 1;
+  /// Random stream id of agent 0's state-machine seed (a state machine with seed(), e.g.
+  /// hold_state_machine; agent a: + a). Fixed: changing it changes every output.
+  static constexpr std::uint64_t k_hold_stream = 0x5A00;
   using scene_type = scene<Config::max_agents, Config::max_hotspots, Config::max_keys>;
   using state_machine_type = typename Config::state_machine;
   using target_walk_type = typename Config::target_walk;

@@ -17,6 +17,10 @@
 // force(averted, p) and averted(); the planner takes it from its Config.
 #pragma once
 
+#include <cstdint>
+
+#include "../core/rng.hpp"
+
 namespace s3gaze::gaze {
 
 struct s3_state_machine {
@@ -61,9 +65,8 @@ struct s3_state_machine {
 /// reset(): the initial focus) is kept for at least MinFocusFrames / MinAvertedFrames planner
 /// frames (100 Hz) before step() may leave it; the Δp / threshold rules are otherwise the same.
 /// A network trained frame by frame fragments the bouts it was taught (a flicker of p across
-/// 0.5 is a clear Δp swing); the pipeline's default config uses this with the pair calibrated
-/// for its aversion network on the training corpus (models/recipes/calibrate_dwell.py,
-/// models/data/dwell_fit.json). With both at 0 it is s3_state_machine.
+/// 0.5 is a clear Δp swing); a fixed minimum also removes people's short bouts, so the default
+/// configuration uses hold_state_machine below. With both at 0 it is s3_state_machine.
 template <int MinFocusFrames, int MinAvertedFrames>
 struct dwell_state_machine : s3_state_machine {
   static_assert(MinFocusFrames >= 0 && MinAvertedFrames >= 0, "minimum bout durations are frame counts");
@@ -88,6 +91,65 @@ struct dwell_state_machine : s3_state_machine {
 
  private:
   int m_dwell = 0;
+};
+
+/// s3_state_machine with drawn hold times (the default configuration's state machine). On
+/// entering a state (by step(), force(), or seed()/reset(): the initial focus) it draws a hold
+/// time from a log-normal, exp(N(mu, sigma)) seconds with Fit's k_focus_hold_mu / _sigma or
+/// k_averted_hold_mu / _sigma, and keeps the state for that many planner frames (100 Hz);
+/// afterwards the S3 Δp / threshold rules on p (tracked through the hold) decide when it
+/// leaves, so speech still times the changes. A swing of p by more than urgent_delta from the
+/// extreme, across the threshold, ends the hold early (the network's clear cues keep their
+/// timing: the aversion at a turn's start). People's bouts are log-normal with many short
+/// ones (docs/calibration.md §1: focus p10 0.55 s, aversion p10 0.17 s): a fixed minimum
+/// removes those, a drawn hold keeps them while still merging the aversion network's
+/// frame-to-frame flicker into bouts. Fit's parameters are fitted so that the OUTPUT bouts
+/// (hold + the wait for the network) match §1's deciles (models/recipes/calibrate_hold.py,
+/// models/data/dwell_fit.json -> models/s3gaze/models/dwell_fit.hpp). seed() gives the
+/// state machine its own random stream (the planner calls it per agent after reset()).
+template <class Fit>
+struct hold_state_machine : s3_state_machine {
+  static constexpr int k_max_hold_frames = 6000;  ///< a drawn hold is cut at 60 s
+
+  void reset() noexcept {
+    s3_state_machine::reset();
+    m_rng = rng(m_seed);
+    m_left = draw(false);
+  }
+  void seed(std::uint64_t s) noexcept {
+    m_seed = s;
+    reset();
+  }
+  /// A swing of p larger than this (from the extreme since the state was entered, across the
+  /// threshold) ends a hold early: the network's clear cues (a turn's start) pass, its flicker
+  /// does not.
+  float urgent_delta = 0.7f;  ///< models/recipes/calibrate_hold.py simulates the same value (URGENT)
+
+  bool step(float p) noexcept {
+    if (m_left > 0) --m_left;
+    const bool was = averted();
+    const float swing = was ? reference() - p : p - reference();
+    const bool urgent = swing > urgent_delta && (was ? p < threshold : p > threshold);
+    const bool now = s3_state_machine::step(p, m_left == 0 || urgent);
+    if (now != was) m_left = draw(now);
+    return now;
+  }
+  void force(bool averted_state, float p) noexcept {
+    if (averted_state != averted()) m_left = draw(averted_state);
+    s3_state_machine::force(averted_state, p);
+  }
+  int hold_left() const noexcept { return m_left; }
+
+ private:
+  int draw(bool averted_state) noexcept {
+    const double s = averted_state ? m_rng.lognormal(Fit::k_averted_hold_mu, Fit::k_averted_hold_sigma)
+                                   : m_rng.lognormal(Fit::k_focus_hold_mu, Fit::k_focus_hold_sigma);
+    const double f = s * 100.0;
+    return f >= k_max_hold_frames ? k_max_hold_frames : static_cast<int>(f + 0.5);
+  }
+  rng m_rng{0};
+  std::uint64_t m_seed = 0;
+  int m_left = 0;
 };
 
 }  // namespace s3gaze::gaze

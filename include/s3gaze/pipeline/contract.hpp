@@ -52,7 +52,7 @@
 //   state_machine (inside s3_planner; slot::state_machine<M> sets planner = s3_planner<Scene, M>)
 //                 void reset() noexcept;  bool step(float p) noexcept;  (true = averted)
 //                 void force(bool averted, float p) noexcept;  bool averted() const noexcept;
-//                 default: gaze::dwell_state_machine<...> (gaze/state_machine.hpp)
+//                 default: gaze::hold_state_machine<models::dwell_fit> (gaze/state_machine.hpp)
 //   animator      status reset(const gaze::agent& agent, std::size_t index,
 //                              span<const tag_span> tags, std::uint64_t seed) noexcept;
 //                 void step(const animator_input& in, agent_pose& out) noexcept;

@@ -137,8 +137,8 @@ class problem_text {
 
 /// The default slots: the audio front end, the trained default models (models::aversion_v1
 /// through gaze::net_aversion_policy; models::rhythm_v1 with its calibrated gain, speech events
-/// and drift through pipeline::net_rhythm; docs/models.md), the S3 planner with the minimum
-/// bout durations calibrated for aversion_v1 (gaze::dwell_state_machine) and the gaze controller.
+/// and drift through pipeline::net_rhythm; docs/models.md), the S3 planner with the hold
+/// times fitted to human bouts (gaze::hold_state_machine) and the gaze controller.
 /// Compose from it with default_config::with<slot::NAME<...>...> (pipeline/contract.hpp).
 struct default_config {
   static constexpr std::size_t max_agents = 4;
@@ -147,10 +147,11 @@ struct default_config {
   using features = audio_features<>;                       // audio::feature_extractor
   using turn_tracker = gaze::turn_tracker<100>;            // turn timing, 1 s lookahead
   using aversion = gaze::net_aversion_policy<models::aversion_v1>;  // the trained default model
-  // gaze::planner with the minimum bout durations calibrated for aversion_v1 (1.2 s focus,
-  // 0.9 s aversion at 100 Hz: models/recipes/calibrate_dwell.py, models/data/dwell_fit.json)
+  // gaze::planner with hold times drawn per bout (gaze::hold_state_machine), fitted so that
+  // the output bouts match docs/calibration.md §1 (models/recipes/calibrate_hold.py,
+  // models/data/dwell_fit.json)
   template <class Scene>
-  using planner = s3_planner<Scene, gaze::dwell_state_machine<models::dwell_fit::k_min_focus_frames, models::dwell_fit::k_min_averted_frames>>;
+  using planner = s3_planner<Scene, gaze::hold_state_machine<models::dwell_fit>>;
   using animator = s3_animator<>;                          // motion::gaze_controller: IK, motion, blinks, gestures
   using rhythm = net_rhythm<models::rhythm_v1>;            // trained network + teacher drift
 

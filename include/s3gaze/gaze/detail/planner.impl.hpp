@@ -56,6 +56,7 @@ void planner<Config>::reset() noexcept {
     s = agent_state{};
     s.sm.reset();
     s.r = root.fork(k_agent_stream + a);
+    if constexpr (detail::has_seed<state_machine_type>::value) s.sm.seed(root.fork(k_hold_stream + a).next_u64());
     if (a < m_scene->agents.size()) {
       s.partner = m_scene->default_partner(a);
       s.tgt_agent = s.partner;
