@@ -5,15 +5,17 @@
 match docs/calibration.md §1's empirical deciles (models/data/human_timing_targets.json).
 
 On entering a state the machine draws a hold exp(N(mu, sigma)) s and keeps the state for it
-(unless p swings by more than urgent_delta across 0.5); then S3's Δp / threshold rules on the aversion network's p decide when it leaves. An output
-bout is therefore hold + the wait for the network, so the holds must be shorter than §1's
-bouts; this recipe finds them. It reads the aversion network's p tracks from `s3gaze animate`
+(unless p swings by more than urgent_delta across 0.5, a cue of the aversion network); then
+S3's Δp / threshold rules on p may end it for patience_frames (0: the state ends with its
+hold). An output bout is therefore a drawn hold, cut short by the network's cues; this recipe
+finds the holds. It reads the aversion network's p tracks from `s3gaze animate`
 outputs (the `p_avert` series, which the state machine does not influence) of TRAINING-corpus
 dialogues (make_corpus.py --seed 1, the dialogues named on the command line), simulates the
 state machine over them (the same rules, float64, numpy's generator: the fit is of
 distributions, not of one draw) and minimises the squared log ratios of deciles 2–9 of both
 bout distributions to §1's plus the squared log ratio of the aversion rate to
-60 / (focus mean + aversion mean), (plus a steep penalty beyond margins inside the tests' limits) by a seeded random search and a coordinate descent from §1's own log-normals (or the current fit). It writes
+60 / (focus mean + aversion mean) (plus a steep penalty beyond margins inside the tests' limits,
+and below a focus mean of FOCUS_MEAN_MIN) by a seeded random search and a coordinate descent from §1's own log-normals (or the current fit). It writes
 models/data/dwell_fit.json and regenerates models/s3gaze/models/dwell_fit.hpp
 (models/tools/export_fits.py).
 
@@ -60,9 +62,10 @@ def p_tracks(path):
 
 
 URGENT = 0.7  # hold_state_machine::urgent_delta
+PATIENCE = 0  # hold_state_machine::patience_frames
 
 
-def simulate(p, params, rng, delta=0.2, threshold=0.5, max_hold=6000, urgent=URGENT):
+def simulate(p, params, rng, delta=0.2, threshold=0.5, max_hold=6000, urgent=URGENT, patience=PATIENCE):
     """hold_state_machine::step over a track; returns (focus bouts, aversion bouts, aversions) in frames,
     the first and last bout left out."""
     mf, sf, ma, sa = params
@@ -87,6 +90,7 @@ def simulate(p, params, rng, delta=0.2, threshold=0.5, max_hold=6000, urgent=URG
             ok = (ext - seg > delta) & (seg < threshold)
             hurry = (sw > urgent) & (seg < threshold)
         ok[:j0 - (k + 1)] = hurry[:j0 - (k + 1)]
+        ok[max(0, j0 + patience - (k + 1)):] = True  # the patience is over: the state ends regardless
         idx = np.flatnonzero(ok)
         if len(idx) == 0:
             break
@@ -152,10 +156,15 @@ def error(tracks, params, cal):
     # squared log ratios, plus a steep penalty beyond a margin inside the tests' limits
     # (deciles ×/÷ 1.35 -> margin 1.15; rate ±15 % -> margin ±8 %)
     e = float(np.sum(lr ** 2) + 4.0 * lrate ** 2 + 50.0 * np.sum(np.maximum(0.0, np.abs(lr) - np.log(1.15)) ** 2)
-              + 50.0 * max(0.0, abs(lrate) - np.log(1.08)) ** 2)
+              + 50.0 * max(0.0, abs(lrate) - np.log(1.08)) ** 2
+              + 50.0 * max(0.0, np.log(cal["focus_mean_min"] / np.mean(f))) ** 2)
     return e, {"focus_deciles_s": [round(float(v), 3) for v in df], "aversion_deciles_s": [round(float(v), 3) for v in da],
                "focus_mean_s": round(float(np.mean(f)), 3), "aversion_mean_s": round(float(np.mean(a)), 3),
                "aversions_per_min": round(rate, 3)}
+
+
+# The tests ask for a mean focus bout of at least 3.2 s (§1: 3.75 s); the fit keeps a margin.
+FOCUS_MEAN_MIN = 3.45
 
 
 def main():
@@ -168,7 +177,8 @@ def main():
     t0 = time.time()
     tg = json.load(open(os.path.join(ROOT, "models", "data", "human_timing_targets.json")))["calibration"]
     cal = {"f": np.array(tg["focus_bout_deciles_s"]["value"]), "a": np.array(tg["aversion_bout_deciles_s"]["value"]),
-           "rate": 60.0 / (tg["focus_bout_mean_s"]["value"] + tg["aversion_bout_mean_s"]["value"])}
+           "rate": 60.0 / (tg["focus_bout_mean_s"]["value"] + tg["aversion_bout_mean_s"]["value"]),
+           "focus_mean_min": FOCUS_MEAN_MIN}
     tracks = [t for path in a.animations for t in p_tracks(path)]
     x = [0.731, 1.09, 0.04, 0.955]  # §1's log-normals
     correction = None
@@ -178,7 +188,8 @@ def main():
         sf, sa, srate = evaluate(tracks, x)
         pf, pa, prate = measured(a.pipeline)
         rf, ra, rr = deciles(pf) / deciles(sf), deciles(pa) / deciles(sa), prate / srate
-        cal = {"f": cal["f"] / rf, "a": cal["a"] / ra, "rate": cal["rate"] / rr}
+        cal = {"f": cal["f"] / rf, "a": cal["a"] / ra, "rate": cal["rate"] / rr,
+               "focus_mean_min": cal["focus_mean_min"] * np.mean(sf) / np.mean(pf)}
         correction = {"focus_deciles": [round(float(v), 4) for v in rf], "aversion_deciles": [round(float(v), 4) for v in ra],
                       "rate": round(float(rr), 4), "pipeline": [os.path.join(os.path.basename(os.path.dirname(os.path.abspath(p))), os.path.basename(p)) for p in a.pipeline]}
         print(json.dumps({"pipeline_over_simulation": correction}), flush=True)
@@ -186,7 +197,7 @@ def main():
     # a seeded random search (mu in log s, sigma) before the coordinate descent
     rs = np.random.default_rng(3)
     for _ in range(160):
-        y = [round(float(v), 3) for v in (rs.uniform(-1.2, 0.8), rs.uniform(0.6, 2.4), rs.uniform(-2.0, 0.2), rs.uniform(0.6, 2.2))]
+        y = [round(float(v), 3) for v in (rs.uniform(-1.2, 2.2), rs.uniform(0.6, 2.4), rs.uniform(-2.0, 1.0), rs.uniform(0.6, 2.2))]
         e, inf = error(tracks, y, cal)
         if e < best:
             best, info, x = e, inf, y
@@ -209,7 +220,8 @@ def main():
            "recipe": "models/recipes/calibrate_hold.py",
            "animations": [os.path.join(os.path.basename(os.path.dirname(os.path.abspath(p))), os.path.basename(p)) for p in a.animations],
            "target": {"focus_deciles_s": list(cal["f"]), "aversion_deciles_s": list(cal["a"]),
-                      "aversions_per_min": round(cal["rate"], 3)},
+                      "aversions_per_min": round(cal["rate"], 3),
+                      "focus_mean_min_s": round(float(cal["focus_mean_min"]), 3)},
            "best": {"focus_hold_mu": x[0], "focus_hold_sigma": x[1], "averted_hold_mu": x[2],
                     "averted_hold_sigma": x[3], "err": round(best, 5), "simulated": info},
            "pipeline_over_simulation": correction, "seconds": round(time.time() - t0, 1)}

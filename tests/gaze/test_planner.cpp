@@ -155,7 +155,7 @@ struct test_hold_fit {  // log seconds: median holds 1.0 s focus, 0.5 s averted
 };
 }  // namespace
 
-TEST_CASE("hold state machine: log-normal holds, then the S3 rules; seeded", "[gaze][state]") {
+TEST_CASE("hold state machine: log-normal holds; seeded", "[gaze][state]") {
   // p always asks for the other state (0.8 while focused, 0.2 while averted: a clear Δp swing of
   // 0.6, under urgent_delta), so every bout lasts exactly its drawn hold (at least one frame):
   // the bouts' log-durations have the fit's mean and sd.
@@ -211,6 +211,34 @@ TEST_CASE("hold state machine: log-normal holds, then the S3 rules; seeded", "[g
   a.force(false, 0.1f);            // the same state: the trough restarts at 0.1, the hold stays
   REQUIRE_FALSE(a.step(0.75f));  // a swing of 0.65 from the trough 0.1: held
   REQUIRE(a.step(0.85f));        // 0.75: averts inside the hold
+}
+
+TEST_CASE("hold state machine: the drawn hold is the bout unless p asks; patience_frames more for the S3 rules",
+          "[gaze][state]") {
+  // p constant (no Δp swing): the state ends when its hold ends (patience_frames 0), or
+  // patience_frames later.
+  hold_state_machine<test_hold_fit> a, b;
+  a.seed(7);
+  b.seed(7);
+  b.patience_frames = 30;
+  const int hold = a.hold_left();
+  REQUIRE(hold > 1);
+  REQUIRE(b.hold_left() == hold);
+  for (int k = 1; k < hold; ++k) {
+    REQUIRE_FALSE(a.step(0.3f));
+    REQUIRE_FALSE(b.step(0.3f));
+  }
+  REQUIRE(a.step(0.3f));  // the hold's last frame: averted
+  for (int k = 0; k < 30; ++k) REQUIRE_FALSE(b.step(0.3f));
+  REQUIRE(b.step(0.3f));  // 30 frames later
+  REQUIRE(a.hold_left() > 0);  // a new hold drawn for the aversion
+  // During the patience the S3 rules end the state as soon as p allows.
+  hold_state_machine<test_hold_fit> c;
+  c.seed(7);
+  c.patience_frames = 1000;
+  for (int k = 1; k <= hold; ++k) REQUIRE_FALSE(c.step(0.3f));
+  for (int k = 0; k < 50; ++k) REQUIRE_FALSE(c.step(0.45f));  // a rise of 0.15: not yet
+  REQUIRE(c.step(0.55f));                                       // 0.25 above the trough, above 0.5
 }
 
 TEST_CASE("dwell state machine: minimum bout durations, otherwise the S3 rules", "[gaze][state]") {

@@ -93,20 +93,26 @@ struct dwell_state_machine : s3_state_machine {
   int m_dwell = 0;
 };
 
-/// s3_state_machine with drawn hold times (the default configuration's state machine). On
+/// s3_state_machine with drawn bout durations (the default configuration's state machine). On
 /// entering a state (by step(), force(), or seed()/reset(): the initial focus) it draws a hold
 /// time from a log-normal, exp(N(mu, sigma)) seconds with Fit's k_focus_hold_mu / _sigma or
-/// k_averted_hold_mu / _sigma, and keeps the state for that many planner frames (100 Hz);
-/// afterwards the S3 Δp / threshold rules on p (tracked through the hold) decide when it
-/// leaves, so speech still times the changes. A swing of p by more than urgent_delta from the
-/// extreme, across the threshold, ends the hold early (the network's clear cues keep their
-/// timing: the aversion at a turn's start). People's bouts are log-normal with many short
-/// ones (docs/calibration.md §1: focus p10 0.55 s, aversion p10 0.17 s): a fixed minimum
-/// removes those, a drawn hold keeps them while still merging the aversion network's
-/// frame-to-frame flicker into bouts. Fit's parameters are fitted so that the OUTPUT bouts
-/// (hold + the wait for the network) match §1's deciles (models/recipes/calibrate_hold.py,
-/// models/data/dwell_fit.json -> models/s3gaze/models/dwell_fit.hpp). seed() gives the
-/// state machine its own random stream (the planner calls it per agent after reset()).
+/// k_averted_hold_mu / _sigma, and keeps the state for that many planner frames (100 Hz).
+/// When the hold is over, the S3 Δp / threshold rules on p (tracked through the hold) may end
+/// the state for patience_frames more frames; then it ends regardless (patience_frames = 0, the
+/// default: the drawn hold is the bout). A swing of p by more than urgent_delta from the
+/// extreme, across the threshold, ends a hold early: the network's clear cues (the aversion
+/// at a turn's start, the return before it ends) keep their timing, its flicker does not.
+/// Why: people's bouts are log-normal with many short and a few very long ones
+/// (docs/calibration.md §1: focus p10 0.55 s, p90 8.28 s); a fixed minimum removes the short
+/// ones, and a hold followed by a wait for the network makes the bouts' upper deciles depend on
+/// how the network's p moves on the voice at hand (on unseen voices and real speech it ended
+/// aversions sooner and focus later than on the training voices). A drawn bout that speech
+/// cues can cut short keeps §1's spread on any voice while speech still times the changes.
+/// Fit's parameters are fitted so that the OUTPUT bouts (drawn bouts cut by the cues and by the
+/// planner's other rules) match §1's deciles, aversion rate and focus mean
+/// (models/recipes/calibrate_hold.py, models/data/dwell_fit.json ->
+/// models/s3gaze/models/dwell_fit.hpp). seed() gives the state machine its own random stream
+/// (the planner calls it per agent after reset()).
 template <class Fit>
 struct hold_state_machine : s3_state_machine {
   static constexpr int k_max_hold_frames = 6000;  ///< a drawn hold is cut at 60 s
@@ -115,6 +121,7 @@ struct hold_state_machine : s3_state_machine {
     s3_state_machine::reset();
     m_rng = rng(m_seed);
     m_left = draw(false);
+    m_wait = 0;
   }
   void seed(std::uint64_t s) noexcept {
     m_seed = s;
@@ -124,18 +131,35 @@ struct hold_state_machine : s3_state_machine {
   /// threshold) ends a hold early: the network's clear cues (a turn's start) pass, its flicker
   /// does not.
   float urgent_delta = 0.7f;  ///< models/recipes/calibrate_hold.py simulates the same value (URGENT)
+  /// Frames after the hold during which the S3 rules may end the state before it ends anyway.
+  int patience_frames = 0;  ///< models/recipes/calibrate_hold.py simulates the same value (PATIENCE)
 
   bool step(float p) noexcept {
     if (m_left > 0) --m_left;
     const bool was = averted();
     const float swing = was ? reference() - p : p - reference();
     const bool urgent = swing > urgent_delta && (was ? p < threshold : p > threshold);
-    const bool now = s3_state_machine::step(p, m_left == 0 || urgent);
-    if (now != was) m_left = draw(now);
+    const bool over = m_left == 0;
+    bool now = s3_state_machine::step(p, over || urgent);
+    if (now == was && over) {
+      if (m_wait >= patience_frames) {
+        s3_state_machine::force(!was, p);
+        now = !was;
+      } else {
+        ++m_wait;
+      }
+    }
+    if (now != was) {
+      m_left = draw(now);
+      m_wait = 0;
+    }
     return now;
   }
   void force(bool averted_state, float p) noexcept {
-    if (averted_state != averted()) m_left = draw(averted_state);
+    if (averted_state != averted()) {
+      m_left = draw(averted_state);
+      m_wait = 0;
+    }
     s3_state_machine::force(averted_state, p);
   }
   int hold_left() const noexcept { return m_left; }
@@ -150,6 +174,7 @@ struct hold_state_machine : s3_state_machine {
   rng m_rng{0};
   std::uint64_t m_seed = 0;
   int m_left = 0;
+  int m_wait = 0;
 };
 
 }  // namespace s3gaze::gaze

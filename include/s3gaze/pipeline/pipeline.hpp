@@ -137,8 +137,8 @@ class problem_text {
 
 /// The default slots: the audio front end, the trained default models (models::aversion_v1
 /// through gaze::net_aversion_policy; models::rhythm_v1 with its calibrated gain, speech events
-/// and drift through pipeline::net_rhythm; docs/models.md), the S3 planner with the hold
-/// times fitted to human bouts (gaze::hold_state_machine) and the gaze controller.
+/// and drift through pipeline::net_rhythm; docs/models.md), the S3 planner with bout
+/// durations fitted to human bouts (gaze::hold_state_machine) and the gaze controller.
 /// Compose from it with default_config::with<slot::NAME<...>...> (pipeline/contract.hpp).
 struct default_config {
   static constexpr std::size_t max_agents = 4;
