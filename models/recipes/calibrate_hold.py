@@ -63,6 +63,7 @@ def p_tracks(path):
 
 URGENT = 0.7  # hold_state_machine::urgent_delta
 PATIENCE = 0  # hold_state_machine::patience_frames
+MOVED = 0.05  # hold_state_machine::moved_delta
 
 
 def simulate(p, params, rng, delta=0.2, threshold=0.5, max_hold=6000, urgent=URGENT, patience=PATIENCE):
@@ -90,7 +91,9 @@ def simulate(p, params, rng, delta=0.2, threshold=0.5, max_hold=6000, urgent=URG
             ok = (ext - seg > delta) & (seg < threshold)
             hurry = (sw > urgent) & (seg < threshold)
         ok[:j0 - (k + 1)] = hurry[:j0 - (k + 1)]
-        ok[max(0, j0 + patience - (k + 1)):] = True  # the patience is over: the state ends regardless
+        # focus ends by itself only once p has moved towards aversion; an aversion always does
+        moved = np.maximum.accumulate(sw) > MOVED if not averted else np.ones_like(ok)
+        ok[max(0, j0 + patience - (k + 1)):] |= moved[max(0, j0 + patience - (k + 1)):]  # the patience is over
         idx = np.flatnonzero(ok)
         if len(idx) == 0:
             break

@@ -215,7 +215,8 @@ TEST_CASE("hold state machine: log-normal holds; seeded", "[gaze][state]") {
 
 TEST_CASE("hold state machine: the drawn hold is the bout unless p asks; patience_frames more for the S3 rules",
           "[gaze][state]") {
-  // p constant (no Δp swing): the state ends when its hold ends (patience_frames 0), or
+  // p constant at 0.3 (0.3 above the initial trough 0: it has moved towards aversion, but no
+  // S3 swing above 0.5): the state ends when its hold ends (patience_frames 0), or
   // patience_frames later.
   hold_state_machine<test_hold_fit> a, b;
   a.seed(7);
@@ -237,8 +238,12 @@ TEST_CASE("hold state machine: the drawn hold is the bout unless p asks; patienc
   c.seed(7);
   c.patience_frames = 1000;
   for (int k = 1; k <= hold; ++k) REQUIRE_FALSE(c.step(0.3f));
-  for (int k = 0; k < 50; ++k) REQUIRE_FALSE(c.step(0.45f));  // a rise of 0.15: not yet
-  REQUIRE(c.step(0.55f));                                       // 0.25 above the trough, above 0.5
+  for (int k = 0; k < 50; ++k) REQUIRE_FALSE(c.step(0.45f));  // under 0.5: not yet
+  REQUIRE(c.step(0.55f));                                       // above the trough by > 0.2, above 0.5
+  // A p that never moves towards aversion (a policy that never averts) keeps the focus.
+  hold_state_machine<test_hold_fit> d;
+  d.seed(7);
+  for (int k = 0; k < 20 * hold + 1000; ++k) REQUIRE_FALSE(d.step(0.0f));
 }
 
 TEST_CASE("dwell state machine: minimum bout durations, otherwise the S3 rules", "[gaze][state]") {

@@ -99,7 +99,8 @@ struct dwell_state_machine : s3_state_machine {
 /// k_averted_hold_mu / _sigma, and keeps the state for that many planner frames (100 Hz).
 /// When the hold is over, the S3 Δp / threshold rules on p (tracked through the hold) may end
 /// the state for patience_frames more frames; then it ends regardless (patience_frames = 0, the
-/// default: the drawn hold is the bout). A swing of p by more than urgent_delta from the
+/// default: the drawn hold is the bout); focus only once p has moved towards aversion at all
+/// (by more than moved_delta since the focus began). A swing of p by more than urgent_delta from the
 /// extreme, across the threshold, ends a hold early: the network's clear cues (the aversion
 /// at a turn's start, the return before it ends) keep their timing, its flicker does not.
 /// Why: people's bouts are log-normal with many short and a few very long ones
@@ -122,6 +123,7 @@ struct hold_state_machine : s3_state_machine {
     m_rng = rng(m_seed);
     m_left = draw(false);
     m_wait = 0;
+    m_moved = false;
   }
   void seed(std::uint64_t s) noexcept {
     m_seed = s;
@@ -133,16 +135,21 @@ struct hold_state_machine : s3_state_machine {
   float urgent_delta = 0.7f;  ///< models/recipes/calibrate_hold.py simulates the same value (URGENT)
   /// Frames after the hold during which the S3 rules may end the state before it ends anyway.
   int patience_frames = 0;  ///< models/recipes/calibrate_hold.py simulates the same value (PATIENCE)
+  /// Focus ends by itself (after the hold and the patience) only once p has moved towards
+  /// aversion by more than this since the focus began: a p that never asks (a policy that never
+  /// averts, silence) keeps the focus. An aversion always ends with its hold.
+  float moved_delta = 0.05f;  ///< models/recipes/calibrate_hold.py simulates the same value (MOVED)
 
   bool step(float p) noexcept {
     if (m_left > 0) --m_left;
     const bool was = averted();
     const float swing = was ? reference() - p : p - reference();
     const bool urgent = swing > urgent_delta && (was ? p < threshold : p > threshold);
+    if (swing > moved_delta) m_moved = true;
     const bool over = m_left == 0;
     bool now = s3_state_machine::step(p, over || urgent);
     if (now == was && over) {
-      if (m_wait >= patience_frames) {
+      if (m_wait >= patience_frames && (was || m_moved)) {
         s3_state_machine::force(!was, p);
         now = !was;
       } else {
@@ -152,6 +159,7 @@ struct hold_state_machine : s3_state_machine {
     if (now != was) {
       m_left = draw(now);
       m_wait = 0;
+      m_moved = false;
     }
     return now;
   }
@@ -160,6 +168,7 @@ struct hold_state_machine : s3_state_machine {
       m_left = draw(averted_state);
       m_wait = 0;
     }
+    m_moved = false;
     s3_state_machine::force(averted_state, p);
   }
   int hold_left() const noexcept { return m_left; }
@@ -175,6 +184,7 @@ struct hold_state_machine : s3_state_machine {
   std::uint64_t m_seed = 0;
   int m_left = 0;
   int m_wait = 0;
+  bool m_moved = false;
 };
 
 }  // namespace s3gaze::gaze
