@@ -5,9 +5,9 @@
 Each dialogue: two speakers with different espeak-ng voices (language variant x voice
 variant), speaking rates and pitches; turn-taking that mirrors the library's timing model
 (training/s3gaze/training/gaze_teacher.hpp, timing_params): turn lengths log-normal (median 2 s, sigma
-1.1), phrases separated by within-turn pauses (median 0.35 s, 0.15-1.0 s), floor-transfer
+1.1; --turn-median, --turn-sigma), phrases separated by within-turn pauses (median 0.35 s, 0.15-1.0 s), floor-transfer
 offsets N(0.2, 0.45) s clamped to [-0.8, 2.0] (negative = overlap), the same speaker going
-on after a long pause with probability 0.12, one-word backchannels from the listener;
+on after a long pause with probability 0.12 (--keep-floor), one-word backchannels from the listener;
 optional room noise and cross-talk bleed.
 
 Writes OUT/dNNNN/{a.wav, b.wav, timing.json}:
@@ -21,6 +21,7 @@ corpus itself holds audio and timing only.
 
 Usage: /usr/bin/python3 models/recipes/make_corpus.py --out WORK/corpus [--dialogues 36]
        [--seconds 300] [--seed 1] [--jobs 2] [--heldout-voices]
+       [--turn-median 2.0] [--turn-sigma 1.1] [--keep-floor 0.12]
 Needs espeak-ng (Debian package espeak-ng) and numpy.
 """
 import argparse
@@ -170,7 +171,7 @@ def words_of(text, s, e):
 
 
 def make_dialogue(args):
-    idx, seed, seconds, outdir, heldout = args
+    idx, seed, seconds, outdir, heldout, turn_median, turn_sigma, keep_floor = args
     r = random.Random(seed * 1000003 + idx)
     spk = [make_speaker(r, heldout) for _ in range(2)]
     while spk[1]["voice"] == spk[0]["voice"]:
@@ -185,7 +186,7 @@ def make_dialogue(args):
     t = 0.5
     while t < seconds - 1.0:
         t = max(t, own_end[who] + 0.1)
-        target = lognormal(r, 2.0, 1.1, 0.3, 30.0)
+        target = lognormal(r, turn_median, turn_sigma, 0.3, 30.0)
         s = t
         last_end = t
         if target < 0.7:
@@ -233,7 +234,7 @@ def make_dialogue(args):
             if sent_start is not None:
                 sents[who].append([round(sent_start, 3), round(last_end, 3), ", ".join(sent_text)])
         own_end[who] = max(own_end[who], last_end)
-        if r.random() < 0.12:
+        if r.random() < keep_floor:
             t = last_end + 1.4 + r.random()
         else:
             fto = min(2.0, max(-0.8, r.gauss(0.2, 0.45)))
@@ -276,7 +277,7 @@ def make_dialogue(args):
         sents[w].sort(key=lambda v: v[0])
         words[w].sort(key=lambda v: v[0])
     meta = {"seed": seed, "index": idx, "duration_s": seconds, "noise_db": noise_db, "bleed_db": bleed_db,
-            "heldout_voices": heldout,
+            "heldout_voices": heldout, "turn_median_s": turn_median, "turn_sigma": turn_sigma, "keep_floor": keep_floor,
             "speakers": [{"voice": spk[w]["voice"], "rate": spk[w]["rate"], "pitch": spk[w]["pitch"],
                           "speech": speech[w], "sentences": sents[w], "words": words[w]} for w in range(2)]}
     with open(os.path.join(d, "timing.json"), "w") as fh:
@@ -293,9 +294,13 @@ def main():
     ap.add_argument("--first", type=int, default=0, help="index of the first dialogue")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--heldout-voices", action="store_true", help="use only the held-out voices")
+    ap.add_argument("--turn-median", type=float, default=2.0, help="median turn length (s)")
+    ap.add_argument("--turn-sigma", type=float, default=1.1, help="sigma of the log-normal turn length")
+    ap.add_argument("--keep-floor", type=float, default=0.12,
+                    help="probability that the same speaker goes on after a long pause")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    todo = [(i, a.seed, a.seconds, a.out, a.heldout_voices) for i in range(a.first, a.first + a.dialogues)]
+    todo = [(i, a.seed, a.seconds, a.out, a.heldout_voices, a.turn_median, a.turn_sigma, a.keep_floor) for i in range(a.first, a.first + a.dialogues)]
     with Pool(a.jobs) as p:
         for i in p.imap_unordered(make_dialogue, todo):
             print("dialogue", i, "done", file=sys.stderr, flush=True)

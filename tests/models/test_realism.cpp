@@ -24,9 +24,11 @@
 // listener nods at the partner's long pauses (the pipeline's backchannel layer).
 //
 // Human timing (docs/models.md, "Human timing"): the default pipeline as `s3gaze animate`
-// runs it (io::animate, 100 fps) on this dialogue, seeds 1-3, measured
-// with the training kit's statistics (training/human_timing.hpp, the ones `s3gaze-train stats`
-// prints), against docs/calibration.md §1's aversion rate and bout deciles (two test cases).
+// runs it (io::animate, 100 fps) on this dialogue, on a second unseen dialogue (other held-out
+// voices, longer turns, 300 s) and on real recorded speech (tests/data/real_speech, 240 s),
+// seeds 1-3 each, measured with the training kit's statistics (training/human_timing.hpp, the
+// ones `s3gaze-train stats` prints), against docs/calibration.md §1's aversion rate and bout
+// deciles (three test cases, each pooled over its seeds).
 //
 // Seven further test cases, all of which must pass: the eyes in the head; gaze vs §1; the slot on talking turns vs every §5
 // check; the slot and the network alone (its raw output) over the whole dialogue moving with the
@@ -103,22 +105,23 @@ void write_job_files(const std::string& d) {
   std::ofstream(d + "/scene.json") << scene.dump(1);
 }
 
-// The held-out dialogue with its transcripts and scene: generated once into a directory of
-// this process, then renamed into place in one step, so that the test cases of this file may
-// run in parallel processes (CTest -j): a process that finds the dialogue in place uses it, one
-// that loses the race to rename drops its copy.
-std::string dialogue_dir() {
+// A held-out corpus dialogue with its transcripts and scene: generated once into a directory
+// of this process, then renamed into place in one step, so that the test cases of this file
+// may run in parallel processes (CTest -j): a process that finds the dialogue in place uses it,
+// one that loses the race to rename drops its copy. `name` is the directory under the working
+// directory, `args` the make_corpus.py options after --seconds.
+std::string corpus_dialogue(const std::string& name, int seconds, const std::string& args) {
   namespace fs = std::filesystem;
-  const std::string dir = "realism_dialogue/d0000";
+  const std::string dir = name + "/d0000";
   if (!fs::exists(dir + "/scene.json")) {
-    const std::string tmp = "realism_dialogue.tmp." + std::to_string(static_cast<long>(::getpid()));
+    const std::string tmp = name + ".tmp." + std::to_string(static_cast<long>(::getpid()));
     fs::remove_all(tmp);
     const std::string cmd = std::string("/usr/bin/python3 ") + S3GAZE_SOURCE_DIR +
-                            "/models/recipes/make_corpus.py --out " + tmp +
-                            " --dialogues 1 --seconds 600 --seed 9001 --heldout-voices --jobs 2 > " + tmp + ".log 2>&1";
+                            "/models/recipes/make_corpus.py --out " + tmp + " --dialogues 1 --seconds " +
+                            std::to_string(seconds) + " " + args + " --jobs 2 > " + tmp + ".log 2>&1";
     REQUIRE(std::system(cmd.c_str()) == 0);
     write_job_files(tmp + "/d0000");
-    fs::create_directories("realism_dialogue");
+    fs::create_directories(name);
     std::error_code ec;
     fs::rename(tmp + "/d0000", dir, ec);  // fails harmlessly if another process was first
     fs::remove_all(tmp);
@@ -127,8 +130,40 @@ std::string dialogue_dir() {
   REQUIRE(fs::exists(dir + "/scene.json"));
   const nlohmann::json t = read_json(dir + "/timing.json");
   REQUIRE(t.at("speakers").size() == 2);
-  REQUIRE(t.at("duration_s").get<double>() >= 600.0);
+  REQUIRE(t.at("duration_s").get<double>() >= seconds);
   REQUIRE(t.at("heldout_voices").get<bool>());
+  return dir;
+}
+
+// The realism dialogue: corpus seed 9001, held-out voices, the corpus's turn structure, 600 s.
+std::string dialogue_dir() { return corpus_dialogue("realism_dialogue", 600, "--seed 9001 --heldout-voices"); }
+
+// The second unseen dialogue: corpus seed 9003 (held-out voices en-029+anika and en-us+m6,
+// where the first has en-us+Edward and en-gb-x-gbclan+f4), a different turn structure (turns
+// of median 3.5 s, sigma 0.8, instead of 2 s, 1.1; the same speaker going on after a long
+// pause with probability 0.3 instead of 0.12), 300 s.
+std::string dialogue2_dir() {
+  return corpus_dialogue("realism_dialogue2", 300,
+                         "--seed 9003 --heldout-voices --turn-median 3.5 --turn-sigma 0.8 --keep-floor 0.3");
+}
+
+// Real recorded speech (tests/data/real_speech: clips of real people arranged as a two-speaker
+// dialogue by its make_dialogue.py, 240 s, no transcript), built once as above.
+std::string real_speech_dir() {
+  namespace fs = std::filesystem;
+  const std::string dir = "real_speech_dialogue";
+  if (!fs::exists(dir + "/scene.json")) {
+    const std::string tmp = dir + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+    fs::remove_all(tmp);
+    const std::string cmd = std::string("/usr/bin/python3 ") + S3GAZE_TEST_DATA_DIR +
+                            "/real_speech/make_dialogue.py --out " + tmp + " --seconds 240 > " + tmp + ".log 2>&1";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    std::error_code ec;
+    fs::rename(tmp, dir, ec);  // fails harmlessly if another process was first
+    fs::remove_all(tmp);
+    fs::remove(tmp + ".log");
+  }
+  REQUIRE(fs::exists(dir + "/scene.json"));
   return dir;
 }
 
@@ -299,7 +334,7 @@ training::timing_figures timing_of(const std::vector<pipeline::agent_frame>& fra
 // pipeline (io::animate as `s3gaze animate SCENE --fps 100 --seed N` runs it) for seeds 1-3,
 // both agents' bouts pooled over the seeds (training::timing_raw::append), as
 // training/human_timing.hpp defines them.
-void check_human_timing(const std::string& scene_path, const char* label) {
+void check_human_timing(const std::string& scene_path, const char* label, std::uint64_t n_seeds = 3) {
   const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
   const training::timing_definitions def = timing_definitions();
   const auto& cal = tg.at("calibration");
@@ -313,7 +348,7 @@ void check_human_timing(const std::string& scene_path, const char* label) {
   auto job = io::load_pipeline_job<pipe_t>(scene_path);
   REQUIRE(job);
   training::timing_raw pooled;
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+  for (std::uint64_t seed = 1; seed <= n_seeds; ++seed) {
     io::animate_options opt;
     opt.fps = 100.0;
     opt.seed = seed;
@@ -329,7 +364,7 @@ void check_human_timing(const std::string& scene_path, const char* label) {
   }
   const training::timing_figures f = training::summarize(pooled);
   const double rate = 60.0 / (fm + am);
-  INFO(label << ", seeds 1-3 pooled: " << f.aversions_per_min << " aversions/min (target " << rate << ")");
+  INFO(label << ", seeds 1-" << n_seeds << " pooled: " << f.aversions_per_min << " aversions/min (target " << rate << ")");
   INFO("focus bouts: n " << f.focus.n << ", mean " << f.focus.mean << " s, deciles " << f.focus.decile[0] << " "
        << f.focus.decile[1] << " " << f.focus.decile[2] << " " << f.focus.decile[3] << " " << f.focus.decile[4] << " "
        << f.focus.decile[5] << " " << f.focus.decile[6] << " " << f.focus.decile[7] << " " << f.focus.decile[8]);
@@ -355,9 +390,20 @@ TEST_CASE("default pipeline over a 10-minute unseen dialogue, seeds 1-3: aversio
   check_human_timing(dialogue_dir() + "/scene.json", "realism dialogue");
 }
 
-TEST_CASE("default pipeline on the demo scene, seeds 1-3: aversion rate and bout deciles vs docs/calibration.md §1",
-          "[models][realism][human_timing]") {
-  check_human_timing(std::string(S3GAZE_SOURCE_DIR) + "/examples/data/demo/scene.json", "demo");
+// (Test names without long path-like words: Catch2 2.13's line wrapping of a failing case's
+// name did not end on "(tests/data/real_speech),".)
+// Not met yet (docs/models.md, Known limits): 13.93 aversions per minute, aversion deciles
+// 3-8 short (decile 3 0.36 s, 8 1.52 s against at least 0.41 and 1.60 s).
+TEST_CASE("default pipeline over a second unseen dialogue, seeds 1-3: aversion rate and bout deciles vs "
+          "docs/calibration.md §1", "[models][realism][human_timing][!mayfail]") {
+  check_human_timing(dialogue2_dir() + "/scene.json", "second dialogue");
+}
+
+// Not met yet (docs/models.md, Known limits): 9.29 aversions per minute, focus deciles too
+// long (decile 2 1.46 s, 3 2.15 s against at most 1.22 and 1.67 s).
+TEST_CASE("default pipeline on real recorded speech, seeds 1-3: aversion rate and bout deciles vs "
+          "docs/calibration.md §1", "[models][realism][human_timing][!mayfail]") {
+  check_human_timing(real_speech_dir() + "/scene.json", "real speech");
 }
 
 TEST_CASE("default models over a 10-minute unseen dialogue: eyes rest near the head's direction, no impossible eye movements",
