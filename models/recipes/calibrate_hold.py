@@ -4,18 +4,21 @@
 (gaze::hold_state_machine in include/s3gaze/gaze/state_machine.hpp) so that its OUTPUT bouts
 match docs/calibration.md §1's empirical deciles (models/data/human_timing_targets.json).
 
-On entering a state the machine draws a hold exp(N(mu, sigma)) s and keeps the state for it
-(unless p swings by more than urgent_delta across 0.5, a cue of the aversion network); then
-S3's Δp / threshold rules on p may end it for patience_frames (0: the state ends with its
-hold). An output bout is therefore a drawn hold, cut short by the network's cues; this recipe
-finds the holds. It reads the aversion network's p tracks from `s3gaze animate`
+On entering a state the machine draws a hold exp(N(mu, sigma)) s (the aversion's cut at
+averted_hold_max_s) and keeps the state for it; from CUE_FRACTION of the hold on, S3's Δp /
+threshold rules on p (a cue of the aversion network) may end it early; when the hold is over it
+ends (a focus once p has moved towards aversion by more than MOVED). An output bout is therefore
+a drawn hold moved by the network's cues within [CUE_FRACTION, 1] of it; this recipe finds the
+holds (mu, sigma per state and the aversion's cut) and writes the bounds beside them. It reads the aversion network's p tracks from `s3gaze animate`
 outputs (the `p_avert` series, which the state machine does not influence) of TRAINING-corpus
 dialogues (make_corpus.py --seed 1, the dialogues named on the command line), simulates the
 state machine over them (the same rules, float64, numpy's generator: the fit is of
 distributions, not of one draw) and minimises the squared log ratios of deciles 2–9 of both
 bout distributions to §1's plus the squared log ratio of the aversion rate to
 60 / (focus mean + aversion mean) (plus a steep penalty beyond margins inside the tests' limits,
-and below a focus mean of FOCUS_MEAN_MIN) by a seeded random search and a coordinate descent from §1's own log-normals (or the current fit). It writes
+and below a focus mean of FOCUS_MEAN_MIN), each simulated DRAWS times per track, by a coordinate
+descent from §1's own log-normals (or the current fit) and from the best of a seeded random
+search, the better of the two. It writes
 models/data/dwell_fit.json and regenerates models/s3gaze/models/dwell_fit.hpp
 (models/tools/export_fits.py).
 
@@ -61,49 +64,51 @@ def p_tracks(path):
     return out
 
 
-URGENT = 0.7  # hold_state_machine::urgent_delta
-PATIENCE = 0  # hold_state_machine::patience_frames
-MOVED = 0.05  # hold_state_machine::moved_delta
+# The bounds of the cues' effect (hold_state_machine::cue_fraction, moved_delta: the fit writes
+# them into dwell_fit.json, the state machine reads them from the generated header).
+CUE_FRACTION = 0.7  # the S3 rules may end a state once 0.7 of its drawn hold has passed
+MOVED = 0.001  # focus ends with its hold once p has moved towards aversion by more than this
+FOCUS_HOLD_MAX_S = 60.0  # hold_state_machine::k_max_hold_frames / 100
 
 
-def simulate(p, params, rng, delta=0.2, threshold=0.5, max_hold=6000, urgent=URGENT, patience=PATIENCE):
-    """hold_state_machine::step over a track; returns (focus bouts, aversion bouts, aversions) in frames,
-    the first and last bout left out."""
-    mf, sf, ma, sa = params
-    n = len(p)
-    k, averted, bounds = 0, False, [0]
-    extreme = 0.0
-    hold = min(max_hold, int(np.exp(rng.normal(mf, sf)) * FPS + 0.5))
-    while True:
-        # frames k+1 .. : the state may change at j >= k + max(hold, 1)
-        j0 = k + max(hold, 1)
-        if j0 >= n:
-            break
-        seg = p[k + 1:]
-        if not averted:
-            ext = np.minimum.accumulate(np.concatenate(([extreme], seg)))
-            sw, ext = seg - ext[:-1], ext[1:]  # the swing from the extreme before this frame (urgent), after it (S3)
-            ok = (seg - ext > delta) & (seg > threshold)
-            hurry = (sw > urgent) & (seg > threshold)
+def simulate(p, params, rng, delta=0.2, threshold=0.5, cue=CUE_FRACTION, moved_delta=MOVED):
+    """hold_state_machine::step over a track (patience_frames 0), frame by frame; returns
+    (focus bouts, aversion bouts, aversions) in frames, the first and last bout left out."""
+    mf, sf, ma, sa, cap_a = params
+
+    def draw(av):
+        s = float(np.exp(rng.normal(ma, sa) if av else rng.normal(mf, sf)))
+        s = min(s, cap_a if av else FOCUS_HOLD_MAX_S)
+        return min(6000, int(s * FPS + 0.5))
+
+    av, ext, bounds = False, 0.0, [0]
+    hold = draw(False)
+    left, el, moved = hold, 0, False
+    for k, x in enumerate(p.tolist()):
+        if left > 0:
+            left -= 1
+        el += 1
+        sw = ext - x if av else x - ext
+        if sw > moved_delta:
+            moved = True
+        if not av:
+            if x < ext:
+                ext = x
+            ok = x - ext > delta and x > threshold
         else:
-            ext = np.maximum.accumulate(np.concatenate(([extreme], seg)))
-            sw, ext = ext[:-1] - seg, ext[1:]
-            ok = (ext - seg > delta) & (seg < threshold)
-            hurry = (sw > urgent) & (seg < threshold)
-        ok[:j0 - (k + 1)] = hurry[:j0 - (k + 1)]
-        # focus ends by itself only once p has moved towards aversion; an aversion always does
-        moved = np.maximum.accumulate(sw) > MOVED if not averted else np.ones_like(ok)
-        ok[max(0, j0 + patience - (k + 1)):] |= moved[max(0, j0 + patience - (k + 1)):]  # the patience is over
-        idx = np.flatnonzero(ok)
-        if len(idx) == 0:
-            break
-        j = k + 1 + int(idx[0])
-        averted = not averted
-        extreme = p[j]
-        k = j
-        bounds.append(j)
-        mu, sg = (ma, sa) if averted else (mf, sf)
-        hold = min(max_hold, int(np.exp(rng.normal(mu, sg)) * FPS + 0.5))
+            if x > ext:
+                ext = x
+            ok = ext - x > delta and x < threshold
+        over = left == 0
+        change = ok and (over or el >= cue * hold)
+        if not change and over and (av or moved):
+            change = True
+        if change:
+            av = not av
+            ext = x
+            hold = draw(av)
+            left, el, moved = hold, 0, False
+            bounds.append(k)
     b = np.asarray(bounds)
     lens = np.diff(b)
     states = np.arange(len(lens)) % 2  # bout i starts in state i % 2 (0 focus)
@@ -135,16 +140,22 @@ def deciles(x):
     return np.array([x[max(0, int(np.ceil(q / 10 * len(x))) - 1)] for q in range(1, 10)])
 
 
-def evaluate(tracks, params, seed=7):
+# Draws per track: a few hundred bouts per track and draw leave deciles 10-20 % apart from one
+# draw to the next; the fit is of their expectation.
+DRAWS = 8
+
+
+def evaluate(tracks, params, seed=7, draws=DRAWS):
     rng = np.random.default_rng(seed)
     f, a, n_av, frames = [], [], 0, 0
-    for p in tracks:
-        bf, ba, _ = simulate(p, params, rng)
-        f.append(bf); a.append(ba)
-        frames += len(p)
+    for _ in range(draws):
+        for p in tracks:
+            bf, ba, _ = simulate(p, params, rng)
+            f.append(bf); a.append(ba)
+            frames += len(p)
     f, a = np.concatenate(f) / FPS, np.concatenate(a) / FPS
     # focus -> aversion changes per minute, counted as the stats tool does (every change in the track)
-    n_av = len(a) + len(tracks)
+    n_av = len(a) + len(tracks) * draws
     rate = n_av / (frames / FPS / 60.0)
     return f, a, rate
 
@@ -183,11 +194,12 @@ def main():
            "rate": 60.0 / (tg["focus_bout_mean_s"]["value"] + tg["aversion_bout_mean_s"]["value"]),
            "focus_mean_min": FOCUS_MEAN_MIN}
     tracks = [t for path in a.animations for t in p_tracks(path)]
-    x = [0.731, 1.09, 0.04, 0.955]  # §1's log-normals
+    x = [0.731, 1.09, 0.04, 0.955, 4.5]  # §1's log-normals, aversion holds cut at 4.5 s
     correction = None
     if a.pipeline:
         cur = json.load(open(os.path.join(ROOT, "models", "data", "dwell_fit.json")))["best"]
-        x = [cur["focus_hold_mu"], cur["focus_hold_sigma"], cur["averted_hold_mu"], cur["averted_hold_sigma"]]
+        x = [cur["focus_hold_mu"], cur["focus_hold_sigma"], cur["averted_hold_mu"], cur["averted_hold_sigma"],
+             cur["averted_hold_max_s"]]
         sf, sa, srate = evaluate(tracks, x)
         pf, pa, prate = measured(a.pipeline)
         rf, ra, rr = deciles(pf) / deciles(sf), deciles(pa) / deciles(sa), prate / srate
@@ -196,29 +208,38 @@ def main():
         correction = {"focus_deciles": [round(float(v), 4) for v in rf], "aversion_deciles": [round(float(v), 4) for v in ra],
                       "rate": round(float(rr), 4), "pipeline": [os.path.join(os.path.basename(os.path.dirname(os.path.abspath(p))), os.path.basename(p)) for p in a.pipeline]}
         print(json.dumps({"pipeline_over_simulation": correction}), flush=True)
-    best, info = error(tracks, x, cal)
-    # a seeded random search (mu in log s, sigma) before the coordinate descent
+    def descend(x):
+        best, info = error(tracks, x, cal)
+        for st in [0.4, 0.2, 0.1, 0.05]:
+            improved = True
+            while improved:
+                improved = False
+                for i in range(5):
+                    for d in (-st, st):
+                        y = list(x)
+                        y[i] = round(y[i] + d * (5.0 if i == 4 else 1.0), 4)  # the cut in s: 2 s .. 0.25 s steps
+                        if (i % 2 == 1 and y[i] <= 0.05) or (i == 4 and y[i] < 1.0):
+                            continue
+                        e, inf = error(tracks, y, cal)
+                        if e < best:
+                            best, info, x, improved = e, inf, y, True
+                            print(json.dumps({"params": x, "err": round(best, 5), **info}), flush=True)
+        return best, info, x
+
+    # a coordinate descent from the start and from the best of a seeded random search (mu in
+    # log s, sigma, the aversion cut in s); the better of the two
     rs = np.random.default_rng(3)
-    for _ in range(160):
-        y = [round(float(v), 3) for v in (rs.uniform(-1.2, 2.2), rs.uniform(0.6, 2.4), rs.uniform(-2.0, 1.0), rs.uniform(0.6, 2.2))]
-        e, inf = error(tracks, y, cal)
-        if e < best:
-            best, info, x = e, inf, y
-    steps = [0.4, 0.2, 0.1, 0.05]
-    for st in steps:
-        improved = True
-        while improved:
-            improved = False
-            for i in range(4):
-                for d in (-st, st):
-                    y = list(x)
-                    y[i] = round(y[i] + d, 4)
-                    if i % 2 == 1 and y[i] <= 0.05:
-                        continue
-                    e, inf = error(tracks, y, cal)
-                    if e < best:
-                        best, info, x, improved = e, inf, y, True
-                        print(json.dumps({"params": x, "err": round(best, 5), **info}), flush=True)
+    rbest, rx = None, None
+    for _ in range(40):
+        y = [round(float(v), 3) for v in (rs.uniform(-1.2, 2.2), rs.uniform(0.6, 2.4), rs.uniform(-2.0, 1.0), rs.uniform(0.6, 2.2),
+                                                rs.uniform(2.0, 10.0))]
+        e, _ = error(tracks, y, cal)
+        if rbest is None or e < rbest:
+            rbest, rx = e, y
+    best, info, x = descend(x)
+    b2, i2, x2 = descend(rx)
+    if b2 < best:
+        best, info, x = b2, i2, x2
     res = {"model": "aversion_v1.json", "state_machine": "gaze::hold_state_machine",
            "recipe": "models/recipes/calibrate_hold.py",
            "animations": [os.path.join(os.path.basename(os.path.dirname(os.path.abspath(p))), os.path.basename(p)) for p in a.animations],
@@ -226,7 +247,8 @@ def main():
                       "aversions_per_min": round(cal["rate"], 3),
                       "focus_mean_min_s": round(float(cal["focus_mean_min"]), 3)},
            "best": {"focus_hold_mu": x[0], "focus_hold_sigma": x[1], "averted_hold_mu": x[2],
-                    "averted_hold_sigma": x[3], "err": round(best, 5), "simulated": info},
+                    "averted_hold_sigma": x[3], "averted_hold_max_s": x[4],
+                    "focus_hold_max_s": FOCUS_HOLD_MAX_S, "cue_fraction": CUE_FRACTION, "moved_delta": MOVED, "err": round(best, 5), "simulated": info},
            "pipeline_over_simulation": correction, "seconds": round(time.time() - t0, 1)}
     with open(a.out, "w") as fh:
         json.dump(res, fh, indent=1)

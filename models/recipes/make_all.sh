@@ -74,8 +74,9 @@ $PY "$ROOT/models/recipes/train_rhythm.py" --dumps "$WORK/dump" --out-json "$ROO
 # The headers first: the slot calibration and the check data run the exported network.
 "$ROOT/models/recipes/export_models.sh"
 # The state machine's hold times (calibrate_hold.py) on `s3gaze animate` outputs of two training
-# dialogues with the exported networks: a fit from the simulation, then one correction step
-# against the pipeline animated with that fit.
+# dialogues with the exported networks (their p_avert tracks), from the simulation alone: its
+# --pipeline correction step rests on one pipeline draw per dialogue, whose deciles scatter by
+# more than the correction (10-20 %).
 cmake --build "$BUILD" --target s3gaze_tool -j2
 mkdir -p "$WORK/hold"
 for b in d0000 d0001; do
@@ -83,12 +84,6 @@ for b in d0000 d0001; do
   "$BUILD/bin/s3gaze" animate "$WORK/corpus/$b/scene.json" -o "$WORK/hold/$b.json" --fps 100 --seed 1 -q
 done
 $PY "$ROOT/models/recipes/calibrate_hold.py" "$WORK/hold/d0000.json" "$WORK/hold/d0001.json"
-cmake --build "$BUILD" --target s3gaze_tool -j2
-for b in d0000 d0001; do
-  "$BUILD/bin/s3gaze" animate "$WORK/corpus/$b/scene.json" -o "$WORK/hold/$b.pipeline.json" --fps 100 --seed 1 -q
-done
-$PY "$ROOT/models/recipes/calibrate_hold.py" "$WORK/hold/d0000.json" "$WORK/hold/d0001.json" \
-  --pipeline "$WORK/hold/d0000.pipeline.json" "$WORK/hold/d0001.pipeline.json"
 # The pipeline's rhythm slot (network gain, speech events, drift) calibrated on the training
 # tracks into models/data/rhythm_slot_fit.json; the script regenerates
 # models/s3gaze/models/rhythm_slot_fit.hpp, which rhythm_slot.hpp reads.

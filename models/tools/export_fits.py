@@ -9,7 +9,7 @@ Writes, each with its provenance (source file, its sha256, the recipe that fitte
   models/s3gaze/models/rhythm_slot_fit.hpp   <- models/data/rhythm_slot_fit.json "fitted"
       (pipeline::net_rhythm's defaults: network gain, speech-event shares, drift layer)
   models/s3gaze/models/dwell_fit.hpp         <- models/data/dwell_fit.json "best"
-      (the default configuration's dwell_state_machine minima)
+      (the default configuration's hold_state_machine holds and cue bounds)
   training/s3gaze/training/teacher_fit.hpp   <- models/data/teacher_fit.json "params"
       (statistical_gaze_teacher's fitted teacher_params; training kit, not installed)
   training/s3gaze/training/cue_teacher_fit.hpp <- models/data/teacher_fit_cue.json "params"
@@ -118,9 +118,11 @@ def dwell_fit():
     j, sha = load(rel)
     best = need(j, "best", rel)
     recipe = "models/recipes/calibrate_hold.py"
-    keys = ("focus_hold_mu", "focus_hold_sigma", "averted_hold_mu", "averted_hold_sigma")
+    keys = ("focus_hold_mu", "focus_hold_sigma", "focus_hold_max_s", "averted_hold_mu", "averted_hold_sigma",
+            "averted_hold_max_s", "cue_fraction", "moved_delta")
     v = {k: float(need(best, k, rel)) for k in keys}
-    body = ["/// The default configuration's gaze::hold_state_machine hold-time log-normals (log seconds),",
+    body = ["/// The default configuration's gaze::hold_state_machine: hold-time log-normals (log seconds), their",
+            "/// cuts (s), and the bounds of the network's cues (cue_fraction of a hold; moved_delta of p),",
             f"/// fitted for {j.get('model', 'the aversion network')} so the output bouts match calibration.md §1.",
             "struct dwell_fit {"] + provenance("dwell_fit", rel, sha, recipe) + [
         f"  static constexpr double k_{k} = {f17(v[k])};" for k in keys] + ["};"]

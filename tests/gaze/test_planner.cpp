@@ -150,30 +150,34 @@ TEST_CASE("state machine: thresholds and what delta-p is measured against", "[ga
 
 namespace {
 struct test_hold_fit {  // log seconds: median holds 1.0 s focus, 0.5 s averted
-  static constexpr double k_focus_hold_mu = 0.0, k_focus_hold_sigma = 0.8;
-  static constexpr double k_averted_hold_mu = -0.6931471805599453, k_averted_hold_sigma = 0.6;
+  static constexpr double k_focus_hold_mu = 0.0, k_focus_hold_sigma = 0.8, k_focus_hold_max_s = 60.0;
+  static constexpr double k_averted_hold_mu = -0.6931471805599453, k_averted_hold_sigma = 0.6, k_averted_hold_max_s = 3.0;
+  static constexpr double k_cue_fraction = 0.5, k_moved_delta = 0.01;
 };
 }  // namespace
 
-TEST_CASE("hold state machine: log-normal holds; seeded", "[gaze][state]") {
-  // p always asks for the other state (0.8 while focused, 0.2 while averted: a clear Δp swing of
-  // 0.6, under urgent_delta), so every bout lasts exactly its drawn hold (at least one frame):
-  // the bouts' log-durations have the fit's mean and sd.
+TEST_CASE("hold state machine: log-normal holds, cut; seeded", "[gaze][state]") {
+  // p asks for the other state only mildly (0.40 / 0.46 while focused, 0.55 while averted: it
+  // moves towards the other state but gives no S3 swing across 0.5), so every bout lasts exactly its
+  // drawn hold (at least one frame): the bouts' log-durations have the fit's mean and sd, and
+  // no aversion lasts longer than its cut (3 s).
   hold_state_machine<test_hold_fit> m;
   m.seed(99);
   std::vector<double> lf, la;
   bool s = false;
-  int len = 0;
+  int len = 0, longest_aversion = 0;
   for (int k = 0; k < 2000000 && la.size() < 4000; ++k) {
-    const bool v = m.step(s ? 0.2f : 0.8f);
+    const bool v = m.step(s ? 0.55f : (k % 2 ? 0.40f : 0.46f));
     ++len;
     if (v != s) {
       if (k > len) (s ? la : lf).push_back(std::log(len / 100.0));
+      if (s) longest_aversion = std::max(longest_aversion, len);
       s = v;
       len = 0;
     }
   }
   REQUIRE(la.size() == 4000);
+  CHECK(longest_aversion <= 300);
   auto mean_sd = [](const std::vector<double>& v, double& mean, double& sd) {
     mean = 0;
     for (double x : v) mean += x;
@@ -187,63 +191,67 @@ TEST_CASE("hold state machine: log-normal holds; seeded", "[gaze][state]") {
   mean_sd(la, ma, sa);
   CHECK(std::abs(mf - test_hold_fit::k_focus_hold_mu) < 0.05);
   CHECK(std::abs(sf - test_hold_fit::k_focus_hold_sigma) < 0.05);
+  // the aversions' log-durations: the log-normal cut at log 3 s (0.14 % of the draws)
   CHECK(std::abs(ma - test_hold_fit::k_averted_hold_mu) < 0.05);
   CHECK(std::abs(sa - test_hold_fit::k_averted_hold_sigma) < 0.05);
-  // While the hold runs the state is kept whatever p does; the same seed gives the same states.
+  // The same seed gives the same states; reset() restarts the seeded stream.
   hold_state_machine<test_hold_fit> a, b;
   a.seed(5);
   b.seed(5);
   const int hold = a.hold_left();
   REQUIRE(hold > 1);
-  for (int k = 0; k + 1 < hold; ++k) REQUIRE_FALSE(a.step(k % 2 ? 0.6f : 0.3f));  // a swing under urgent_delta
-  for (int k = 0; k + 1 < hold; ++k) b.step(k % 2 ? 0.6f : 0.3f);
   rng r(3);
   for (int k = 0; k < 20000; ++k) {
     const float x = static_cast<float>(r.uniform());
     REQUIRE(a.step(x) == b.step(x));
   }
-  // reset() restarts the seeded stream: the same first hold.
   a.reset();
   REQUIRE(a.hold_left() == hold);
-  // A swing beyond urgent_delta across the threshold ends the hold at once.
-  a.reset();
-  REQUIRE(a.hold_left() > 2);
-  a.force(false, 0.1f);            // the same state: the trough restarts at 0.1, the hold stays
-  REQUIRE_FALSE(a.step(0.75f));  // a swing of 0.65 from the trough 0.1: held
-  REQUIRE(a.step(0.85f));        // 0.75: averts inside the hold
 }
 
-TEST_CASE("hold state machine: the drawn hold is the bout unless p asks; patience_frames more for the S3 rules",
+TEST_CASE("hold state machine: the network's cues end a state only after cue_fraction of its hold; the hold ends it",
           "[gaze][state]") {
-  // p constant at 0.3 (0.3 above the initial trough 0: it has moved towards aversion, but no
-  // S3 swing above 0.5): the state ends when its hold ends (patience_frames 0), or
-  // patience_frames later.
-  hold_state_machine<test_hold_fit> a, b;
-  a.seed(7);
-  b.seed(7);
-  b.patience_frames = 30;
-  const int hold = a.hold_left();
-  REQUIRE(hold > 1);
-  REQUIRE(b.hold_left() == hold);
-  for (int k = 1; k < hold; ++k) {
-    REQUIRE_FALSE(a.step(0.3f));
-    REQUIRE_FALSE(b.step(0.3f));
+  hold_state_machine<test_hold_fit> a;
+  int seed = 1;
+  for (;; ++seed) {  // a first focus hold of at least 1 s
+    a.seed(static_cast<std::uint64_t>(seed));
+    if (a.hold_left() >= 100) break;
   }
-  REQUIRE(a.step(0.3f));  // the hold's last frame: averted
-  for (int k = 0; k < 30; ++k) REQUIRE_FALSE(b.step(0.3f));
-  REQUIRE(b.step(0.3f));  // 30 frames later
-  REQUIRE(a.hold_left() > 0);  // a new hold drawn for the aversion
+  const int hold = a.hold_drawn();
+  REQUIRE(a.hold_left() == hold);
+  const int first = (hold + 1) / 2;  // the first frame with elapsed >= cue_fraction * hold
+  // A clear S3 swing (0.1 -> 0.9) before half of the hold: held.
+  for (int k = 1; k < first; ++k) REQUIRE_FALSE(a.step(k % 2 ? 0.1f : 0.9f));
+  // From half of the hold on, the S3 rule ends the focus at once.
+  hold_state_machine<test_hold_fit> b;
+  b.seed(static_cast<std::uint64_t>(seed));
+  for (int k = 1; k < first; ++k) REQUIRE_FALSE(b.step(0.1f));
+  REQUIRE(b.step(0.9f));
+  REQUIRE(b.hold_drawn() == b.hold_left());  // a new hold drawn for the aversion
+  // p at 0.3 (it has moved towards aversion, no S3 swing above 0.5): the focus ends with its
+  // hold, or patience_frames later.
+  hold_state_machine<test_hold_fit> c, d;
+  c.seed(static_cast<std::uint64_t>(seed));
+  d.seed(static_cast<std::uint64_t>(seed));
+  d.patience_frames = 30;
+  for (int k = 1; k < hold; ++k) {
+    REQUIRE_FALSE(c.step(0.3f));
+    REQUIRE_FALSE(d.step(0.3f));
+  }
+  REQUIRE(c.step(0.3f));  // the hold's last frame: averted
+  for (int k = 0; k < 30; ++k) REQUIRE_FALSE(d.step(0.3f));
+  REQUIRE(d.step(0.3f));  // 30 frames later
   // During the patience the S3 rules end the state as soon as p allows.
-  hold_state_machine<test_hold_fit> c;
-  c.seed(7);
-  c.patience_frames = 1000;
-  for (int k = 1; k <= hold; ++k) REQUIRE_FALSE(c.step(0.3f));
-  for (int k = 0; k < 50; ++k) REQUIRE_FALSE(c.step(0.45f));  // under 0.5: not yet
-  REQUIRE(c.step(0.55f));                                       // above the trough by > 0.2, above 0.5
+  hold_state_machine<test_hold_fit> e;
+  e.seed(static_cast<std::uint64_t>(seed));
+  e.patience_frames = 1000;
+  for (int k = 1; k <= hold; ++k) REQUIRE_FALSE(e.step(0.3f));
+  for (int k = 0; k < 50; ++k) REQUIRE_FALSE(e.step(0.45f));  // under 0.5: not yet
+  REQUIRE(e.step(0.55f));                                       // above the trough by > 0.2, above 0.5
   // A p that never moves towards aversion (a policy that never averts) keeps the focus.
-  hold_state_machine<test_hold_fit> d;
-  d.seed(7);
-  for (int k = 0; k < 20 * hold + 1000; ++k) REQUIRE_FALSE(d.step(0.0f));
+  hold_state_machine<test_hold_fit> f;
+  f.seed(static_cast<std::uint64_t>(seed));
+  for (int k = 0; k < 20 * hold + 1000; ++k) REQUIRE_FALSE(f.step(0.0f));
 }
 
 TEST_CASE("dwell state machine: minimum bout durations, otherwise the S3 rules", "[gaze][state]") {

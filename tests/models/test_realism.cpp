@@ -392,17 +392,13 @@ TEST_CASE("default pipeline over a 10-minute unseen dialogue, seeds 1-3: aversio
 
 // (Test names without long path-like words: Catch2 2.13's line wrapping of a failing case's
 // name did not end on "(tests/data/real_speech),".)
-// Not met yet (docs/models.md, Known limits): 13.93 aversions per minute, aversion deciles
-// 3-8 short (decile 3 0.36 s, 8 1.52 s against at least 0.41 and 1.60 s).
 TEST_CASE("default pipeline over a second unseen dialogue, seeds 1-3: aversion rate and bout deciles vs "
-          "docs/calibration.md §1", "[models][realism][human_timing][!mayfail]") {
+          "docs/calibration.md §1", "[models][realism][human_timing]") {
   check_human_timing(dialogue2_dir() + "/scene.json", "second dialogue");
 }
 
-// Not met yet (docs/models.md, Known limits): 9.29 aversions per minute, focus deciles too
-// long (decile 2 1.46 s, 3 2.15 s against at most 1.22 and 1.67 s).
 TEST_CASE("default pipeline on real recorded speech, seeds 1-3: aversion rate and bout deciles vs "
-          "docs/calibration.md §1", "[models][realism][human_timing][!mayfail]") {
+          "docs/calibration.md §1", "[models][realism][human_timing]") {
   check_human_timing(real_speech_dir() + "/scene.json", "real speech");
 }
 

@@ -96,58 +96,59 @@ struct dwell_state_machine : s3_state_machine {
 /// s3_state_machine with drawn bout durations (the default configuration's state machine). On
 /// entering a state (by step(), force(), or seed()/reset(): the initial focus) it draws a hold
 /// time from a log-normal, exp(N(mu, sigma)) seconds with Fit's k_focus_hold_mu / _sigma or
-/// k_averted_hold_mu / _sigma, and keeps the state for that many planner frames (100 Hz).
-/// When the hold is over, the S3 Δp / threshold rules on p (tracked through the hold) may end
-/// the state for patience_frames more frames; then it ends regardless (patience_frames = 0, the
-/// default: the drawn hold is the bout); focus only once p has moved towards aversion at all
-/// (by more than moved_delta since the focus began). A swing of p by more than urgent_delta from the
-/// extreme, across the threshold, ends a hold early: the network's clear cues (the aversion
-/// at a turn's start, the return before it ends) keep their timing, its flicker does not.
+/// k_averted_hold_mu / _sigma, cut at k_focus_hold_max_s / k_averted_hold_max_s, in planner
+/// frames (100 Hz). The hold carries the bout; the aversion network's p only moves its end
+/// within bounds:
+///   - early: once cue_fraction of the hold has passed, S3's Δp / threshold rules on p (tracked
+///     through the hold) may end the state (a turn's start averts, the end of a turn returns);
+///     before that nothing does;
+///   - late: when the hold is over the state ends (after patience_frames more frames, 0 by
+///     default, during which the S3 rules may end it), an aversion always and a focus once p
+///     has moved towards aversion at all since the focus began (by more than moved_delta): a p
+///     that never asks (a policy that never averts) keeps the focus.
+/// So every bout lies between cue_fraction and 1 of its drawn hold (focus: until p moves).
 /// Why: people's bouts are log-normal with many short and a few very long ones
 /// (docs/calibration.md §1: focus p10 0.55 s, p90 8.28 s); a fixed minimum removes the short
-/// ones, and a hold followed by a wait for the network makes the bouts' upper deciles depend on
-/// how the network's p moves on the voice at hand (on unseen voices and real speech it ended
-/// aversions sooner and focus later than on the training voices). A drawn bout that speech
-/// cues can cut short keeps §1's spread on any voice while speech still times the changes.
-/// Fit's parameters are fitted so that the OUTPUT bouts (drawn bouts cut by the cues and by the
-/// planner's other rules) match §1's deciles, aversion rate and focus mean
+/// ones, and a state machine whose bouts are ended by the network's cues (a hold followed by a
+/// wait for Δp, or long holds cut by large swings of p) makes the rate and the deciles depend on
+/// how p moves on the voice at hand: on unseen voices and real speech it averted more or less
+/// often than on the training voices. Bounding the cues' effect to [cue_fraction, 1] of a drawn
+/// hold keeps §1's rate and spread on any speech while speech still times the changes.
+/// Fit's hold parameters and bounds are fitted so that the OUTPUT bouts (drawn bouts moved by
+/// the cues and by the planner's other rules) match §1's deciles, aversion rate and focus mean
 /// (models/recipes/calibrate_hold.py, models/data/dwell_fit.json ->
 /// models/s3gaze/models/dwell_fit.hpp). seed() gives the state machine its own random stream
 /// (the planner calls it per agent after reset()).
 template <class Fit>
 struct hold_state_machine : s3_state_machine {
-  static constexpr int k_max_hold_frames = 6000;  ///< a drawn hold is cut at 60 s
+  static constexpr int k_max_hold_frames = 6000;  ///< a drawn hold is cut at 60 s at most
 
   void reset() noexcept {
     s3_state_machine::reset();
     m_rng = rng(m_seed);
-    m_left = draw(false);
-    m_wait = 0;
-    m_moved = false;
+    start(false);
   }
   void seed(std::uint64_t s) noexcept {
     m_seed = s;
     reset();
   }
-  /// A swing of p larger than this (from the extreme since the state was entered, across the
-  /// threshold) ends a hold early: the network's clear cues (a turn's start) pass, its flicker
-  /// does not.
-  float urgent_delta = 0.7f;  ///< models/recipes/calibrate_hold.py simulates the same value (URGENT)
+  /// The share of its drawn hold a state is kept before the S3 rules may end it.
+  float cue_fraction = static_cast<float>(Fit::k_cue_fraction);
   /// Frames after the hold during which the S3 rules may end the state before it ends anyway.
-  int patience_frames = 0;  ///< models/recipes/calibrate_hold.py simulates the same value (PATIENCE)
+  int patience_frames = 0;
   /// Focus ends by itself (after the hold and the patience) only once p has moved towards
-  /// aversion by more than this since the focus began: a p that never asks (a policy that never
-  /// averts, silence) keeps the focus. An aversion always ends with its hold.
-  float moved_delta = 0.05f;  ///< models/recipes/calibrate_hold.py simulates the same value (MOVED)
+  /// aversion by more than this since the focus began. An aversion always ends with its hold.
+  float moved_delta = static_cast<float>(Fit::k_moved_delta);
 
   bool step(float p) noexcept {
     if (m_left > 0) --m_left;
+    if (m_elapsed < k_max_hold_frames) ++m_elapsed;
     const bool was = averted();
     const float swing = was ? reference() - p : p - reference();
-    const bool urgent = swing > urgent_delta && (was ? p < threshold : p > threshold);
     if (swing > moved_delta) m_moved = true;
     const bool over = m_left == 0;
-    bool now = s3_state_machine::step(p, over || urgent);
+    const bool cue = static_cast<float>(m_elapsed) >= cue_fraction * static_cast<float>(m_hold);
+    bool now = s3_state_machine::step(p, over || cue);
     if (now == was && over) {
       if (m_wait >= patience_frames && (was || m_moved)) {
         s3_state_machine::force(!was, p);
@@ -156,33 +157,36 @@ struct hold_state_machine : s3_state_machine {
         ++m_wait;
       }
     }
-    if (now != was) {
-      m_left = draw(now);
-      m_wait = 0;
-      m_moved = false;
-    }
+    if (now != was) start(now);
     return now;
   }
   void force(bool averted_state, float p) noexcept {
-    if (averted_state != averted()) {
-      m_left = draw(averted_state);
-      m_wait = 0;
-    }
+    if (averted_state != averted()) start(averted_state);
     m_moved = false;
     s3_state_machine::force(averted_state, p);
   }
   int hold_left() const noexcept { return m_left; }
+  int hold_drawn() const noexcept { return m_hold; }
 
  private:
+  void start(bool averted_state) noexcept {
+    m_hold = m_left = draw(averted_state);
+    m_elapsed = 0;
+    m_wait = 0;
+    m_moved = false;
+  }
   int draw(bool averted_state) noexcept {
     const double s = averted_state ? m_rng.lognormal(Fit::k_averted_hold_mu, Fit::k_averted_hold_sigma)
                                    : m_rng.lognormal(Fit::k_focus_hold_mu, Fit::k_focus_hold_sigma);
-    const double f = s * 100.0;
+    const double cap = averted_state ? Fit::k_averted_hold_max_s : Fit::k_focus_hold_max_s;
+    const double f = (s < cap ? s : cap) * 100.0;
     return f >= k_max_hold_frames ? k_max_hold_frames : static_cast<int>(f + 0.5);
   }
   rng m_rng{0};
   std::uint64_t m_seed = 0;
+  int m_hold = 0;
   int m_left = 0;
+  int m_elapsed = 0;
   int m_wait = 0;
   bool m_moved = false;
 };
