@@ -89,9 +89,11 @@ struct summary {
   std::size_t frames = 0, averted = 0, follows_p = 0, changes = 0;
 };
 
-// The first agent once its head has arrived: frames whose gaze target has not changed for
-// the last second. Means in degrees of |conjugate eye yaw| (both eyes' yaw in the head,
-// averaged, so vergence cancels) and |head yaw|.
+// The first agent once its head has arrived on its partner: frames in eye contact (state 0,
+// target the partner) after at least a second of it. Aversions are left out: an aversion
+// target beside the turned partner can lie past the neck's reach, where any IK leaves the rest
+// to the eyes. Means in degrees of |conjugate eye yaw| (both eyes' yaw in the head, averaged,
+// so vergence cancels) and |head yaw|.
 struct settled {
   std::size_t frames = 0;
   double eye_deg = 0.0, head_deg = 0.0;
@@ -100,15 +102,13 @@ struct settled {
 settled settle(const s3gaze::io::animation& a) {
   settled s;
   const auto& fr = a.agents[0].frames;
+  int partner = -1;
+  for (std::size_t i = 0; i < a.target_names.size(); ++i)
+    if (a.agents.size() > 1 && a.target_names[i] == a.agents[1].name) partner = static_cast<int>(i);
   std::size_t still = 0;
-  for (std::size_t k = 1; k < fr.size(); ++k) {
-    // the same target: the same agent or hotspot (whose look-at point moves about a face with
-    // face scanning), or the same ambient point
-    const bool same = fr[k].state == fr[k - 1].state && fr[k].target == fr[k - 1].target &&
-                      (fr[k].target >= 0 || (fr[k].look_at[0] == fr[k - 1].look_at[0] &&
-                                             fr[k].look_at[1] == fr[k - 1].look_at[1] &&
-                                             fr[k].look_at[2] == fr[k - 1].look_at[2]));
-    still = same ? still + 1 : 0;
+  for (std::size_t k = 0; k < fr.size(); ++k) {
+    // on the partner (whose look-at point moves about the face with face scanning)
+    still = fr[k].state == 0 && fr[k].target == partner && partner >= 0 ? still + 1 : 0;
     if (still < 100) continue;
     ++s.frames;
     s.eye_deg += std::fabs(0.5 * (fr[k].eye_left[1] + fr[k].eye_right[1]));
@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
   show("never", n);
   show("threshold", t);
   const settled d = settle(turned), h = settle(turned_head_only);
-  std::printf("turned 40 deg, head arrived (%zu / %zu frames): default IK mean |eye yaw| %5.2f deg, |head yaw| %5.2f "
+  std::printf("turned 40 deg, head arrived on the partner (%zu / %zu frames): default IK mean |eye yaw| %5.2f deg, |head yaw| %5.2f "
               "deg; head_only_ik %5.2f deg, %5.2f deg\n",
               d.frames, h.frames, d.eye_deg, d.head_deg, h.eye_deg, h.head_deg);
   check(b.frames > 0 && b.frames == n.frames && b.frames == t.frames, "every configuration animates the same frames");
@@ -173,8 +173,8 @@ int main(int argc, char** argv) {
   check(t.follows_p >= t.frames - t.frames / 100,
         "threshold_machine: the state is p_avert > 0.5 in at least 99% of the frames (forced frames aside)");
   check(t.changes > b.changes, "threshold_machine: more state changes than the default's dwell/hysteresis machine");
-  check(d.frames > 1000 && h.frames > 1000, "both turned runs hold a target for long stretches (so the next checks "
-                                           "have data)");
+  check(d.frames >= 500 && h.frames >= 500, "both turned runs hold eye contact for long stretches (settled frames "
+                                           "for at least 5 s, so the next checks have data)");
   check(d.eye_deg > 10.0, "default IK: the eyes take a good part of the 40-degree turn (over 10 degrees)");
   check(h.eye_deg < 3.0, "head_only_ik: the eyes are centred in the head once it has arrived (under 3 degrees)");
   check(h.head_deg > d.head_deg + 10.0, "head_only_ik: the head turns over 10 degrees further than with the default");
