@@ -13,6 +13,9 @@
 //    `eye_saccade_reach` of the head and its amplitude within `eye_saccade_max`; the rest of
 //    the gaze displacement is one sub-movement with the head's start and duration, so the
 //    head carries it and the eye-in-head angle moves between two values inside the reach.
+//    The reach holds both for the head now and for the end of its movement under way, so a
+//    shift that starts while the head still turns the other way does not leave the eye
+//    beyond the reach until the head reverses.
 //  * Head: the settings' head solver (ik::head_contribution<> by default) gives the head target
 //    (closed form of the paper's objective, then refined with the real eye positions so the
 //    eyes end inside the eye reach, then the head range). One sub-movement (α = 0: no noise,
@@ -29,7 +32,10 @@
 //    the head range.
 //  * Pursuit: when the commanded point or the rig moves slower than `pursuit_max_velocity`
 //    (40°/s, smooth-pursuit speeds) the gaze follows it directly; a faster move or a jump
-//    starts a new shift (a saccade), so the eyes never jump between frames.
+//    starts a new shift (a saccade), so the eyes never jump between frames. Pursuit that takes
+//    the gaze away from the head while the eye is more than `pursuit_head_follow_beyond` (15°)
+//    from the head's planned end moves the head with the gaze (the head carries the pursuit);
+//    otherwise the head is re-planned every `head_replan` of pursuit.
 //
 // Streaming: push_target()/push_gesture() queue inputs (time-ordered, fixed capacity), step(t)
 // processes every event up to t in time order and returns the pose at t. All random draws happen
@@ -95,6 +101,9 @@ struct controller_params {
   /// Pursuit that has moved the gaze this far since the head was last planned re-plans the
   /// head (a partner walking round the character, the body turning under a fixation).
   double head_replan = deg2rad(5.0);
+  /// Pursuit that moves the gaze away from the head while the eye is farther than this from
+  /// the head's planned end moves the head with it (the head carries the pursuit).
+  double pursuit_head_follow_beyond = deg2rad(15.0);
   double min_distance_m = 0.1;       ///< look-at points closer than this are pushed out
   bool microsaccades = true;
   bool blinks = true;
@@ -110,7 +119,8 @@ struct controller_params {
     if (!(eye_saccade_max > 0.0) || !(eye_saccade_reach > 0.0) || !(eye_rest_max > 0.0))
       return status::invalid_argument;
     if (!(head_latency_min_s >= 0.0) || head_latency_max_s < head_latency_min_s) return status::invalid_argument;
-    if (!(pursuit_max_velocity >= 0.0) || !(min_distance_m > 0.0) || !(head_replan > 0.0)) return status::invalid_argument;
+    if (!(pursuit_max_velocity >= 0.0) || !(min_distance_m > 0.0) || !(head_replan > 0.0) ||
+        !(pursuit_head_follow_beyond >= 0.0)) return status::invalid_argument;
     if (!(eye_soft_margin >= 0.0) || eye_soft_margin >= eye_limits.pitch_up ||
         eye_soft_margin >= eye_limits.pitch_down || eye_soft_margin >= eye_limits.yaw_max)
       return status::invalid_argument;
@@ -483,10 +493,15 @@ class gaze_controller {
     }
     m_carry_start = -k_never;
     const double dy = m_target[0] - from[0], dp = m_target[1] - from[1];
-    const double s = saccade_fraction(from[0] - h_now[0], from[1] - h_now[1], dy, dp);
-    if (s >= 1.0) return;
     double hp[2];
     m_head.planned_end(hp);
+    // A head still turning (a reversal: the shift starts before the last head movement ends)
+    // goes on to its planned end before this shift's head movement takes it back, so the
+    // saccade keeps the eye within reach of both the head now and that end.
+    double s = saccade_fraction(from[0] - h_now[0], from[1] - h_now[1], dy, dp);
+    const double s_end = saccade_fraction(from[0] - hp[0], from[1] - hp[1], dy, dp);
+    if (s_end < s) s = s_end;
+    if (s >= 1.0) return;
     const double d[3] = {(1.0 - s) * dy, (1.0 - s) * dp, 0.0};
     m_carry_start = m_head_t;
     m_eye.add(m_carry_start, head_duration(norm2(m_head_target.yaw - hp[0], m_head_target.pitch - hp[1])), d);
@@ -593,8 +608,19 @@ class gaze_controller {
       m_target[0] = now[0];
       m_target[1] = now[1];
       m_target[2] = now[2];
-      m_drift[0] += d[0];
-      m_drift[1] += d[1];
+      // The head follows a pursuit that takes the gaze away from it beyond the dead zone of
+      // the head policy (head-free pursuit: the head carries the target's angular velocity),
+      // so the eyes do not lag into the periphery between head re-plans.
+      double hp[2];
+      m_head.planned_end(hp);
+      const double ey = now[0] - d[0] - hp[0], ep = now[1] - d[1] - hp[1];
+      if (norm2(ey, ep) > m_p.pursuit_head_follow_beyond && ey * d[0] + ep * d[1] > 0.0) {
+        const double hd[2] = {d[0], d[1]};
+        m_head.offset(hd);
+      } else {
+        m_drift[0] += d[0];
+        m_drift[1] += d[1];
+      }
       if (norm2(m_drift[0], m_drift[1]) > m_p.head_replan && m_head_t == k_never) {
         m_head.retire(t);
         plan_head(t, m_cmd.dwell_s);
