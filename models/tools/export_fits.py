@@ -9,7 +9,7 @@ Writes, each with its provenance (source file, its sha256, the recipe that fitte
   models/s3gaze/models/rhythm_slot_fit.hpp   <- models/data/rhythm_slot_fit.json "fitted"
       (pipeline::net_rhythm's defaults: network gain, speech-event shares, drift layer)
   models/s3gaze/models/dwell_fit.hpp         <- models/data/dwell_fit.json "best"
-      (the default configuration's dwell_state_machine minima)
+      (the default configuration's hold_state_machine holds and cue bounds)
   training/s3gaze/training/teacher_fit.hpp   <- models/data/teacher_fit.json "params"
       (statistical_gaze_teacher's fitted teacher_params; training kit, not installed)
   training/s3gaze/training/cue_teacher_fit.hpp <- models/data/teacher_fit_cue.json "params"
@@ -19,7 +19,7 @@ Doubles are written with %.17g, so each parses back to exactly the double the JS
 (Python's json reads the JSON decimal into the nearest double, as a C++ compiler reads the
 literal). The output is a pure function of the JSON files (no time stamps, no absolute paths):
 tests/net/test_generator.cpp re-runs this script and diffs every header with the committed one.
-The fitting recipes (calibrate_rhythm_slot.py, calibrate_dwell.py, fit_teacher.py) write the
+The fitting recipes (calibrate_rhythm_slot.py, calibrate_hold.py, fit_teacher.py) write the
 JSON; models/recipes/export_models.sh runs this script after them.
 """
 import argparse
@@ -117,15 +117,16 @@ def dwell_fit():
     rel = "models/data/dwell_fit.json"
     j, sha = load(rel)
     best = need(j, "best", rel)
-    recipe = "models/recipes/calibrate_dwell.py"
-    mf, ma = int(need(best, "min_focus_frames", rel)), int(need(best, "min_averted_frames", rel))
-    body = ["/// The default configuration's gaze::dwell_state_machine minima (frames at 100 Hz), fitted",
-            f"/// for {j.get('model', 'the aversion network')} on the training corpus.",
+    recipe = "models/recipes/calibrate_hold.py"
+    keys = ("focus_hold_mu", "focus_hold_sigma", "focus_hold_max_s", "averted_hold_mu", "averted_hold_sigma",
+            "averted_hold_max_s", "cue_fraction", "moved_delta")
+    v = {k: float(need(best, k, rel)) for k in keys}
+    body = ["/// The default configuration's gaze::hold_state_machine: hold-time log-normals (log seconds), their",
+            "/// cuts (s), and the bounds of the network's cues (cue_fraction of a hold; moved_delta of p),",
+            f"/// fitted for {j.get('model', 'the aversion network')} so the output bouts match calibration.md §1.",
             "struct dwell_fit {"] + provenance("dwell_fit", rel, sha, recipe) + [
-        f"  static constexpr int k_min_focus_frames = {mf};",
-        f"  static constexpr int k_min_averted_frames = {ma};",
-        "};"]
-    return "dwell_fit", header("dwell_fit", rel, sha, recipe, "what: minimum focus / aversion bout durations",
+        f"  static constexpr double k_{k} = {f17(v[k])};" for k in keys] + ["};"]
+    return "dwell_fit", header("dwell_fit", rel, sha, recipe, "what: focus / aversion hold-time distributions",
                                "s3gaze::models", body)
 
 

@@ -148,6 +148,112 @@ TEST_CASE("state machine: thresholds and what delta-p is measured against", "[ga
   REQUIRE_FALSE(sm.step(0.95f));
 }
 
+namespace {
+struct test_hold_fit {  // log seconds: median holds 1.0 s focus, 0.5 s averted
+  static constexpr double k_focus_hold_mu = 0.0, k_focus_hold_sigma = 0.8, k_focus_hold_max_s = 60.0;
+  static constexpr double k_averted_hold_mu = -0.6931471805599453, k_averted_hold_sigma = 0.6, k_averted_hold_max_s = 3.0;
+  static constexpr double k_cue_fraction = 0.5, k_moved_delta = 0.01;
+};
+}  // namespace
+
+TEST_CASE("hold state machine: log-normal holds, cut; seeded", "[gaze][state]") {
+  // p asks for the other state only mildly (0.40 / 0.46 while focused, 0.55 while averted: it
+  // moves towards the other state but gives no S3 swing across 0.5), so every bout lasts exactly its
+  // drawn hold (at least one frame): the bouts' log-durations have the fit's mean and sd, and
+  // no aversion lasts longer than its cut (3 s).
+  hold_state_machine<test_hold_fit> m;
+  m.seed(99);
+  std::vector<double> lf, la;
+  bool s = false;
+  int len = 0, longest_aversion = 0;
+  for (int k = 0; k < 2000000 && la.size() < 4000; ++k) {
+    const bool v = m.step(s ? 0.55f : (k % 2 ? 0.40f : 0.46f));
+    ++len;
+    if (v != s) {
+      if (k > len) (s ? la : lf).push_back(std::log(len / 100.0));
+      if (s) longest_aversion = std::max(longest_aversion, len);
+      s = v;
+      len = 0;
+    }
+  }
+  REQUIRE(la.size() == 4000);
+  CHECK(longest_aversion <= 300);
+  auto mean_sd = [](const std::vector<double>& v, double& mean, double& sd) {
+    mean = 0;
+    for (double x : v) mean += x;
+    mean /= v.size();
+    sd = 0;
+    for (double x : v) sd += (x - mean) * (x - mean);
+    sd = std::sqrt(sd / (v.size() - 1));
+  };
+  double mf, sf, ma, sa;
+  mean_sd(lf, mf, sf);
+  mean_sd(la, ma, sa);
+  CHECK(std::abs(mf - test_hold_fit::k_focus_hold_mu) < 0.05);
+  CHECK(std::abs(sf - test_hold_fit::k_focus_hold_sigma) < 0.05);
+  // the aversions' log-durations: the log-normal cut at log 3 s (0.14 % of the draws)
+  CHECK(std::abs(ma - test_hold_fit::k_averted_hold_mu) < 0.05);
+  CHECK(std::abs(sa - test_hold_fit::k_averted_hold_sigma) < 0.05);
+  // The same seed gives the same states; reset() restarts the seeded stream.
+  hold_state_machine<test_hold_fit> a, b;
+  a.seed(5);
+  b.seed(5);
+  const int hold = a.hold_left();
+  REQUIRE(hold > 1);
+  rng r(3);
+  for (int k = 0; k < 20000; ++k) {
+    const float x = static_cast<float>(r.uniform());
+    REQUIRE(a.step(x) == b.step(x));
+  }
+  a.reset();
+  REQUIRE(a.hold_left() == hold);
+}
+
+TEST_CASE("hold state machine: the network's cues end a state only after cue_fraction of its hold; the hold ends it",
+          "[gaze][state]") {
+  hold_state_machine<test_hold_fit> a;
+  int seed = 1;
+  for (;; ++seed) {  // a first focus hold of at least 1 s
+    a.seed(static_cast<std::uint64_t>(seed));
+    if (a.hold_left() >= 100) break;
+  }
+  const int hold = a.hold_drawn();
+  REQUIRE(a.hold_left() == hold);
+  const int first = (hold + 1) / 2;  // the first frame with elapsed >= cue_fraction * hold
+  // A clear S3 swing (0.1 -> 0.9) before half of the hold: held.
+  for (int k = 1; k < first; ++k) REQUIRE_FALSE(a.step(k % 2 ? 0.1f : 0.9f));
+  // From half of the hold on, the S3 rule ends the focus at once.
+  hold_state_machine<test_hold_fit> b;
+  b.seed(static_cast<std::uint64_t>(seed));
+  for (int k = 1; k < first; ++k) REQUIRE_FALSE(b.step(0.1f));
+  REQUIRE(b.step(0.9f));
+  REQUIRE(b.hold_drawn() == b.hold_left());  // a new hold drawn for the aversion
+  // p at 0.3 (it has moved towards aversion, no S3 swing above 0.5): the focus ends with its
+  // hold, or patience_frames later.
+  hold_state_machine<test_hold_fit> c, d;
+  c.seed(static_cast<std::uint64_t>(seed));
+  d.seed(static_cast<std::uint64_t>(seed));
+  d.patience_frames = 30;
+  for (int k = 1; k < hold; ++k) {
+    REQUIRE_FALSE(c.step(0.3f));
+    REQUIRE_FALSE(d.step(0.3f));
+  }
+  REQUIRE(c.step(0.3f));  // the hold's last frame: averted
+  for (int k = 0; k < 30; ++k) REQUIRE_FALSE(d.step(0.3f));
+  REQUIRE(d.step(0.3f));  // 30 frames later
+  // During the patience the S3 rules end the state as soon as p allows.
+  hold_state_machine<test_hold_fit> e;
+  e.seed(static_cast<std::uint64_t>(seed));
+  e.patience_frames = 1000;
+  for (int k = 1; k <= hold; ++k) REQUIRE_FALSE(e.step(0.3f));
+  for (int k = 0; k < 50; ++k) REQUIRE_FALSE(e.step(0.45f));  // under 0.5: not yet
+  REQUIRE(e.step(0.55f));                                       // above the trough by > 0.2, above 0.5
+  // A p that never moves towards aversion (a policy that never averts) keeps the focus.
+  hold_state_machine<test_hold_fit> f;
+  f.seed(static_cast<std::uint64_t>(seed));
+  for (int k = 0; k < 20 * hold + 1000; ++k) REQUIRE_FALSE(f.step(0.0f));
+}
+
 TEST_CASE("dwell state machine: minimum bout durations, otherwise the S3 rules", "[gaze][state]") {
   // With both minima 0 it is s3_state_machine, frame for frame, on a random p sequence.
   rng r(4711);
