@@ -156,7 +156,7 @@ struct test_hold_fit {  // log seconds: median holds 1.0 s focus, 0.5 s averted
 };
 }  // namespace
 
-TEST_CASE("hold state machine: log-normal holds, cut; seeded", "[gaze][state]") {
+TEST_CASE("hold state machine: log-normal holds, cut, seeded", "[gaze][state]") {
   // p asks for the other state only mildly (0.40 / 0.46 while focused, 0.55 while averted: it
   // moves towards the other state but gives no S3 swing across 0.5), so every bout lasts exactly its
   // drawn hold (at least one frame): the bouts' log-durations have the fit's mean and sd, and
@@ -209,7 +209,7 @@ TEST_CASE("hold state machine: log-normal holds, cut; seeded", "[gaze][state]") 
   REQUIRE(a.hold_left() == hold);
 }
 
-TEST_CASE("hold state machine: the network's cues end a state only after cue_fraction of its hold; the hold ends it",
+TEST_CASE("hold state machine: the network's cues end a state only after cue_fraction of its hold, the hold ends it",
           "[gaze][state]") {
   hold_state_machine<test_hold_fit> a;
   int seed = 1;
