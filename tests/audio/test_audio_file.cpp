@@ -277,6 +277,8 @@ struct run_diff {
   double averted_share_diff = 0;  // largest |share of averted frames - the WAV's| of an agent
   std::size_t speech_run_count_diff = 0;
   std::size_t max_speech_edge_shift = 0;  // frames, speech-run edges matched in order
+  std::size_t state_run_count_diff = 0;   // largest |number of state changes - the WAV's| of an agent
+  std::size_t max_state_edge_shift = 0;   // frames, state changes matched in order
 };
 
 io::animation run_scene(const std::string& scene) {
@@ -303,7 +305,7 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
   for (std::size_t i = 0; i < ref.agents.size(); ++i) {
     const std::size_t n = std::min(ref.agents[i].frames.size(), got.agents[i].frames.size());
     std::size_t av_ref = 0, av_got = 0;
-    std::vector<std::size_t> edges_ref, edges_got;
+    std::vector<std::size_t> edges_ref, edges_got, sedges_ref, sedges_got;
     for (std::size_t k = 0; k < n; ++k) {
       const auto& x = ref.agents[i].frames[k];
       const auto& y = got.agents[i].frames[k];
@@ -314,6 +316,8 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
       av_got += y.state != 0;
       if (k > 0 && x.speech != ref.agents[i].frames[k - 1].speech) edges_ref.push_back(k);
       if (k > 0 && y.speech != got.agents[i].frames[k - 1].speech) edges_got.push_back(k);
+      if (k > 0 && x.state != ref.agents[i].frames[k - 1].state) sedges_ref.push_back(k);
+      if (k > 0 && y.state != got.agents[i].frames[k - 1].state) sedges_got.push_back(k);
       double h = 0, e = 0;
       for (int j = 0; j < 3; ++j) h = std::max(h, std::abs(double(x.head[j]) - y.head[j]) * deg);
       for (int j = 0; j < 2; ++j) e = std::max({e, std::abs(double(x.eye_left[j]) - y.eye_left[j]) * deg,
@@ -334,6 +338,12 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
     for (std::size_t j = 0; j < std::min(edges_ref.size(), edges_got.size()); ++j)
       d.max_speech_edge_shift = std::max(d.max_speech_edge_shift, edges_ref[j] > edges_got[j] ? edges_ref[j] - edges_got[j]
                                                                                              : edges_got[j] - edges_ref[j]);
+    d.state_run_count_diff = std::max(d.state_run_count_diff, sedges_ref.size() > sedges_got.size()
+                                                                  ? sedges_ref.size() - sedges_got.size()
+                                                                  : sedges_got.size() - sedges_ref.size());
+    for (std::size_t j = 0; j < std::min(sedges_ref.size(), sedges_got.size()); ++j)
+      d.max_state_edge_shift = std::max(d.max_state_edge_shift, sedges_ref[j] > sedges_got[j] ? sedges_ref[j] - sedges_got[j]
+                                                                                             : sedges_got[j] - sedges_ref[j]);
   }
   std::sort(head.begin(), head.end());
   if (!head.empty()) d.p99_head_deg = head[head.size() * 99 / 100];
@@ -448,26 +458,29 @@ TEST_CASE("FLAC, MP3, Ogg Vorbis and Opus (libsndfile) animate like the WAV", "[
       CHECK(d.max_head_deg == 0.0);
       CHECK(d.max_eye_deg == 0.0);
     } else {
-      // Lossy: the same voice activity (the same speech runs, each edge within 2 frames),
-      // but NOT frame-for-frame the same states. The coding error (20-25 dB SNR; Opus also
-      // fills the shipped speech's digital silence with a 1-2 LSB noise floor, which moves
-      // the log filterbank there from ln(2^-52) to about 0) moves the aversion network's
-      // p_avert by 0.03-0.14 on average, and the calibrated state machine chains its bouts
-      // at their minimum durations, so an onset a few frames off moves the bouts after it:
-      // measured state agreement 65-96 % of frames, the share of averted frames within
-      // 0.12 of the WAV's. Angles agree where both runs look at the same focus target
-      // (45-64 % of frames; median difference under 0.6 deg); elsewhere they part with
-      // the states.
+      // Lossy: the same voice activity (the same speech runs, each edge within 2 frames) and
+      // the same states: the same state changes in the same order, each within 1.5 s of the
+      // WAV's, and at least 90 % of frames in the WAV's state. The coding error (20-25 dB SNR;
+      // Opus also fills the shipped speech's digital silence with a 1-2 LSB noise floor) moves
+      // the aversion network's p a little; the hold state machine's bouts are drawn holds that p
+      // may end only within [cue_fraction, 1] of them, so a moved p moves a bout's end within
+      // that span and no bout is added or lost. Measured: no state change more or fewer, moved
+      // by 23-36 frames (0.8-1.2 s) at most, 95.4-96.3 % of frames in the WAV's state; where
+      // both runs look at the same focus target (61 % of frames) the head and eyes agree within
+      // 0.21 deg (median); elsewhere they part with the states.
       CHECK(d.speech_run_count_diff == 0);
       CHECK(d.max_speech_edge_shift <= 2);
       CHECK(d.speech_diff * 100 <= d.frames);
-      CHECK(d.state_diff * 100 <= d.frames * 40);  // at least 60 % of frames in the WAV's state
-      CHECK(d.averted_share_diff <= 0.16);
-      CHECK(d.focus_frames * 10 >= d.frames * 4);
-      CHECK(d.focus_head_p50_deg <= 1.0);
-      CHECK(d.focus_eye_p50_deg <= 1.0);
+      CHECK(d.state_run_count_diff == 0);
+      CHECK(d.max_state_edge_shift <= 45);  // 1.5 s at 30 fps
+      CHECK(d.state_diff * 100 <= d.frames * 10);  // at least 90 % of frames in the WAV's state
+      CHECK(d.averted_share_diff <= 0.05);
+      CHECK(d.focus_frames * 10 >= d.frames * 5);
+      CHECK(d.focus_head_p50_deg <= 0.5);
+      CHECK(d.focus_eye_p50_deg <= 0.5);
     }
-    WARN(c.format << ": state differs in " << d.state_diff << " of " << d.frames << " frames (averted share by up to "
+    WARN(c.format << ": state changes " << d.state_run_count_diff << " more or fewer, moved up to " << d.max_state_edge_shift
+                  << " frames; state differs in " << d.state_diff << " of " << d.frames << " frames (averted share by up to "
                   << d.averted_share_diff << "), speech in " << d.speech_diff << " (edges moved up to "
                   << d.max_speech_edge_shift << " frames), head max " << d.max_head_deg << " p99 " << d.p99_head_deg
                   << " deg, eyes max " << d.max_eye_deg << " deg; same focus target in " << d.focus_frames
