@@ -298,6 +298,15 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Two runs' change frames (a field's edges, in order) matched one to one: raises `count_diff`
+// to |number of edges - the WAV's| and `max_shift` to the largest shift of a matched edge.
+void match_edges(const std::vector<std::size_t>& ref, const std::vector<std::size_t>& got, std::size_t& count_diff,
+                 std::size_t& max_shift) {
+  const auto absdiff = [](std::size_t a, std::size_t b) { return a > b ? a - b : b - a; };
+  count_diff = std::max(count_diff, absdiff(ref.size(), got.size()));
+  for (std::size_t j = 0; j < std::min(ref.size(), got.size()); ++j) max_shift = std::max(max_shift, absdiff(ref[j], got[j]));
+}
+
 run_diff compare(const io::animation& ref, const io::animation& got) {
   run_diff d;
   const double deg = 57.29577951308232;
@@ -332,18 +341,8 @@ run_diff compare(const io::animation& ref, const io::animation& got) {
     }
     if (n > 0)
       d.averted_share_diff = std::max(d.averted_share_diff, std::abs(double(av_ref) - double(av_got)) / double(n));
-    d.speech_run_count_diff = std::max(d.speech_run_count_diff, edges_ref.size() > edges_got.size()
-                                                                    ? edges_ref.size() - edges_got.size()
-                                                                    : edges_got.size() - edges_ref.size());
-    for (std::size_t j = 0; j < std::min(edges_ref.size(), edges_got.size()); ++j)
-      d.max_speech_edge_shift = std::max(d.max_speech_edge_shift, edges_ref[j] > edges_got[j] ? edges_ref[j] - edges_got[j]
-                                                                                             : edges_got[j] - edges_ref[j]);
-    d.state_run_count_diff = std::max(d.state_run_count_diff, sedges_ref.size() > sedges_got.size()
-                                                                  ? sedges_ref.size() - sedges_got.size()
-                                                                  : sedges_got.size() - sedges_ref.size());
-    for (std::size_t j = 0; j < std::min(sedges_ref.size(), sedges_got.size()); ++j)
-      d.max_state_edge_shift = std::max(d.max_state_edge_shift, sedges_ref[j] > sedges_got[j] ? sedges_ref[j] - sedges_got[j]
-                                                                                             : sedges_got[j] - sedges_ref[j]);
+    match_edges(edges_ref, edges_got, d.speech_run_count_diff, d.max_speech_edge_shift);
+    match_edges(sedges_ref, sedges_got, d.state_run_count_diff, d.max_state_edge_shift);
   }
   std::sort(head.begin(), head.end());
   if (!head.empty()) d.p99_head_deg = head[head.size() * 99 / 100];
