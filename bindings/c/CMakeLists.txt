@@ -63,8 +63,12 @@ file(MAKE_DIRECTORY ${_w})
 add_test(NAME "bindings: c reference frames (C++ pipeline)"
   COMMAND capi_reference ${_demo}/scene.json 7 30 ${_w}/reference_7.bin)
 set_tests_properties("bindings: c reference frames (C++ pipeline)" PROPERTIES FIXTURES_SETUP capi_ref LABELS bindings)
+add_test(NAME "bindings: c reference frames without face scanning (C++ pipeline)"
+  COMMAND capi_reference ${_demo}/scene.json 7 30 ${_w}/reference_7_noscan.bin --no-face-scan)
+set_tests_properties("bindings: c reference frames without face scanning (C++ pipeline)" PROPERTIES
+  FIXTURES_SETUP capi_ref LABELS bindings)
 add_test(NAME "bindings: c api offline, streamed, errors (C99 program)"
-  COMMAND capi_test_c ${_demo}/scene.json ${_w}/reference_7.bin ${_w})
+  COMMAND capi_test_c ${_demo}/scene.json ${_w}/reference_7.bin ${_w} ${_w}/reference_7_noscan.bin)
 set_tests_properties("bindings: c api offline, streamed, errors (C99 program)" PROPERTIES
   FIXTURES_REQUIRED capi_ref FIXTURES_SETUP capi_json LABELS bindings TIMEOUT 600)
 if(TARGET s3gaze_tool AND NOT CMAKE_CROSSCOMPILING)
@@ -75,6 +79,14 @@ if(TARGET s3gaze_tool AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME "bindings: c export equals the tool's json"
     COMMAND ${CMAKE_COMMAND} -E compare_files ${_w}/capi_7.json ${_w}/tool_7.json)
   set_tests_properties("bindings: c export equals the tool's json" PROPERTIES
+    FIXTURES_REQUIRED "capi_json;capi_tool" LABELS bindings)
+  # s3gaze_options.face_scan = 0 is the tool's --no-face-scan.
+  add_test(NAME "bindings: c tool json --no-face-scan"
+    COMMAND s3gaze_tool animate ${_demo}/scene.json -o ${_w}/tool_7_noscan.json --seed 7 --fps 30 --no-face-scan)
+  set_tests_properties("bindings: c tool json --no-face-scan" PROPERTIES FIXTURES_SETUP capi_tool LABELS bindings)
+  add_test(NAME "bindings: c export with face_scan 0 equals the tool's --no-face-scan json"
+    COMMAND ${CMAKE_COMMAND} -E compare_files ${_w}/capi_7_noscan.json ${_w}/tool_7_noscan.json)
+  set_tests_properties("bindings: c export with face_scan 0 equals the tool's --no-face-scan json" PROPERTIES
     FIXTURES_REQUIRED "capi_json;capi_tool" LABELS bindings)
 endif()
 

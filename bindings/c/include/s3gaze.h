@@ -72,12 +72,13 @@ extern "C" {
  * program checks s3gaze_abi_version() == S3GAZE_ABI_VERSION at start-up. */
 #define S3GAZE_ABI_VERSION 1u
 S3GAZE_API uint32_t s3gaze_abi_version(void);
-/* Minor ABI version: bumped when functions are added (compatible: programs built against an
- * older minor keep working). A program that calls a function added in minor m checks
- * s3gaze_abi_minor() >= m. Minor 1: s3gaze_set_agent_pose, s3gaze_set_hotspot,
- * s3gaze_next_scene_time, s3gaze_abi_minor. Minor 2: s3gaze_frame_lids. (Libraries without
- * s3gaze_abi_minor are minor 0.) */
-#define S3GAZE_ABI_MINOR 2u
+/* Minor ABI version: bumped when functions are added or fields are appended to s3gaze_options
+ * (compatible: programs built against an older minor keep working). A program that calls a
+ * function or sets a field added in minor m checks s3gaze_abi_minor() >= m. Minor 1:
+ * s3gaze_set_agent_pose, s3gaze_set_hotspot, s3gaze_next_scene_time, s3gaze_abi_minor.
+ * Minor 2: s3gaze_frame_lids. Minor 3: s3gaze_options.face_scan, s3gaze_options_init_sized.
+ * (Libraries without s3gaze_abi_minor are minor 0.) */
+#define S3GAZE_ABI_MINOR 3u
 S3GAZE_API uint32_t s3gaze_abi_minor(void);
 /* Library version, e.g. "0.1.0". */
 S3GAZE_API const char* s3gaze_version(void);
@@ -165,7 +166,13 @@ typedef enum s3gaze_stall_rule {
   S3GAZE_STALL_SILENCE = 1
 } s3gaze_stall_rule;
 
-/* Options of a session. Initialise with s3gaze_options_init(), then change fields. */
+/* Options of a session. Initialise with s3gaze_options_init(), then change fields.
+ *
+ * Versions: struct_size says which fields the caller's struct has. Fields are only appended,
+ * and each minor ABI that appends some makes the struct larger. The library accepts the size
+ * of its own layout and of every earlier one; the fields a smaller (older) struct lacks take
+ * their defaults, and nothing past struct_size is read. Sizes: 96 bytes up to minor 2 (fields
+ * up to pad_tracks), 104 bytes from minor 3 (face_scan). */
 typedef struct s3gaze_options {
   uint32_t struct_size;      /* sizeof(s3gaze_options); set by s3gaze_options_init */
   double fps;                /* output frame rate; 0 = the scene's (30 if it has none) */
@@ -178,9 +185,23 @@ typedef struct s3gaze_options {
   uint32_t word_capacity;    /* words pushed while streaming (default 4096 per agent) */
   uint32_t tag_capacity;     /* tags pushed while streaming (default 256) */
   int32_t pad_tracks;        /* loading a scene's media: pad shorter tracks with silence (default 0) */
+  /* minor ABI 3 (struct_size 104) */
+  int32_t face_scan;         /* 1 (default): in focus on the partner the fixations move about the
+                              * partner's face (eyes, between them, toward the mouth); 0: gaze holds
+                              * the partner's eye midpoint (the tool's --no-face-scan) */
+  int32_t reserved0;         /* 0 (keeps this layout's size apart from minor 2's) */
 } s3gaze_options;
 
-S3GAZE_API void s3gaze_options_init(s3gaze_options* o);
+/* Fills *o with the defaults for a struct of `size` bytes (sizeof(s3gaze_options) of the
+ * caller's header: 96 or 104) and sets struct_size = size; writes nothing past `size`.
+ * S3GAZE_ERR_INVALID_ARGUMENT (nothing written) for NULL or a size the library does not know. */
+S3GAZE_API int s3gaze_options_init_sized(s3gaze_options* o, uint32_t size);
+/* The minor-0 entry point, kept for programs built against an older header: fills the 96-byte
+ * layout of minor 2 (struct_size 96; face_scan and later fields untouched, the library uses
+ * their defaults). Programs built against this header call s3gaze_options_init_sized through
+ * the macro below, which passes their struct's size. */
+S3GAZE_API void(s3gaze_options_init)(s3gaze_options* o);
+#define s3gaze_options_init(o) ((void)s3gaze_options_init_sized((o), (uint32_t)sizeof *(o)))
 
 typedef struct s3gaze_session s3gaze_session;
 

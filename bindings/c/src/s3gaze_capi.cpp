@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -44,6 +45,17 @@ static_assert(sizeof(s3gaze_frame) == 60, "s3gaze_frame layout is part of the AB
 static_assert(sizeof(s3gaze_feature_frame) == 134 * sizeof(float), "s3gaze_feature_frame layout is part of the ABI");
 static_assert(S3GAZE_MAX_AGENTS == s3gaze::pipeline::k_agent_limit, "S3GAZE_MAX_AGENTS is the pipeline's agent limit");
 static_assert(pipe_t::k_max_agents <= S3GAZE_MAX_AGENTS, "s3gaze_options.sample_rate has S3GAZE_MAX_AGENTS entries");
+// s3gaze_options versions (s3gaze.h): the struct_size of each layout and the bytes of it that
+// hold fields. Minor 2 ends with pad_tracks (its 4 bytes of tail padding are not a field).
+constexpr std::uint32_t k_options_size_minor2 = 96;
+constexpr std::size_t k_options_fields_minor2 = offsetof(s3gaze_options, pad_tracks) + sizeof(std::int32_t);
+static_assert(offsetof(s3gaze_options, pad_tracks) == 88 && offsetof(s3gaze_options, face_scan) == 92,
+              "s3gaze_options: the fields of minor 2 keep their offsets");
+static_assert(sizeof(s3gaze_options) == 104 && sizeof(s3gaze_options) > k_options_size_minor2,
+              "s3gaze_options: each minor that appends fields makes the struct larger");
+bool options_size_known(std::uint32_t size) noexcept {
+  return size == k_options_size_minor2 || size == sizeof(s3gaze_options);
+}
 
 constexpr std::size_t k_err_size = 1024;
 thread_local char g_err[k_err_size] = "";
@@ -203,6 +215,7 @@ struct s3gaze_session {
     s3gaze::pipeline::run_inputs in;
     in.fps = fps;
     in.seed = opt.seed;
+    in.face_scan.enabled = opt.face_scan != 0;
     in.mode = job.mode;
     for (std::size_t a = 0; a < job.words.size() && a < pipe_t::k_max_agents; ++a) in.words[a] = job.words[a];
     in.tags = job.tags;
@@ -417,12 +430,27 @@ namespace {
     return fail(S3GAZE_ERR_INTERNAL, "s3gaze: internal error");                              \
   }
 
+// The caller's options as the current layout: its fields (struct_size says which it has; nothing
+// past them is read), the defaults for the rest. Call after check_options_size.
+s3gaze_options full_options(const s3gaze_options* o) noexcept {
+  s3gaze_options r;
+  s3gaze_options_init_sized(&r, sizeof r);
+  if (!o) return r;
+  std::memcpy(&r, o, o->struct_size == sizeof r ? sizeof r : k_options_fields_minor2);
+  r.struct_size = sizeof r;
+  return r;
+}
+
+int check_options_size(const s3gaze_options* o) noexcept {
+  if (!o || options_size_known(o->struct_size)) return S3GAZE_OK;
+  return fail(S3GAZE_ERR_INVALID_ARGUMENT,
+              "s3gaze_options.struct_size is %u, expected %zu or an earlier minor's %u (initialise it with "
+              "s3gaze_options_init)",
+              o->struct_size, sizeof(s3gaze_options), k_options_size_minor2);
+}
+
+// Checks the values of full options (full_options).
 int check_options(const s3gaze_options* o) noexcept {
-  if (!o) return S3GAZE_OK;
-  if (o->struct_size != sizeof(s3gaze_options))
-    return fail(S3GAZE_ERR_INVALID_ARGUMENT,
-                "s3gaze_options.struct_size is %u, expected %zu (initialise it with s3gaze_options_init)",
-                o->struct_size, sizeof(s3gaze_options));
   if (!(o->fps >= 0.0 && o->fps <= 1000.0)) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.fps %g is not in [0, 1000]", o->fps);
   for (int a = 0; a < S3GAZE_MAX_AGENTS; ++a)
     if (o->sample_rate[a] != 0 && !rate_ok(o->sample_rate[a]))
@@ -437,14 +465,16 @@ int check_options(const s3gaze_options* o) noexcept {
                 o->max_lag_seconds, o->queue_seconds);
   if (o->word_capacity > 1000000u || o->tag_capacity > 1000000u)
     return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options: word/tag capacity above 1000000");
+  if (o->face_scan != 0 && o->face_scan != 1)
+    return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.face_scan %d is neither 1 (on, the default) nor 0 (off)",
+                o->face_scan);
   return S3GAZE_OK;
 }
 
 // Finishes a session around a loaded job.
-int make_session(job_t job, bool has_media, const s3gaze_options* o, s3gaze_session** out) {
+int make_session(job_t job, bool has_media, const s3gaze_options& o, s3gaze_session** out) {
   auto s = std::make_unique<s3gaze_session>();
-  if (o) s->opt = *o;
-  else s3gaze_options_init(&s->opt);
+  s->opt = o;
   s->job = std::move(job);
   s->has_media = has_media;
   s->fps = s->opt.fps > 0 ? s->opt.fps : s->job.scene.fps;
@@ -496,30 +526,49 @@ S3GAZE_API uint32_t s3gaze_max_hotspots(void) { return static_cast<uint32_t>(sce
 S3GAZE_API uint32_t s3gaze_max_hotspot_keys(void) { return static_cast<uint32_t>(scene_t::k_max_keys); }
 S3GAZE_API double s3gaze_latency_seconds(void) { return static_cast<double>(pipe_t::k_latency_samples) / 16000.0; }
 
-S3GAZE_API void s3gaze_options_init(s3gaze_options* o) {
-  if (!o) return;
-  std::memset(o, 0, sizeof *o);
-  o->struct_size = sizeof(s3gaze_options);
-  o->fps = 0.0;
-  o->seed = 1;
-  o->queue_seconds = 4.0;
-  o->stall_rule = S3GAZE_STALL_WAIT;
-  o->max_lag_seconds = 0.5;
-  o->word_capacity = 4096;
-  o->tag_capacity = 256;
-  o->pad_tracks = 0;
+S3GAZE_API int s3gaze_options_init_sized(s3gaze_options* o, uint32_t size) {
+  if (!o) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options_init_sized: options is NULL");
+  if (!options_size_known(size))
+    return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options_init_sized: size %u is not a s3gaze_options layout (%zu or %u)",
+                size, sizeof(s3gaze_options), k_options_size_minor2);
+  s3gaze_options d;
+  std::memset(&d, 0, sizeof d);
+  d.struct_size = size;
+  d.fps = 0.0;
+  d.seed = 1;
+  d.queue_seconds = 4.0;
+  d.stall_rule = S3GAZE_STALL_WAIT;
+  d.max_lag_seconds = 0.5;
+  d.word_capacity = 4096;
+  d.tag_capacity = 256;
+  d.pad_tracks = 0;
+  d.face_scan = 1;
+  d.reserved0 = 0;
+  // An older layout: its fields only (the bytes after them are padding the caller's struct
+  // may not even have).
+  std::memcpy(o, &d, size == sizeof d ? sizeof d : k_options_fields_minor2);
+  return S3GAZE_OK;
+}
+
+S3GAZE_API void(s3gaze_options_init)(s3gaze_options* o) {
+  if (o) {
+    std::memset(o, 0, k_options_size_minor2);
+    (void)s3gaze_options_init_sized(o, k_options_size_minor2);
+  }
 }
 
 S3GAZE_API int s3gaze_session_open(const char* path, const s3gaze_options* o, s3gaze_session** out) {
   g_err[0] = '\0';
   if (!path || !out) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_session_open: path and out must not be NULL");
   *out = nullptr;
-  if (int e = check_options(o); e != S3GAZE_OK) return e;
+  if (int e = check_options_size(o); e != S3GAZE_OK) return e;
+  const s3gaze_options opt = full_options(o);
+  if (int e = check_options(&opt); e != S3GAZE_OK) return e;
   S3GAZE_GUARD_BEGIN
-  auto job = io::load_pipeline_job<pipe_t>(path, load_options(o, false));
+  auto job = io::load_pipeline_job<pipe_t>(path, load_options(&opt, false));
   if (!job) return fail_io(job.err());
   const bool media = !job->tracks.empty();
-  return make_session(std::move(*job), media, o, out);
+  return make_session(std::move(*job), media, opt, out);
   S3GAZE_GUARD_END
 }
 
@@ -528,16 +577,18 @@ S3GAZE_API int s3gaze_session_from_json(const char* text, const char* base_dir, 
   g_err[0] = '\0';
   if (!text || !out) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_session_from_json: text and out must not be NULL");
   *out = nullptr;
-  if (int e = check_options(o); e != S3GAZE_OK) return e;
+  if (int e = check_options_size(o); e != S3GAZE_OK) return e;
+  const s3gaze_options opt = full_options(o);
+  if (int e = check_options(&opt); e != S3GAZE_OK) return e;
   S3GAZE_GUARD_BEGIN
   std::string file = name && *name ? name : "<scene>";
   if (base_dir && *base_dir) file = std::string(base_dir) + "/" + file;
   auto sf = io::parse_scene<scene_t>(text, file);
   if (!sf) return fail_io(sf.err());
-  auto job = io::load_pipeline_job<pipe_t>(std::move(*sf), load_options(o, true));
+  auto job = io::load_pipeline_job<pipe_t>(std::move(*sf), load_options(&opt, true));
   if (!job) return fail_io(job.err());
   const bool media = !job->tracks.empty();
-  return make_session(std::move(*job), media, o, out);
+  return make_session(std::move(*job), media, opt, out);
   S3GAZE_GUARD_END
 }
 
@@ -547,7 +598,9 @@ S3GAZE_API int s3gaze_session_from_structs(const s3gaze_agent_desc* agents, size
   g_err[0] = '\0';
   if (!out) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_session_from_structs: out is NULL");
   *out = nullptr;
-  if (int e = check_options(o); e != S3GAZE_OK) return e;
+  if (int e = check_options_size(o); e != S3GAZE_OK) return e;
+  const s3gaze_options opt = full_options(o);
+  if (int e = check_options(&opt); e != S3GAZE_OK) return e;
   if (!agents || agent_count == 0) return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_session_from_structs: no agents");
   if (agent_count > pipe_t::k_max_agents)
     return fail(S3GAZE_ERR_CAPACITY, "s3gaze_session_from_structs: %zu agents, at most %zu", agent_count, pipe_t::k_max_agents);
@@ -615,7 +668,7 @@ S3GAZE_API int s3gaze_session_from_structs(const s3gaze_agent_desc* agents, size
   job.scene.fps = 30.0;
   job.scene.media.resize(agent_count);
   job.words.resize(agent_count);
-  return make_session(std::move(job), false, o, out);
+  return make_session(std::move(job), false, opt, out);
   S3GAZE_GUARD_END
 }
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/* capi_test_c SCENE REFERENCE.bin WORKDIR: the C API from a strict C99 program.
+/* capi_test_c SCENE REFERENCE.bin WORKDIR NOSCAN_REFERENCE.bin: the C API from a strict C99 program.
  *
  *  1. ABI version; offline frames (library-owned and caller-provided) byte-identical to the C++
  *     pipeline's (REFERENCE.bin, written by capi_reference with seed 7 at 30 fps).
@@ -17,6 +17,11 @@
  *  8. A scene from JSON text loads its media as the same scene from a file does (one loader,
  *     io::load_pipeline_job): a script on per-agent audio without transcripts (placed on each
  *     agent's voice activity) gives the same frames either way.
+ *  9. s3gaze_options.face_scan (minor ABI 3): 0 gives the C++ pipeline's frames without face
+ *     scanning (NOSCAN_REFERENCE.bin, capi_reference --no-face-scan), focus on the partner
+ *     holds its eye midpoint; WORKDIR/capi_7_noscan.json (CTest compares it with the tool's
+ *     --no-face-scan JSON). An old caller's 96-byte struct (minor 2, struct_size 96, in a
+ *     96-byte allocation) still works and gets the default: face scanning, the reference.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -687,9 +692,151 @@ static void test_json_equals_file(const char* scene, const char* workdir) {
   s3gaze_session_close(b);
 }
 
+/* ---- 9. face scanning on and off; the old (minor 2) options layout ---- */
+
+/* Focus frames of agent a on its partner in frames[0 .. n): the largest distance of the look-at
+ * point from the partner's eye midpoint, and how many are further than 2 mm from it. */
+static double focus_offsets(const s3gaze_frame* f, size_t n, size_t a, const float eyes[2][3], size_t* focus,
+                            size_t* away) {
+  size_t k;
+  double worst = 0;
+  const size_t p = 1 - a;
+  *focus = *away = 0;
+  for (k = 0; k < n; ++k) {
+    const s3gaze_frame* x = &f[k * 2 + a];
+    double d = 0;
+    int c;
+    if (x->state != 0 || x->target != (int32_t)p) continue;
+    for (c = 0; c < 3; ++c) d += ((double)x->look_at[c] - eyes[p][c]) * ((double)x->look_at[c] - eyes[p][c]);
+    d = sqrt(d);
+    ++*focus;
+    if (d > 2e-3) ++*away;
+    if (d > worst) worst = d;
+  }
+  return worst;
+}
+
+/* s3gaze_options as a program built against a minor-2 header has it (96 bytes). */
+typedef struct options_minor2 {
+  uint32_t struct_size;
+  double fps;
+  uint64_t seed;
+  int32_t sample_rate[S3GAZE_MAX_AGENTS];
+  double queue_seconds;
+  int32_t stall_rule;
+  double max_lag_seconds;
+  uint32_t word_capacity;
+  uint32_t tag_capacity;
+  int32_t pad_tracks;
+} options_minor2;
+
+static void test_face_scan(const char* scene, const char* noscan_path, const char* workdir) {
+  const float eyes[2][3] = {{-0.6f, 1.6f, 0.0f}, {0.6f, 1.7f, 0.0f}}; /* the demo's agents (static) */
+  s3gaze_options o;
+  options_minor2* old;
+  s3gaze_session* s = NULL;
+  s3gaze_frame *off, *on, *ref;
+  size_t n_off = 0, n_on = 0, n_ref = 0, a;
+  const int32_t zero = 0;
+  char path[1024];
+  CHECK(s3gaze_abi_minor() >= 3u);
+  /* defaults and sizes */
+  memset(&o, 0xab, sizeof o);
+  REQUIRE(s3gaze_options_init_sized(&o, (uint32_t)sizeof o) == S3GAZE_OK);
+  CHECK(o.struct_size == 104 && sizeof o == 104 && o.face_scan == 1 && o.reserved0 == 0 && o.seed == 1);
+  CHECK(s3gaze_options_init_sized(&o, 100) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(s3gaze_last_error(), "size 100") != NULL);
+  CHECK(s3gaze_options_init_sized(NULL, 104) == S3GAZE_ERR_INVALID_ARGUMENT);
+  s3gaze_options_init(&o);
+  o.face_scan = 2;
+  CHECK(s3gaze_session_open(scene, &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT && s == NULL);
+  CHECK(strstr(s3gaze_last_error(), "face_scan 2") != NULL);
+  o.face_scan = 1;
+  o.struct_size = 100;
+  CHECK(s3gaze_session_open(scene, &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT && s == NULL);
+  CHECK(strstr(s3gaze_last_error(), "struct_size is 100") != NULL);
+
+  /* off: the C++ pipeline's frames without face scanning, byte for byte */
+  ref = read_reference(noscan_path, &n_ref);
+  REQUIRE(ref != NULL && n_ref == g_ref_n);
+  s3gaze_options_init(&o);
+  o.seed = 7;
+  o.fps = 30;
+  o.face_scan = 0;
+  REQUIRE(s3gaze_session_open(scene, &o, &s) == S3GAZE_OK);
+  off = animate_copy(s, &n_off);
+  REQUIRE(off != NULL && n_off == n_ref);
+  CHECK(first_difference(off, ref, n_ref) == n_ref);
+  CHECK(first_difference(off, g_ref, n_ref) < n_ref); /* and not the default's */
+  sprintf(path, "%s/capi_7_noscan.json", workdir);
+  CHECK(s3gaze_export(s, off, n_off / 2, path, NULL) == S3GAZE_OK);
+  s3gaze_session_close(s);
+  s = NULL;
+  /* the look-at point of focus frames on the partner, at 100 fps (one frame per decision tick;
+   * at other rates a frame can blend two ticks' points) */
+  for (a = 0; a < 2; ++a) {
+    s3gaze_frame* f[2];
+    size_t nf[2], focus[2], away[2], scan;
+    double worst[2];
+    for (scan = 0; scan < 2; ++scan) {
+      s3gaze_options_init(&o);
+      o.seed = 7;
+      o.fps = 100;
+      o.face_scan = (int32_t)scan;
+      f[scan] = NULL;
+      nf[scan] = 0;
+      if (s3gaze_session_open(scene, &o, &s) == S3GAZE_OK) f[scan] = animate_copy(s, &nf[scan]);
+      s3gaze_session_close(s);
+      s = NULL;
+      REQUIRE(f[scan] != NULL);
+      worst[scan] = focus_offsets(f[scan], nf[scan] / 2, a, eyes, &focus[scan], &away[scan]);
+    }
+    printf("100 fps, agent %lu: face scan off: %lu focus frames on the partner, largest offset from its eye midpoint "
+           "%.2e m; on: %lu of %lu more than 2 mm off it (largest %.3f m)\n",
+           (unsigned long)a, (unsigned long)focus[0], worst[0], (unsigned long)away[1], (unsigned long)focus[1], worst[1]);
+    CHECK(focus[0] > 100 && worst[0] < 1e-4 && away[0] == 0);
+    CHECK(focus[1] > 100 && away[1] > focus[1] / 2 && worst[1] < 0.12);
+    free(f[0]);
+    free(f[1]);
+  }
+
+  /* an old caller: the minor-2 struct (96 bytes, struct_size 96) in an allocation of exactly
+   * that size (ASan catches a read past it); the bytes after its last field hold 0, which as
+   * face_scan would mean off: the library must not read them, the default (on) applies */
+  CHECK(sizeof(options_minor2) == 96);
+  old = (options_minor2*)malloc(sizeof *old);
+  REQUIRE(old != NULL);
+  (s3gaze_options_init)((s3gaze_options*)old);
+  CHECK(old->struct_size == 96 && old->seed == 1 && old->queue_seconds == 4.0 && old->pad_tracks == 0);
+  old->seed = 7;
+  old->fps = 30;
+  memcpy((char*)old + 92, &zero, sizeof zero);
+  REQUIRE(s3gaze_session_open(scene, (const s3gaze_options*)old, &s) == S3GAZE_OK);
+  on = animate_copy(s, &n_on);
+  REQUIRE(on != NULL && n_on == g_ref_n);
+  CHECK(first_difference(on, g_ref, g_ref_n) == g_ref_n);
+  s3gaze_session_close(s);
+  s = NULL;
+  /* the same through s3gaze_options_init_sized(o, 96) */
+  CHECK(s3gaze_options_init_sized((s3gaze_options*)old, 96) == S3GAZE_OK && old->struct_size == 96);
+  old->seed = 7;
+  old->fps = 30;
+  REQUIRE(s3gaze_session_open(scene, (const s3gaze_options*)old, &s) == S3GAZE_OK);
+  free(on);
+  on = animate_copy(s, &n_on);
+  REQUIRE(on != NULL && n_on == g_ref_n);
+  CHECK(first_difference(on, g_ref, g_ref_n) == g_ref_n);
+  printf("old 96-byte options: %lu entries, the default's (face scanning)\n", (unsigned long)n_on);
+  s3gaze_session_close(s);
+  free(old);
+  free(on);
+  free(off);
+  free(ref);
+}
+
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: capi_test_c SCENE REFERENCE.bin WORKDIR\n");
+  if (argc != 5) {
+    fprintf(stderr, "usage: capi_test_c SCENE REFERENCE.bin WORKDIR NOSCAN_REFERENCE.bin\n");
     return 2;
   }
   g_ref = read_reference(argv[2], &g_ref_n);
@@ -704,6 +851,7 @@ int main(int argc, char** argv) {
   test_errors(argv[3]);
   test_live_scene();
   test_json_equals_file(argv[1], argv[3]);
+  test_face_scan(argv[1], argv[4], argv[3]);
   free(g_ref);
   if (g_failures) {
     fprintf(stderr, "%d check(s) failed\n", g_failures);

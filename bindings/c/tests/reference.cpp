@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
-// capi_reference SCENE SEED FPS OUT.bin: the scene through pipeline::pipeline<> directly (the
-// C++ API, no C API), frames written as raw s3gaze_frame records (the C API's layout, the
-// pipeline's agent_frame values) for capi_test_c to compare byte for byte.
+// capi_reference SCENE SEED FPS OUT.bin [--no-face-scan]: the scene through pipeline::pipeline<>
+// directly (the C++ API, no C API), frames written as raw s3gaze_frame records (the C API's
+// layout, the pipeline's agent_frame values) for capi_test_c to compare byte for byte.
+// --no-face-scan: run_inputs::face_scan.enabled = false (the tool's flag of the same name).
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "../src/win32_compat.hpp"
@@ -15,8 +17,9 @@
 #include "s3gaze.h"
 
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: capi_reference SCENE SEED FPS OUT.bin\n");
+  const bool no_scan = argc == 6 && std::string(argv[5]) == "--no-face-scan";
+  if (argc != 5 && !no_scan) {
+    std::fprintf(stderr, "usage: capi_reference SCENE SEED FPS OUT.bin [--no-face-scan]\n");
     return 2;
   }
   using pipe_t = s3gaze::pipeline::pipeline<>;
@@ -28,6 +31,7 @@ int main(int argc, char** argv) {
   s3gaze::pipeline::run_inputs in;
   in.seed = std::strtoull(argv[2], nullptr, 10);
   in.fps = std::atof(argv[3]);
+  in.face_scan.enabled = !no_scan;
   in.mode = job->mode;
   for (std::size_t a = 0; a < job->words.size(); ++a) in.words[a] = job->words[a];
   in.tags = job->tags;
