@@ -56,7 +56,10 @@ class _Options(_C.Structure):
     _fields_ = [("struct_size", _C.c_uint32), ("fps", _C.c_double), ("seed", _C.c_uint64),
                 ("sample_rate", _C.c_int32 * 8), ("queue_seconds", _C.c_double), ("stall_rule", _C.c_int32),
                 ("max_lag_seconds", _C.c_double), ("word_capacity", _C.c_uint32), ("tag_capacity", _C.c_uint32),
-                ("pad_tracks", _C.c_int32)]
+                ("pad_tracks", _C.c_int32), ("face_scan", _C.c_int32), ("reserved0", _C.c_int32)]
+
+
+assert _C.sizeof(_Options) == 104
 
 
 class _Tag(_C.Structure):
@@ -91,6 +94,10 @@ _sig("s3gaze_version", _C.c_char_p)
 _sig("s3gaze_last_error", _C.c_char_p)
 _sig("s3gaze_latency_seconds", _C.c_double)
 _sig("s3gaze_options_init", None, _C.POINTER(_Options))
+# minor ABI 3: options of the 104-byte layout (face_scan); an older library fills the 96 bytes of its own
+_HAS_FACE_SCAN = hasattr(_L, "s3gaze_options_init_sized")
+if _HAS_FACE_SCAN:
+    _sig("s3gaze_options_init_sized", _C.c_int, _C.POINTER(_Options), _C.c_uint32)
 _sig("s3gaze_session_open", _C.c_int, _C.c_char_p, _C.POINTER(_Options), _C.POINTER(_P))
 _sig("s3gaze_session_from_json", _C.c_int, _C.c_char_p, _C.c_char_p, _C.c_char_p, _C.POINTER(_Options), _C.POINTER(_P))
 _sig("s3gaze_session_close", None, _P)
@@ -151,9 +158,17 @@ def _b(s):
     return None if s is None else _os.fsencode(s) if not isinstance(s, bytes) else s
 
 
-def _options(seed, fps, sample_rates=None, queue_seconds=None, stall=None, max_lag_seconds=None, pad_tracks=False):
+def _options(seed, fps, sample_rates=None, queue_seconds=None, stall=None, max_lag_seconds=None, pad_tracks=False,
+             face_scan=True):
     o = _Options()
-    _L.s3gaze_options_init(_C.byref(o))
+    if _HAS_FACE_SCAN:
+        _check(_L.s3gaze_options_init_sized(_C.byref(o), _C.sizeof(o)))
+        o.face_scan = 1 if face_scan else 0
+    else:
+        _L.s3gaze_options_init(_C.byref(o))  # struct_size 96: face scanning, the library's only behaviour
+        if not face_scan:
+            raise Error(1, "face_scan=False needs a library of minor ABI 3 (s3gaze_options.face_scan); %s has none"
+                        % library_path)
     o.seed = int(seed)
     o.fps = float(fps or 0.0)
     for i, r in enumerate(sample_rates or []):
@@ -274,11 +289,13 @@ def _as_audio(samples):
     return _np.ascontiguousarray(a, dtype=_np.float32), 0
 
 
-def animate(scene, seed=1, fps=None, audio=None, sample_rate=16000, base_dir=None, pad_tracks=False):
+def animate(scene, seed=1, fps=None, audio=None, sample_rate=16000, base_dir=None, pad_tracks=False, face_scan=True):
     """Animates a scene offline. `scene`: a scene file path or a dict in the scene schema (its media
     paths relative to `base_dir`, default the current directory). `audio`: None (the scene's WAVs) or
-    one array per agent (float in [-1, 1] or int16) at `sample_rate`. Returns an Animation."""
-    s = _Session(scene, _options(seed, fps, pad_tracks=pad_tracks), base_dir)
+    one array per agent (float in [-1, 1] or int16) at `sample_rate`. `face_scan` (default True): in
+    focus on the partner the fixations move about the partner's face; False holds the partner's eye
+    midpoint (the tool's --no-face-scan). Returns an Animation."""
+    s = _Session(scene, _options(seed, fps, pad_tracks=pad_tracks, face_scan=face_scan), base_dir)
     au = None
     keep = []
     if audio is not None:
@@ -307,11 +324,12 @@ class Stream:
     `sample_rates`: a dict {agent name or index: Hz} or a list (default 16000). The first push of
     an agent at another rate, before any audio was pushed, re-declares it. `stall`: "wait"
     (default; a full queue raises QueueFull) or "silence" (an agent more than `max_lag_seconds`
-    behind is assumed silent). One thread at a time."""
+    behind is assumed silent). `face_scan`: as for animate(). One thread at a time."""
 
     def __init__(self, scene, seed=1, fps=None, sample_rates=None, queue_seconds=None, stall=None,
-                 max_lag_seconds=None, base_dir=None):
-        self._args = dict(seed=seed, fps=fps, queue_seconds=queue_seconds, stall=stall, max_lag_seconds=max_lag_seconds)
+                 max_lag_seconds=None, base_dir=None, face_scan=True):
+        self._args = dict(seed=seed, fps=fps, queue_seconds=queue_seconds, stall=stall, max_lag_seconds=max_lag_seconds,
+                          face_scan=face_scan)
         self._scene, self._base = scene, base_dir
         self._s = _Session(scene, _options(**self._args), base_dir)
         self.rates = [16000] * self._s.n

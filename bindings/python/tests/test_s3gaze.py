@@ -102,6 +102,38 @@ def test_streaming_equals_offline(anim):
     assert st.stats()["samples_in"] == [len(tracks[0]), len(tracks[1])]
 
 
+def test_face_scan_off_is_the_tools_no_face_scan(anim, tool_json, work):
+    # face_scan=False gives the tool's --no-face-scan output byte for byte; offline and streamed
+    out = work / "tool_noscan.json"
+    subprocess.run([TOOL, "animate", SCENE, "-o", str(out), "--seed", "3", "--no-face-scan"], check=True)
+    off = s3gaze.animate(SCENE, seed=3, face_scan=False)
+    mine = work / "py_noscan.json"
+    off.export(mine)
+    assert mine.read_bytes() == out.read_bytes()
+    assert mine.read_bytes() != tool_json[1].read_bytes()  # not the default's (face scanning)
+    assert s3gaze.animate(SCENE, seed=3, face_scan=True).raw.tobytes() == anim.raw.tobytes()
+    # in focus on the partner: the look-at point is the partner's eye midpoint with it off, and
+    # more than 2 mm away from it on most such frames with it on (at 100 fps: one frame per
+    # decision tick; at other rates a frame can blend two ticks' points)
+    eyes = {"alice": np.array([-0.6, 1.6, 0.0]), "bob": np.array([0.6, 1.7, 0.0])}
+    off100 = s3gaze.animate(SCENE, seed=3, fps=100, face_scan=False)
+    on100 = s3gaze.animate(SCENE, seed=3, fps=100)
+    for name, partner in (("alice", "bob"), ("bob", "alice")):
+        p = anim.target_names.index(partner)
+        for a, check in ((off100, "off"), (on100, "on")):
+            t = a[name]
+            focus = (t["state"] == 0) & (t["target"] == p)
+            d = np.linalg.norm(t["look_at"][focus] - eyes[partner], axis=1)
+            assert focus.sum() > 100
+            if check == "off":
+                assert d.max() < 1e-4
+            else:
+                assert (d > 2e-3).sum() > focus.sum() / 2
+    tracks = [s3gaze.read_wav(os.path.join(DEMO, n + ".wav"))[0] for n in ("alice", "bob")]
+    raw = _stream(s3gaze.Stream(SCENE, seed=3, face_scan=False), tracks, [480, 777], 16000)
+    assert raw.tobytes() == off.raw.tobytes()
+
+
 def test_live_scene_updates_equal_keys_in_the_scene():
     # The user's camera (agent "user") and a hotspot move; given while streaming, each key
     # before the stream decides past the previous one, they give the frames of the same keys
