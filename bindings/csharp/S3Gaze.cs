@@ -55,6 +55,8 @@ internal struct NativeOptions {
   public uint word_capacity;
   public uint tag_capacity;
   public int pad_tracks;
+  public int face_scan;  // minor ABI 3 (the 104-byte layout)
+  public int reserved0;
 }
 
 [StructLayout(LayoutKind.Sequential)]
@@ -74,6 +76,10 @@ public class Options {
   public double MaxLagSeconds = 0.5;
   public uint WordCapacity = 4096, TagCapacity = 256;
   public bool PadTracks = false;
+  /// Face scanning (default on): in focus on the partner the fixations move about the partner's
+  /// face (eyes, between them, toward the mouth); false holds the partner's eye midpoint (the
+  /// tool's --no-face-scan). Off needs a library of minor ABI 3.
+  public bool FaceScan = true;
 }
 
 public class S3GazeException : Exception {
@@ -88,6 +94,7 @@ internal static class Native {
   [DllImport(Lib)] public static extern IntPtr s3gaze_last_error();
   [DllImport(Lib)] public static extern double s3gaze_latency_seconds();
   [DllImport(Lib)] public static extern void s3gaze_options_init(ref NativeOptions o);
+  [DllImport(Lib)] public static extern int s3gaze_options_init_sized(ref NativeOptions o, uint size);
   [DllImport(Lib)] public static extern int s3gaze_session_open(byte[] path, ref NativeOptions o, out IntPtr s);
   [DllImport(Lib)] public static extern int s3gaze_session_from_json(byte[] text, byte[] baseDir, byte[] name, ref NativeOptions o, out IntPtr s);
   [DllImport(Lib)] public static extern void s3gaze_session_close(IntPtr s);
@@ -132,9 +139,16 @@ internal static class Native {
   }
   public static NativeOptions Make(Options o) {
     var n = new NativeOptions { sample_rate = new int[8] };
-    s3gaze_options_init(ref n);
-    if (n.sample_rate == null) n.sample_rate = new int[8];
     o = o ?? new Options();
+    bool sized = true;
+    try {
+      Check(s3gaze_options_init_sized(ref n, (uint)Marshal.SizeOf(typeof(NativeOptions))));
+    } catch (EntryPointNotFoundException) {
+      sized = false;  // a library before minor ABI 3: its 96-byte layout, face scanning always on
+      s3gaze_options_init(ref n);
+      if (!o.FaceScan) throw new S3GazeException(Status.InvalidArgument, "Options.FaceScan = false needs a library of minor ABI 3");
+    }
+    if (n.sample_rate == null) n.sample_rate = new int[8];
     n.fps = o.Fps;
     n.seed = o.Seed;
     if (o.SampleRates != null) for (int i = 0; i < o.SampleRates.Length && i < 8; ++i) n.sample_rate[i] = o.SampleRates[i];
@@ -144,6 +158,7 @@ internal static class Native {
     n.word_capacity = o.WordCapacity;
     n.tag_capacity = o.TagCapacity;
     n.pad_tracks = o.PadTracks ? 1 : 0;
+    if (sized) n.face_scan = o.FaceScan ? 1 : 0;
     return n;
   }
 }

@@ -10,10 +10,10 @@ if(S3GAZE_MCS AND S3GAZE_MONO)
     COMMAND ${S3GAZE_MCS} -langversion:7.2 -warnaserror+ -out:${_cs}/S3GazeTest.exe
             ${CMAKE_CURRENT_LIST_DIR}/S3Gaze.cs ${CMAKE_CURRENT_LIST_DIR}/tests/S3GazeTest.cs)
   set_tests_properties("bindings: csharp compile (mcs)" PROPERTIES FIXTURES_SETUP cs_exe LABELS "bindings;csharp")
-  add_test(NAME "bindings: csharp streams a WAV, frames equal the C API's; Unity frame conversion; live scene"
+  add_test(NAME "bindings: csharp streams a WAV, frames equal the C API's; Unity frame conversion; live scene; face scan off"
     COMMAND ${S3GAZE_MONO} ${_cs}/S3GazeTest.exe ${PROJECT_SOURCE_DIR}/examples/data/demo/scene.json
-            ${CMAKE_CURRENT_BINARY_DIR}/c/work/reference_7.bin)
-  set_tests_properties("bindings: csharp streams a WAV, frames equal the C API's; Unity frame conversion; live scene" PROPERTIES
+            ${CMAKE_CURRENT_BINARY_DIR}/c/work/reference_7.bin ${CMAKE_CURRENT_BINARY_DIR}/c/work/reference_7_noscan.bin)
+  set_tests_properties("bindings: csharp streams a WAV, frames equal the C API's; Unity frame conversion; live scene; face scan off" PROPERTIES
     FIXTURES_REQUIRED "cs_exe;capi_ref" LABELS "bindings;csharp" TIMEOUT 600
     ENVIRONMENT "LD_LIBRARY_PATH=$<TARGET_FILE_DIR:s3gaze_capi>")
   add_test(NAME "bindings: csharp readme example"

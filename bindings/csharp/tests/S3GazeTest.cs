@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// S3GazeTest SCENE REFERENCE.bin: the C# binding under mono.
+// S3GazeTest SCENE REFERENCE.bin NOSCAN_REFERENCE.bin: the C# binding under mono.
 //  1. Streams the scene's two WAVs through S3Gaze.Session (alice as int16 in 10 ms blocks, bob as
 //     float in 37 ms blocks), pulling as it goes: the frames are byte-identical to REFERENCE.bin
 //     (the C++ pipeline's frames for seed 7 at 30 fps, which the C test shows equal the C API's),
@@ -9,6 +9,10 @@
 //     matrices built from the conventions (docs/conventions.md) and Unity's Euler order.
 //  4. A scene that changes while live: keys given through SetAgentPose / SetHotspot while
 //     streaming give the frames of the same keys at init, byte for byte; errors throw.
+//  5. Options.FaceScan = false: streamed and offline frames byte-identical to NOSCAN_REFERENCE.bin
+//     (the C++ pipeline without face scanning, capi_reference --no-face-scan; the C test shows the
+//     C API's JSON of it equals the tool's --no-face-scan output); in focus on the partner the
+//     look-at point is the partner's eye midpoint, while with it on most such frames are off it.
 using System;
 using System.IO;
 using System.Runtime.InteropServices;
@@ -37,39 +41,48 @@ static class S3GazeTest {
     return true;
   }
 
-  static void Streaming(string scene, string reference) {
-    byte[] refBytes = File.ReadAllBytes(reference);
-    Check(Marshal.SizeOf(typeof(Frame)) == 60, "Frame is 60 bytes");
-    Check(refBytes.Length > 60 * 1000, "the reference loaded");
+  // Streams the demo's WAVs through s: alice as int16 in 10 ms blocks, bob as float in 37 ms
+  // blocks, pulling as it goes. Returns the frames (got of them, AgentCount entries each).
+  static Frame[] StreamDemo(Session s, string scene, int capacity, out int got) {
     string dir = Path.GetDirectoryName(scene);
     int ra, rb;
     float[] a = Session.ReadWav(Path.Combine(dir, "alice.wav"), out ra);
     float[] b = Session.ReadWav(Path.Combine(dir, "bob.wav"), out rb);
     var a16 = new short[a.Length];
     for (int i = 0; i < a.Length; ++i) a16[i] = (short)Math.Round(a[i] * 32768.0);
+    var all = new Frame[capacity];
+    var buf = new Frame[2 * 64];
+    int pa = 0, pb = 0;
+    got = 0;
+    while (pa < a.Length || pb < b.Length) {
+      if (pa < a.Length) {
+        int m = Math.Min(160, a.Length - pa);
+        var blk = new short[m];
+        Array.Copy(a16, pa, blk, 0, m);
+        if (s.PushI16(0, blk, ra)) pa += m;
+      }
+      if (pb < b.Length) {
+        int m = Math.Min(592, b.Length - pb);
+        var blk = new float[m];
+        Array.Copy(b, pb, blk, 0, m);
+        if (s.PushF32(1, blk, rb)) pb += m;
+      }
+      int k;
+      while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; }
+    }
+    while (!s.Finish()) { int k = s.Pull(buf); Array.Copy(buf, 0, all, got * 2, k * 2); got += k; }
+    { int k; while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; } }
+    return all;
+  }
+
+  static void Streaming(string scene, string reference) {
+    byte[] refBytes = File.ReadAllBytes(reference);
+    Check(Marshal.SizeOf(typeof(Frame)) == 60, "Frame is 60 bytes");
+    Check(refBytes.Length > 60 * 1000, "the reference loaded");
     using (var s = Session.Open(scene, new Options { Seed = 7, Fps = 30 })) {
       Check(s.AgentCount == 2 && s.AgentName(0) == "alice", "agents");
-      var all = new Frame[refBytes.Length / 60 + 64];
-      var buf = new Frame[2 * 64];
-      int got = 0, pa = 0, pb = 0;
-      while (pa < a.Length || pb < b.Length) {
-        if (pa < a.Length) {
-          int m = Math.Min(160, a.Length - pa);
-          var blk = new short[m];
-          Array.Copy(a16, pa, blk, 0, m);
-          if (s.PushI16(0, blk, ra)) pa += m;
-        }
-        if (pb < b.Length) {
-          int m = Math.Min(592, b.Length - pb);
-          var blk = new float[m];
-          Array.Copy(b, pb, blk, 0, m);
-          if (s.PushF32(1, blk, rb)) pb += m;
-        }
-        int k;
-        while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; }
-      }
-      while (!s.Finish()) { int k = s.Pull(buf); Array.Copy(buf, 0, all, got * 2, k * 2); got += k; }
-      { int k; while ((k = s.Pull(buf)) > 0) { Array.Copy(buf, 0, all, got * 2, k * 2); got += k; } }
+      int got;
+      var all = StreamDemo(s, scene, refBytes.Length / 60 + 64, out got);
       Console.WriteLine("streamed " + got + " frames; reference " + refBytes.Length / 120);
       Check(Same(Bytes(all, got * 2), refBytes), "streamed frames byte-identical to the C API / C++ pipeline");
       Frame[] off = s.Animate();
@@ -311,9 +324,56 @@ static class S3GazeTest {
     Check(Same(Bytes(live, live.Length), Bytes(full, full.Length)), "keys given live = the same keys at init, byte for byte");
   }
 
+  // Focus frames of agent a on its partner: the largest distance of the look-at point from the
+  // partner's eye midpoint (the demo's agents stand still), and how many are more than 2 mm off.
+  static double FocusOffsets(Frame[] f, int a, out int focus, out int away) {
+    float[][] eyes = { new[] { -0.6f, 1.6f, 0.0f }, new[] { 0.6f, 1.7f, 0.0f } };
+    int p = 1 - a;
+    double worst = 0;
+    focus = away = 0;
+    for (int k = a; k < f.Length; k += 2) {
+      if (f[k].State != 0 || f[k].Target != p) continue;
+      double dx = f[k].LookAtX - eyes[p][0], dy = f[k].LookAtY - eyes[p][1], dz = f[k].LookAtZ - eyes[p][2];
+      double d = Math.Sqrt(dx * dx + dy * dy + dz * dz);
+      ++focus;
+      if (d > 2e-3) ++away;
+      worst = Math.Max(worst, d);
+    }
+    return worst;
+  }
+
+  static void FaceScan(string scene, string reference, string noscanReference) {
+    byte[] refBytes = File.ReadAllBytes(reference), noscan = File.ReadAllBytes(noscanReference);
+    Check(noscan.Length == refBytes.Length && !Same(noscan, refBytes), "the references with and without face scanning differ");
+    Check(Session.AbiMinor >= 3, "minor ABI 3 (s3gaze_options.face_scan)");
+    using (var s = Session.Open(scene, new Options { Seed = 7, Fps = 30, FaceScan = false })) {
+      int got;
+      var all = StreamDemo(s, scene, noscan.Length / 60 + 64, out got);
+      Check(Same(Bytes(all, got * 2), noscan), "FaceScan = false: streamed frames byte-identical to the C++ pipeline without face scanning");
+      Frame[] off = s.Animate();
+      Check(Same(Bytes(off, off.Length), noscan), "FaceScan = false: offline Animate() byte-identical");
+      Frame[] on;
+      using (var d = Session.Open(scene, new Options { Seed = 7, Fps = 30 })) on = d.Animate();
+      Check(Same(Bytes(on, on.Length), refBytes), "FaceScan left at its default: the reference (face scanning)");
+      // The look-at point at 100 fps (one frame per decision tick; at other rates a frame can
+      // blend two ticks' points).
+      using (var d = Session.Open(scene, new Options { Seed = 7, Fps = 100, FaceScan = false })) off = d.Animate();
+      using (var d = Session.Open(scene, new Options { Seed = 7, Fps = 100, FaceScan = true })) on = d.Animate();
+      for (int a = 0; a < 2; ++a) {
+        int focus, away;
+        double worst = FocusOffsets(off, a, out focus, out away);
+        Console.WriteLine("100 fps, face scan off: agent " + a + ": " + focus + " focus frames, largest offset from the partner's eye midpoint " + worst.ToString("E2") + " m");
+        Check(focus > 100 && worst < 1e-4, "FaceScan = false: focus holds the partner's eye midpoint");
+        FocusOffsets(on, a, out focus, out away);
+        Console.WriteLine("100 fps, face scan on: agent " + a + ": " + away + " of " + focus + " focus frames more than 2 mm off it");
+        Check(focus > 100 && away > focus / 2, "FaceScan on: the fixations move about the face");
+      }
+    }
+  }
+
   static int Main(string[] args) {
-    if (args.Length != 2) {
-      Console.Error.WriteLine("usage: S3GazeTest SCENE REFERENCE.bin");
+    if (args.Length != 3) {
+      Console.Error.WriteLine("usage: S3GazeTest SCENE REFERENCE.bin NOSCAN_REFERENCE.bin");
       return 2;
     }
     Console.WriteLine("s3gaze " + Session.Version + ", latency " + Session.LatencySeconds + " s");
@@ -321,6 +381,7 @@ static class S3GazeTest {
     Errors(args[0]);
     Unity();
     Live();
+    FaceScan(args[0], args[1], args[2]);
     if (failures > 0) {
       Console.Error.WriteLine(failures + " check(s) failed");
       return 1;
