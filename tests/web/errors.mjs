@@ -15,6 +15,7 @@ const agents = [{ name: "user", position: [0, 1.6, 1.2], facing: [0, 0, -1] }, {
 await throws(() => S3Gaze.create({ scene: { agents: [{ name: "a", position: [0, 1], facing: [0, 0, 1] }] } }), 2, /position/, "scene: a 2-element position");
 await throws(() => S3Gaze.create({ scene: "{ \"agents\": [ }" }), 2, /scene\.json/, "scene: malformed JSON text");
 await throws(() => S3Gaze.create({ scene: { agents: [{ ...agents[0], audio: "missing.wav" }, { ...agents[1], audio: "b.wav" }] }, files: { "b.wav": new Uint8Array(8) } }), [2, 3], /missing\.wav/, "scene: a missing audio file");
+await throws(() => S3Gaze.create({ scene: { agents }, faceScan: "off" }), 1, /options\.faceScan/, "faceScan: not a boolean");
 const g = await S3Gaze.create({ scene: { agents }, sampleRate: 48000 });
 const x = new Float32Array(480);
 x[7] = NaN;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json]
+// node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json] [--no-face-scan]
 // The WebAssembly build streamed against the native build: the demo scene (two agents, their
 // transcripts and the tagged script, seed 7, 30 fps) is loaded into the wasm module's file
 // system, each agent's WAV pushed in 10 ms blocks at its own rate, and every frame compared
@@ -7,7 +7,9 @@
 // Asserts: same frame count; state and target identical on every frame; angles within
 // ANGLE_TOL_DEG; look-at within LOOK_TOL_M; blink within BLINK_TOL. Also: frames() returns the
 // same object and the same typed arrays every call (no per-block JS allocation), and the
-// per-block time (push of both agents + frames()) p50/p99 under Node.
+// per-block time (push of both agents + frames()) p50/p99 under Node. --no-face-scan: the
+// session made with faceScan: false, against the native pipeline without face scanning
+// (capi_reference ... --no-face-scan, the tool's --no-face-scan frames).
 import { readFileSync, readdirSync, writeFileSync } from "node:fs";
 import { join, resolve } from "node:path";
 import { pathToFileURL } from "node:url";
@@ -21,6 +23,7 @@ const ANGLE_TOL_DEG = 1e-4, LOOK_TOL_M = 1e-4, BLINK_TOL = 1e-4;
 
 const [entry, demo, refPath] = process.argv.slice(2);
 const benchOut = process.argv.includes("--bench") ? process.argv[process.argv.indexOf("--bench") + 1] : null;
+const noFaceScan = process.argv.includes("--no-face-scan");
 if (!entry || !demo || !refPath) {
   console.error("usage: node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json]");
   process.exit(2);
@@ -41,7 +44,9 @@ for (const f of readdirSync(demo)) if (/\.(wav|json|txt|rttm)$/.test(f) && f !==
 const tracks = [];
 for (const a of scene.agents) tracks.push(await S3Gaze.readWav(files[a.audio]));
 const rates = tracks.map((t) => t.sampleRate);
-const gaze = await S3Gaze.create({ scene: sceneText, files, sampleRate: rates, seed: 7, fps: 30, capacity: 64 });
+const gaze = await S3Gaze.create({ scene: sceneText, files, sampleRate: rates, seed: 7, fps: 30, capacity: 64,
+  ...(noFaceScan ? { faceScan: false } : {}) });
+if (noFaceScan) console.log("info: faceScan: false");
 check(gaze.agentCount === 2 && gaze.agents.join() === "alice,bob", `session: agents ${gaze.agents.join(",")}`);
 
 const n = gaze.agentCount;

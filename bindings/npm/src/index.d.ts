@@ -57,6 +57,10 @@ export interface CreateOptions {
   maxLagSeconds?: number;
   /** Frames per frames() call (default 64). */
   capacity?: number;
+  /** Face scanning (default true): in focus on the partner the fixations move about the
+   * partner's face (eyes, between them, toward the mouth); false holds the partner's eye
+   * midpoint (the tool's --no-face-scan). */
+  faceScan?: boolean;
 }
 
 /** The object frames() returns: the same object and typed arrays every call. */

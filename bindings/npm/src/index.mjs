@@ -44,6 +44,9 @@ export class S3Gaze {
    * options.seed (1), options.fps (0 = the scene's or 30), options.queueSeconds (4),
    * options.stall: "wait" | "silence" (default "wait"), options.maxLagSeconds (0.5),
    * options.capacity: frames per frames() call (default 64).
+   * options.faceScan (true): in focus on the partner the fixations move about the partner's
+   *   face (eyes, between them, toward the mouth); false holds the partner's eye midpoint (the
+   *   tool's --no-face-scan, s3gaze_options.face_scan = 0).
    */
   /** Decodes a WAV file (any PCM/float layout, channels averaged) at its own rate. */
   static async readWav(bytes) {
@@ -92,12 +95,15 @@ export class S3Gaze {
     const rates = Array.isArray(o.sampleRate) ? o.sampleRate : new Array(8).fill(o.sampleRate || 16000);
     const cap = o.capacity || 64;
     const stall = o.stall === "silence" ? 1 : 0;
+    if (o.faceScan !== undefined && typeof o.faceScan !== "boolean")
+      throw new S3GazeError(1, `S3Gaze.create: options.faceScan must be true or false, not ${JSON.stringify(o.faceScan)}`);
+    const faceScan = o.faceScan === false ? 0 : 1;
     const textPtr = this._str(text);
     const namePtr = this._str(o.files ? `${dir}/scene.json` : "scene.json");
     const ratesPtr = M._malloc(4 * 8);
     for (let a = 0; a < 8; ++a) M.HEAP32[(ratesPtr >> 2) + a] = rates[a] || 0;
     const g = M._s3gw_open(textPtr, namePtr, o.fps || 0, o.seed ?? 1, ratesPtr, Math.min(rates.length, 8),
-      o.queueSeconds || 0, stall, o.maxLagSeconds || 0, cap);
+      o.queueSeconds || 0, stall, o.maxLagSeconds || 0, cap, faceScan);
     M._free(textPtr);
     M._free(namePtr);
     M._free(ratesPtr);
