@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// node live_test.mjs CAPI_REFERENCE DEMO_DIR [SECONDS] [--bench OUT.json]
+// node live_test.mjs CAPI_REFERENCE DEMO_DIR [SECONDS] [--bench OUT.json] [--no-face-scan]
 // The live page (viewer/live.html) in headless Chromium for SECONDS (default 60) of audio: the
 // fake microphone plays the user's speech (the demo's bob.wav) with the character's voice (alice.wav)
 // leaking in at -20 dB (mixed here from the shipped demo, 16-bit WAV), the character's audio element plays alice.wav.
@@ -36,6 +36,8 @@
 // resolution instead of 100 us); the page does not need them (S3GAZE_LIVE_NO_COI=1 serves it
 // without). The browser's autogroup runs at nice -10 (S3GAZE_LIVE_NICE; see below).
 // S3GAZE_LIVE_DUMP=PREFIX writes the run's raw arrays (PCM, per-block times, lags) for inspection.
+// --no-face-scan: the page with ?faceScan=0 (its "face scanning" box unticked), against the
+// native pipeline without face scanning (capi_reference ... --no-face-scan).
 import { createServer } from "node:http";
 import { readFileSync, writeFileSync, mkdtempSync, rmSync, statSync } from "node:fs";
 import { execFileSync } from "node:child_process";
@@ -49,7 +51,9 @@ const root = resolve(here, "../..");
 const [refTool, demoDir, secArg] = process.argv.slice(2);
 const seconds = Number(secArg || 60);
 const benchOut = process.argv.includes("--bench") ? process.argv[process.argv.indexOf("--bench") + 1] : null;
-if (!refTool || !demoDir) { console.error("usage: node live_test.mjs CAPI_REFERENCE DEMO_DIR [SECONDS] [--bench OUT.json]"); process.exit(2); }
+const noFaceScan = process.argv.includes("--no-face-scan");
+const refFlags = noFaceScan ? ["--no-face-scan"] : [];
+if (!refTool || !demoDir) { console.error("usage: node live_test.mjs CAPI_REFERENCE DEMO_DIR [SECONDS] [--bench OUT.json] [--no-face-scan]"); process.exit(2); }
 const coi = process.env.S3GAZE_LIVE_NO_COI !== "1";
 let failures = 0;
 const check = (ok, msg) => { if (!ok) { failures++; console.error("FAIL: " + msg); } else console.log("ok: " + msg); };
@@ -137,7 +141,7 @@ try {
   const page = await browser.newPage();
   page.on("console", (m) => { if (m.type() === "error") console.error("page: " + m.text()); });
   page.on("pageerror", (e) => console.error("page error: " + e.message));
-  await page.goto(`http://127.0.0.1:${port}/viewer/live.html?auto=1&seconds=${seconds}`);
+  await page.goto(`http://127.0.0.1:${port}/viewer/live.html?auto=1&seconds=${seconds}${noFaceScan ? "&faceScan=0" : ""}`);
   await page.waitForFunction((s) => window.s3gazeLive && (window.s3gazeLive.state === "error" || window.s3gazeLive.state === "done" ||
     (window.s3gazeLive.state === "running" && window.s3gazeLive.blocksSoFar >= s * 100 - 200)),
     seconds, { timeout: (seconds + 60) * 1000, polling: 100 });
@@ -223,7 +227,8 @@ try {
     { name: "user", position: [0, 1.6, 1.2], facing: [0, 0, -1], audio: "user.wav" },
     { name: "avatar", position: [0, 1.6, 0], facing: [0, 0, 1], audio: "avatar.wav" }],
     hotspots: [{ name: "window", position: [1.5, 1.8, 0.5], salience: 0.4 }] }));
-  execFileSync(refTool, [join(work, "scene.json"), "1", "30", join(work, "native.bin")], { stdio: "inherit" });
+  check(live.faceScan === !noFaceScan, `the page's face scanning is ${live.faceScan ? "on" : "off"}`);
+  execFileSync(refTool, [join(work, "scene.json"), "1", "30", join(work, "native.bin"), ...refFlags], { stdio: "inherit" });
   const ref = readFileSync(join(work, "native.bin"));
   const F = new Float32Array(ref.buffer, ref.byteOffset, ref.length / 4), I = new Int32Array(ref.buffer, ref.byteOffset, ref.length / 4);
   const m = ref.length / 60, got = live.frameCount * live.agents;
@@ -265,7 +270,7 @@ try {
   for (let i = 0; i < M; ++i) clean[i] = bob.samples[(i + lagMic * 160) % N];
   wav(join(work, "user_clean.wav"), clean, FR, true);
   writeFileSync(join(work, "scene_clean.json"), readFileSync(join(work, "scene.json"), "utf8").replace('"user.wav"', '"user_clean.wav"'));
-  execFileSync(refTool, [join(work, "scene_clean.json"), "1", "30", join(work, "clean.bin")], { stdio: "inherit" });
+  execFileSync(refTool, [join(work, "scene_clean.json"), "1", "30", join(work, "clean.bin"), ...refFlags], { stdio: "inherit" });
   const cref = readFileSync(join(work, "clean.bin"));
   const CF = new Float32Array(cref.buffer, cref.byteOffset, cref.length / 4);
   const frames = Math.min(cref.length / 120, live.frameCount);

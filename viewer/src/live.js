@@ -12,6 +12,10 @@ const q = new URLSearchParams(location.search);
 const seconds = Number(q.get("seconds") || 0);
 const ttsUrl = q.get("tts") || "../examples/data/demo/alice.wav";
 const gate = q.get("gate") !== "0"; // the residual-echo gate on the microphone (gateLeak)
+// Face scanning (S3Gaze.create's faceScan, on by default): the checkbox, ticked unless ?faceScan=0;
+// read when the session starts.
+const faceScanBox = document.getElementById("facescan");
+if (q.get("faceScan") === "0") faceScanBox.checked = false;
 const statsEl = document.getElementById("stats");
 const canvas = document.getElementById("view");
 const g2 = canvas.getContext("2d");
@@ -27,6 +31,8 @@ const live = (window.s3gazeLive = { state: "idle", error: null });
 
 async function start() {
   document.getElementById("start").disabled = true;
+  faceScanBox.disabled = true;
+  const faceScan = (live.faceScan = faceScanBox.checked);
   try {
     const ctx = new AudioContext({ latencyHint: "interactive" });
     const rate = ctx.sampleRate;
@@ -53,7 +59,7 @@ async function start() {
     // completes the block after next: the worker has fallen a whole block behind (the worklet
     // sees messages between callbacks only; one block of slack takes the message path's jitter).
     const lateFrames = 2 * Math.round(rate / 100) + Math.round((ctx.baseLatency || 128 / rate) * rate);
-    worker.postMessage({ type: "init", scene, rate, seconds, gate, lateFrames, port: chan.port2 }, [chan.port2]);
+    worker.postMessage({ type: "init", scene, rate, seconds, gate, faceScan, lateFrames, port: chan.port2 }, [chan.port2]);
     await ready;
     const tap = new AudioWorkletNode(ctx, "s3gaze-tap", { numberOfInputs: 2, numberOfOutputs: 1, outputChannelCount: [1] });
     tap.port.postMessage({ port: chan.port1 }, [chan.port1]);
