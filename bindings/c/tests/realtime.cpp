@@ -7,7 +7,8 @@
 //    sigreturn allowed; any other system call kills it with SIGKILL) around the streaming loop.
 // Both run the scene's two WAVs pushed per agent in 10 ms blocks (one as int16, at 16 kHz,
 // and a 48 kHz float copy through the resampler), with pulls, a word, a tag, a refused call
-// (its error message is formatted on the hot path) and finish.
+// (its error message is formatted on the hot path) and finish. The 16 kHz session scans the
+// partner's face (the default), the 48 kHz one has s3gaze_options.face_scan = 0.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   o.sample_rate[1] = 48000;
+  o.face_scan = 0;
   if (s3gaze_session_open(argv[1], &o, &s48) != S3GAZE_OK) return 1;
   std::vector<s3gaze_frame> out(2 * 400);
   std::size_t frames = 0;
