@@ -257,13 +257,15 @@ inline constexpr std::size_t k_rhythm_head_lead_frames =
     static_cast<std::size_t>(k_rhythm_head_lead_s * motion::k_rhythm_frame_rate + 0.5);
 static_assert(k_rhythm_head_lead_frames == 25, "the head lead is documented as 25 frames (0.25 s)");
 
-template <class Weights>
+/// LeadFrames: the head lead in frames (default k_rhythm_head_lead_frames, 0.25 s; the
+/// low-latency configuration, pipeline/low_latency_config.hpp, runs the slot with 0).
+template <class Weights, std::size_t LeadFrames = k_rhythm_head_lead_frames>
 class net_rhythm {
  public:
   using model_type = typename Weights::model;
   using head_type = motion::rhythmic_head<model_type>;
   /// Frames by which the network's output leads the frame step() adds it to.
-  static constexpr std::size_t k_lead_frames = k_rhythm_head_lead_frames;
+  static constexpr std::size_t k_lead_frames = LeadFrames;
   /// Frames the slot must be pushed ahead of step() (the network's latency + the lead).
   static constexpr std::size_t k_lookahead_frames = head_type::k_latency_frames + k_lead_frames;
   /// Outputs held between push_ahead() and step(): the pipeline's lead may be up to this.
