@@ -13,6 +13,7 @@
 #include <s3gaze/io/export_viewer.hpp>
 #include <s3gaze/io/pipeline_inputs.hpp>
 #include <s3gaze_viewer_page.hpp>  // generated from viewer/dist/viewer.html (cmake/viewer_page.cmake)
+#include <s3gaze/pipeline/low_latency_config.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "command.hpp"
@@ -20,6 +21,8 @@
 namespace s3gaze::cli {
 
 using tool_pipeline = s3gaze::pipeline::pipeline<s3gaze::pipeline::default_config>;
+/// `animate --low-latency`: pipeline/low_latency_config.hpp (docs/latency.md).
+using low_latency_pipeline = s3gaze::pipeline::pipeline<s3gaze::pipeline::low_latency_config>;
 
 struct animate_request {
   std::string scene;
@@ -28,6 +31,7 @@ struct animate_request {
   bool viewer = false;  ///< write the viewer page (--format viewer, or OUT ending in .html)
   io::animate_options run;
   io::pipeline_load_options load;
+  bool low_latency = false;  ///< low_latency_pipeline instead of tool_pipeline
 };
 
 struct animate_outcome {
@@ -99,8 +103,10 @@ inline bool parse_animate_options(const args& a, animate_request& req, std::stri
   return true;
 }
 
-/// Loads, animates and writes one scene. Never throws; bad input gives k_exit_bad_input.
-inline animate_outcome animate_one(const animate_request& req) {
+/// Loads, animates and writes one scene with the pipeline P. Never throws; bad input gives
+/// k_exit_bad_input.
+template <class P>
+animate_outcome animate_one_with(const animate_request& req) {
   animate_outcome out;
   io::format fmt = req.format;
   const bool viewer = req.viewer || (fmt == io::format::automatic && is_html_path(req.output));
@@ -119,7 +125,7 @@ inline animate_outcome animate_one(const animate_request& req) {
   io::pipeline_load_options lo = req.load;
   lo.strict = false;
   lo.stream_audio = !viewer;
-  auto job = io::load_pipeline_job<tool_pipeline>(req.scene, lo);
+  auto job = io::load_pipeline_job<P>(req.scene, lo);
   if (!job) {
     out.code = k_exit_bad_input;
     out.message = job.err().message();
@@ -160,6 +166,11 @@ inline animate_outcome animate_one(const animate_request& req) {
   }
   out.written = *w;
   return out;
+}
+
+/// Loads, animates and writes one scene (req.low_latency: low_latency_pipeline).
+inline animate_outcome animate_one(const animate_request& req) {
+  return req.low_latency ? animate_one_with<low_latency_pipeline>(req) : animate_one_with<tool_pipeline>(req);
 }
 
 }  // namespace s3gaze::cli

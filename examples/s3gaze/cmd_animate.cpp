@@ -11,7 +11,7 @@
 
 static const char* k_usage =
     "usage: s3gaze animate SCENE.json -o OUT [--format FMT] [--fps N] [--seed N] [--stream BLOCK] [--pad] [--strict]\n"
-    "                      [--no-face-scan]\n"
+    "                      [--no-face-scan] [--low-latency]\n"
     "\n"
     "Animates the heads and eyes of the agents of SCENE.json (schema: docs/scene-schema.md):\n"
     "one WAV per agent (agent 'audio', or one 'channel' of a shared file) or one mixed WAV plus\n"
@@ -40,6 +40,9 @@ static const char* k_usage =
     "  --no-face-scan     in eye contact the eyes hold the partner's eye midpoint (default: the\n"
     "                     fixations move about the partner's face; docs/models.md); --face-scan,\n"
     "                     the default, is accepted too\n"
+    "  --low-latency      the live configuration (pipeline::low_latency_config): each frame\n"
+    "                     trails its audio by 143 ms instead of 1.3 s, at a realism cost\n"
+    "                     (docs/latency.md); the output differs from the default's\n"
     "  -q, --quiet        print nothing on success (warnings still go to stderr)\n"
     "\n"
     "warnings (stderr, exit 0) for valid but probably wrong input: fewer than half of an\n"
@@ -52,7 +55,7 @@ static const char* k_usage =
 static int run_animate(s3gaze::cli::args& a) {
   using namespace s3gaze;
   std::string err;
-  if (!a.parse({"-o", "--output", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--face-scan", "--no-face-scan", "-q", "--quiet"}, err))
+  if (!a.parse({"-o", "--output", "--format", "--fps", "--seed", "--stream"}, {"--pad", "--strict", "--face-scan", "--no-face-scan", "--low-latency", "-q", "--quiet"}, err))
     return cli::bad_input(err + " (see s3gaze help animate)");
   if (a.positional().size() != 1) return cli::bad_input("animate needs exactly one SCENE.json (see s3gaze help animate)");
   cli::animate_request req;
@@ -60,6 +63,7 @@ static int run_animate(s3gaze::cli::args& a) {
   req.output = a.has("-o") ? a.get("-o") : a.get("--output");
   if (req.output.empty()) return cli::bad_input("animate needs -o OUT (see s3gaze help animate)");
   if (!cli::parse_animate_options(a, req, err)) return cli::bad_input(err);
+  req.low_latency = a.has("--low-latency");
   const cli::animate_outcome out = cli::animate_one(req);
   for (const auto& w : out.warnings) std::fprintf(stderr, "s3gaze: warning: %s\n", w.c_str());
   for (const auto& n : out.notes) std::fprintf(stderr, "s3gaze: note: %s\n", n.c_str());

@@ -23,6 +23,9 @@
 #include <nlohmann/json.hpp>
 
 #include "s3gaze/core/math.hpp"
+#include "s3gaze/io/animation.hpp"
+#include "s3gaze/io/pipeline_inputs.hpp"
+#include "s3gaze/pipeline/low_latency_config.hpp"
 #include "s3gaze/motion/eyelid.hpp"
 
 #include "cli_fixture.hpp"
@@ -175,6 +178,31 @@ TEST_CASE("face scanning is the default, --no-face-scan holds the partner's eye 
   CHECK(contains(both.out, "--no-face-scan"));
   CHECK_FALSE(fs::exists(f.dir / "both.json"));
   CHECK(contains(run("help animate").out, "--no-face-scan"));
+}
+
+TEST_CASE("animate --low-latency runs pipeline<low_latency_config>, streams identically, differs from the default",
+          "[cli][low_latency]") {
+  const std::string scene = "'" + demo_dir() + "/scene.json'";
+  fixture f;
+  REQUIRE(run("animate " + scene + " -o " + f.p("def.json") + " -q").code == 0);
+  REQUIRE(run("animate " + scene + " -o " + f.p("tool.json") + " -q --low-latency").code == 0);
+  REQUIRE(run("animate " + scene + " -o " + f.p("s160.json") + " -q --low-latency --stream 160").code == 0);
+  REQUIRE(run("animate " + scene + " -o " + f.p("s1000.json") + " -q --low-latency --stream 1000").code == 0);
+  const std::string tool = slurp(f.dir / "tool.json");
+  CHECK(slurp(f.dir / "s160.json") == tool);
+  CHECK(slurp(f.dir / "s1000.json") == tool);
+  CHECK(slurp(f.dir / "def.json") != tool);
+  // The library's pipeline<low_latency_config> through io::animate, written to the same name.
+  namespace fs = std::filesystem;
+  fs::rename(f.dir / "tool.json", f.dir / "tool_copy.json");
+  using ll_t = s3gaze::pipeline::pipeline<s3gaze::pipeline::low_latency_config>;
+  auto job = s3gaze::io::load_pipeline_job<ll_t>(demo_dir() + "/scene.json");
+  REQUIRE(job);
+  auto anim = s3gaze::io::animate(*job, s3gaze::io::animate_options{}, (f.dir / "tool.json").string());
+  REQUIRE(anim);
+  REQUIRE(s3gaze::io::write_animation(*anim, (f.dir / "tool.json").string()));
+  CHECK(slurp(f.dir / "tool.json") == tool);
+  CHECK(contains(run("help animate").out, "--low-latency"));
 }
 
 TEST_CASE("bad input: exit code 2 and file, place and problem", "[cli][errors]") {

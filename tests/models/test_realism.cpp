@@ -38,6 +38,10 @@
 // speech on every axis; the network alone on the agents' talking turns vs every §5 check;
 // listening heads; the head leading the voice on talking turns, over this dialogue at three
 // seeds and over the speech of tests/data/audio (docs/models.md has the measured figures).
+//
+// The low-latency configuration (pipeline/low_latency_config.hpp): one more test case runs the
+// same measurements on it and on default_config, prints both, and asserts what holds for the
+// low-latency one (docs/latency.md has the figures and the looser bounds with their reasons).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -61,6 +65,7 @@
 #include <s3gaze/io/wav.hpp>
 #include <s3gaze/training/head_teacher.hpp>
 #include <s3gaze/training/human_timing.hpp>
+#include <s3gaze/pipeline/low_latency_config.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "support/eye_checks.hpp"
@@ -285,9 +290,10 @@ void check_moves_with_speech(int s, bool network_alone, const char* label) {
 // `other_tracks` (two equal-length 16 kHz tracks) replaces the dialogue's audio, without
 // transcripts (the pipeline then times turns from voice activity, as the tool does for audio
 // without a transcript).
+// pipe_t: the pipeline type (default_config's unless said).
+template <class pipe_t = pipeline::pipeline<>>
 std::vector<pipeline::agent_frame> run_pipeline(const std::string& dir, bool backchannel = true, std::uint64_t seed = 5,
                                                 const std::vector<std::vector<float>>* other_tracks = nullptr) {
-  using pipe_t = pipeline::pipeline<>;
   auto job = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
   REQUIRE(job);
   REQUIRE(job->tracks.size() == 2);
@@ -431,17 +437,11 @@ std::vector<std::vector<float>> test_data_dialogue() {
 // pipeline (io::animate as `s3gaze animate SCENE --fps 100 --seed N` runs it) for seeds 1-3,
 // both agents' bouts pooled over the seeds (training::timing_raw::append), as
 // training/human_timing.hpp defines them.
-void check_human_timing(const std::string& scene_path, const char* label, std::uint64_t n_seeds = 3) {
-  const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
+// Both agents' bouts of the pipeline pipe_t (io::animate, 100 fps) on a scene, seeds 1-n_seeds
+// pooled.
+template <class pipe_t = pipeline::pipeline<>>
+training::timing_figures pooled_human_timing(const std::string& scene_path, std::uint64_t n_seeds) {
   const training::timing_definitions def = timing_definitions();
-  const auto& cal = tg.at("calibration");
-  const double fm = cal.at("focus_bout_mean_s").at("value").get<double>();
-  const double am = cal.at("aversion_bout_mean_s").at("value").get<double>();
-  const auto fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
-  const auto ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
-  REQUIRE(fd.size() == 9);
-  REQUIRE(ad.size() == 9);
-  using pipe_t = pipeline::pipeline<>;
   auto job = io::load_pipeline_job<pipe_t>(scene_path);
   REQUIRE(job);
   training::timing_raw pooled;
@@ -459,7 +459,19 @@ void check_human_timing(const std::string& scene_path, const char* label, std::u
       pooled.append(r);
     }
   }
-  const training::timing_figures f = training::summarize(pooled);
+  return training::summarize(pooled);
+}
+
+void check_human_timing(const std::string& scene_path, const char* label, std::uint64_t n_seeds = 3) {
+  const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
+  const auto& cal = tg.at("calibration");
+  const double fm = cal.at("focus_bout_mean_s").at("value").get<double>();
+  const double am = cal.at("aversion_bout_mean_s").at("value").get<double>();
+  const auto fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
+  const auto ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
+  REQUIRE(fd.size() == 9);
+  REQUIRE(ad.size() == 9);
+  const training::timing_figures f = pooled_human_timing(scene_path, n_seeds);
   const double rate = 60.0 / (fm + am);
   INFO(label << ", seeds 1-" << n_seeds << " pooled: " << f.aversions_per_min << " aversions/min (target " << rate << ")");
   INFO("focus bouts: n " << f.focus.n << ", mean " << f.focus.mean << " s, deciles " << f.focus.decile[0] << " "
@@ -506,10 +518,10 @@ TEST_CASE("default models over a 10-minute unseen dialogue: eyes rest near the h
   s3gaze_test::check_eye_targets(frames, 2, "unseen dialogue, seed 5", 100);
 }
 
-TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
-  const std::string dir = dialogue_dir();
+// §1 gaze statistics (gaze::compute_gaze_stats) of two-agent frames of the realism dialogue
+// in `dir`, both agents' frames concatenated, turns from the corpus's exact speech times.
+static gaze::gaze_stats section1_stats(const std::string& dir, const std::vector<pipeline::agent_frame>& frames) {
   const nlohmann::json timing = read_json(dir + "/timing.json");
-  const std::vector<pipeline::agent_frame> frames = run_pipeline(dir);
   const std::size_t n = frames.size() / 2;
 
   // ---- gaze: §1 statistics over both agents (their frames concatenated) -------------------
@@ -534,6 +546,14 @@ TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibra
   std::vector<float> scratch(focus.size() / 2 + 2);
   gaze::gaze_stats g;
   REQUIRE(gaze::compute_gaze_stats(focus, tin_all, turns_all, fps, scratch, g) == status::ok);
+  return g;
+}
+
+TEST_CASE("default models over a 10-minute unseen dialogue: gaze vs docs/calibration.md §1", "[models][realism]") {
+  const std::string dir = dialogue_dir();
+  const std::vector<pipeline::agent_frame> frames = run_pipeline(dir);
+  const std::size_t n = frames.size() / 2;
+  const gaze::gaze_stats g = section1_stats(dir, frames);
   INFO("focus " << g.focus_share << " speaking " << g.focus_share_speaking << " listening " << g.focus_share_listening
                 << " | bout medians focus " << g.focus_median_s << " s, aversion " << g.aversion_median_s << " s ("
                 << g.n_focus_bouts << " / " << g.n_aversion_bouts << ") | onset bins -3..3: " << g.onset[0] << " "
@@ -663,4 +683,167 @@ TEST_CASE("default models: the head leads the voice on talking turns (docs/calib
       CHECK(f.talking.best_r >= (corpus == 0 ? 0.2 : 0.25));
     }
   }
+}
+
+// ---- the low-latency configuration (pipeline/low_latency_config.hpp) against default_config --
+namespace {
+
+using ll_pipe = pipeline::pipeline<pipeline::low_latency_config>;
+
+// The human-timing figures of one scene, seeds 1-3, against §1: the aversion rate's ratio to
+// §1's, the focus bout mean, and the worst ratio (>= 1) of a decile 2-9 of either bout kind to
+// §1's.
+struct timing_summary {
+  double rate_ratio = 0.0, focus_mean = 0.0, worst_decile = 0.0;
+};
+template <class pipe_t>
+timing_summary timing_summary_of(const std::string& scene_path) {
+  const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
+  const auto& cal = tg.at("calibration");
+  const double rate = 60.0 / (cal.at("focus_bout_mean_s").at("value").get<double>() +
+                              cal.at("aversion_bout_mean_s").at("value").get<double>());
+  const auto fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
+  const auto ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
+  const training::timing_figures f = pooled_human_timing<pipe_t>(scene_path, 3);
+  timing_summary s;
+  s.rate_ratio = f.aversions_per_min / rate;
+  s.focus_mean = f.focus.mean;
+  for (int q = 1; q < 9; ++q)
+    for (const double r : {f.focus.decile[q] / fd[static_cast<std::size_t>(q)], f.aversion.decile[q] / ad[static_cast<std::size_t>(q)]})
+      s.worst_decile = std::max(s.worst_decile, std::max(r, 1.0 / r));
+  return s;
+}
+
+// The head against the voice (as the default's test case "the head leads the voice"): the
+// median best-lag r and its lag over both agents' own turns, per seed.
+struct lead_figures {
+  double r[3] = {}, lag_s[3] = {};
+};
+template <class pipe_t>
+lead_figures lead_of(const std::string& dir, const std::vector<std::vector<float>>& tracks, bool dialogue_audio) {
+  lead_figures L;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const std::vector<pipeline::agent_frame> frames = run_pipeline<pipe_t>(dir, true, seed, dialogue_audio ? nullptr : &tracks);
+    const training::timing_figures f = pooled_timing(frames, tracks);
+    REQUIRE(f.n_talking >= (dialogue_audio ? 20u : 6u));
+    L.r[seed - 1] = f.talking.best_r;
+    L.lag_s[seed - 1] = f.talking.best_lag_s;
+  }
+  return L;
+}
+
+// Everything measured for one configuration.
+struct realism_figures {
+  gaze::gaze_stats g, g_audio_only;  // with the transcripts; from the audio alone
+  timing_summary t[3];  // realism dialogue, second dialogue, real speech
+  lead_figures lead[2];  // realism dialogue, tests/data speech
+  bool listening_calmer = true;
+  double nod_share = 0.0;
+};
+template <class pipe_t>
+realism_figures realism_of() {
+  realism_figures R;
+  const std::string dir = dialogue_dir();
+  const std::vector<pipeline::agent_frame> frames = run_pipeline<pipe_t>(dir);
+  R.g = section1_stats(dir, frames);
+  auto job0 = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
+  REQUIRE(job0);
+  R.g_audio_only = section1_stats(dir, run_pipeline<pipe_t>(dir, true, 5, &job0->tracks));
+  R.t[0] = timing_summary_of<pipe_t>(dir + "/scene.json");
+  R.t[1] = timing_summary_of<pipe_t>(dialogue2_dir() + "/scene.json");
+  R.t[2] = timing_summary_of<pipe_t>(real_speech_dir() + "/scene.json");
+  auto job = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
+  REQUIRE(job);
+  R.lead[0] = lead_of<pipe_t>(dir, job->tracks, true);
+  R.lead[1] = lead_of<pipe_t>(dir, test_data_dialogue(), false);
+  std::size_t pauses = 0, nods = 0;
+  for (int s = 0; s < 2; ++s) {
+    const training::timing_figures f = timing_of(frames, s);
+    const motion::head_stats &T = f.talking, &L = f.listening;
+    for (int a = 0; a < 3; ++a) R.listening_calmer = R.listening_calmer && L.sd_deg[a] < T.sd_deg[a];
+    R.listening_calmer = R.listening_calmer && L.speed_mean < T.speed_mean && L.speed_p90 < T.speed_p90;
+    pauses += f.long_pauses;
+    nods += f.nods;
+  }
+  R.nod_share = pauses ? static_cast<double>(nods) / static_cast<double>(pauses) : 0.0;
+  return R;
+}
+
+void print_gaze(const char* label, const gaze::gaze_stats& g) {
+  std::printf("  %s\n", label);
+  std::printf("  focus share %.3f, speaking %.3f, listening %.3f; bout medians focus %.2f s, aversion %.2f s\n",
+              g.focus_share, g.focus_share_speaking, g.focus_share_listening, g.focus_median_s, g.aversion_median_s);
+  std::printf("  onset dip %.3f (%.3f vs %.3f); end rise %.3f (%.3f vs %.3f); long turns %zu\n",
+              0.5 * (g.onset[0] + g.onset[1]) - 0.5 * (g.onset[3] + g.onset[4]), 0.5 * (g.onset[3] + g.onset[4]),
+              0.5 * (g.onset[0] + g.onset[1]), g.end[2] - g.end[0], g.end[2], g.end[0], static_cast<std::size_t>(g.n_long_turns));
+}
+
+void print_figures(const char* label, const realism_figures& R) {
+  std::printf("%s\n", label);
+  print_gaze("gaze, seed 5, with the transcripts:", R.g);
+  print_gaze("gaze, seed 5, audio only (no transcripts):", R.g_audio_only);
+  const char* names[3] = {"realism dialogue", "second dialogue", "real speech"};
+  for (int i = 0; i < 3; ++i)
+    std::printf("  %s, seeds 1-3: aversion rate / §1 %.3f, focus mean %.2f s, worst decile ratio %.2f\n", names[i],
+                R.t[i].rate_ratio, R.t[i].focus_mean, R.t[i].worst_decile);
+  const char* leads[2] = {"realism dialogue", "tests/data speech"};
+  for (int i = 0; i < 2; ++i)
+    std::printf("  head vs voice, %s, seeds 1-3: r %.3f %.3f %.3f, lag %+.3f %+.3f %+.3f s\n", leads[i], R.lead[i].r[0],
+                R.lead[i].r[1], R.lead[i].r[2], R.lead[i].lag_s[0], R.lead[i].lag_s[1], R.lead[i].lag_s[2]);
+  std::printf("  listeners calmer than speakers (every axis, speed): %s; nods at %.2f of the partner's long pauses\n",
+              R.listening_calmer ? "yes" : "no", R.nod_share);
+}
+
+}  // namespace
+
+TEST_CASE("low-latency pipeline: its realism against default_config on the realism checks",
+          "[models][realism][low_latency]") {
+  const realism_figures D = realism_of<pipeline::pipeline<>>();
+  const realism_figures L = realism_of<ll_pipe>();
+  print_figures("default_config", D);
+  print_figures("low_latency_config", L);
+  // What holds for low_latency_config (docs/latency.md has the figures and the reasons).
+  // Gaze vs §1 with the transcripts: every check of the default's test case, same tolerances.
+  const gaze::gaze_stats& g = L.g;
+  CHECK(std::abs(g.focus_share - 0.723) < 0.07);
+  CHECK(std::abs(g.focus_share_speaking - 0.69) < 0.07);
+  CHECK(std::abs(g.focus_share_listening - 0.76) < 0.07);
+  CHECK(g.focus_share_listening > g.focus_share_speaking);  // §1's order (the contrast shrinks: see the doc)
+  CHECK(g.focus_median_s > 2.04 / 1.5);
+  CHECK(g.focus_median_s < 2.04 * 1.5);
+  CHECK(g.aversion_median_s > 0.96 / 1.5);
+  CHECK(g.aversion_median_s < 0.96 * 1.5);
+  REQUIRE(g.n_long_turns > 40);
+  CHECK(0.5 * (g.onset[3] + g.onset[4]) < 0.5 * (g.onset[0] + g.onset[1]) - 0.03);  // onset dip
+  CHECK(g.end[2] > g.end[0] + 0.03);                                                // end rise
+  // From the audio alone (no transcripts): the shares within 0.07 of §1, the dip and the rise
+  // (the speaking/listening order is not asserted: it inverts, docs/latency.md).
+  const gaze::gaze_stats& ga = L.g_audio_only;
+  CHECK(std::abs(ga.focus_share - 0.723) < 0.07);
+  CHECK(std::abs(ga.focus_share_speaking - 0.69) < 0.07);
+  CHECK(std::abs(ga.focus_share_listening - 0.76) < 0.07);
+  CHECK(0.5 * (ga.onset[3] + ga.onset[4]) < 0.5 * (ga.onset[0] + ga.onset[1]) - 0.03);
+  CHECK(ga.end[2] > ga.end[0] + 0.03);
+  // Human timing, three corpora (seeds 1-3 each): the default's bounds (rate within 15 %,
+  // focus mean >= 3.2 s, deciles 2-9 within x/÷ 1.35).
+  for (int i = 0; i < 3; ++i) {
+    INFO("corpus " << i);
+    CHECK(std::abs(L.t[i].rate_ratio - 1.0) <= 0.15);
+    CHECK(L.t[i].focus_mean >= 3.2);
+    CHECK(L.t[i].worst_decile <= 1.35);
+  }
+  // The head against the voice: the default's lead (0.08-0.30 s) does not hold. The rhythm slot
+  // runs without its 0.25 s lead and 16 frames late (the Bi-LSTM's lookahead), so the head
+  // follows the voice; asserted: it follows by 0.15-0.30 s, with the speed-energy r >= 0.2 on
+  // both corpora (the default asks 0.25 on the speech of tests/data, which one seed misses here).
+  for (int c = 0; c < 2; ++c)
+    for (int k = 0; k < 3; ++k) {
+      INFO("corpus " << c << ", seed " << k + 1);
+      CHECK(L.lead[c].lag_s[k] >= -0.30);
+      CHECK(L.lead[c].lag_s[k] <= -0.15);
+      CHECK(L.lead[c].r[k] >= 0.2);
+    }
+  // Listening heads: calmer than speaking ones, nods at >= half of the partner's long pauses.
+  CHECK(L.listening_calmer);
+  CHECK(L.nod_share >= 0.5);
 }

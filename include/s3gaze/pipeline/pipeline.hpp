@@ -32,7 +32,8 @@
 //   k_latency_samples = 160 (interpolation) + features::k_lookahead_samples
 //                       + 160 * (turn-timing lookahead + planner lookahead)
 //   (about 1.3 s with default_config: the audio front end's ~0.29 s plus the 1 s lookahead;
-//   the constant is exact, the tests check frames against it).
+//   the constant is exact, the tests check frames against it; 143.4 ms with
+//   low_latency_config, pipeline/low_latency_config.hpp, for live use).
 // Words and tags may also be pushed while streaming (push_word, push_tag); a tag pushed
 // before its start tick is decided (next_tag_time_s()) acts exactly as if given to init().
 // The scene may change while streaming (set_agent_pose, set_hotspot): a key appended before
