@@ -55,6 +55,7 @@ internal struct NativeOptions {
   public uint word_capacity;
   public uint tag_capacity;
   public int pad_tracks;
+  public int low_latency;
 }
 
 [StructLayout(LayoutKind.Sequential)]

@@ -75,9 +75,10 @@ S3GAZE_API uint32_t s3gaze_abi_version(void);
 /* Minor ABI version: bumped when functions are added (compatible: programs built against an
  * older minor keep working). A program that calls a function added in minor m checks
  * s3gaze_abi_minor() >= m. Minor 1: s3gaze_set_agent_pose, s3gaze_set_hotspot,
- * s3gaze_next_scene_time, s3gaze_abi_minor. Minor 2: s3gaze_frame_lids. (Libraries without
+ * s3gaze_next_scene_time, s3gaze_abi_minor. Minor 2: s3gaze_frame_lids. Minor 3:
+ * s3gaze_session_latency_seconds (and s3gaze_options.low_latency). (Libraries without
  * s3gaze_abi_minor are minor 0.) */
-#define S3GAZE_ABI_MINOR 2u
+#define S3GAZE_ABI_MINOR 3u
 S3GAZE_API uint32_t s3gaze_abi_minor(void);
 /* Library version, e.g. "0.1.0". */
 S3GAZE_API const char* s3gaze_version(void);
@@ -178,11 +179,17 @@ typedef struct s3gaze_options {
   uint32_t word_capacity;    /* words pushed while streaming (default 4096 per agent) */
   uint32_t tag_capacity;     /* tags pushed while streaming (default 256) */
   int32_t pad_tracks;        /* loading a scene's media: pad shorter tracks with silence (default 0) */
+  int32_t low_latency;       /* 1: the live configuration (pipeline::low_latency_config): frames
+                              * 143 ms after their audio instead of 1.3 s, at a realism cost
+                              * (docs/latency.md); s3gaze_session_latency_seconds. Default 0 */
 } s3gaze_options;
 
 S3GAZE_API void s3gaze_options_init(s3gaze_options* o);
 
 typedef struct s3gaze_session s3gaze_session;
+/* The session's pipeline latency (s3gaze_latency_seconds(), or 0.143 with
+ * s3gaze_options.low_latency = 1); 0 for NULL. Minor 3. */
+S3GAZE_API double s3gaze_session_latency_seconds(const s3gaze_session* s);
 
 /* From a scene file (docs/scene-schema.md): loads the scene and the media it names (per-agent
  * WAVs or a mix + RTTM, transcripts, the tagged script), paths relative to the file. */

@@ -29,6 +29,7 @@
 #include <s3gaze/audio/resample.hpp>
 #include <s3gaze/io/export_dispatch.hpp>
 #include <s3gaze/io/pipeline_inputs.hpp>
+#include <s3gaze/pipeline/low_latency_config.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 #include <s3gaze/version.hpp>
 
@@ -44,6 +45,42 @@ static_assert(sizeof(s3gaze_frame) == 60, "s3gaze_frame layout is part of the AB
 static_assert(sizeof(s3gaze_feature_frame) == 134 * sizeof(float), "s3gaze_feature_frame layout is part of the ABI");
 static_assert(S3GAZE_MAX_AGENTS == s3gaze::pipeline::k_agent_limit, "S3GAZE_MAX_AGENTS is the pipeline's agent limit");
 static_assert(pipe_t::k_max_agents <= S3GAZE_MAX_AGENTS, "s3gaze_options.sample_rate has S3GAZE_MAX_AGENTS entries");
+
+// s3gaze_options.low_latency: pipeline<low_latency_config> (pipeline/low_latency_config.hpp),
+// the same scene type and limits; the session holds one of the two and forwards to it.
+using ll_pipe_t = s3gaze::pipeline::pipeline<s3gaze::pipeline::low_latency_config>;
+static_assert(std::is_same<ll_pipe_t::scene_type, scene_t>::value, "the low-latency pipeline takes the same scene");
+static_assert(ll_pipe_t::k_max_agents == pipe_t::k_max_agents, "the low-latency pipeline has the default's limits");
+
+class any_pipe {
+ public:
+  void make(bool low_latency) {
+    m_d.reset();
+    m_l.reset();
+    if (low_latency) m_l = std::make_unique<ll_pipe_t>();
+    else m_d = std::make_unique<pipe_t>();
+  }
+  std::size_t latency_samples() const noexcept { return m_l ? ll_pipe_t::k_latency_samples : pipe_t::k_latency_samples; }
+  template <class... A> auto init(A&&... a) noexcept { return m_l ? m_l->init(a...) : m_d->init(a...); }
+  template <class... A> auto process(A&&... a) noexcept { return m_l ? m_l->process(a...) : m_d->process(a...); }
+  template <class... A> auto finish(A&&... a) noexcept { return m_l ? m_l->finish(a...) : m_d->finish(a...); }
+  template <class... A> auto run(A&&... a) noexcept { return m_l ? m_l->run(a...) : m_d->run(a...); }
+  template <class... A> auto push_word(A&&... a) noexcept { return m_l ? m_l->push_word(a...) : m_d->push_word(a...); }
+  template <class... A> auto push_tag(A&&... a) noexcept { return m_l ? m_l->push_tag(a...) : m_d->push_tag(a...); }
+  template <class... A> auto set_agent_pose(A&&... a) noexcept { return m_l ? m_l->set_agent_pose(a...) : m_d->set_agent_pose(a...); }
+  template <class... A> auto set_hotspot(A&&... a) noexcept { return m_l ? m_l->set_hotspot(a...) : m_d->set_hotspot(a...); }
+  std::size_t frame_count(std::size_t n) const noexcept { return m_l ? m_l->frame_count(n) : m_d->frame_count(n); }
+  std::size_t max_frames(std::size_t n) const noexcept { return m_l ? m_l->max_frames(n) : m_d->max_frames(n); }
+  std::size_t frames_left() const noexcept { return m_l ? m_l->frames_left() : m_d->frames_left(); }
+  double next_tag_time_s() const noexcept { return m_l ? m_l->next_tag_time_s() : m_d->next_tag_time_s(); }
+  double next_scene_time_s() const noexcept { return m_l ? m_l->next_scene_time_s() : m_d->next_scene_time_s(); }
+  const scene_t& scene() const noexcept { return m_l ? m_l->scene() : m_d->scene(); }
+  const char* problem() const noexcept { return m_l ? m_l->problem() : m_d->problem(); }
+
+ private:
+  std::unique_ptr<pipe_t> m_d;
+  std::unique_ptr<ll_pipe_t> m_l;
+};
 
 constexpr std::size_t k_err_size = 1024;
 thread_local char g_err[k_err_size] = "";
@@ -185,7 +222,7 @@ struct s3gaze_session {
   bool has_media = false;
   s3gaze_options opt{};
   double fps = 30.0;
-  std::unique_ptr<pipe_t> pipe;
+  std::unique_ptr<any_pipe> pipe;
   std::vector<std::string> targets;
   std::vector<s3gaze_frame> owned;  // library-owned offline frames
   std::size_t n = 0;                // agents
@@ -391,10 +428,10 @@ struct s3gaze_session {
         aq.rs.reset();
       }
     }
-    ring_frames = pipe->frame_count(qcap + pipe_t::k_latency_samples + 4 * 160) + pipe->max_frames(160) + 8;
+    ring_frames = pipe->frame_count(qcap + pipe->latency_samples() + 4 * 160) + pipe->max_frames(160) + 8;
     ring.assign(ring_frames * n, s3gaze_frame{});
     ring_head = ring_count = 0;
-    scratch_frames = std::max(pipe->max_frames(160), pipe->frame_count(pipe_t::k_latency_samples + 4 * 160) + 4);
+    scratch_frames = std::max(pipe->max_frames(160), pipe->frame_count(pipe->latency_samples() + 4 * 160) + 4);
     scratch.assign(scratch_frames * n, s3gaze::pipeline::neutral_frame());
     processed = emitted = 0;
     streaming_ok = true;
@@ -437,6 +474,8 @@ int check_options(const s3gaze_options* o) noexcept {
                 o->max_lag_seconds, o->queue_seconds);
   if (o->word_capacity > 1000000u || o->tag_capacity > 1000000u)
     return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options: word/tag capacity above 1000000");
+  if (o->low_latency != 0 && o->low_latency != 1)
+    return fail(S3GAZE_ERR_INVALID_ARGUMENT, "s3gaze_options.low_latency %d is not 0 or 1", o->low_latency);
   return S3GAZE_OK;
 }
 
@@ -455,7 +494,8 @@ int make_session(job_t job, bool has_media, const s3gaze_options* o, s3gaze_sess
   for (std::size_t a = 0; a < s->n; ++a) s->targets.push_back(s->job.scene.scene.agents[a].name.c_str());
   for (std::size_t h = 0; h < s->job.scene.scene.hotspots.size(); ++h)
     s->targets.push_back(s->job.scene.scene.hotspots[h].name.c_str());
-  s->pipe = std::make_unique<pipe_t>();
+  s->pipe = std::make_unique<any_pipe>();
+  s->pipe->make(s->opt.low_latency != 0);
   if (int e = s->reset_stream(); e != S3GAZE_OK) return e;
   *out = s.release();
   return S3GAZE_OK;
@@ -495,6 +535,9 @@ S3GAZE_API uint32_t s3gaze_max_agents(void) { return static_cast<uint32_t>(pipe_
 S3GAZE_API uint32_t s3gaze_max_hotspots(void) { return static_cast<uint32_t>(scene_t::k_max_hotspots); }
 S3GAZE_API uint32_t s3gaze_max_hotspot_keys(void) { return static_cast<uint32_t>(scene_t::k_max_keys); }
 S3GAZE_API double s3gaze_latency_seconds(void) { return static_cast<double>(pipe_t::k_latency_samples) / 16000.0; }
+S3GAZE_API double s3gaze_session_latency_seconds(const s3gaze_session* s) {
+  return s ? static_cast<double>(s->pipe->latency_samples()) / 16000.0 : 0.0;
+}
 
 S3GAZE_API void s3gaze_options_init(s3gaze_options* o) {
   if (!o) return;
@@ -508,6 +551,7 @@ S3GAZE_API void s3gaze_options_init(s3gaze_options* o) {
   o->word_capacity = 4096;
   o->tag_capacity = 256;
   o->pad_tracks = 0;
+  o->low_latency = 0;
 }
 
 S3GAZE_API int s3gaze_session_open(const char* path, const s3gaze_options* o, s3gaze_session** out) {

@@ -687,6 +687,63 @@ static void test_json_equals_file(const char* scene, const char* workdir) {
   s3gaze_session_close(b);
 }
 
+/* s3gaze_options.low_latency = 1: pipeline<low_latency_config>; offline == streamed, not the
+ * default's frames, its own latency (2294 samples at 16 kHz). */
+static void test_low_latency(const char* scene) {
+  s3gaze_options o;
+  s3gaze_session* s = NULL;
+  const s3gaze_frame* owned = NULL;
+  s3gaze_frame *off, *out;
+  float* tr[2] = {NULL, NULL};
+  size_t n[2] = {0, 0}, frames = 0, got, differ = 0, i;
+  int32_t rate[2] = {0, 0};
+  const size_t blocks[2] = {160, 777};
+  char path[1024];
+  const char* slash = strrchr(scene, '/');
+  int a;
+  s3gaze_options_init(&o);
+  CHECK(o.low_latency == 0);
+  o.low_latency = 2;
+  CHECK(s3gaze_session_open(scene, &o, &s) == S3GAZE_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(s3gaze_last_error(), "low_latency") != NULL);
+  o.low_latency = 1;
+  o.seed = 7;
+  o.fps = 30;
+  REQUIRE(s3gaze_session_open(scene, &o, &s) == S3GAZE_OK);
+  CHECK(fabs(s3gaze_session_latency_seconds(s) - 2294.0 / 16000.0) < 1e-12);
+  CHECK(s3gaze_session_latency_seconds(s) <= 0.150);
+  CHECK(s3gaze_session_latency_seconds(NULL) == 0.0);
+  CHECK(s3gaze_abi_minor() >= 3);
+  REQUIRE(s3gaze_animate(s, NULL, NULL, 0, &frames) == S3GAZE_OK);
+  REQUIRE(s3gaze_frames(s, &owned, &frames) == S3GAZE_OK);
+  REQUIRE(frames * 2 == g_ref_n);
+  off = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * g_ref_n);
+  memcpy(off, owned, sizeof(s3gaze_frame) * g_ref_n);
+  for (i = 0; i < g_ref_n; ++i) differ += memcmp(off + i, g_ref + i, sizeof *off) != 0;
+  CHECK(differ > g_ref_n / 2); /* not the default configuration's frames */
+  for (a = 0; a < 2; ++a) {
+    sprintf(path, "%.*s/%s.wav", (int)(slash ? slash - scene : 1), slash ? scene : ".", a == 0 ? "alice" : "bob");
+    REQUIRE(s3gaze_read_wav(path, &tr[a], &n[a], &rate[a]) == S3GAZE_OK);
+  }
+  REQUIRE(s3gaze_stream_reset(s) == S3GAZE_OK);
+  out = (s3gaze_frame*)malloc(sizeof(s3gaze_frame) * (g_ref_n + 64));
+  got = stream_all(s, tr, n[0], rate, blocks, out, g_ref_n / 2 + 32);
+  printf("low latency: %lu frames streamed, %lu of %lu entries differ from the default\n", (unsigned long)got,
+         (unsigned long)differ, (unsigned long)g_ref_n);
+  CHECK(got * 2 == g_ref_n);
+  CHECK(first_difference(out, off, g_ref_n) == g_ref_n);
+  s3gaze_session_close(s);
+  s = NULL;
+  s3gaze_options_init(&o);
+  REQUIRE(s3gaze_session_open(scene, &o, &s) == S3GAZE_OK);
+  CHECK(s3gaze_session_latency_seconds(s) == s3gaze_latency_seconds());
+  s3gaze_session_close(s);
+  free(out);
+  free(off);
+  s3gaze_free(tr[0]);
+  s3gaze_free(tr[1]);
+}
+
 int main(int argc, char** argv) {
   if (argc != 4) {
     fprintf(stderr, "usage: capi_test_c SCENE REFERENCE.bin WORKDIR\n");
@@ -699,6 +756,7 @@ int main(int argc, char** argv) {
   }
   test_offline(argv[1], argv[3]);
   test_streaming(argv[1]);
+  test_low_latency(argv[1]);
   test_structs_resampled();
   test_stall_rules();
   test_errors(argv[3]);

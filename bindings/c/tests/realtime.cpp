@@ -199,5 +199,24 @@ int main(int argc, char** argv) {
   if (!WIFSIGNALED(status)) return 1;
   s3gaze_session_close(s);
   s3gaze_session_close(s48);
+
+  // 3. Allocation counting with s3gaze_options.low_latency = 1 (pipeline<low_latency_config>).
+  s3gaze_options ol;
+  s3gaze_options_init(&ol);
+  ol.seed = 5;
+  ol.low_latency = 1;
+  s3gaze_session *l = nullptr, *l48 = nullptr;
+  if (s3gaze_session_open(argv[1], &ol, &l) != S3GAZE_OK) return 1;
+  ol.sample_rate[1] = 48000;
+  if (s3gaze_session_open(argv[1], &ol, &l48) != S3GAZE_OK) return 1;
+  g_allocs = 0;
+  g_counting = 1;
+  const int rl = run(l, l48, x, out.data(), 400, &frames);
+  g_counting = 0;
+  std::printf("low latency, allocation counting: run rc %d, %zu frames, %ld allocator calls during streaming\n", rl, frames,
+              (long)g_allocs);
+  if (rl != 0 || g_allocs != 0 || frames != 360) return 1;
+  s3gaze_session_close(l);
+  s3gaze_session_close(l48);
   return 0;
 }

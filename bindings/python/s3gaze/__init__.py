@@ -56,7 +56,7 @@ class _Options(_C.Structure):
     _fields_ = [("struct_size", _C.c_uint32), ("fps", _C.c_double), ("seed", _C.c_uint64),
                 ("sample_rate", _C.c_int32 * 8), ("queue_seconds", _C.c_double), ("stall_rule", _C.c_int32),
                 ("max_lag_seconds", _C.c_double), ("word_capacity", _C.c_uint32), ("tag_capacity", _C.c_uint32),
-                ("pad_tracks", _C.c_int32)]
+                ("pad_tracks", _C.c_int32), ("low_latency", _C.c_int32)]
 
 
 class _Tag(_C.Structure):
