@@ -40,9 +40,9 @@ void s3gw_close(s3gw* g) {
   free(g);
 }
 
-/* rates: agent_count entries (NULL = 16000 each). Returns NULL on failure (s3gaze_last_error). */
+/* rates: agent_count entries (NULL = 16000 each); low_latency: s3gaze_options.low_latency. Returns NULL on failure (s3gaze_last_error). */
 s3gw* s3gw_open(const char* json, const char* name, double fps, double seed, const int32_t* rates, size_t rate_count,
-                double queue_seconds, int stall_rule, double max_lag_seconds, size_t cap) {
+                double queue_seconds, int stall_rule, double max_lag_seconds, size_t cap, int low_latency) {
   s3gaze_options o;
   s3gaze_options_init(&o);
   o.fps = fps;
@@ -51,6 +51,7 @@ s3gw* s3gw_open(const char* json, const char* name, double fps, double seed, con
   if (queue_seconds > 0) o.queue_seconds = queue_seconds;
   o.stall_rule = stall_rule;
   if (max_lag_seconds > 0) o.max_lag_seconds = max_lag_seconds;
+  o.low_latency = low_latency ? 1 : 0; /* pipeline::low_latency_config (docs/latency.md) */
   s3gw* g = (s3gw*)calloc(1, sizeof *g);
   if (!g) return NULL;
   if (s3gaze_session_from_json(json, NULL, name, &o, &g->s) != S3GAZE_OK) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json]
+// node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json] [--low-latency]
 // The WebAssembly build streamed against the native build: the demo scene (two agents, their
 // transcripts and the tagged script, seed 7, 30 fps) is loaded into the wasm module's file
 // system, each agent's WAV pushed in 10 ms blocks at its own rate, and every frame compared
@@ -20,9 +20,11 @@ import { pathToFileURL } from "node:url";
 const ANGLE_TOL_DEG = 1e-4, LOOK_TOL_M = 1e-4, BLINK_TOL = 1e-4;
 
 const [entry, demo, refPath] = process.argv.slice(2);
+// --low-latency: the package's lowLatency option against capi_reference ... --low-latency.
+const lowLatency = process.argv.includes("--low-latency");
 const benchOut = process.argv.includes("--bench") ? process.argv[process.argv.indexOf("--bench") + 1] : null;
 if (!entry || !demo || !refPath) {
-  console.error("usage: node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json]");
+  console.error("usage: node parity.mjs PACKAGE_ENTRY DEMO_DIR REFERENCE.bin [--bench OUT.json] [--low-latency]");
   process.exit(2);
 }
 const { S3Gaze } = await import(pathToFileURL(resolve(entry)).href);
@@ -41,7 +43,9 @@ for (const f of readdirSync(demo)) if (/\.(wav|json|txt|rttm)$/.test(f) && f !==
 const tracks = [];
 for (const a of scene.agents) tracks.push(await S3Gaze.readWav(files[a.audio]));
 const rates = tracks.map((t) => t.sampleRate);
-const gaze = await S3Gaze.create({ scene: sceneText, files, sampleRate: rates, seed: 7, fps: 30, capacity: 64 });
+const gaze = await S3Gaze.create({ scene: sceneText, files, sampleRate: rates, seed: 7, fps: 30, capacity: 64, lowLatency });
+check(Math.abs(gaze.latencySeconds - (lowLatency ? 2294 : 20854) / 16000) < 1e-12,
+  `latencySeconds ${gaze.latencySeconds} (${lowLatency ? "low_latency_config" : "default_config"})`);
 check(gaze.agentCount === 2 && gaze.agents.join() === "alice,bob", `session: agents ${gaze.agents.join(",")}`);
 
 const n = gaze.agentCount;

@@ -24,6 +24,8 @@ trap 'rm -rf "$ref"' EXIT
 "$build/lib/capi_reference" "$root/examples/data/demo/scene.json" 7 30 "$ref/reference_7.bin" >/dev/null
 stamp "parity (Node)"
 "$node" "$here/parity.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo" "$ref/reference_7.bin"
+"$build/lib/capi_reference" "$root/examples/data/demo/scene.json" 7 30 "$ref/reference_7_ll.bin" --low-latency >/dev/null
+"$node" "$here/parity.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo" "$ref/reference_7_ll.bin" --low-latency
 "$node" "$here/errors.mjs" "$root/bindings/npm/src/index.mjs"
 "$node" "$here/live_scene.mjs" "$root/bindings/npm/src/index.mjs"
 "$node" "$here/crosstalk.mjs" "$root/bindings/npm/src/index.mjs" "$root/examples/data/demo"

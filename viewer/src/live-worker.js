@@ -13,7 +13,7 @@ self.onmessage = async (e) => {
   const c = e.data;
   if (c.type !== "init") return;
   try {
-    gaze = await S3Gaze.create({ scene: c.scene, sampleRate: c.rate, capacity: 64 });
+    gaze = await S3Gaze.create({ scene: c.scene, sampleRate: c.rate, capacity: 64, lowLatency: c.lowLatency === true });
   } catch (err) {
     self.postMessage({ type: "error", error: String((err && err.message) || err) });
     return;

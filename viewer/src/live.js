@@ -12,6 +12,7 @@ const q = new URLSearchParams(location.search);
 const seconds = Number(q.get("seconds") || 0);
 const ttsUrl = q.get("tts") || "../examples/data/demo/alice.wav";
 const gate = q.get("gate") !== "0"; // the residual-echo gate on the microphone (gateLeak)
+const lowLatency = q.get("lowLatency") === "1"; // pipeline::low_latency_config (docs/latency.md)
 const statsEl = document.getElementById("stats");
 const canvas = document.getElementById("view");
 const g2 = canvas.getContext("2d");
@@ -53,7 +54,7 @@ async function start() {
     // completes the block after next: the worker has fallen a whole block behind (the worklet
     // sees messages between callbacks only; one block of slack takes the message path's jitter).
     const lateFrames = 2 * Math.round(rate / 100) + Math.round((ctx.baseLatency || 128 / rate) * rate);
-    worker.postMessage({ type: "init", scene, rate, seconds, gate, lateFrames, port: chan.port2 }, [chan.port2]);
+    worker.postMessage({ type: "init", scene, rate, seconds, gate, lateFrames, lowLatency, port: chan.port2 }, [chan.port2]);
     await ready;
     const tap = new AudioWorkletNode(ctx, "s3gaze-tap", { numberOfInputs: 2, numberOfOutputs: 1, outputChannelCount: [1] });
     tap.port.postMessage({ port: chan.port1 }, [chan.port1]);

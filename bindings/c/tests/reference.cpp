@@ -1,25 +1,24 @@
 // SPDX-License-Identifier: MIT
-// capi_reference SCENE SEED FPS OUT.bin: the scene through pipeline::pipeline<> directly (the
-// C++ API, no C API), frames written as raw s3gaze_frame records (the C API's layout, the
-// pipeline's agent_frame values) for capi_test_c to compare byte for byte.
+// capi_reference SCENE SEED FPS OUT.bin [--low-latency]: the scene through pipeline::pipeline<>
+// (or pipeline<low_latency_config>) directly (the C++ API, no C API), frames written as raw
+// s3gaze_frame records (the C API's layout, the pipeline's agent_frame values) for capi_test_c
+// and the wasm parity test to compare.
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "../src/win32_compat.hpp"
 
 #include <s3gaze/io/pipeline_inputs.hpp>
+#include <s3gaze/pipeline/low_latency_config.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "s3gaze.h"
 
-int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: capi_reference SCENE SEED FPS OUT.bin\n");
-    return 2;
-  }
-  using pipe_t = s3gaze::pipeline::pipeline<>;
+template <class pipe_t>
+int reference(char** argv) {
   auto job = s3gaze::io::load_pipeline_job<pipe_t>(argv[1]);
   if (!job) {
     std::fprintf(stderr, "%s\n", job.err().message().c_str());
@@ -57,4 +56,14 @@ int main(int argc, char** argv) {
   if (!fp || std::fwrite(out.data(), sizeof(s3gaze_frame), out.size(), fp) != out.size() || std::fclose(fp) != 0) return 1;
   std::printf("%zu frames x %zu agents\n", r.frames, p->agent_count());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  const bool low = argc == 6 && std::string(argv[5]) == "--low-latency";
+  if (argc != 5 && !low) {
+    std::fprintf(stderr, "usage: capi_reference SCENE SEED FPS OUT.bin [--low-latency]\n");
+    return 2;
+  }
+  return low ? reference<s3gaze::pipeline::pipeline<s3gaze::pipeline::low_latency_config>>(argv)
+             : reference<s3gaze::pipeline::pipeline<>>(argv);
 }

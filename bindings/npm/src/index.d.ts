@@ -57,6 +57,9 @@ export interface CreateOptions {
   maxLagSeconds?: number;
   /** Frames per frames() call (default 64). */
   capacity?: number;
+  /** The live configuration (pipeline::low_latency_config): latencySeconds 0.143 instead of
+   * 1.3, at the realism cost of docs/latency.md (default false). */
+  lowLatency?: boolean;
 }
 
 /** The object frames() returns: the same object and typed arrays every call. */

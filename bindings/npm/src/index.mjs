@@ -43,6 +43,8 @@ export class S3Gaze {
    * options.sampleRate: rate of every agent's pushes (number) or one per agent (default 16000).
    * options.seed (1), options.fps (0 = the scene's or 30), options.queueSeconds (4),
    * options.stall: "wait" | "silence" (default "wait"), options.maxLagSeconds (0.5),
+   * options.lowLatency (false; true: frames 143 ms after their audio instead of 1.3 s, at the
+   * realism cost of docs/latency.md),
    * options.capacity: frames per frames() call (default 64).
    */
   /** Decodes a WAV file (any PCM/float layout, channels averaged) at its own rate. */
@@ -97,7 +99,7 @@ export class S3Gaze {
     const ratesPtr = M._malloc(4 * 8);
     for (let a = 0; a < 8; ++a) M.HEAP32[(ratesPtr >> 2) + a] = rates[a] || 0;
     const g = M._s3gw_open(textPtr, namePtr, o.fps || 0, o.seed ?? 1, ratesPtr, Math.min(rates.length, 8),
-      o.queueSeconds || 0, stall, o.maxLagSeconds || 0, cap);
+      o.queueSeconds || 0, stall, o.maxLagSeconds || 0, cap, o.lowLatency ? 1 : 0);
     M._free(textPtr);
     M._free(namePtr);
     M._free(ratesPtr);
@@ -109,7 +111,7 @@ export class S3Gaze {
     this.rates = rates.slice(0, this.agentCount);
     this.fps = M._s3gaze_fps(this._s);
     /** Seconds of audio the pipeline needs beyond a frame's time before it releases it. */
-    this.latencySeconds = M._s3gaze_latency_seconds();
+    this.latencySeconds = M._s3gaze_session_latency_seconds(this._s);
     this.agents = [];
     for (let a = 0; a < this.agentCount; ++a) this.agents.push(M.UTF8ToString(M._s3gaze_agent_name(this._s, a)));
     this.targets = [];
