@@ -798,9 +798,13 @@ void print_figures(const char* label, const realism_figures& R) {
 
 TEST_CASE("low-latency pipeline: its realism against default_config on the realism checks",
           "[models][realism][low_latency]") {
-  const realism_figures D = realism_of<pipeline::pipeline<>>();
+  // The low-latency configuration's figures are measured and printed; with
+  // S3GAZE_REALISM_COMPARE=1 in the environment the default's are measured and printed beside
+  // them (docs/latency.md's table; the default's own checks are the test cases above, so CTest
+  // does not pay for them twice).
+  const char* cmp = std::getenv("S3GAZE_REALISM_COMPARE");
+  if (cmp && std::string(cmp) == "1") print_figures("default_config", realism_of<pipeline::pipeline<>>());
   const realism_figures L = realism_of<ll_pipe>();
-  print_figures("default_config", D);
   print_figures("low_latency_config", L);
   // What holds for low_latency_config (docs/latency.md has the figures and the reasons).
   // Gaze vs §1 with the transcripts: every check of the default's test case, same tolerances.
