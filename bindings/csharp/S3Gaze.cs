@@ -56,7 +56,7 @@ internal struct NativeOptions {
   public uint tag_capacity;
   public int pad_tracks;
   public int face_scan;  // minor ABI 3 (the 104-byte layout)
-  public int reserved0;
+  public int low_latency;
 }
 
 [StructLayout(LayoutKind.Sequential)]

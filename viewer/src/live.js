@@ -16,6 +16,7 @@ const gate = q.get("gate") !== "0"; // the residual-echo gate on the microphone 
 // read when the session starts.
 const faceScanBox = document.getElementById("facescan");
 if (q.get("faceScan") === "0") faceScanBox.checked = false;
+const lowLatency = q.get("lowLatency") === "1"; // pipeline::low_latency_config (docs/latency.md)
 const statsEl = document.getElementById("stats");
 const canvas = document.getElementById("view");
 const g2 = canvas.getContext("2d");
@@ -59,7 +60,7 @@ async function start() {
     // completes the block after next: the worker has fallen a whole block behind (the worklet
     // sees messages between callbacks only; one block of slack takes the message path's jitter).
     const lateFrames = 2 * Math.round(rate / 100) + Math.round((ctx.baseLatency || 128 / rate) * rate);
-    worker.postMessage({ type: "init", scene, rate, seconds, gate, faceScan, lateFrames, port: chan.port2 }, [chan.port2]);
+    worker.postMessage({ type: "init", scene, rate, seconds, gate, faceScan, lateFrames, lowLatency, port: chan.port2 }, [chan.port2]);
     await ready;
     const tap = new AudioWorkletNode(ctx, "s3gaze-tap", { numberOfInputs: 2, numberOfOutputs: 1, outputChannelCount: [1] });
     tap.port.postMessage({ port: chan.port1 }, [chan.port1]);

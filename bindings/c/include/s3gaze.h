@@ -76,7 +76,8 @@ S3GAZE_API uint32_t s3gaze_abi_version(void);
  * (compatible: programs built against an older minor keep working). A program that calls a
  * function or sets a field added in minor m checks s3gaze_abi_minor() >= m. Minor 1:
  * s3gaze_set_agent_pose, s3gaze_set_hotspot, s3gaze_next_scene_time, s3gaze_abi_minor.
- * Minor 2: s3gaze_frame_lids. Minor 3: s3gaze_options.face_scan, s3gaze_options_init_sized.
+ * Minor 2: s3gaze_frame_lids. Minor 3: s3gaze_options.face_scan and
+ * s3gaze_options.low_latency, s3gaze_options_init_sized, s3gaze_session_latency_seconds.
  * (Libraries without s3gaze_abi_minor are minor 0.) */
 #define S3GAZE_ABI_MINOR 3u
 S3GAZE_API uint32_t s3gaze_abi_minor(void);
@@ -172,7 +173,7 @@ typedef enum s3gaze_stall_rule {
  * and each minor ABI that appends some makes the struct larger. The library accepts the size
  * of its own layout and of every earlier one; the fields a smaller (older) struct lacks take
  * their defaults, and nothing past struct_size is read. Sizes: 96 bytes up to minor 2 (fields
- * up to pad_tracks), 104 bytes from minor 3 (face_scan). */
+ * up to pad_tracks), 104 bytes from minor 3 (face_scan, low_latency). */
 typedef struct s3gaze_options {
   uint32_t struct_size;      /* sizeof(s3gaze_options); set by s3gaze_options_init */
   double fps;                /* output frame rate; 0 = the scene's (30 if it has none) */
@@ -189,7 +190,9 @@ typedef struct s3gaze_options {
   int32_t face_scan;         /* 1 (default): in focus on the partner the fixations move about the
                               * partner's face (eyes, between them, toward the mouth); 0: gaze holds
                               * the partner's eye midpoint (the tool's --no-face-scan) */
-  int32_t reserved0;         /* 0 (keeps this layout's size apart from minor 2's) */
+  int32_t low_latency;       /* 1: the live configuration (pipeline::low_latency_config): frames
+                              * 143 ms after their audio instead of 1.3 s, at a realism cost
+                              * (docs/latency.md); s3gaze_session_latency_seconds. Default 0 */
 } s3gaze_options;
 
 /* Fills *o with the defaults for a struct of `size` bytes (sizeof(s3gaze_options) of the
@@ -204,6 +207,9 @@ S3GAZE_API void(s3gaze_options_init)(s3gaze_options* o);
 #define s3gaze_options_init(o) ((void)s3gaze_options_init_sized((o), (uint32_t)sizeof *(o)))
 
 typedef struct s3gaze_session s3gaze_session;
+/* The session's pipeline latency (s3gaze_latency_seconds(), or 0.143 with
+ * s3gaze_options.low_latency = 1); 0 for NULL. Minor 3. */
+S3GAZE_API double s3gaze_session_latency_seconds(const s3gaze_session* s);
 
 /* From a scene file (docs/scene-schema.md): loads the scene and the media it names (per-agent
  * WAVs or a mix + RTTM, transcripts, the tagged script), paths relative to the file. */

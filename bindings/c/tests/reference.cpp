@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
-// capi_reference SCENE SEED FPS OUT.bin [--no-face-scan]: the scene through pipeline::pipeline<>
-// directly (the C++ API, no C API), frames written as raw s3gaze_frame records (the C API's
-// layout, the pipeline's agent_frame values) for capi_test_c to compare byte for byte.
-// --no-face-scan: run_inputs::face_scan.enabled = false (the tool's flag of the same name).
+// capi_reference SCENE SEED FPS OUT.bin [--no-face-scan] [--low-latency]: the scene through
+// pipeline::pipeline<> (or pipeline<low_latency_config>) directly (the C++ API, no C API), frames
+// written as raw s3gaze_frame records (the C API's layout, the pipeline's agent_frame values) for
+// capi_test_c and the wasm parity test to compare. --no-face-scan: run_inputs::face_scan.enabled =
+// false (the tool's flag of the same name).
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -12,17 +13,13 @@
 #include "../src/win32_compat.hpp"
 
 #include <s3gaze/io/pipeline_inputs.hpp>
+#include <s3gaze/pipeline/low_latency_config.hpp>
 #include <s3gaze/pipeline/pipeline.hpp>
 
 #include "s3gaze.h"
 
-int main(int argc, char** argv) {
-  const bool no_scan = argc == 6 && std::string(argv[5]) == "--no-face-scan";
-  if (argc != 5 && !no_scan) {
-    std::fprintf(stderr, "usage: capi_reference SCENE SEED FPS OUT.bin [--no-face-scan]\n");
-    return 2;
-  }
-  using pipe_t = s3gaze::pipeline::pipeline<>;
+template <class pipe_t>
+int reference(char** argv, bool no_scan) {
   auto job = s3gaze::io::load_pipeline_job<pipe_t>(argv[1]);
   if (!job) {
     std::fprintf(stderr, "%s\n", job.err().message().c_str());
@@ -61,4 +58,20 @@ int main(int argc, char** argv) {
   if (!fp || std::fwrite(out.data(), sizeof(s3gaze_frame), out.size(), fp) != out.size() || std::fclose(fp) != 0) return 1;
   std::printf("%zu frames x %zu agents\n", r.frames, p->agent_count());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  bool no_scan = false, low = false, bad = argc < 5;
+  for (int i = 5; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--no-face-scan") no_scan = true;
+    else if (a == "--low-latency") low = true;
+    else bad = true;
+  }
+  if (bad) {
+    std::fprintf(stderr, "usage: capi_reference SCENE SEED FPS OUT.bin [--no-face-scan] [--low-latency]\n");
+    return 2;
+  }
+  return low ? reference<s3gaze::pipeline::pipeline<s3gaze::pipeline::low_latency_config>>(argv, no_scan)
+             : reference<s3gaze::pipeline::pipeline<>>(argv, no_scan);
 }

@@ -61,6 +61,9 @@ export interface CreateOptions {
    * partner's face (eyes, between them, toward the mouth); false holds the partner's eye
    * midpoint (the tool's --no-face-scan). */
   faceScan?: boolean;
+  /** The live configuration (pipeline::low_latency_config): latencySeconds 0.143 instead of
+   * 1.3, at the realism cost of docs/latency.md (default false). */
+  lowLatency?: boolean;
 }
 
 /** The object frames() returns: the same object and typed arrays every call. */
