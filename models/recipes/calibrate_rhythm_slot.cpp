@@ -17,9 +17,10 @@
 //       turn, from dump_features' x_turn.npy; the recipe writes them), as
 //       tests/models/test_realism.cpp measures the slot; the line has the median and mean
 //       over tracks. The slot's output is rebuilt from the cached network output
-//       with exactly the slot's arithmetic (gain in double, clamp, float; + speech events;
-//       + drift), so the statistics are the slot's. SPLIT: train (dialogue index % 10 != 9),
-//       held (the training corpus's held-out 10%) or all.
+//       with exactly the slot's arithmetic (gain in double, clamp, float; + speech events and
+//       drift in double; the speed gain of the energy ahead), so the statistics are the
+//       slot's. SPLIT: train (dialogue index % 10 != 9), held (the training corpus's held-out
+//       10%) or all.
 //   slot CORPUS_DIR OUT_DIR SPLIT key=value ...
 //       The real pipeline::net_rhythm with the given parameters end to end from the WAVs
 //       (as tests/models/test_realism.cpp runs it); prints the same JSON line. The recipe
@@ -291,6 +292,13 @@ void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed
   const long lead = static_cast<long>(slot_t::k_lookahead_frames);
   ev.reset(st.ev, motion::k_rhythm_frame_rate, lead, rng(seed).fork(2).next_u64());
   std::vector<ik::head_anglesf> evo(n);
+  // The speed gain's energy (net_rhythm::push_ahead): dB above the running speech level, of
+  // every pushed frame; step k reads that of push k + k_rhythm_energy_lead_frames.
+  constexpr double clip = motion::rhythm_feature_state::k_db_clip;
+  const double level_rate = 1.0 / (motion::rhythm_feature_state::k_level_time_constant_s * motion::k_rhythm_frame_rate);
+  std::vector<float> erel(n + static_cast<std::size_t>(lead));
+  double level = 0.0;
+  bool have_level = false;
   // The event layer sees frames 0 .. n-1 and then the slot's drain (the last frame repeated).
   for (std::size_t k = 0; k < n + static_cast<std::size_t>(lead); ++k) {
     const float* row = v.data() + 7 * std::min(k, n - 1);
@@ -301,26 +309,50 @@ void emulate(const settings& st, const std::vector<float>& v, std::uint64_t seed
     pf.speaking = row[6] != 0.f;
     ik::head_anglesf o;
     if (ev.push(pf, o)) evo[k - static_cast<std::size_t>(lead)] = o;
+    double er = -clip;
+    const double edb = static_cast<double>(row[3]);
+    if (edb == edb && edb < 1e30 && edb > -1e30) {
+      if (pf.speaking) {
+        level = have_level ? level + level_rate * (edb - level) : edb;
+        have_level = true;
+      }
+      if (have_level) er = clamp(edb - level, -clip, clip);
+    }
+    erel[k] = static_cast<float>(er);
   }
+  const double envelope_rate =
+      1.0 - det_exp(-1.0 / (motion::k_rhythm_frame_rate * pipeline::k_rhythm_energy_smoothing_s));
+  const double return_rate = 1.0 / (motion::k_rhythm_frame_rate * pipeline::k_rhythm_speed_return_s);
+  double envelope = -clip, sum[3] = {0, 0, 0}, pose[3] = {0, 0, 0};
   const double maxabs[3] = {motion::rhythmic_head_params{}.max_abs[0], motion::rhythmic_head_params{}.max_abs[1],
                             motion::rhythmic_head_params{}.max_abs[2]};
   for (std::size_t k = 0; k < n; ++k) {
     const float* row = v.data() + 7 * k;
-    float o[3] = {0, 0, 0};
+    double o[3] = {0, 0, 0};
     for (int a = 0; a < 3; ++a) {
       const double x = static_cast<double>(row[a]) * st.gain[a];
-      o[a] += static_cast<float>(x == x ? clamp(x, -maxabs[a], maxabs[a]) : 0.0);
+      o[a] = static_cast<double>(static_cast<float>(x == x ? clamp(x, -maxabs[a], maxabs[a]) : 0.0));
     }
     if (st.events) {
-      o[0] += evo[k].pitch;
-      o[1] += evo[k].yaw;
-      o[2] += evo[k].roll;
+      o[0] += static_cast<double>(evo[k].pitch);
+      o[1] += static_cast<double>(evo[k].yaw);
+      o[2] += static_cast<double>(evo[k].roll);
     }
     const ik::head_anglesf d = drift.step(row[6] != 0.f, r);
-    o[0] += d.pitch;
-    o[1] += d.yaw;
-    o[2] += d.roll;
-    h[k] = {o[0], o[1], o[2]};
+    o[0] += static_cast<double>(d.pitch);
+    o[1] += static_cast<double>(d.yaw);
+    o[2] += static_cast<double>(d.roll);
+    // The speed gain (net_rhythm::step).
+    envelope += envelope_rate * (static_cast<double>(erel[k + pipeline::k_rhythm_energy_lead_frames]) - envelope);
+    const double g = 1.0 + pipeline::k_rhythm_speed_gain_per_db * (envelope - pipeline::k_rhythm_energy_reference_db);
+    for (int a = 0; a < 3; ++a) {
+      if (k > 0)
+        pose[a] += g * (o[a] - sum[a]) + return_rate * (o[a] - pose[a]);
+      else
+        pose[a] = o[a];
+      sum[a] = o[a];
+    }
+    h[k] = {static_cast<float>(pose[0]), static_cast<float>(pose[1]), static_cast<float>(pose[2])};
     e[k] = row[3];
   }
 }

@@ -641,9 +641,8 @@ TEST_CASE("default models: the head leads the voice on talking turns (docs/calib
   // human-timing table measures it (docs/models.md; training/s3gaze/training/human_timing.hpp):
   // the §5 speed-energy coupling on each agent's own turns of at least talking_turn_min_s, the
   // median over both agents' turns of the best-lag r and of its lag (+ = the head leads). §5:
-  // r 0.27 with the head leading by about 0.18 s. Checked: the head leads by 0.08-0.30 s, and
-  // r >= 0.25 on the speech of tests/data. On the unseen dialogue r is 0.215-0.234 at these
-  // seeds (docs/models.md's table): checked here at >= 0.2, short of the 0.25 of issue 27.
+  // r 0.27 with the head leading by about 0.18 s. Checked on both corpora at each seed: the
+  // head leads by 0.08-0.30 s with r >= 0.25 (issue 27).
   const std::string dir = dialogue_dir();
   using pipe_t = pipeline::pipeline<>;
   auto job = io::load_pipeline_job<pipe_t>(dir + "/scene.json");
@@ -660,7 +659,7 @@ TEST_CASE("default models: the head leads the voice on talking turns (docs/calib
       REQUIRE(f.n_talking >= (corpus == 0 ? 20u : 6u));
       CHECK(f.talking.best_lag_s >= 0.08);
       CHECK(f.talking.best_lag_s <= 0.30);
-      CHECK(f.talking.best_r >= (corpus == 0 ? 0.2 : 0.25));
+      CHECK(f.talking.best_r >= 0.25);
     }
   }
 }

@@ -41,6 +41,16 @@
 // speed followed the energy (best lag about -0.07 s on own turns: the nods started at their
 // peak, the network's phrase-end movements follow the energy's drop). The value is chosen, not
 // fitted (docs/models.md, "Rhythm", has the measured lead).
+// The speed gain: with the lead alone the pipeline's head speed correlated with the energy at
+// r 0.22-0.23 on the unseen dialogue's own turns, short of §5's 0.27: the drift follows no
+// cue, and the network's phrase-end movements come after the energy drops. With the seeded
+// layers on, the sum of the three layers is therefore played at a speed that follows the own
+// speech energy k_rhythm_energy_lead_s (§5's 0.18 s) ahead: each frame the output moves by
+// g(t) times the sum's own step, g = 1 + k_rhythm_speed_gain_per_db * (energy above the running
+// speech level - k_rhythm_energy_reference_db, dB), so faster before loud speech and slower
+// before pauses, and is pulled back to the sum with the time constant k_rhythm_speed_return_s
+// so that the pose does not wander from it. The energy is read from the audio the slot already
+// looks ahead into (no added latency). Chosen, not fitted (docs/models.md, "Rhythm").
 // Feeding: the pipeline pushes every feature frame as it arrives (push_ahead, stage 1, which
 // runs k_turn_lookahead_ticks ahead of the decisions) and calls step() when it decides that
 // frame; the slot's lookahead (k_lookahead_frames = the network's 16 frames + k_lead_frames)
@@ -59,6 +69,7 @@
 #include "../core/math.hpp"
 #include "../core/ring_buffer.hpp"
 #include "../core/rng.hpp"
+#include "../motion/rhythm_features.hpp"
 #include "../motion/rhythmic_head.hpp"
 #include "../motion/speech_cues.hpp"
 #include <s3gaze/models/rhythm_slot_fit.hpp>
@@ -257,6 +268,21 @@ inline constexpr std::size_t k_rhythm_head_lead_frames =
     static_cast<std::size_t>(k_rhythm_head_lead_s * motion::k_rhythm_frame_rate + 0.5);
 static_assert(k_rhythm_head_lead_frames == 25, "the head lead is documented as 25 frames (0.25 s)");
 
+/// The speed gain (see the top of this file): with the seeded layers on, the slot's summed
+/// output moves at g(t) times its own speed,
+/// g(t) = 1 + k_rhythm_speed_gain_per_db * (e(t) - k_rhythm_energy_reference_db), e(t) the own
+/// speech energy k_rhythm_energy_lead_s ahead, in dB above the running speech level (clipped
+/// to +-motion::rhythm_feature_state::k_db_clip: g in [0.5, 1.3]), smoothed with
+/// k_rhythm_energy_smoothing_s; the result is pulled back to the unscaled sum with
+/// k_rhythm_speed_return_s. Chosen, not fitted (docs/models.md, "Rhythm").
+inline constexpr double k_rhythm_speed_gain_per_db = 0.2 / 12.0;
+inline constexpr double k_rhythm_energy_reference_db = 6.0;  ///< g = 1 there
+inline constexpr double k_rhythm_energy_lead_s = 0.18;       ///< docs/calibration.md §5's lead
+inline constexpr double k_rhythm_energy_smoothing_s = 0.05;
+inline constexpr double k_rhythm_speed_return_s = 0.5;
+inline constexpr std::size_t k_rhythm_energy_lead_frames =
+    static_cast<std::size_t>(k_rhythm_energy_lead_s * motion::k_rhythm_frame_rate + 0.5);
+
 template <class Weights>
 class net_rhythm {
  public:
@@ -271,6 +297,7 @@ class net_rhythm {
   /// Random stream id of the speech-event layer, forked from reset()'s seed (the drift draws
   /// from the seed itself). Fixed: changing it changes every output.
   static constexpr std::uint64_t k_events_stream = 2;
+  static_assert(k_rhythm_energy_lead_frames <= k_lookahead_frames, "the speed gain's energy is within the lookahead");
 
   motion::drift_params drift = rhythm_slot_drift();         ///< the drift layer's law; read by reset()
   rhythm_event_params events = rhythm_slot_events();        ///< the event layer's law; read by reset()
@@ -294,6 +321,14 @@ class net_rhythm {
     m_drift.reset(drift, motion::k_rhythm_frame_rate);  // set `drift` before reset()
     m_events.reset(events, motion::k_rhythm_frame_rate, static_cast<long>(k_lookahead_frames),
                    rng(seed).fork(k_events_stream).next_u64());
+    m_energy.clear();
+    m_level = 0.0;
+    m_have_level = false;
+    m_envelope = -motion::rhythm_feature_state::k_db_clip;
+    m_envelope_rate = 1.0 - det_exp(-1.0 / (motion::k_rhythm_frame_rate * k_rhythm_energy_smoothing_s));
+    m_return_rate = 1.0 / (motion::k_rhythm_frame_rate * k_rhythm_speed_return_s);
+    for (int a = 0; a < 3; ++a) m_sum[a] = m_out_pose[a] = 0.0;
+    m_started = false;
   }
 
   /// Stage 1: the agent's feature frame as soon as it exists.
@@ -307,6 +342,22 @@ class net_rhythm {
     pf.voiced = static_cast<bool>(f.voiced);
     pf.speaking = static_cast<bool>(f.speech);
     const bool have_ev = m_events.push(pf, q.ev);  // same frame as the network's output
+    // The speed gain's energy (dB above the running speech level, as rhythm feature 72 but
+    // defined between speech runs too) of frame j; q, added at frame j - k_lookahead_frames,
+    // takes that of frame j - k_lookahead_frames + k_rhythm_energy_lead_frames.
+    constexpr double clip = motion::rhythm_feature_state::k_db_clip;
+    double e = -clip;
+    const double edb = static_cast<double>(f.energy_db);
+    if (edb == edb && edb < 1e30 && edb > -1e30) {
+      if (f.speech) {
+        m_level = m_have_level ? m_level + k_level_rate * (edb - m_level) : edb;
+        m_have_level = true;
+      }
+      if (m_have_level) e = clamp(edb - m_level, -clip, clip);
+    }
+    m_energy.push_overwrite(static_cast<float>(e));
+    constexpr std::size_t back = k_lookahead_frames - k_rhythm_energy_lead_frames;
+    q.energy = m_energy.size() > back ? m_energy[m_energy.size() - 1 - back] : static_cast<float>(-clip);
     if (have_net) {
       if (!have_ev) q.ev = ik::head_anglesf{};
       if (m_skip > 0)
@@ -318,23 +369,60 @@ class net_rhythm {
   }
 
   /// Stage 2: the frame t being decided; adds the network's output for frame t + k_lead_frames,
-  /// the speech events and the drift for t.
+  /// the speech events and the drift for t, their sum at the speed gain of the energy
+  /// k_rhythm_energy_lead_s ahead (the seeded layers on).
   template <class Frame>
   void step(const Frame& f, ik::head_anglesf& head_offset) noexcept {
+    if (!drift_enabled) {
+      if (!m_out.empty()) head_offset += ik::head_angles_cast<float>(m_out.pop().net);
+      return;
+    }
+    double x[3] = {0.0, 0.0, 0.0};
+    double energy = -motion::rhythm_feature_state::k_db_clip;
     if (!m_out.empty()) {
       const queued q = m_out.pop();
-      head_offset += ik::head_angles_cast<float>(q.net);
-      if (drift_enabled && events_enabled) head_offset += q.ev;
+      const ik::head_anglesf net = ik::head_angles_cast<float>(q.net);
+      x[0] = static_cast<double>(net.pitch);
+      x[1] = static_cast<double>(net.yaw);
+      x[2] = static_cast<double>(net.roll);
+      if (events_enabled) {
+        x[0] += static_cast<double>(q.ev.pitch);
+        x[1] += static_cast<double>(q.ev.yaw);
+        x[2] += static_cast<double>(q.ev.roll);
+      }
+      energy = static_cast<double>(q.energy);
     }
-    if (!drift_enabled) return;
-    head_offset += m_drift.step(f.speech, m_rng);  // the teacher's layer 1
+    const ik::head_anglesf d = m_drift.step(f.speech, m_rng);  // the teacher's layer 1
+    x[0] += static_cast<double>(d.pitch);
+    x[1] += static_cast<double>(d.yaw);
+    x[2] += static_cast<double>(d.roll);
+    m_envelope += m_envelope_rate * (energy - m_envelope);
+    const double g = 1.0 + k_rhythm_speed_gain_per_db * (m_envelope - k_rhythm_energy_reference_db);
+    for (int a = 0; a < 3; ++a) {
+      if (m_started)
+        m_out_pose[a] += g * (x[a] - m_sum[a]) + m_return_rate * (x[a] - m_out_pose[a]);
+      else
+        m_out_pose[a] = x[a];
+      m_sum[a] = x[a];
+    }
+    m_started = true;
+    head_offset.pitch += static_cast<float>(m_out_pose[0]);
+    head_offset.yaw += static_cast<float>(m_out_pose[1]);
+    head_offset.roll += static_cast<float>(m_out_pose[2]);
   }
 
  private:
   struct queued {
     ik::head_angles net;
     ik::head_anglesf ev;
+    float energy = 0.0f;  ///< the speed gain's energy (dB re. the speech level) of its frame
   };
+  static constexpr double k_level_rate =
+      1.0 / (motion::rhythm_feature_state::k_level_time_constant_s * motion::k_rhythm_frame_rate);
+  ring_buffer<float, 64> m_energy;  // >= k_lookahead_frames - k_rhythm_energy_lead_frames + 1
+  double m_level = 0.0, m_envelope = 0.0, m_envelope_rate = 0.0, m_return_rate = 0.0;
+  double m_sum[3] = {0.0, 0.0, 0.0}, m_out_pose[3] = {0.0, 0.0, 0.0};
+  bool m_have_level = false, m_started = false;
   head_type m_head;
   ring_buffer<queued, k_queue_frames> m_out;
   std::size_t m_skip = k_lead_frames;
