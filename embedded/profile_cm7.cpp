@@ -4,7 +4,7 @@
 // pipeline: its slots run standalone, per 10 ms hop of s3gaze_in.raw, for both agents:
 //   features  audio front end, push(160) + pull (MFCC, filterbanks, SSC, mel, pitch, VAD)
 //   aversion  aversion_v1 forward on the assembled 134 inputs (own + partner frame)
-//   rhythm    the rhythm slot: push_ahead (rhythm_v1 network + speech events) + step (drift)
+//   rhythm    the rhythm slot: push_ahead (rhythm_v1 network + speech events) + step (drift, speed gain)
 //   (and one agent's front end without its pitch path, for the pitch path's share)
 // The planner and the animator (IK, motion, blinks) are the pipeline's total (main_cm7.cpp)
 // minus these. Built by scripts/build-embedded.sh with PROFILE=1; prints a table.
