@@ -850,7 +850,7 @@ TEST_CASE("low-latency pipeline: its realism against default_config on the reali
   // The head against the voice: the default's lead (0.08-0.30 s) does not hold. The rhythm slot
   // runs without its 0.25 s lead and 16 frames late (the Bi-LSTM's lookahead), so the head
   // follows the voice; asserted: it follows by 0.15-0.30 s, with the speed-energy r >= 0.2 on
-  // both corpora (the default asks 0.25 on the speech of tests/data, which one seed misses here).
+  // both corpora (the default asks 0.25, which the realism dialogue misses here: docs/latency.md).
   for (int c = 0; c < 2; ++c)
     for (int k = 0; k < 3; ++k) {
       INFO("corpus " << c << ", seed " << k + 1);
