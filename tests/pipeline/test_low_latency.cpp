@@ -14,6 +14,7 @@
 #include <s3gaze/pipeline/low_latency_config.hpp>
 
 #include "support/alloc_counter.hpp"
+#include "support/pipeline_fixture.hpp"
 
 namespace sp = s3gaze::pipeline;
 using ll_t = sp::pipeline<sp::low_latency_config>;
@@ -23,109 +24,15 @@ static_assert(std::is_same<scene_t, def_t::scene_type>::value, "same scene type 
 
 namespace {
 
-scene_t two_agent_scene() {
-  scene_t sc;
-  s3gaze::gaze::agent a, b;
-  a.name = "character";
-  a.position = s3gaze::vec3(-0.6f, 1.6f, 0.f);
-  a.facing = s3gaze::vec3(1.f, 0.f, 0.f);
-  b.name = "user";
-  b.position = s3gaze::vec3(0.6f, 1.7f, 0.f);
-  b.facing = s3gaze::vec3(-1.f, 0.f, 0.f);
-  sc.agents.push_back(a);
-  sc.agents.push_back(b);
-  scene_t::hotspot_type h;
-  h.name = "poster";
-  h.keys.push_back({0.0, s3gaze::vec3(0.f, 1.9f, 2.2f), 0.4f});
-  sc.hotspots.push_back(h);
-  return sc;
-}
-
-// A voiced-like sound (harmonics of f0 with a 4 Hz syllable envelope) at sample i of a turn.
-float voice(std::size_t i, double f0, double amp) {
-  const double t = static_cast<double>(i) / 16000.0;
-  const double env = 0.5 + 0.5 * std::sin(2 * 3.14159265358979 * 4.0 * t);
-  return static_cast<float>(amp * env * (std::sin(2 * 3.14159265358979 * f0 * t) + 0.5 * std::sin(4 * 3.14159265358979 * f0 * t)));
-}
-
-// Quiet deterministic noise (about -70 dBFS), so the VAD's noise floor is that of a room.
-float hiss(std::uint32_t& s) {
-  s = s * 1664525u + 1013904223u;
-  return static_cast<float>((static_cast<double>(s >> 8) / 16777216.0 - 0.5) * 6e-4);
-}
-
-// Alternating turns, 2.5 s each with 0.4 s gaps (track a even turns, b odd ones), over hiss.
-void dialogue(double seconds, std::vector<float>& a, std::vector<float>& b) {
-  const std::size_t n = static_cast<std::size_t>(seconds * 16000);
-  a.assign(n, 0.f);
-  b.assign(n, 0.f);
-  std::uint32_t sa = 1, sb = 2;
-  const double turn = 2.5, gap = 0.4;
-  for (std::size_t i = 0; i < n; ++i) {
-    a[i] = hiss(sa);
-    b[i] = hiss(sb);
-    const double t = static_cast<double>(i) / 16000.0;
-    const double cyc = std::fmod(t, 2 * (turn + gap));
-    const bool first = cyc < turn + gap;
-    const double in_turn = first ? cyc : cyc - (turn + gap);
-    if (in_turn >= turn) continue;
-    (first ? a : b)[i] += voice(i, first ? 200.0 : 120.0, 0.2);
-  }
-}
-
-sp::tag_span tag(int agent, sp::tag_kind k, double start, double end, int hotspot = -1) {
-  sp::tag_span t;
-  t.agent = agent;
-  t.kind = k;
-  t.target_hotspot = hotspot;
-  t.start_s = start;
-  t.end_s = end;
-  return t;
-}
-
-bool same_bits(const sp::agent_frame& x, const sp::agent_frame& y) {
-  return std::memcmp(x.head, y.head, sizeof x.head) == 0 && std::memcmp(x.eye_left, y.eye_left, sizeof x.eye_left) == 0 &&
-         std::memcmp(x.eye_right, y.eye_right, sizeof x.eye_right) == 0 &&
-         std::memcmp(x.look_at, y.look_at, sizeof x.look_at) == 0 && x.state == y.state &&
-         std::memcmp(&x.p_avert, &y.p_avert, 4) == 0 && std::memcmp(&x.blink, &y.blink, 4) == 0 &&
-         x.target == y.target && std::memcmp(&x.speech, &y.speech, 4) == 0;
-}
-
-template <class P>
-std::vector<sp::agent_frame> offline(const scene_t& sc, const sp::run_inputs& in, const std::vector<float>& a,
-                                     const std::vector<float>& b) {
-  auto p = std::make_unique<P>();
-  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
-  std::vector<sp::agent_frame> out(p->frame_count(a.size()) * 2);
-  s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data(), a.size()), s3gaze::span<const float>(b.data(), b.size())};
-  auto r = p->run(s3gaze::span<const s3gaze::span<const float>>(tr, 2), out);
-  REQUIRE(r.st == s3gaze::status::ok);
-  REQUIRE(r.frames == p->frame_count(a.size()));
-  return out;
-}
-
-template <class P>
-std::vector<sp::agent_frame> streamed(const scene_t& sc, const sp::run_inputs& in, const std::vector<float>& a,
-                                      const std::vector<float>& b, std::vector<std::size_t> sizes) {
-  auto p = std::make_unique<P>();
-  REQUIRE(p->init(sc, in) == s3gaze::status::ok);
-  std::vector<sp::agent_frame> all, buf;
-  std::size_t off = 0, k = 0;
-  while (off < a.size()) {
-    const std::size_t n = std::min(sizes[k++ % sizes.size()], a.size() - off);
-    s3gaze::span<const float> tr[2] = {s3gaze::span<const float>(a.data() + off, n), s3gaze::span<const float>(b.data() + off, n)};
-    buf.resize(p->max_frames(n) * 2);
-    auto r = p->process(s3gaze::span<const s3gaze::span<const float>>(tr, 2), buf);
-    REQUIRE(r.st == s3gaze::status::ok);
-    all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
-    off += n;
-  }
-  buf.resize(p->frames_left() * 2);
-  auto r = p->finish(buf);
-  REQUIRE(r.st == s3gaze::status::ok);
-  all.insert(all.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.frames * 2));
-  return all;
-}
+scene_t two_agent_scene() { return s3gaze_test::two_agent_scene("character", "user", false); }
+// Alternating turns over room hiss (s3gaze_test::dialogue).
+void dialogue(double seconds, std::vector<float>& a, std::vector<float>& b) { s3gaze_test::dialogue(seconds, a, b, true); }
+using s3gaze_test::hiss;
+using s3gaze_test::offline;
+using s3gaze_test::same_bits;
+using s3gaze_test::streamed;
+using s3gaze_test::tag;
+using s3gaze_test::voice;
 
 // The character (agent 0) is silent; the user (agent 1, the microphone) is silent (room hiss)
 // until `onset_sample`, where a voice starts at full level. Streams one sample per process()
