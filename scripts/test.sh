@@ -92,7 +92,10 @@ for s in "${stages[@]}"; do
       # side is the pipeline, sanitized by the pipeline and embedded tests): release runs it.
       # The human-timing table check compares figures measured by the release build's tools
       # (native, -O3) with docs/models.md; the -O1 sanitized tools need not round alike.
-      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail|embedded-qemu): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)|^docs: human-timing"
+      # Two realism measurements (the low-latency configuration's realism, the head against the
+      # voice over three corpora) run the same pipelines as the pipeline and realism cases that
+      # stay here, only over more audio (4 and 2 minutes under ASan): release runs them.
+      ctest --preset asan -j"$jobs" -E "^(consumer|viewer|compile_fail|embedded-qemu): ?|^bindings: ?(python|csharp|blender|windows|c realtime|c readme)|^docs: human-timing|^models: ?(low-latency pipeline: its realism|default models: the head leads the voice)"
       ;;
     fuzz)
       stamp "fuzz (short runs)"
