@@ -59,7 +59,7 @@ inline bool parse_u64(const std::string& s, std::uint64_t& v) {
   return true;
 }
 
-/// --format/--fps/--seed/--stream/--pad/--no-face-scan into `req`; false + err on a bad value.
+/// --format/--fps/--seed/--stream/--pad/--no-face-scan/--low-latency into `req`; false + err on a bad value.
 inline bool parse_animate_options(const args& a, animate_request& req, std::string& err) {
   if (a.has("--format") && a.get("--format") == "viewer") {
     req.viewer = true;
@@ -98,6 +98,7 @@ inline bool parse_animate_options(const args& a, animate_request& req, std::stri
     return false;
   }
   req.run.face_scan = !a.has("--no-face-scan");
+  req.low_latency = a.has("--low-latency");
   req.load.pad_tracks = a.has("--pad");
   req.load.strict = a.has("--strict");
   return true;

@@ -63,7 +63,6 @@ static int run_animate(s3gaze::cli::args& a) {
   req.output = a.has("-o") ? a.get("-o") : a.get("--output");
   if (req.output.empty()) return cli::bad_input("animate needs -o OUT (see s3gaze help animate)");
   if (!cli::parse_animate_options(a, req, err)) return cli::bad_input(err);
-  req.low_latency = a.has("--low-latency");
   const cli::animate_outcome out = cli::animate_one(req);
   for (const auto& w : out.warnings) std::fprintf(stderr, "s3gaze: warning: %s\n", w.c_str());
   for (const auto& n : out.notes) std::fprintf(stderr, "s3gaze: note: %s\n", n.c_str());

@@ -464,17 +464,31 @@ training::timing_figures pooled_human_timing(const std::string& scene_path, std:
   return training::summarize(pooled);
 }
 
-void check_human_timing(const std::string& scene_path, const char* label, std::uint64_t n_seeds = 3) {
+// §1's bout statistics as models/data/human_timing_targets.json holds them: the aversion rate
+// per minute (60 / (focus mean + aversion mean)) and the nine deciles of each bout kind.
+struct timing_targets {
+  double rate = 0.0;
+  std::vector<double> fd, ad;  // focus, aversion deciles (s)
+};
+timing_targets read_timing_targets() {
   const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
   const auto& cal = tg.at("calibration");
-  const double fm = cal.at("focus_bout_mean_s").at("value").get<double>();
-  const double am = cal.at("aversion_bout_mean_s").at("value").get<double>();
-  const auto fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
-  const auto ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
-  REQUIRE(fd.size() == 9);
-  REQUIRE(ad.size() == 9);
+  timing_targets t;
+  t.rate = 60.0 / (cal.at("focus_bout_mean_s").at("value").get<double>() +
+                   cal.at("aversion_bout_mean_s").at("value").get<double>());
+  t.fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
+  t.ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
+  REQUIRE(t.fd.size() == 9);
+  REQUIRE(t.ad.size() == 9);
+  return t;
+}
+
+void check_human_timing(const std::string& scene_path, const char* label, std::uint64_t n_seeds = 3) {
+  const timing_targets tt = read_timing_targets();
+  const std::vector<double>& fd = tt.fd;
+  const std::vector<double>& ad = tt.ad;
   const training::timing_figures f = pooled_human_timing(scene_path, n_seeds);
-  const double rate = 60.0 / (fm + am);
+  const double rate = tt.rate;
   INFO(label << ", seeds 1-" << n_seeds << " pooled: " << f.aversions_per_min << " aversions/min (target " << rate << ")");
   INFO("focus bouts: n " << f.focus.n << ", mean " << f.focus.mean << " s, deciles " << f.focus.decile[0] << " "
        << f.focus.decile[1] << " " << f.focus.decile[2] << " " << f.focus.decile[3] << " " << f.focus.decile[4] << " "
@@ -709,15 +723,12 @@ struct timing_summary {
 };
 template <class pipe_t>
 timing_summary timing_summary_of(const std::string& scene_path) {
-  const nlohmann::json tg = read_json(std::string(S3GAZE_SOURCE_DIR) + "/models/data/human_timing_targets.json");
-  const auto& cal = tg.at("calibration");
-  const double rate = 60.0 / (cal.at("focus_bout_mean_s").at("value").get<double>() +
-                              cal.at("aversion_bout_mean_s").at("value").get<double>());
-  const auto fd = cal.at("focus_bout_deciles_s").at("value").get<std::vector<double>>();
-  const auto ad = cal.at("aversion_bout_deciles_s").at("value").get<std::vector<double>>();
+  const timing_targets tt = read_timing_targets();
+  const std::vector<double>& fd = tt.fd;
+  const std::vector<double>& ad = tt.ad;
   const training::timing_figures f = pooled_human_timing<pipe_t>(scene_path, 3);
   timing_summary s;
-  s.rate_ratio = f.aversions_per_min / rate;
+  s.rate_ratio = f.aversions_per_min / tt.rate;
   s.focus_mean = f.focus.mean;
   for (int q = 1; q < 9; ++q)
     for (const double r : {f.focus.decile[q] / fd[static_cast<std::size_t>(q)], f.aversion.decile[q] / ad[static_cast<std::size_t>(q)]})
